@@ -1,0 +1,7 @@
+//! tanah: Smoothed Particle Hydrodynamics for soil and water.
+//!
+//! The solver (`solver`) is independent of the front ends; `case` turns case files into
+//! scenes and simulations, `output` writes VTK, CSV and JSON, `validate` compares runs
+//! with analytic and experimental references.
+
+pub mod solver;

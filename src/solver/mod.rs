@@ -1,0 +1,14 @@
+//! The physics: a library with no dependency on the app or the CLI.
+
+pub mod boundary;
+pub mod fluid;
+pub mod integrate;
+pub mod kernel;
+pub mod neighbours;
+pub mod particles;
+pub mod pipeline;
+pub mod simulation;
+pub mod vector;
+
+pub use simulation::{Divergence, Material, MaterialModel, Settings, Simulation};
+pub use vector::Vector;

@@ -1,0 +1,314 @@
+//! Uniform cell grid for the neighbour search.
+//!
+//! The cell size is the kernel support (on periodic axes the period divided by the largest
+//! whole number of cells that fit). The grid is rebuilt at every step: particles are sorted
+//! by cell (x fastest), so that a row of three adjacent cells is one contiguous index range
+//! and no linked lists are needed. Periodic axes wrap the cell index and shift the
+//! neighbour's position by the period (at least three cells per periodic axis).
+
+use super::vector::Vector;
+
+/// The cell grid of one step.
+#[derive(Clone, Debug, Default)]
+pub struct Grid {
+    origin: [f64; 3],
+    cell: [f64; 3],
+    inv_cell: [f64; 3],
+    n: [usize; 3],
+    periodic: [bool; 3],
+    period: [f64; 3],
+    support2: f64,
+    /// `cell_start[c]..cell_start[c + 1]` are the particles of cell c (after sorting).
+    cell_start: Vec<u32>,
+    keys: Vec<u32>,
+}
+
+/// A particle outside the grid: index and position.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OutsideGrid {
+    /// Index of the particle in the unsorted arrays.
+    pub index: usize,
+}
+
+impl Grid {
+    /// A grid over the box `[lo, hi]` (only the first `dim` axes are used) for a kernel
+    /// support `support`. On periodic axes the box is the period.
+    pub fn new(dim: usize, lo: [f64; 3], hi: [f64; 3], periodic: [bool; 3], support: f64) -> Self {
+        let mut g = Grid {
+            origin: lo,
+            cell: [1.0; 3],
+            inv_cell: [1.0; 3],
+            n: [1; 3],
+            periodic: [false; 3],
+            period: [0.0; 3],
+            support2: support * support,
+            cell_start: Vec::new(),
+            keys: Vec::new(),
+        };
+        for a in 0..dim {
+            let len = hi[a] - lo[a];
+            if periodic[a] {
+                let n = ((len / support).floor() as usize).max(1);
+                g.n[a] = n;
+                g.cell[a] = len / n as f64;
+                g.periodic[a] = true;
+                g.period[a] = len;
+            } else {
+                g.n[a] = (len / support).floor() as usize + 1;
+                g.cell[a] = support;
+            }
+            g.inv_cell[a] = 1.0 / g.cell[a];
+        }
+        g
+    }
+
+    /// Number of cells along each axis.
+    pub fn cells(&self) -> [usize; 3] {
+        self.n
+    }
+
+    /// Squared search radius.
+    pub fn support2(&self) -> f64 {
+        self.support2
+    }
+
+    #[inline(always)]
+    fn coord<V: Vector>(&self, x: V) -> [i64; 3] {
+        let mut c = [0i64; 3];
+        for (a, ca) in c.iter_mut().enumerate().take(V::DIM) {
+            *ca = ((x.get(a) - self.origin[a]) * self.inv_cell[a]).floor() as i64;
+        }
+        c
+    }
+
+    #[inline(always)]
+    fn key(&self, c: [i64; 3]) -> usize {
+        (c[2] as usize * self.n[1] + c[1] as usize) * self.n[0] + c[0] as usize
+    }
+
+    /// Sorts the particles into cells: returns the order in which to permute the particle
+    /// arrays (stable: particles of one cell keep their relative order). Fails on a particle
+    /// outside the grid.
+    pub fn build<V: Vector>(&mut self, pos: &[V]) -> Result<Vec<u32>, OutsideGrid> {
+        let ncell = self.n[0] * self.n[1] * self.n[2];
+        self.keys.clear();
+        self.keys.reserve(pos.len());
+        for (i, &x) in pos.iter().enumerate() {
+            let c = self.coord(x);
+            for a in 0..V::DIM {
+                if c[a] < 0 || c[a] >= self.n[a] as i64 {
+                    return Err(OutsideGrid { index: i });
+                }
+            }
+            self.keys.push(self.key(c) as u32);
+        }
+        self.cell_start.clear();
+        self.cell_start.resize(ncell + 1, 0);
+        for &k in &self.keys {
+            self.cell_start[k as usize + 1] += 1;
+        }
+        for c in 0..ncell {
+            self.cell_start[c + 1] += self.cell_start[c];
+        }
+        let mut next: Vec<u32> = self.cell_start[..ncell].to_vec();
+        let mut order = vec![0u32; pos.len()];
+        for (i, &k) in self.keys.iter().enumerate() {
+            let slot = &mut next[k as usize];
+            order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        Ok(order)
+    }
+
+    /// The neighbour cells of cell coordinate `c` along `axis`: up to three (cell, shift)
+    /// pairs, the shift being added to the neighbour's position across a periodic edge.
+    #[inline(always)]
+    fn axis_neighbours(&self, axis: usize, c: i64) -> ([(i64, f64); 3], usize) {
+        let mut out = [(0i64, 0.0); 3];
+        let mut k = 0;
+        let n = self.n[axis] as i64;
+        for d in -1..=1 {
+            let mut cc = c + d;
+            let mut shift = 0.0;
+            if cc < 0 {
+                if !self.periodic[axis] || n < 3 {
+                    continue;
+                }
+                cc += n;
+                shift = -self.period[axis];
+            } else if cc >= n {
+                if !self.periodic[axis] || n < 3 {
+                    continue;
+                }
+                cc -= n;
+                shift = self.period[axis];
+            }
+            out[k] = (cc, shift);
+            k += 1;
+        }
+        (out, k)
+    }
+
+    /// Calls `f(j, x_ij, r2)` for every neighbour j != i of particle i within the support,
+    /// where x_ij = x_i - x_j (periodic image) and r2 = |x_ij|^2. The order of j is fixed by
+    /// the grid, so sums over neighbours are reproducible.
+    #[inline(always)]
+    pub fn for_each_neighbour<V: Vector, F: FnMut(usize, V, f64)>(&self, pos: &[V], i: usize, mut f: F) {
+        let xi = pos[i];
+        let c = self.coord(xi);
+        let (zs, nz) = if V::DIM == 3 { self.axis_neighbours(2, c[2]) } else { ([(0, 0.0); 3], 1) };
+        let (ys, ny) = self.axis_neighbours(1, c[1]);
+        // x: one contiguous run of cells, plus one wrapped cell on a periodic edge.
+        let nx = self.n[0] as i64;
+        let x_lo = (c[0] - 1).max(0);
+        let x_hi = (c[0] + 1).min(nx - 1);
+        let wrap: Option<(i64, f64)> = if self.periodic[0] && nx >= 3 {
+            if c[0] == 0 {
+                Some((nx - 1, -self.period[0]))
+            } else if c[0] == nx - 1 {
+                Some((0, self.period[0]))
+            } else {
+                None
+            }
+        } else {
+            None
+        };
+        for &(cz, sz) in &zs[..nz] {
+            for &(cy, sy) in &ys[..ny] {
+                let row = (cz as usize * self.n[1] + cy as usize) * self.n[0];
+                let mut shift = V::ZERO;
+                shift.set(1, sy);
+                if V::DIM == 3 {
+                    shift.set(2, sz);
+                }
+                let start = self.cell_start[row + x_lo as usize] as usize;
+                let end = self.cell_start[row + x_hi as usize + 1] as usize;
+                let xs = xi - shift;
+                for (j, &xj) in pos.iter().enumerate().take(end).skip(start) {
+                    let xij = xs - xj;
+                    let r2 = xij.length_squared();
+                    if r2 < self.support2 && j != i {
+                        f(j, xij, r2);
+                    }
+                }
+                if let Some((cx, sx)) = wrap {
+                    let mut s = shift;
+                    s.set(0, sx);
+                    let xs = xi - s;
+                    let start = self.cell_start[row + cx as usize] as usize;
+                    let end = self.cell_start[row + cx as usize + 1] as usize;
+                    for (j, &xj) in pos.iter().enumerate().take(end).skip(start) {
+                        let xij = xs - xj;
+                        let r2 = xij.length_squared();
+                        if r2 < self.support2 && j != i {
+                            f(j, xij, r2);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// Wraps a position into the period on periodic axes.
+    #[inline(always)]
+    pub fn wrap<V: Vector>(&self, x: &mut V) {
+        for a in 0..V::DIM {
+            if self.periodic[a] {
+                let lo = self.origin[a];
+                let mut v = x.get(a);
+                if v < lo {
+                    v += self.period[a];
+                } else if v >= lo + self.period[a] {
+                    v -= self.period[a];
+                }
+                x.set(a, v);
+            }
+        }
+    }
+
+    /// Is any axis periodic?
+    pub fn any_periodic(&self) -> bool {
+        self.periodic.iter().any(|&p| p)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{DVec2, DVec3};
+
+    /// Small deterministic pseudo-random numbers (xorshift), so the test needs no crate.
+    fn rng(seed: &mut u64) -> f64 {
+        *seed ^= *seed << 13;
+        *seed ^= *seed >> 7;
+        *seed ^= *seed << 17;
+        (*seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn check<V: Vector>(periodic: [bool; 3], n: usize) {
+        let lo = [0.0, -0.5, 0.2];
+        let hi = [1.0, 0.7, 1.1];
+        let support = 0.13;
+        let mut seed = 0x9e3779b97f4a7c15u64;
+        let mut pos: Vec<V> = (0..n)
+            .map(|_| {
+                let c: Vec<f64> = (0..3).map(|a| lo[a] + rng(&mut seed) * (hi[a] - lo[a])).collect();
+                V::from_slice(&c)
+            })
+            .collect();
+        let mut grid = Grid::new(V::DIM, lo, hi, periodic, support);
+        let order = grid.build(&pos).unwrap();
+        pos = order.iter().map(|&k| pos[k as usize]).collect();
+        for i in 0..pos.len() {
+            let mut found = Vec::new();
+            grid.for_each_neighbour(&pos, i, |j, xij, r2| {
+                assert!((xij.length_squared() - r2).abs() < 1e-15);
+                found.push(j);
+            });
+            let mut brute = Vec::new();
+            for j in 0..pos.len() {
+                if j == i {
+                    continue;
+                }
+                let mut d = pos[i] - pos[j];
+                for a in 0..V::DIM {
+                    if periodic[a] {
+                        let l = hi[a] - lo[a];
+                        let v = d.get(a) - l * (d.get(a) / l).round();
+                        d.set(a, v);
+                    }
+                }
+                if d.length_squared() < support * support {
+                    brute.push(j);
+                }
+            }
+            found.sort();
+            assert_eq!(found, brute, "particle {i}");
+        }
+    }
+
+    #[test]
+    fn matches_brute_force_2d() {
+        check::<DVec2>([false; 3], 600);
+    }
+
+    #[test]
+    fn matches_brute_force_2d_periodic() {
+        check::<DVec2>([true, true, false], 600);
+        check::<DVec2>([true, false, false], 600);
+        check::<DVec2>([false, true, false], 600);
+    }
+
+    #[test]
+    fn matches_brute_force_3d_and_periodic_3d() {
+        check::<DVec3>([false; 3], 1500);
+        check::<DVec3>([true, false, true], 1500);
+    }
+
+    #[test]
+    fn particle_outside_is_reported() {
+        let mut grid = Grid::new(2, [0.0; 3], [1.0; 3], [false; 3], 0.1);
+        let pos = vec![DVec2::new(0.5, 0.5), DVec2::new(1.5, 0.5)];
+        assert_eq!(grid.build(&pos), Err(OutsideGrid { index: 1 }));
+    }
+}

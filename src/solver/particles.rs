@@ -1,0 +1,130 @@
+//! Structure-of-arrays particle storage, re-ordered by cell whenever the grid is rebuilt.
+
+use super::vector::Vector;
+
+/// What a particle is; fixed for its life.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[repr(u8)]
+pub enum Kind {
+    /// A free water particle, integrated in time.
+    Fluid = 0,
+    /// A wall particle: never integrated; it moves only with a prescribed velocity and takes
+    /// pressure and velocity interpolated from the free particles near it.
+    Wall = 1,
+}
+
+impl Kind {
+    /// True for particles that the integrator moves.
+    #[inline(always)]
+    pub fn is_free(self) -> bool {
+        self == Kind::Fluid
+    }
+}
+
+/// All particles of a simulation, one array per quantity (structure of arrays).
+///
+/// `group` is the index of the particle's material for free particles and of its wall for
+/// wall particles. The arrays are permuted together by [`Particles::permute`]; `id` keeps
+/// each particle's original index so that output is written in a stable order.
+#[derive(Clone, Debug, Default)]
+pub struct Particles<V: Vector> {
+    /// Original index (creation order).
+    pub id: Vec<u32>,
+    /// Particle kind.
+    pub kind: Vec<Kind>,
+    /// Material index (free particles) or wall index (wall particles).
+    pub group: Vec<u16>,
+    /// Position.
+    pub pos: Vec<V>,
+    /// Velocity at the current time level (prescribed velocity for walls).
+    pub vel: Vec<V>,
+    /// Density.
+    pub rho: Vec<f64>,
+    /// Mass.
+    pub mass: Vec<f64>,
+    /// Pressure.
+    pub pressure: Vec<f64>,
+    /// Initial position.
+    pub pos0: Vec<V>,
+    /// Integrator history: velocity at the previous level (Verlet) or the half level (leapfrog).
+    pub vel_aux: Vec<V>,
+    /// Integrator history of the density.
+    pub rho_aux: Vec<f64>,
+    /// Acceleration of the last rate evaluation.
+    pub acc: Vec<V>,
+    /// Density rate of the last rate evaluation.
+    pub drho: Vec<f64>,
+    /// Velocity seen by the viscous term: the particle's own for free particles, the
+    /// extrapolated no-slip (or free-slip) velocity for walls.
+    pub visc_vel: Vec<V>,
+    /// XSPH velocity correction (zero unless XSPH is on).
+    pub xsph: Vec<V>,
+}
+
+impl<V: Vector> Particles<V> {
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    /// Appends one particle at rest.
+    pub fn push(&mut self, kind: Kind, group: u16, pos: V, vel: V, rho: f64, mass: f64) {
+        self.id.push(self.pos.len() as u32);
+        self.kind.push(kind);
+        self.group.push(group);
+        self.pos.push(pos);
+        self.vel.push(vel);
+        self.rho.push(rho);
+        self.mass.push(mass);
+        self.pressure.push(0.0);
+        self.pos0.push(pos);
+        self.vel_aux.push(vel);
+        self.rho_aux.push(rho);
+        self.acc.push(V::ZERO);
+        self.drho.push(0.0);
+        self.visc_vel.push(vel);
+        self.xsph.push(V::ZERO);
+    }
+
+    /// Re-orders every array so that new index `k` holds the particle that was at `order[k]`.
+    pub fn permute(&mut self, order: &[u32]) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+            let new: Vec<T> = order.iter().map(|&k| v[k as usize]).collect();
+            *v = new;
+        }
+        apply(&mut self.id, order);
+        apply(&mut self.kind, order);
+        apply(&mut self.group, order);
+        apply(&mut self.pos, order);
+        apply(&mut self.vel, order);
+        apply(&mut self.rho, order);
+        apply(&mut self.mass, order);
+        apply(&mut self.pressure, order);
+        apply(&mut self.pos0, order);
+        apply(&mut self.vel_aux, order);
+        apply(&mut self.rho_aux, order);
+        apply(&mut self.acc, order);
+        apply(&mut self.drho, order);
+        apply(&mut self.visc_vel, order);
+        apply(&mut self.xsph, order);
+    }
+
+    /// Number of particles of a kind.
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Indices sorted by original id (output order).
+    pub fn output_order(&self) -> Vec<usize> {
+        let mut idx = vec![0usize; self.len()];
+        for (k, &id) in self.id.iter().enumerate() {
+            idx[id as usize] = k;
+        }
+        idx
+    }
+}

@@ -1,0 +1,109 @@
+//! The per-scene pipeline: the ordered list of passes one step runs. It is assembled from
+//! what the scene contains, so a scene without a feature runs no pass for it.
+
+use std::fmt;
+
+/// One pass of a time step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// Rebuild the cell grid and re-order the particles by cell.
+    SortByCell,
+    /// Choose the time step (CFL, viscous and force limits, or fixed).
+    TimeStep,
+    /// Pressure, sound speed and p/ρ² of the fluid particles from their density.
+    EquationOfState,
+    /// Pressure, density and velocity of the wall particles from the fluid near them.
+    WallInterpolation,
+    /// Continuity, momentum, viscosity (and XSPH) of the fluid particles.
+    FluidForces,
+    /// Advance the free particles (Verlet or leapfrog).
+    Integrate,
+    /// Move the walls that have a prescribed velocity.
+    MoveWalls,
+    /// Shepard density filter every `n` steps.
+    DensityFilter {
+        /// Interval in steps.
+        every: u32,
+    },
+    /// Check for NaN / infinite values.
+    DivergenceGuard,
+}
+
+impl fmt::Display for Pass {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Pass::DensityFilter { every } => write!(f, "DensityFilter(every {every})"),
+            other => write!(f, "{other:?}"),
+        }
+    }
+}
+
+/// What the scene contains, as far as the pipeline is concerned.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Features {
+    /// Free fluid particles exist.
+    pub fluid: bool,
+    /// Wall particles exist.
+    pub walls: bool,
+    /// At least one wall moves.
+    pub moving_walls: bool,
+    /// Shepard filter interval (0 = off).
+    pub shepard_every: u32,
+}
+
+/// The ordered passes of one step.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Pipeline {
+    /// Passes in execution order.
+    pub passes: Vec<Pass>,
+}
+
+impl Pipeline {
+    /// Assembles the passes a scene needs.
+    pub fn assemble(f: Features) -> Self {
+        let mut passes = vec![Pass::SortByCell, Pass::TimeStep];
+        if f.fluid {
+            passes.push(Pass::EquationOfState);
+            if f.walls {
+                passes.push(Pass::WallInterpolation);
+            }
+            passes.push(Pass::FluidForces);
+        }
+        passes.push(Pass::Integrate);
+        if f.moving_walls {
+            passes.push(Pass::MoveWalls);
+        }
+        if f.fluid && f.shepard_every > 0 {
+            passes.push(Pass::DensityFilter { every: f.shepard_every });
+        }
+        passes.push(Pass::DivergenceGuard);
+        Pipeline { passes }
+    }
+
+    /// Does the pipeline contain this pass (any parameters)?
+    pub fn has(&self, pass: Pass) -> bool {
+        self.passes.iter().any(|p| std::mem::discriminant(p) == std::mem::discriminant(&pass))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn features_decide_the_passes() {
+        let water_only = Pipeline::assemble(Features { fluid: true, ..Default::default() });
+        assert!(water_only.has(Pass::FluidForces));
+        assert!(!water_only.has(Pass::WallInterpolation));
+        assert!(!water_only.has(Pass::MoveWalls));
+        assert!(!water_only.has(Pass::DensityFilter { every: 1 }));
+        let tank = Pipeline::assemble(Features { fluid: true, walls: true, shepard_every: 30, ..Default::default() });
+        assert!(tank.has(Pass::WallInterpolation));
+        assert!(tank.passes.contains(&Pass::DensityFilter { every: 30 }));
+        let couette = Pipeline::assemble(Features { fluid: true, walls: true, moving_walls: true, shepard_every: 0 });
+        assert!(couette.has(Pass::MoveWalls));
+        let nothing = Pipeline::assemble(Features::default());
+        assert!(!nothing.has(Pass::EquationOfState));
+        assert!(!nothing.has(Pass::FluidForces));
+    }
+}
