@@ -4,4 +4,9 @@
 //! scenes and simulations, `output` writes VTK, CSV and JSON, `validate` compares runs
 //! with analytic and experimental references.
 
+pub mod bench;
+pub mod case;
+pub mod output;
+pub mod runner;
 pub mod solver;
+pub mod validate;

@@ -1,1 +1,123 @@
-fn main() {}
+//! The `tanah` command line.
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use tanah::case::{builtin, load};
+use tanah::runner::{RunOptions, run_scene, with_threads};
+
+/// The case `tanah` runs with no subcommand.
+const DEFAULT_CASE: &str = "dam_break";
+
+#[derive(Parser)]
+#[command(name = "tanah", version, about = "SPH for soil and water: simulate soil deformation and watch it live")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case headless: VTK series, summary.json.
+    Run {
+        /// A case file, or the name of a built-in case (see `tanah cases`).
+        case: String,
+        /// Output folder [default: out/NAME].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Simulated end time in seconds, instead of the case's.
+        #[arg(long)]
+        until: Option<f64>,
+        /// Number of threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Override a case value, e.g. --set solver.dx=0.01 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// List the built-in cases.
+    Cases,
+    /// Run validation cases against their references.
+    Validate {
+        /// Cases to validate [default: all].
+        names: Vec<String>,
+        /// Output folder.
+        #[arg(long, default_value = "out/validate")]
+        out: PathBuf,
+        /// Number of threads [default: all cores].
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Override a value of every case run, e.g. --set solver.dx=0.01 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
+    /// Measure throughput in particle-steps per second.
+    Bench {
+        /// Output folder.
+        #[arg(long, default_value = "out/bench")]
+        out: PathBuf,
+        /// Steps per measurement.
+        #[arg(long, default_value_t = 200)]
+        steps: u64,
+    },
+}
+
+fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usize>, set: &[String]) -> Result<bool> {
+    if let Some(t) = until {
+        if !(t.is_finite() && t > 0.0) {
+            anyhow::bail!("--until {t}: must be a time in seconds > 0");
+        }
+    }
+    if threads == Some(0) {
+        anyhow::bail!("--threads 0: must be at least 1");
+    }
+    let scene = load(case, set)?;
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
+    let opts = RunOptions { out: out.clone(), until, progress: true };
+    let summary = with_threads(threads, || run_scene(&scene, &opts))??;
+    println!(
+        "{}: {} particles, {} steps to t = {:.4} s in {:.1} s ({:.3e} particle-steps/s, {} threads); {} snapshots in {}",
+        summary.case,
+        summary.particles,
+        summary.steps,
+        summary.simulated_time,
+        summary.wall_seconds,
+        summary.particle_steps_per_second,
+        summary.threads,
+        summary.snapshots,
+        out.display()
+    );
+    if let Some(m) = &summary.message {
+        eprintln!("error: {m}");
+        eprintln!("the snapshots written before it are kept in {}", out.display());
+        return Ok(false);
+    }
+    Ok(true)
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        None => run(DEFAULT_CASE, None, None, None, &[]),
+        Some(Command::Run { case, out, until, threads, set }) => run(&case, out, until, threads, &set),
+        Some(Command::Cases) => {
+            for b in builtin::all() {
+                println!("{:<14} {}", b.name, builtin::description(b));
+            }
+            Ok(true)
+        }
+        Some(Command::Validate { names, out, threads, set }) => {
+            with_threads(threads, || tanah::validate::run_validation(&names, &out, &set)).and_then(|r| r)
+        }
+        Some(Command::Bench { out, steps }) => tanah::bench::run_bench(&out, steps).map(|_| true),
+    };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::FAILURE,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+    }
+}

@@ -2,9 +2,11 @@
 //! file writing both rely on so that an interrupted run never leaves a truncated file behind.
 
 pub mod pvd;
+pub mod snapshot;
 pub mod vtk;
 
 pub use pvd::PvdWriter;
+pub use snapshot::snapshot;
 pub use vtk::{Field, FieldData, Snapshot, read_vtu, write_vtu};
 
 use std::fs::{self, File};

@@ -7,6 +7,10 @@
 //! - Artificial viscosity (Monaghan 1992): for v_ij·x_ij < 0, μ_ij = h v_ij·x_ij/(r² + 0.01h²),
 //!   Π_ij = (-α c̄ μ_ij + β μ_ij²)/ρ̄.
 //! - XSPH (Monaghan 1989): v̂_i = v_i + ε Σ_j (m_j/ρ̄_ij) v_ji W_ij.
+//! - Density diffusion (Molteni & Colagrossi 2009, hydrostatic correction of Fourtakas et
+//!   al. 2019) between fluid particles: dρ_i/dt += 2 δ h c_i Σ_j ψ_ij (x_ji·∇_iW_ij)/(r² + 0.01h²) m_j/ρ_j,
+//!   ψ_ij = (ρ_j - ρ_i) - ρ_ij^H, with the hydrostatic difference ρ_ij^H = -ρ0 g·x_ij / c_i²
+//!   (j below i is denser by ρ0 g Δz / c²).
 
 use super::kernel::Kernel;
 use super::particles::{Kind, Particles};
@@ -122,6 +126,8 @@ pub struct FluidPass<V: Vector> {
     pub laminar: bool,
     /// XSPH ε (0 = off).
     pub xsph: f64,
+    /// δ of the density diffusion term (0 = off).
+    pub delta: f64,
 }
 
 /// Evaluates the fluid rates dv/dt and dρ/dt of every fluid particle (gather: each particle
@@ -151,6 +157,8 @@ pub fn fluid_rates<V: Vector>(
             let mut a = V::ZERO;
             let mut d = 0.0;
             let mut xs = V::ZERO;
+            let mut diffusion = 0.0;
+            let inv_c2 = 1.0 / (ci * ci);
             grid.for_each_neighbour(pos, i, |j, xij, r2| {
                 let r = r2.sqrt();
                 let grad = xij * pass.kernel.grad_factor(r);
@@ -175,12 +183,18 @@ pub fn fluid_rates<V: Vector>(
                     let f = mj * (mui + inputs.mu[j]) * xij.dot(grad) / (rhoi * rhoj * (r2 + eta2));
                     a += (vvi - visc_vel[j]) * f;
                 }
+                if pass.delta > 0.0 && kind[j] == Kind::Fluid {
+                    // hydrostatic part of ρ_j - ρ_i
+                    let rho_h = -m.rho0 * pass.gravity.dot(xij) * inv_c2;
+                    let psi = (rhoj - rhoi) - rho_h;
+                    diffusion += psi * (-xij.dot(grad)) / (r2 + eta2) * (mj / rhoj);
+                }
                 if pass.xsph > 0.0 && kind[j] == Kind::Fluid {
                     xs += (vel[j] - vi) * (mj / (0.5 * (rhoi + rhoj)) * pass.kernel.w(r));
                 }
             });
             *a_out = a + pass.gravity;
-            *d_out = d;
+            *d_out = d + 2.0 * pass.delta * h * ci * diffusion;
             *x_out = xs * pass.xsph;
         });
 }

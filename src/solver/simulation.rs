@@ -32,6 +32,8 @@ pub struct Settings<V: Vector> {
     pub shepard_every: u32,
     /// XSPH ε (0 = off).
     pub xsph: f64,
+    /// δ of the density diffusion term (0 = off; 0.1 is usual).
+    pub density_diffusion: f64,
     /// Continuity form.
     pub continuity: ContinuityForm,
     /// A time step below this fraction of the first one counts as a collapse.
@@ -224,7 +226,17 @@ impl<V: Vector> Simulation<V> {
     fn equation_of_state(&mut self) {
         let p = &mut self.particles;
         let models = &self.fluid_models;
-        let (kind, group, rho) = (&p.kind, &p.group, &p.rho);
+        let (kind, group, rho, vel) = (&p.kind, &p.group, &p.rho, &p.vel);
+        p.visc_vel
+            .par_iter_mut()
+            .zip(vel.par_iter())
+            .zip(kind.par_iter())
+            .with_min_len(1024)
+            .for_each(|((vv, v), k)| {
+                if *k == Kind::Fluid {
+                    *vv = *v;
+                }
+            });
         p.pressure
             .par_iter_mut()
             .zip(self.inputs.p_rho2.par_iter_mut())
@@ -289,6 +301,7 @@ impl<V: Vector> Simulation<V> {
                         continuity: self.settings.continuity,
                         laminar: self.fluid_models.iter().any(|m| m.mu > 0.0),
                         xsph: self.settings.xsph,
+                        delta: self.settings.density_diffusion,
                     };
                     fluid_rates(&mut self.particles, &self.grid, &self.inputs, &self.fluid_models, &pass);
                 }

@@ -1,0 +1,38 @@
+//! The case files of `cases/`, compiled into the binary so that `tanah run NAME` works from
+//! any folder.
+
+/// A built-in case.
+#[derive(Clone, Copy, Debug)]
+pub struct Builtin {
+    /// Name (the file stem).
+    pub name: &'static str,
+    /// The TOML text.
+    pub text: &'static str,
+}
+
+macro_rules! cases {
+    ($($name:literal),* $(,)?) => {
+        &[$(Builtin { name: $name, text: include_str!(concat!("../../cases/", $name, ".toml")) }),*]
+    };
+}
+
+static ALL: &[Builtin] = cases!["dam_break", "dam_break_3d", "hydrostatic", "poiseuille", "couette"];
+
+/// Every built-in case.
+pub fn all() -> &'static [Builtin] {
+    ALL
+}
+
+/// The built-in case of that name.
+pub fn get(name: &str) -> Option<&'static Builtin> {
+    ALL.iter().find(|b| b.name == name)
+}
+
+/// The `description` line of a built-in case.
+pub fn description(b: &Builtin) -> String {
+    b.text
+        .lines()
+        .find_map(|l| l.strip_prefix("description = "))
+        .map(|d| d.trim().trim_matches('"').to_string())
+        .unwrap_or_default()
+}

@@ -1,0 +1,314 @@
+//! Reading a case file: TOML text → `Scene`, with `--set key=value` overrides and errors
+//! that name the file, the key path, the line and what is allowed.
+
+use super::builtin;
+use super::scene::{MaterialType, Scene, Shape};
+use std::fmt;
+use std::path::Path;
+use toml_edit::{DocumentMut, Item, TableLike, Value};
+
+/// A problem with a case file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CaseError {
+    /// File name (or `built-in:NAME`).
+    pub file: String,
+    /// Key path, e.g. `materials.water.density` (empty when it concerns the whole file).
+    pub path: String,
+    /// 1-based line, when known.
+    pub line: Option<usize>,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl fmt::Display for CaseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some(l) = self.line {
+            write!(f, ":{l}")?;
+        }
+        if !self.path.is_empty() {
+            write!(f, ": `{}`", self.path)?;
+        }
+        write!(f, ": {}", self.message)
+    }
+}
+
+impl std::error::Error for CaseError {}
+
+/// A case's source text and where it came from.
+#[derive(Clone, Debug)]
+pub struct CaseSource {
+    /// File name for messages.
+    pub file: String,
+    /// TOML text.
+    pub text: String,
+}
+
+/// Finds a case: a path to a file, or the name of a built-in case.
+pub fn find_case(case: &str) -> Result<CaseSource, CaseError> {
+    let path = Path::new(case);
+    if path.exists() || case.ends_with(".toml") {
+        let text = std::fs::read_to_string(path).map_err(|e| CaseError {
+            file: case.to_string(),
+            path: String::new(),
+            line: None,
+            message: format!("cannot read the file: {e}"),
+        })?;
+        return Ok(CaseSource { file: case.to_string(), text });
+    }
+    match builtin::get(case) {
+        Some(b) => Ok(CaseSource { file: format!("cases/{}.toml", b.name), text: b.text.to_string() }),
+        None => Err(CaseError {
+            file: case.to_string(),
+            path: String::new(),
+            line: None,
+            message: format!(
+                "no such file and no built-in case of that name; built-in cases: {}",
+                builtin::all().iter().map(|b| b.name).collect::<Vec<_>>().join(", ")
+            ),
+        }),
+    }
+}
+
+/// Parses and validates a case, after applying `overrides` (`key.path=value`).
+pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseError> {
+    let err = |path: &str, line: Option<usize>, message: String| CaseError {
+        file: src.file.clone(),
+        path: path.to_string(),
+        line,
+        message,
+    };
+    let mut doc: DocumentMut = src.text.parse().map_err(|e: toml_edit::TomlError| {
+        let line = e.span().map(|s| line_of(&src.text, s.start));
+        err("", line, format!("not valid TOML: {}", e.message()))
+    })?;
+    for o in overrides {
+        apply_override(&mut doc, o).map_err(|m| err(o.split('=').next().unwrap_or(""), None, m))?;
+    }
+    let text = doc.to_string();
+    let de = toml::Deserializer::new(&text);
+    let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let line = inner.span().map(|s| line_of(&text, s.start));
+        let path = if path == "." { String::new() } else { path };
+        err(&path, line, inner.message().to_string())
+    })?;
+    check(&scene).map_err(|(path, message)| {
+        let line = line_of_path(&text, &path);
+        err(&path, line, message)
+    })?;
+    Ok(scene)
+}
+
+/// Reads a case by path or built-in name and loads it.
+pub fn load(case: &str, overrides: &[String]) -> Result<Scene, CaseError> {
+    load_scene(&find_case(case)?, overrides)
+}
+
+/// Sets `a.b.0.c=value` in the document (a number segment indexes a list of tables such as
+/// `regions`). The value is read as TOML (number, boolean, array, inline table, quoted
+/// string); anything else is taken as a bare string.
+fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
+    let (key, raw) = spec.split_once('=').ok_or_else(|| format!("--set `{spec}`: expected KEY=VALUE"))?;
+    let value: Value = raw.trim().parse().unwrap_or_else(|_| Value::from(raw.trim()));
+    let parts: Vec<&str> = key.trim().split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(format!("--set `{spec}`: empty key segment"));
+    }
+    let mut table: &mut dyn TableLike = doc.as_table_mut();
+    let mut k = 0;
+    while k + 1 < parts.len() {
+        let part = parts[k];
+        let index = parts[k + 1].parse::<usize>().ok();
+        if table.get(part).is_none() && index.is_none() {
+            table.insert(part, Item::Table(toml_edit::Table::new()));
+        }
+        let here = parts[..=k].join(".");
+        let item = table.get_mut(part).ok_or_else(|| format!("--set `{spec}`: there is no `{here}`"))?;
+        if let Some(idx) = index {
+            let arr = item.as_array_of_tables_mut().ok_or_else(|| format!("--set `{spec}`: `{here}` is not a list of tables"))?;
+            let len = arr.len();
+            table = arr.get_mut(idx).ok_or_else(|| format!("--set `{spec}`: index {idx} is out of range (`{here}` has {len} entries)"))?;
+            k += 2;
+        } else {
+            table = item.as_table_like_mut().ok_or_else(|| format!("--set `{spec}`: `{here}` is not a table"))?;
+            k += 1;
+        }
+    }
+    if k >= parts.len() {
+        return Err(format!("--set `{spec}`: cannot replace a whole table"));
+    }
+    table.insert(parts[k], Item::Value(value));
+    Ok(())
+}
+
+/// 1-based line of a byte offset.
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
+}
+
+/// Line of the key at a path like `regions[1].shape.min` (the deepest part found).
+fn line_of_path(text: &str, path: &str) -> Option<usize> {
+    let doc: toml_edit::ImDocument<&str> = toml_edit::ImDocument::parse(text).ok()?;
+    let mut table: &dyn TableLike = doc.as_table();
+    let mut span = None;
+    for seg in path.split('.') {
+        let (name, index) = match seg.split_once('[') {
+            Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
+            None => (seg, None),
+        };
+        let Some((key, item)) = table.get_key_value(name) else { break };
+        span = key.span().or(span);
+        match index {
+            Some(i) => {
+                let Some(t) = item.as_array_of_tables().and_then(|a| a.get(i)) else { break };
+                span = t.span().or(span);
+                table = t;
+            }
+            None => match item.as_table_like() {
+                Some(t) => table = t,
+                None => break,
+            },
+        }
+    }
+    span.map(|s| line_of(text, s.start))
+}
+
+type Check = Result<(), (String, String)>;
+
+fn positive(path: &str, v: f64) -> Check {
+    if v.is_finite() && v > 0.0 { Ok(()) } else { Err((path.into(), format!("is {v}; must be a finite number > 0"))) }
+}
+
+fn non_negative(path: &str, v: f64) -> Check {
+    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err((path.into(), format!("is {v}; must be a finite number >= 0"))) }
+}
+
+fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
+    if (allow_empty && v.is_empty()) || (v.len() == dim && v.iter().all(|x| x.is_finite())) {
+        Ok(())
+    } else {
+        Err((path.into(), format!("has {} components {v:?}; must be {dim} finite numbers (dimension = {dim})", v.len())))
+    }
+}
+
+fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
+    let (min, max) = match s {
+        Shape::Box { min, max } | Shape::Container { min, max, .. } => (min, max),
+    };
+    vector(&format!("{path}.min"), min, dim, false)?;
+    vector(&format!("{path}.max"), max, dim, false)?;
+    for a in 0..dim {
+        if max[a] <= min[a] {
+            return Err((format!("{path}.max"), format!("must be greater than min on every axis (axis {a}: {} <= {})", max[a], min[a])));
+        }
+    }
+    Ok(())
+}
+
+/// Semantic checks: ranges, references between sections, keys that do not apply.
+fn check(s: &Scene) -> Check {
+    let dim = s.dimension;
+    if dim != 2 && dim != 3 {
+        return Err(("dimension".into(), format!("is {dim}; must be 2 or 3")));
+    }
+    if s.name.trim().is_empty() || s.name.contains(['/', '\\']) {
+        return Err(("name".into(), "must be a non-empty name without path separators".into()));
+    }
+    let sv = &s.solver;
+    positive("solver.dx", sv.dx)?;
+    if !(sv.h_factor >= 0.5 && sv.h_factor <= 3.0) {
+        return Err(("solver.h_factor".into(), format!("is {}; must be in [0.5, 3]", sv.h_factor)));
+    }
+    if !(sv.cfl > 0.0 && sv.cfl <= 1.0) {
+        return Err(("solver.cfl".into(), format!("is {}; must be in (0, 1]", sv.cfl)));
+    }
+    if let Some(dt) = sv.dt {
+        positive("solver.dt", dt)?;
+    }
+    positive("solver.end_time", sv.end_time)?;
+    vector("solver.gravity", &sv.gravity, dim, true)?;
+    non_negative("solver.gravity_ramp", sv.gravity_ramp)?;
+    if !(sv.xsph >= 0.0 && sv.xsph <= 1.0) {
+        return Err(("solver.xsph".into(), format!("is {}; must be in [0, 1]", sv.xsph)));
+    }
+    if !(sv.density_diffusion >= 0.0 && sv.density_diffusion <= 1.0) {
+        return Err(("solver.density_diffusion".into(), format!("is {}; must be in [0, 1]", sv.density_diffusion)));
+    }
+    non_negative("output.interval", s.output.interval)?;
+    if !s.domain.periodic.is_empty() && s.domain.periodic.len() != dim {
+        return Err(("domain.periodic".into(), format!("has {} entries; must have {dim}", s.domain.periodic.len())));
+    }
+    if let Some(m) = &s.domain.min {
+        vector("domain.min", m, dim, false)?;
+    }
+    if let Some(m) = &s.domain.max {
+        vector("domain.max", m, dim, false)?;
+    }
+    if let (Some(lo), Some(hi)) = (&s.domain.min, &s.domain.max) {
+        for a in 0..dim {
+            if hi[a] <= lo[a] {
+                return Err(("domain.max".into(), format!("must be greater than domain.min on axis {a}")));
+            }
+        }
+    }
+    let support = sv.kernel.support_factor() * sv.h_factor * sv.dx;
+    for (a, &p) in s.domain.periodic.iter().enumerate() {
+        if p {
+            let (Some(lo), Some(hi)) = (&s.domain.min, &s.domain.max) else {
+                return Err(("domain.periodic".into(), "a periodic axis needs domain.min and domain.max".into()));
+            };
+            if hi[a] - lo[a] < 3.0 * support {
+                return Err((
+                    "domain.max".into(),
+                    format!("the periodic length on axis {a} is {}; must be at least three kernel supports ({})", hi[a] - lo[a], 3.0 * support),
+                ));
+            }
+        }
+    }
+    if s.materials.is_empty() {
+        return Err(("materials".into(), "at least one material is needed".into()));
+    }
+    for (name, m) in &s.materials {
+        let p = format!("materials.{name}");
+        positive(&format!("{p}.density"), m.density)?;
+        match m.kind {
+            MaterialType::Fluid => {
+                let c = m.sound_speed.ok_or_else(|| (format!("{p}.sound_speed"), "is required for type = \"fluid\" (m/s, > 0)".to_string()))?;
+                positive(&format!("{p}.sound_speed"), c)?;
+                non_negative(&format!("{p}.viscosity"), m.viscosity.unwrap_or(0.0))?;
+                non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
+                non_negative(&format!("{p}.beta"), m.beta.unwrap_or(0.0))?;
+            }
+        }
+    }
+    if s.regions.is_empty() {
+        return Err(("regions".into(), "at least one region of particles is needed".into()));
+    }
+    for (k, r) in s.regions.iter().enumerate() {
+        let p = format!("regions[{k}]");
+        if !s.materials.contains_key(&r.material) {
+            return Err((
+                format!("{p}.material"),
+                format!("`{}` is not a material of this case; materials: {}", r.material, s.materials.keys().cloned().collect::<Vec<_>>().join(", ")),
+            ));
+        }
+        if matches!(r.shape, Shape::Container { .. }) {
+            return Err((format!("{p}.shape.type"), "a region must be a \"box\" (\"container\" is for walls)".into()));
+        }
+        check_shape(&format!("{p}.shape"), &r.shape, dim)?;
+        vector(&format!("{p}.velocity"), &r.velocity, dim, true)?;
+    }
+    for (k, w) in s.walls.iter().enumerate() {
+        let p = format!("walls[{k}]");
+        check_shape(&format!("{p}.shape"), &w.shape, dim)?;
+        vector(&format!("{p}.velocity"), &w.velocity, dim, true)?;
+        if let Some(l) = w.layers {
+            if !(1..=20).contains(&l) {
+                return Err((format!("{p}.layers"), format!("is {l}; must be in 1..=20")));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,10 @@
+//! Case files: TOML → validated [`Scene`] → [`AnySimulation`].
+
+pub mod build;
+pub mod builtin;
+pub mod load;
+pub mod scene;
+
+pub use build::{AnySimulation, build};
+pub use load::{CaseError, CaseSource, find_case, load, load_scene};
+pub use scene::Scene;

@@ -1,0 +1,262 @@
+//! `tanah validate`: runs each validation case, compares with its reference and reports
+//! relative errors as fractions (0.01 = 1 %).
+
+pub mod reference;
+
+use crate::case::{AnySimulation, build, load};
+use crate::output::write_atomic;
+use crate::solver::particles::Kind;
+use crate::solver::{MaterialModel, Simulation};
+use anyhow::{Context, Result, bail};
+use glam::DVec2;
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+/// One checked metric of one case (a line of the table, an entry of validation.json).
+#[derive(Clone, Debug, Serialize)]
+pub struct Metric {
+    /// Case name.
+    pub name: String,
+    /// What is measured.
+    pub metric: String,
+    /// Measured relative error (fraction).
+    pub value: f64,
+    /// Bound (fraction).
+    pub bound: f64,
+    /// value <= bound.
+    pub pass: bool,
+    /// Wall time of the case's run (s).
+    pub wall_seconds: f64,
+}
+
+/// A validation case: its name and the function that runs it with `--set` overrides.
+pub struct Case {
+    /// Case name (a built-in case of the same name is run).
+    pub name: &'static str,
+    /// Runs the case and returns its metrics (wall time filled in by the caller).
+    pub run: fn(&[String]) -> Result<Vec<(String, f64, f64)>>,
+}
+
+/// All validation cases.
+pub const CASES: &[Case] = &[
+    Case { name: "poiseuille", run: poiseuille },
+    Case { name: "couette", run: couette },
+    Case { name: "hydrostatic", run: hydrostatic },
+    Case { name: "dam_break", run: dam_break },
+];
+
+/// Runs one case and times it.
+pub fn run_case(case: &Case, overrides: &[String]) -> Result<Vec<Metric>> {
+    let start = Instant::now();
+    let rows = (case.run)(overrides).with_context(|| format!("validation case `{}`", case.name))?;
+    let wall = start.elapsed().as_secs_f64();
+    Ok(rows
+        .into_iter()
+        .map(|(metric, value, bound)| Metric { name: case.name.into(), metric, value, bound, pass: value <= bound, wall_seconds: wall })
+        .collect())
+}
+
+/// Runs the named cases (all when `names` is empty), prints the table, writes
+/// `out/validation.json`; true when every metric passes.
+pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Result<bool> {
+    let selected: Vec<&Case> = if names.is_empty() {
+        CASES.iter().collect()
+    } else {
+        names
+            .iter()
+            .map(|n| {
+                CASES.iter().find(|c| c.name == n).with_context(|| {
+                    format!("no validation case `{n}`; there are: {}", CASES.iter().map(|c| c.name).collect::<Vec<_>>().join(", "))
+                })
+            })
+            .collect::<Result<_>>()?
+    };
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    println!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
+    let mut all = Vec::new();
+    for case in selected {
+        let rows = match run_case(case, overrides) {
+            Ok(r) => r,
+            Err(e) => vec![Metric {
+                name: case.name.into(),
+                metric: format!("run failed: {e:#}"),
+                value: f64::INFINITY,
+                bound: 0.0,
+                pass: false,
+                wall_seconds: 0.0,
+            }],
+        };
+        for m in &rows {
+            println!(
+                "{:<12} {:<44} {:>10.5} {:>8.4} {:>5} {:>9.1}",
+                m.name,
+                m.metric,
+                m.value,
+                m.bound,
+                if m.pass { "yes" } else { "NO" },
+                m.wall_seconds
+            );
+        }
+        all.extend(rows);
+    }
+    #[derive(Serialize)]
+    struct Report<'a> {
+        cases: &'a [Metric],
+    }
+    let json = serde_json::to_string_pretty(&Report { cases: &all })?;
+    write_atomic(&out.join("validation.json"), json.as_bytes())?;
+    Ok(all.iter().all(|m| m.pass))
+}
+
+fn sim2(name: &str, overrides: &[String]) -> Result<Simulation<DVec2>> {
+    let scene = load(name, overrides)?;
+    match build(&scene).map_err(anyhow::Error::msg)? {
+        AnySimulation::D2(s) => Ok(s),
+        AnySimulation::D3(_) => bail!("{name}: expected a 2D case"),
+    }
+}
+
+fn fluid_of(sim: &Simulation<DVec2>) -> Result<crate::solver::fluid::FluidModel> {
+    sim.materials
+        .iter()
+        .map(|m| match &m.model {
+            MaterialModel::Fluid(f) => f.clone(),
+        })
+        .next()
+        .context("no fluid material")
+}
+
+/// RMS over the fluid particles of (v_x - v_ref(y)) / scale.
+fn rms_profile_error(sim: &Simulation<DVec2>, v_ref: &dyn Fn(f64) -> f64, scale: f64) -> f64 {
+    let p = &sim.particles;
+    let (mut sum, mut n) = (0.0, 0usize);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            let e = p.vel[i].x - v_ref(p.pos[i].y);
+            sum += e * e;
+            n += 1;
+        }
+    }
+    (sum / n.max(1) as f64).sqrt() / scale
+}
+
+/// Poiseuille: RMS(v - v_a)/v_max at t = 0.0225, 0.045, 0.1125, 0.225 s and at steady state.
+fn poiseuille(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
+    let mut sim = sim2("poiseuille", overrides)?;
+    let (f, l) = (sim.settings.gravity.x, 1e-3);
+    let nu = fluid_of(&sim)?.nu();
+    let vmax = f * l * l / (8.0 * nu);
+    let mut worst: f64 = 0.0;
+    let mut per_time = Vec::new();
+    for t in [0.0225, 0.045, 0.1125, 0.225, 1.0] {
+        sim.run_until(t)?;
+        let e = rms_profile_error(&sim, &|y| reference::poiseuille(y, sim.time, f, l, nu), vmax);
+        per_time.push(format!("{t}:{e:.4}"));
+        worst = worst.max(e);
+    }
+    Ok(vec![(format!("max RMS(v-v_a)/v_max over 5 times"), worst, 0.01)])
+}
+
+/// Couette: RMS(v - v_a)/V0 at t = 0.0225, 0.045, 0.1125 s and at steady state.
+fn couette(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
+    let mut sim = sim2("couette", overrides)?;
+    let l = 1e-3;
+    let v0 = sim.walls.iter().map(|w| w.velocity.x).fold(0.0, f64::max);
+    let nu = fluid_of(&sim)?.nu();
+    let mut worst: f64 = 0.0;
+    for t in [0.0225, 0.045, 0.1125, 1.0] {
+        sim.run_until(t)?;
+        let e = rms_profile_error(&sim, &|y| reference::couette(y, sim.time, v0, l, nu), v0);
+        worst = worst.max(e);
+    }
+    Ok(vec![(format!("max RMS(v-v_a)/V0 over 4 times"), worst, 0.01)])
+}
+
+/// Hydrostatic tank: pressures averaged over the last third of the run against the
+/// hydrostatic reference; the gap between water and walls.
+fn hydrostatic(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
+    let mut sim = sim2("hydrostatic", overrides)?;
+    let fluid = fluid_of(&sim)?;
+    let g = sim.settings.gravity.length();
+    let dx = sim.settings.dx;
+    let (depth, width) = (0.9, 2.0);
+    let end = load("hydrostatic", overrides)?.solver.end_time;
+    let t_avg = end * 2.0 / 3.0;
+    sim.run_until(t_avg)?;
+    let n = sim.particles.len();
+    let mut p_sum = vec![0.0; n];
+    let mut y_sum = vec![0.0; n];
+    let mut samples = 0usize;
+    while sim.time < end {
+        for _ in 0..10 {
+            sim.step()?;
+        }
+        let p = &sim.particles;
+        for i in 0..n {
+            let id = p.id[i] as usize;
+            p_sum[id] += p.pressure[i];
+            y_sum[id] += p.pos[i].y;
+        }
+        samples += 1;
+    }
+    let p = &sim.particles;
+    let rho_of_p = |pr: f64| fluid.density(pr);
+    let (mut num, mut den) = (0.0, 0.0);
+    let (mut bottom_sim, mut bottom_ref, mut bottom_n) = (0.0, 0.0, 0);
+    for i in 0..n {
+        if p.kind[i] != Kind::Fluid {
+            continue;
+        }
+        let id = p.id[i] as usize;
+        let (pm, ym) = (p_sum[id] / samples as f64, y_sum[id] / samples as f64);
+        let pr = reference::hydrostatic_pressure(ym, g, depth, &rho_of_p);
+        num += (pm - pr) * (pm - pr);
+        den += pr * pr;
+        if ym < dx {
+            bottom_sim += pm;
+            bottom_ref += pr;
+            bottom_n += 1;
+        }
+    }
+    let l2 = (num / den).sqrt();
+    let bottom = if bottom_n > 0 { (bottom_sim - bottom_ref).abs() / bottom_ref } else { f64::INFINITY };
+    // Gap: distance of the nearest fluid particle to each wall surface, minus the ideal dx/2.
+    let fluid_pos: Vec<DVec2> = (0..n).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos[i]).collect();
+    let min_y = fluid_pos.iter().map(|x| x.y).fold(f64::MAX, f64::min);
+    let min_x = fluid_pos.iter().map(|x| x.x).fold(f64::MAX, f64::min);
+    let max_x = fluid_pos.iter().map(|x| x.x).fold(f64::MIN, f64::max);
+    let gap = [min_y, min_x, width - max_x].iter().map(|d| d - 0.5 * dx).fold(0.0, f64::max) / dx;
+    Ok(vec![
+        ("bottom pressure, time-averaged".into(), bottom, 0.01),
+        ("L2 of p(y), time-averaged".into(), l2, 0.01),
+        ("widest water-wall gap beyond dx/2, in dx".into(), gap, 0.5),
+    ])
+}
+
+/// Dam break: surge front against Martin & Moyce (1952) and Koshizuka & Oka (1996) for T <= 2.5.
+fn dam_break(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
+    let mut sim = sim2("dam_break", overrides)?;
+    let a = 1.0;
+    let g = sim.settings.gravity.length();
+    let dx = sim.settings.dx;
+    let t_scale = (2.0 * g / a).sqrt();
+    let mut history: Vec<(f64, f64)> = Vec::new();
+    let front = |s: &Simulation<DVec2>| {
+        let p = &s.particles;
+        (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos[i].x).fold(f64::MIN, f64::max) + 0.5 * dx
+    };
+    history.push((0.0, front(&sim) / a));
+    while sim.time * t_scale < 2.6 {
+        sim.step()?;
+        history.push((sim.time * t_scale, front(&sim) / a));
+    }
+    let mut worst: f64 = 0.0;
+    for &(t, z) in reference::MARTIN_MOYCE.iter().chain(reference::KOSHIZUKA_OKA.iter()) {
+        if t > 0.0 && t <= 2.5 {
+            let zs = reference::interpolate(&history, t).context("front history too short")?;
+            worst = worst.max((zs - z).abs() / z);
+        }
+    }
+    Ok(vec![("max |Z-Z_exp|/Z_exp, T<=2.5 (MM 1952, KO 1996)".into(), worst, 0.05)])
+}

@@ -1,0 +1,111 @@
+//! Analytic and experimental references (../shared/data/validation.md).
+
+use std::f64::consts::PI;
+
+/// Start-up Poiseuille flow (Morris et al. 1997): plates at y = 0 and y = l, body force f,
+/// kinematic viscosity nu, fluid at rest at t = 0.
+pub fn poiseuille(y: f64, t: f64, f: f64, l: f64, nu: f64) -> f64 {
+    let mut v = f / (2.0 * nu) * y * (l - y);
+    for n in 0..200 {
+        let k = (2 * n + 1) as f64;
+        v -= 4.0 * f * l * l / (nu * PI.powi(3) * k.powi(3)) * (k * PI * y / l).sin() * (-k * k * PI * PI * nu * t / (l * l)).exp();
+    }
+    v
+}
+
+/// Start-up Couette flow (Morris et al. 1997): bottom plate at rest, top plate at y = l moving
+/// at v0 from t = 0.
+pub fn couette(y: f64, t: f64, v0: f64, l: f64, nu: f64) -> f64 {
+    let mut v = v0 * y / l;
+    for n in 1..400 {
+        let k = n as f64;
+        let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
+        v += 2.0 * v0 / (k * PI) * sign * (k * PI * y / l).sin() * (-nu * k * k * PI * PI * t / (l * l)).exp();
+    }
+    v
+}
+
+/// Hydrostatic pressure of a weakly compressible liquid column that holds the mass ρ0 H per
+/// unit area: dp/dy = -ρ(p) g from p(0) = ρ0 g H, integrated with RK4. (The incompressible
+/// limit is ρ0 g (H - y); the two differ by up to (g H/c0²)/2 relative.)
+pub fn hydrostatic_pressure(y: f64, g: f64, h: f64, rho_of_p: &dyn Fn(f64) -> f64) -> f64 {
+    let rho0 = rho_of_p(0.0);
+    let mut p = rho0 * g * h;
+    let n = 2000;
+    let dy = y / n as f64;
+    let f = |p: f64| -rho_of_p(p) * g;
+    for _ in 0..n {
+        let k1 = f(p);
+        let k2 = f(p + 0.5 * dy * k1);
+        let k3 = f(p + 0.5 * dy * k2);
+        let k4 = f(p + dy * k3);
+        p += dy / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    p
+}
+
+/// Martin & Moyce (1952), column height 2a: surge front Z/a against T = t sqrt(2g/a).
+pub const MARTIN_MOYCE: [(f64, f64); 10] = [
+    (0.849, 1.245),
+    (1.212, 1.443),
+    (1.602, 1.884),
+    (2.283, 2.689),
+    (2.950, 3.728),
+    (3.598, 4.528),
+    (3.905, 4.999),
+    (4.592, 5.841),
+    (4.961, 6.271),
+    (5.316, 6.717),
+];
+
+/// Koshizuka & Oka (1996): Z/L against t sqrt(2g/L).
+pub const KOSHIZUKA_OKA: [(f64, f64); 9] = [
+    (0.0, 1.000),
+    (0.381, 1.111),
+    (0.769, 1.252),
+    (1.153, 1.505),
+    (1.537, 1.892),
+    (1.935, 2.241),
+    (2.323, 2.615),
+    (2.719, 3.003),
+    (3.096, 3.624),
+];
+
+/// Linear interpolation in a table sorted by x.
+pub fn interpolate(table: &[(f64, f64)], x: f64) -> Option<f64> {
+    table.windows(2).find(|w| x >= w[0].0 && x <= w[1].0).map(|w| {
+        let s = (x - w[0].0) / (w[1].0 - w[0].0);
+        w[0].1 + s * (w[1].1 - w[0].1)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poiseuille_matches_the_published_centre_line_fractions() {
+        let (f, l, nu) = (2e-4, 1e-3, 1e-6);
+        let vmax = f * l * l / (8.0 * nu);
+        for (t, frac) in [(0.0225, 0.179), (0.045, 0.339), (0.1125, 0.660), (0.225, 0.888)] {
+            let v = poiseuille(l / 2.0, t, f, l, nu) / vmax;
+            assert!((v - frac).abs() < 0.002, "t = {t}: {v} vs {frac}");
+        }
+        assert!(poiseuille(l / 2.0, 0.0, f, l, nu).abs() < 1e-3 * vmax);
+    }
+
+    #[test]
+    fn couette_matches_the_published_mid_plane_fractions() {
+        let (v0, l, nu) = (2.5e-5, 1e-3, 1e-6);
+        for (t, frac) in [(0.0225, 0.018), (0.045, 0.096), (0.1125, 0.290)] {
+            let v = couette(l / 2.0, t, v0, l, nu) / v0;
+            assert!((v - frac).abs() < 0.002, "t = {t}: {v} vs {frac}");
+        }
+    }
+
+    #[test]
+    fn incompressible_hydrostatics_is_linear() {
+        let p = hydrostatic_pressure(0.3, 9.81, 0.9, &|_| 1000.0);
+        assert!((p - 1000.0 * 9.81 * 0.6).abs() < 1e-9);
+    }
+}
