@@ -1,8 +1,162 @@
-//! Throughput benchmarks.
-use anyhow::Result;
-use std::path::Path;
+//! `tanah bench`: throughput in particle-steps per second (all particles, walls included,
+//! times steps, over wall-clock seconds) of the built-in scenes at several sizes, on one
+//! thread and on all cores. Each figure is the median of three timed blocks after a warm-up.
 
-/// Runs the throughput benchmark.
-pub fn run_bench(_out: &Path, _steps: u64) -> Result<()> {
-    anyhow::bail!("not yet")
+use crate::case::{AnySimulation, build, load};
+use crate::output::write_atomic;
+use crate::with_sim;
+use anyhow::{Context, Result};
+use serde::Serialize;
+use std::path::Path;
+use std::time::Instant;
+
+/// One measured configuration.
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchRun {
+    /// Built-in case.
+    pub case: String,
+    /// Spatial dimension.
+    pub dimension: usize,
+    /// Particle spacing used.
+    pub dx: f64,
+    /// All particles.
+    pub particles: usize,
+    /// Threads.
+    pub threads: usize,
+    /// Steps per timed block.
+    pub steps: u64,
+    /// Median wall seconds of a block.
+    pub wall_seconds: f64,
+    /// particles x steps / seconds (median block).
+    pub particle_steps_per_second: f64,
+}
+
+/// A benchmark scene: a built-in case scaled to about `target` particles.
+struct Target {
+    case: &'static str,
+    target: usize,
+}
+
+const TARGETS: &[Target] = &[
+    Target {
+        case: "dam_break",
+        target: 10_000,
+    },
+    Target {
+        case: "dam_break",
+        target: 21_000,
+    },
+    Target {
+        case: "dam_break",
+        target: 40_000,
+    },
+    Target {
+        case: "dam_break",
+        target: 160_000,
+    },
+    Target {
+        case: "dam_break_3d",
+        target: 50_000,
+    },
+];
+
+fn count(case: &str, dx: f64) -> Result<(usize, usize)> {
+    let scene = load(case, &[format!("solver.dx={dx}")])?;
+    let sim = build(&scene).map_err(anyhow::Error::msg)?;
+    Ok((with_sim!(&sim, s => s.particles.len()), scene.dimension))
+}
+
+/// The spacing that gives about `target` particles (two corrections of dx ∝ N^(-1/D)).
+fn spacing_for(case: &str, target: usize) -> Result<f64> {
+    let mut dx = load(case, &[])?.solver.dx;
+    for _ in 0..3 {
+        let (n, dim) = count(case, dx)?;
+        dx *= (n as f64 / target as f64).powf(1.0 / dim as f64);
+    }
+    Ok(dx)
+}
+
+fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> {
+    let scene = load(case, &[format!("solver.dx={dx}")])?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    pool.install(|| {
+        let mut sim: AnySimulation = build(&scene).map_err(anyhow::Error::msg)?;
+        let n = with_sim!(&sim, s => s.particles.len());
+        let mut blocks = Vec::new();
+        with_sim!(&mut sim, s => {
+            for _ in 0..5 {
+                s.step()?;
+            }
+            for _ in 0..3 {
+                let t0 = Instant::now();
+                for _ in 0..steps {
+                    s.step()?;
+                }
+                blocks.push(t0.elapsed().as_secs_f64());
+            }
+        });
+        blocks.sort_by(f64::total_cmp);
+        let median = blocks[1];
+        Ok(BenchRun {
+            case: case.to_string(),
+            dimension: scene.dimension,
+            dx,
+            particles: n,
+            threads,
+            steps,
+            wall_seconds: median,
+            particle_steps_per_second: n as f64 * steps as f64 / median,
+        })
+    })
+}
+
+/// Runs every benchmark scene on one thread and on all cores; prints a table and writes
+/// `out/bench.json`.
+pub fn run_bench(out: &Path, steps: u64) -> Result<Vec<BenchRun>> {
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let all = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let mut threads = vec![1];
+    if all > 1 {
+        threads.push(all);
+    }
+    println!(
+        "{:<14} {:>3} {:>9} {:>10} {:>7} {:>7} {:>9} {:>14}",
+        "case", "dim", "dx", "particles", "threads", "steps", "median s", "particle-steps/s"
+    );
+    let mut runs = Vec::new();
+    for t in TARGETS {
+        let dx = spacing_for(t.case, t.target)?;
+        for &th in &threads {
+            let steps =
+                (steps as f64 * (40_000.0 / t.target as f64).clamp(0.25, 4.0)).ceil() as u64;
+            let r = measure(t.case, dx, th, steps)?;
+            println!(
+                "{:<14} {:>3} {:>9.5} {:>10} {:>7} {:>7} {:>9.3} {:>14.3e}",
+                r.case,
+                r.dimension,
+                r.dx,
+                r.particles,
+                r.threads,
+                r.steps,
+                r.wall_seconds,
+                r.particle_steps_per_second
+            );
+            runs.push(r);
+        }
+    }
+    #[derive(Serialize)]
+    struct Report<'a> {
+        cores: usize,
+        runs: &'a [BenchRun],
+    }
+    let json = serde_json::to_string_pretty(&Report {
+        cores: all,
+        runs: &runs,
+    })?;
+    write_atomic(&out.join("bench.json"), json.as_bytes())?;
+    Ok(runs)
 }

@@ -42,12 +42,24 @@ pub fn build(scene: &Scene) -> Result<AnySimulation, String> {
 }
 
 fn vec_or_zero<V: Vector>(v: &[f64]) -> V {
-    if v.is_empty() { V::ZERO } else { V::from_slice(v) }
+    if v.is_empty() {
+        V::ZERO
+    } else {
+        V::from_slice(v)
+    }
 }
 
 /// Lattice points of a box: round(L/dx) per axis, half a spacing inside `min`; the index
 /// range can be widened by `pad` layers on each side (`top_pad` on the last axis's top).
-fn lattice(dim: usize, min: &[f64], max: &[f64], dx: f64, pad: i64, top_pad: i64, mut f: impl FnMut([f64; 3], [bool; 3])) {
+fn lattice(
+    dim: usize,
+    min: &[f64],
+    max: &[f64],
+    dx: f64,
+    pad: i64,
+    top_pad: i64,
+    mut f: impl FnMut([f64; 3], [bool; 3]),
+) {
     let mut n = [1i64; 3];
     for a in 0..dim {
         n[a] = ((max[a] - min[a]) / dx).round().max(1.0) as i64;
@@ -86,11 +98,19 @@ fn shape_points(dim: usize, shape: &Shape, dx: f64, layers: usize) -> Vec<[f64; 
         Shape::Box { min, max } => lattice(dim, min, max, dx, 0, 0, |p, _| out.push(p)),
         Shape::Container { min, max, open_top } => {
             let l = layers as i64;
-            lattice(dim, min, max, dx, l, if *open_top { 0 } else { l }, |p, inside| {
-                if !inside[..dim].iter().all(|&b| b) {
-                    out.push(p);
-                }
-            })
+            lattice(
+                dim,
+                min,
+                max,
+                dx,
+                l,
+                if *open_top { 0 } else { l },
+                |p, inside| {
+                    if !inside[..dim].iter().all(|&b| b) {
+                        out.push(p);
+                    }
+                },
+            )
         }
     }
     out
@@ -104,7 +124,11 @@ fn contains(dim: usize, shape: &Shape, p: &[f64; 3], dx: f64, layers: usize) -> 
             let t = layers as f64 * dx;
             let inner = (0..dim).all(|a| p[a] > min[a] && p[a] < max[a]);
             let outer = (0..dim).all(|a| {
-                let top = if a == dim - 1 && *open_top { max[a] } else { max[a] + t };
+                let top = if a == dim - 1 && *open_top {
+                    max[a]
+                } else {
+                    max[a] + t
+                };
                 p[a] > min[a] - t && p[a] < top
             });
             outer && !inner
@@ -143,9 +167,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         .collect();
     let wall_density = materials
         .iter()
-        .find_map(|m| match &m.model {
-            MaterialModel::Fluid(f) => Some(f.rho0),
-        })
+        .find_map(|m| m.fluid().map(|f| f.rho0))
         .unwrap_or(1000.0);
 
     let mut particles = Particles::<V>::default();
@@ -162,20 +184,36 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
             if taken.iter().any(|(s, l)| contains(dim, s, &p, dx, *l)) {
                 continue;
             }
-            particles.push(Kind::Wall, k as u16, V::from_slice(&p), vel, wall_density, wall_density * volume);
+            particles.push(
+                Kind::Wall,
+                k as u16,
+                V::from_slice(&p),
+                vel,
+                wall_density,
+                wall_density * volume,
+            );
         }
         taken.push((&w.shape, layers));
         walls.push(WallModel {
-            name: if w.name.is_empty() { format!("wall{k}") } else { w.name.clone() },
+            name: if w.name.is_empty() {
+                format!("wall{k}")
+            } else {
+                w.name.clone()
+            },
             velocity: vel,
             slip: w.slip,
         });
         if particles.len() > MAX_PARTICLES {
-            return Err(format!("more than {MAX_PARTICLES} particles: increase solver.dx"));
+            return Err(format!(
+                "more than {MAX_PARTICLES} particles: increase solver.dx"
+            ));
         }
     }
     for (k, r) in scene.regions.iter().enumerate() {
-        let mat = names.iter().position(|n| **n == r.material).expect("checked by the loader");
+        let mat = names
+            .iter()
+            .position(|n| **n == r.material)
+            .expect("checked by the loader");
         let vel: V = vec_or_zero(&r.velocity);
         let top = match &r.shape {
             Shape::Box { max, .. } | Shape::Container { max, .. } => max[dim - 1],
@@ -186,45 +224,85 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
                 continue;
             }
             let rho = match &materials[mat].model {
-                MaterialModel::Fluid(f) if r.hydrostatic => f.density(f.rho0 * g_abs * (top - p[dim - 1])),
+                MaterialModel::Fluid(f) if r.hydrostatic => {
+                    f.density(f.rho0 * g_abs * (top - p[dim - 1]))
+                }
                 MaterialModel::Fluid(f) => f.rho0,
             };
-            particles.push(Kind::Fluid, mat as u16, V::from_slice(&p), vel, rho, rho * volume);
+            particles.push(
+                Kind::Fluid,
+                mat as u16,
+                V::from_slice(&p),
+                vel,
+                rho,
+                rho * volume,
+            );
         }
         if particles.len() == before {
-            return Err(format!("regions[{k}] holds no particles (inside walls or earlier regions, or smaller than dx = {dx})"));
+            return Err(format!(
+                "regions[{k}] holds no particles (inside walls or earlier regions, or smaller than dx = {dx})"
+            ));
         }
         taken.push((&r.shape, 0));
         if particles.len() > MAX_PARTICLES {
-            return Err(format!("more than {MAX_PARTICLES} particles: increase solver.dx"));
+            return Err(format!(
+                "more than {MAX_PARTICLES} particles: increase solver.dx"
+            ));
         }
     }
 
     // The simulation box: the given domain, or the particles' bounding box enlarged by half
     // its size on each side.
+    // The domain holds the free particles: the given box, or their bounding box enlarged by
+    // half its size on each side. The grid also covers the walls, which may lie outside it.
+    let mut periodic = [false; 3];
+    for (a, &p) in scene.domain.periodic.iter().enumerate() {
+        periodic[a] = p;
+    }
+    let bbox = |free: bool, a: usize| {
+        particles
+            .pos
+            .iter()
+            .zip(&particles.kind)
+            .filter(|(_, k)| k.is_free() == free)
+            .fold((f64::MAX, f64::MIN), |(mn, mx), (x, _)| (mn.min(x.get(a)), mx.max(x.get(a))))
+    };
     let mut lo = [0.0f64; 3];
     let mut hi = [0.0f64; 3];
+    let mut grid_lo = [0.0f64; 3];
+    let mut grid_hi = [0.0f64; 3];
     for a in 0..dim {
-        let (mn, mx) = particles.pos.iter().fold((f64::MAX, f64::MIN), |(mn, mx), x| (mn.min(x.get(a)), mx.max(x.get(a))));
+        let (mn, mx) = bbox(true, a);
         let ext = (mx - mn).max(dx);
         lo[a] = scene.domain.min.as_ref().map_or(mn - 0.5 * ext, |m| m[a]);
         hi[a] = scene.domain.max.as_ref().map_or(mx + 0.5 * ext, |m| m[a]);
         if mn < lo[a] || mx >= hi[a] {
             return Err(format!(
-                "domain: particles reach [{mn}, {mx}] on axis {a}, outside domain.min/max [{}, {}]",
+                "domain: the regions reach [{mn}, {mx}] on axis {a}, outside domain.min/max [{}, {}]",
                 lo[a], hi[a]
             ));
         }
+        let (wmn, wmx) = bbox(false, a);
+        if periodic[a] {
+            if wmn < lo[a] || wmx >= hi[a] {
+                return Err(format!("domain: walls reach [{wmn}, {wmx}] on the periodic axis {a}, outside its period [{}, {}]", lo[a], hi[a]));
+            }
+            grid_lo[a] = lo[a];
+            grid_hi[a] = hi[a];
+        } else {
+            grid_lo[a] = lo[a].min(wmn - dx);
+            grid_hi[a] = hi[a].max(wmx + dx);
+        }
     }
-    let mut periodic = [false; 3];
-    for (a, &p) in scene.domain.periodic.iter().enumerate() {
-        periodic[a] = p;
-    }
-    let grid = Grid::new(dim, lo, hi, periodic, kernel.support);
+    let grid = Grid::new(dim, grid_lo, grid_hi, periodic, kernel.support);
     let settings = Settings {
         dx,
         scheme: sv.scheme,
-        euler_every: if sv.scheme == Scheme::Verlet { sv.euler_every } else { 0 },
+        euler_every: if sv.scheme == Scheme::Verlet {
+            sv.euler_every
+        } else {
+            0
+        },
         cfl: sv.cfl,
         fixed_dt: sv.dt,
         gravity,
@@ -234,6 +312,10 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         density_diffusion: sv.density_diffusion,
         continuity: sv.continuity,
         dt_collapse: 1e-4,
+        domain_min: lo,
+        domain_max: hi,
     };
-    Ok(Simulation::new(particles, grid, kernel, materials, walls, settings))
+    Ok(Simulation::new(
+        particles, grid, kernel, materials, walls, settings,
+    ))
 }

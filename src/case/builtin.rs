@@ -16,7 +16,13 @@ macro_rules! cases {
     };
 }
 
-static ALL: &[Builtin] = cases!["dam_break", "dam_break_3d", "hydrostatic", "poiseuille", "couette"];
+static ALL: &[Builtin] = cases![
+    "dam_break",
+    "dam_break_3d",
+    "hydrostatic",
+    "poiseuille",
+    "couette"
+];
 
 /// Every built-in case.
 pub fn all() -> &'static [Builtin] {

@@ -54,17 +54,27 @@ pub fn find_case(case: &str) -> Result<CaseSource, CaseError> {
             line: None,
             message: format!("cannot read the file: {e}"),
         })?;
-        return Ok(CaseSource { file: case.to_string(), text });
+        return Ok(CaseSource {
+            file: case.to_string(),
+            text,
+        });
     }
     match builtin::get(case) {
-        Some(b) => Ok(CaseSource { file: format!("cases/{}.toml", b.name), text: b.text.to_string() }),
+        Some(b) => Ok(CaseSource {
+            file: format!("cases/{}.toml", b.name),
+            text: b.text.to_string(),
+        }),
         None => Err(CaseError {
             file: case.to_string(),
             path: String::new(),
             line: None,
             message: format!(
                 "no such file and no built-in case of that name; built-in cases: {}",
-                builtin::all().iter().map(|b| b.name).collect::<Vec<_>>().join(", ")
+                builtin::all()
+                    .iter()
+                    .map(|b| b.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
         }),
     }
@@ -110,8 +120,13 @@ pub fn load(case: &str, overrides: &[String]) -> Result<Scene, CaseError> {
 /// `regions`). The value is read as TOML (number, boolean, array, inline table, quoted
 /// string); anything else is taken as a bare string.
 fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
-    let (key, raw) = spec.split_once('=').ok_or_else(|| format!("--set `{spec}`: expected KEY=VALUE"))?;
-    let value: Value = raw.trim().parse().unwrap_or_else(|_| Value::from(raw.trim()));
+    let (key, raw) = spec
+        .split_once('=')
+        .ok_or_else(|| format!("--set `{spec}`: expected KEY=VALUE"))?;
+    let value: Value = raw
+        .trim()
+        .parse()
+        .unwrap_or_else(|_| Value::from(raw.trim()));
     let parts: Vec<&str> = key.trim().split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
         return Err(format!("--set `{spec}`: empty key segment"));
@@ -125,14 +140,22 @@ fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
             table.insert(part, Item::Table(toml_edit::Table::new()));
         }
         let here = parts[..=k].join(".");
-        let item = table.get_mut(part).ok_or_else(|| format!("--set `{spec}`: there is no `{here}`"))?;
+        let item = table
+            .get_mut(part)
+            .ok_or_else(|| format!("--set `{spec}`: there is no `{here}`"))?;
         if let Some(idx) = index {
-            let arr = item.as_array_of_tables_mut().ok_or_else(|| format!("--set `{spec}`: `{here}` is not a list of tables"))?;
+            let arr = item
+                .as_array_of_tables_mut()
+                .ok_or_else(|| format!("--set `{spec}`: `{here}` is not a list of tables"))?;
             let len = arr.len();
-            table = arr.get_mut(idx).ok_or_else(|| format!("--set `{spec}`: index {idx} is out of range (`{here}` has {len} entries)"))?;
+            table = arr.get_mut(idx).ok_or_else(|| {
+                format!("--set `{spec}`: index {idx} is out of range (`{here}` has {len} entries)")
+            })?;
             k += 2;
         } else {
-            table = item.as_table_like_mut().ok_or_else(|| format!("--set `{spec}`: `{here}` is not a table"))?;
+            table = item
+                .as_table_like_mut()
+                .ok_or_else(|| format!("--set `{spec}`: `{here}` is not a table"))?;
             k += 1;
         }
     }
@@ -145,7 +168,11 @@ fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
 
 /// 1-based line of a byte offset.
 fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
+    text[..offset.min(text.len())]
+        .bytes()
+        .filter(|&b| b == b'\n')
+        .count()
+        + 1
 }
 
 /// Line of the key at a path like `regions[1].shape.min` (the deepest part found).
@@ -158,11 +185,15 @@ fn line_of_path(text: &str, path: &str) -> Option<usize> {
             Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
             None => (seg, None),
         };
-        let Some((key, item)) = table.get_key_value(name) else { break };
+        let Some((key, item)) = table.get_key_value(name) else {
+            break;
+        };
         span = key.span().or(span);
         match index {
             Some(i) => {
-                let Some(t) = item.as_array_of_tables().and_then(|a| a.get(i)) else { break };
+                let Some(t) = item.as_array_of_tables().and_then(|a| a.get(i)) else {
+                    break;
+                };
                 span = t.span().or(span);
                 table = t;
             }
@@ -178,18 +209,32 @@ fn line_of_path(text: &str, path: &str) -> Option<usize> {
 type Check = Result<(), (String, String)>;
 
 fn positive(path: &str, v: f64) -> Check {
-    if v.is_finite() && v > 0.0 { Ok(()) } else { Err((path.into(), format!("is {v}; must be a finite number > 0"))) }
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {v}; must be a finite number > 0")))
+    }
 }
 
 fn non_negative(path: &str, v: f64) -> Check {
-    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err((path.into(), format!("is {v}; must be a finite number >= 0"))) }
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {v}; must be a finite number >= 0")))
+    }
 }
 
 fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
     if (allow_empty && v.is_empty()) || (v.len() == dim && v.iter().all(|x| x.is_finite())) {
         Ok(())
     } else {
-        Err((path.into(), format!("has {} components {v:?}; must be {dim} finite numbers (dimension = {dim})", v.len())))
+        Err((
+            path.into(),
+            format!(
+                "has {} components {v:?}; must be {dim} finite numbers (dimension = {dim})",
+                v.len()
+            ),
+        ))
     }
 }
 
@@ -201,7 +246,13 @@ fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
     vector(&format!("{path}.max"), max, dim, false)?;
     for a in 0..dim {
         if max[a] <= min[a] {
-            return Err((format!("{path}.max"), format!("must be greater than min on every axis (axis {a}: {} <= {})", max[a], min[a])));
+            return Err((
+                format!("{path}.max"),
+                format!(
+                    "must be greater than min on every axis (axis {a}: {} <= {})",
+                    max[a], min[a]
+                ),
+            ));
         }
     }
     Ok(())
@@ -214,15 +265,24 @@ fn check(s: &Scene) -> Check {
         return Err(("dimension".into(), format!("is {dim}; must be 2 or 3")));
     }
     if s.name.trim().is_empty() || s.name.contains(['/', '\\']) {
-        return Err(("name".into(), "must be a non-empty name without path separators".into()));
+        return Err((
+            "name".into(),
+            "must be a non-empty name without path separators".into(),
+        ));
     }
     let sv = &s.solver;
     positive("solver.dx", sv.dx)?;
     if !(sv.h_factor >= 0.5 && sv.h_factor <= 3.0) {
-        return Err(("solver.h_factor".into(), format!("is {}; must be in [0.5, 3]", sv.h_factor)));
+        return Err((
+            "solver.h_factor".into(),
+            format!("is {}; must be in [0.5, 3]", sv.h_factor),
+        ));
     }
     if !(sv.cfl > 0.0 && sv.cfl <= 1.0) {
-        return Err(("solver.cfl".into(), format!("is {}; must be in (0, 1]", sv.cfl)));
+        return Err((
+            "solver.cfl".into(),
+            format!("is {}; must be in (0, 1]", sv.cfl),
+        ));
     }
     if let Some(dt) = sv.dt {
         positive("solver.dt", dt)?;
@@ -231,14 +291,23 @@ fn check(s: &Scene) -> Check {
     vector("solver.gravity", &sv.gravity, dim, true)?;
     non_negative("solver.gravity_ramp", sv.gravity_ramp)?;
     if !(sv.xsph >= 0.0 && sv.xsph <= 1.0) {
-        return Err(("solver.xsph".into(), format!("is {}; must be in [0, 1]", sv.xsph)));
+        return Err((
+            "solver.xsph".into(),
+            format!("is {}; must be in [0, 1]", sv.xsph),
+        ));
     }
     if !(sv.density_diffusion >= 0.0 && sv.density_diffusion <= 1.0) {
-        return Err(("solver.density_diffusion".into(), format!("is {}; must be in [0, 1]", sv.density_diffusion)));
+        return Err((
+            "solver.density_diffusion".into(),
+            format!("is {}; must be in [0, 1]", sv.density_diffusion),
+        ));
     }
     non_negative("output.interval", s.output.interval)?;
     if !s.domain.periodic.is_empty() && s.domain.periodic.len() != dim {
-        return Err(("domain.periodic".into(), format!("has {} entries; must have {dim}", s.domain.periodic.len())));
+        return Err((
+            "domain.periodic".into(),
+            format!("has {} entries; must have {dim}", s.domain.periodic.len()),
+        ));
     }
     if let Some(m) = &s.domain.min {
         vector("domain.min", m, dim, false)?;
@@ -249,7 +318,10 @@ fn check(s: &Scene) -> Check {
     if let (Some(lo), Some(hi)) = (&s.domain.min, &s.domain.max) {
         for a in 0..dim {
             if hi[a] <= lo[a] {
-                return Err(("domain.max".into(), format!("must be greater than domain.min on axis {a}")));
+                return Err((
+                    "domain.max".into(),
+                    format!("must be greater than domain.min on axis {a}"),
+                ));
             }
         }
     }
@@ -257,12 +329,19 @@ fn check(s: &Scene) -> Check {
     for (a, &p) in s.domain.periodic.iter().enumerate() {
         if p {
             let (Some(lo), Some(hi)) = (&s.domain.min, &s.domain.max) else {
-                return Err(("domain.periodic".into(), "a periodic axis needs domain.min and domain.max".into()));
+                return Err((
+                    "domain.periodic".into(),
+                    "a periodic axis needs domain.min and domain.max".into(),
+                ));
             };
             if hi[a] - lo[a] < 3.0 * support {
                 return Err((
                     "domain.max".into(),
-                    format!("the periodic length on axis {a} is {}; must be at least three kernel supports ({})", hi[a] - lo[a], 3.0 * support),
+                    format!(
+                        "the periodic length on axis {a} is {}; must be at least three kernel supports ({})",
+                        hi[a] - lo[a],
+                        3.0 * support
+                    ),
                 ));
             }
         }
@@ -275,7 +354,12 @@ fn check(s: &Scene) -> Check {
         positive(&format!("{p}.density"), m.density)?;
         match m.kind {
             MaterialType::Fluid => {
-                let c = m.sound_speed.ok_or_else(|| (format!("{p}.sound_speed"), "is required for type = \"fluid\" (m/s, > 0)".to_string()))?;
+                let c = m.sound_speed.ok_or_else(|| {
+                    (
+                        format!("{p}.sound_speed"),
+                        "is required for type = \"fluid\" (m/s, > 0)".to_string(),
+                    )
+                })?;
                 positive(&format!("{p}.sound_speed"), c)?;
                 non_negative(&format!("{p}.viscosity"), m.viscosity.unwrap_or(0.0))?;
                 non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
@@ -284,18 +368,28 @@ fn check(s: &Scene) -> Check {
         }
     }
     if s.regions.is_empty() {
-        return Err(("regions".into(), "at least one region of particles is needed".into()));
+        return Err((
+            "regions".into(),
+            "at least one region of particles is needed".into(),
+        ));
     }
     for (k, r) in s.regions.iter().enumerate() {
         let p = format!("regions[{k}]");
         if !s.materials.contains_key(&r.material) {
             return Err((
                 format!("{p}.material"),
-                format!("`{}` is not a material of this case; materials: {}", r.material, s.materials.keys().cloned().collect::<Vec<_>>().join(", ")),
+                format!(
+                    "`{}` is not a material of this case; materials: {}",
+                    r.material,
+                    s.materials.keys().cloned().collect::<Vec<_>>().join(", ")
+                ),
             ));
         }
         if matches!(r.shape, Shape::Container { .. }) {
-            return Err((format!("{p}.shape.type"), "a region must be a \"box\" (\"container\" is for walls)".into()));
+            return Err((
+                format!("{p}.shape.type"),
+                "a region must be a \"box\" (\"container\" is for walls)".into(),
+            ));
         }
         check_shape(&format!("{p}.shape"), &r.shape, dim)?;
         vector(&format!("{p}.velocity"), &r.velocity, dim, true)?;
@@ -304,10 +398,10 @@ fn check(s: &Scene) -> Check {
         let p = format!("walls[{k}]");
         check_shape(&format!("{p}.shape"), &w.shape, dim)?;
         vector(&format!("{p}.velocity"), &w.velocity, dim, true)?;
-        if let Some(l) = w.layers {
-            if !(1..=20).contains(&l) {
-                return Err((format!("{p}.layers"), format!("is {l}; must be in 1..=20")));
-            }
+        if let Some(l) = w.layers
+            && !(1..=20).contains(&l)
+        {
+            return Err((format!("{p}.layers"), format!("is {l}; must be in 1..=20")));
         }
     }
     Ok(())

@@ -122,7 +122,9 @@ pub struct OutputSpec {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        OutputSpec { interval: default_interval() }
+        OutputSpec {
+            interval: default_interval(),
+        }
     }
 }
 

@@ -13,16 +13,44 @@ pub fn snapshot<V: Vector>(sim: &Simulation<V>) -> Snapshot {
     let scalar = |f: &dyn Fn(usize) -> f64| order.iter().map(|&i| f(i)).collect::<Vec<_>>();
     let int = |f: &dyn Fn(usize) -> i32| order.iter().map(|&i| f(i)).collect::<Vec<_>>();
     let fields = vec![
-        Field { name: "velocity".into(), data: FieldData::Vector(vec3(&|i| p.vel[i])) },
-        Field { name: "displacement".into(), data: FieldData::Vector(vec3(&|i| p.pos[i] - p.pos0[i])) },
-        Field { name: "pressure".into(), data: FieldData::Scalar(scalar(&|i| p.pressure[i])) },
-        Field { name: "density".into(), data: FieldData::Scalar(scalar(&|i| p.rho[i])) },
+        Field {
+            name: "velocity".into(),
+            data: FieldData::Vector(vec3(&|i| p.vel[i])),
+        },
+        Field {
+            name: "displacement".into(),
+            data: FieldData::Vector(vec3(&|i| p.pos[i] - p.pos0[i])),
+        },
+        Field {
+            name: "pressure".into(),
+            data: FieldData::Scalar(scalar(&|i| p.pressure[i])),
+        },
+        Field {
+            name: "density".into(),
+            data: FieldData::Scalar(scalar(&|i| p.rho[i])),
+        },
         Field {
             name: "material".into(),
-            data: FieldData::Int(int(&|i| if p.kind[i].is_free() { p.group[i] as i32 } else { -1 - p.group[i] as i32 })),
+            data: FieldData::Int(int(&|i| {
+                if p.kind[i].is_free() {
+                    p.group[i] as i32
+                } else {
+                    -1 - p.group[i] as i32
+                }
+            })),
         },
-        Field { name: "kind".into(), data: FieldData::Int(int(&|i| p.kind[i] as i32)) },
-        Field { name: "id".into(), data: FieldData::Int(int(&|i| p.id[i] as i32)) },
+        Field {
+            name: "kind".into(),
+            data: FieldData::Int(int(&|i| p.kind[i] as i32)),
+        },
+        Field {
+            name: "id".into(),
+            data: FieldData::Int(int(&|i| p.id[i] as i32)),
+        },
     ];
-    Snapshot { time: sim.time, positions: vec3(&|i| p.pos[i]), fields }
+    Snapshot {
+        time: sim.time,
+        positions: vec3(&|i| p.pos[i]),
+        fields,
+    }
 }

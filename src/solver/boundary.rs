@@ -56,7 +56,16 @@ pub fn interpolate_walls<V: Vector>(
     gravity: V,
     inputs: &mut PairInputs,
 ) {
-    let Particles { kind, group, pos, vel, rho, pressure, visc_vel, .. } = p;
+    let Particles {
+        kind,
+        group,
+        pos,
+        vel,
+        rho,
+        pressure,
+        visc_vel,
+        ..
+    } = p;
     let (kind, group, pos, vel) = (&*kind, &*group, &*pos, &*vel);
     let pres_in: &[f64] = pressure;
     let rho_in: &[f64] = rho;

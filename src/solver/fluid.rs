@@ -139,8 +139,21 @@ pub fn fluid_rates<V: Vector>(
     models: &[FluidModel],
     pass: &FluidPass<V>,
 ) {
-    let Particles { kind, group, pos, vel, rho, mass, acc, drho, visc_vel, xsph, .. } = p;
-    let (kind, group, pos, vel, rho, mass, visc_vel) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel);
+    let Particles {
+        kind,
+        group,
+        pos,
+        vel,
+        rho,
+        mass,
+        acc,
+        drho,
+        visc_vel,
+        xsph,
+        ..
+    } = p;
+    let (kind, group, pos, vel, rho, mass, visc_vel) =
+        (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel);
     let h = pass.kernel.h;
     let eta2 = 0.01 * h * h;
     acc.par_iter_mut()
@@ -153,7 +166,14 @@ pub fn fluid_rates<V: Vector>(
                 return;
             }
             let m = &models[group[i] as usize];
-            let (vi, rhoi, pri, ci, mui, vvi) = (vel[i], rho[i], inputs.p_rho2[i], inputs.cs[i], inputs.mu[i], visc_vel[i]);
+            let (vi, rhoi, pri, ci, mui, vvi) = (
+                vel[i],
+                rho[i],
+                inputs.p_rho2[i],
+                inputs.cs[i],
+                inputs.mu[i],
+                visc_vel[i],
+            );
             let mut a = V::ZERO;
             let mut d = 0.0;
             let mut xs = V::ZERO;
@@ -201,7 +221,11 @@ pub fn fluid_rates<V: Vector>(
 
 /// Shepard density filter: ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij over the fluid particles
 /// (self included). The correction is added to both time levels of the integrator.
-pub fn shepard_filter<V: Vector>(p: &mut Particles<V>, grid: &super::neighbours::Grid, kernel: &Kernel) {
+pub fn shepard_filter<V: Vector>(
+    p: &mut Particles<V>,
+    grid: &super::neighbours::Grid,
+    kernel: &Kernel,
+) {
     let (kind, pos, rho, mass) = (&p.kind, &p.pos, &p.rho, &p.mass);
     let w0 = kernel.w(0.0);
     let delta: Vec<f64> = (0..p.len())
@@ -234,7 +258,14 @@ mod tests {
     use super::*;
 
     fn water(eos: EosKind) -> FluidModel {
-        FluidModel { rho0: 1000.0, c0: 20.0, eos, mu: 1e-3, alpha: 0.0, beta: 0.0 }
+        FluidModel {
+            rho0: 1000.0,
+            c0: 20.0,
+            eos,
+            mu: 1e-3,
+            alpha: 0.0,
+            beta: 0.0,
+        }
     }
 
     #[test]

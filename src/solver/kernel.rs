@@ -64,9 +64,7 @@ impl KernelKind {
             (KernelKind::WendlandC2, 2) => 7.0 / (4.0 * PI),
             (KernelKind::WendlandC2, _) => 21.0 / (16.0 * PI),
             (KernelKind::Gaussian, 2) => 1.0 / (PI * (1.0 - e9)),
-            (KernelKind::Gaussian, _) => {
-                1.0 / (4.0 * PI * (PI.sqrt() / 4.0 * ERF3 - 1.5 * e9))
-            }
+            (KernelKind::Gaussian, _) => 1.0 / (4.0 * PI * (PI.sqrt() / 4.0 * ERF3 - 1.5 * e9)),
             (KernelKind::QuinticSpline, 2) => 7.0 / (478.0 * PI),
             (KernelKind::QuinticSpline, _) => 1.0 / (120.0 * PI),
         }
@@ -227,11 +225,19 @@ mod tests {
         let range = -n..=n;
         for i in range.clone() {
             for j in range.clone() {
-                let zs: Vec<i64> = if dim == 3 { range.clone().collect() } else { vec![0] };
+                let zs: Vec<i64> = if dim == 3 {
+                    range.clone().collect()
+                } else {
+                    vec![0]
+                };
                 for kz in zs {
                     let x = i as f64 * dx + offset;
                     let y = j as f64 * dx + offset * 0.5;
-                    let z = if dim == 3 { kz as f64 * dx + offset * 0.25 } else { 0.0 };
+                    let z = if dim == 3 {
+                        kz as f64 * dx + offset * 0.25
+                    } else {
+                        0.0
+                    };
                     sum += k.w((x * x + y * y + z * z).sqrt());
                 }
             }

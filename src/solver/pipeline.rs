@@ -74,7 +74,9 @@ impl Pipeline {
             passes.push(Pass::MoveWalls);
         }
         if f.fluid && f.shepard_every > 0 {
-            passes.push(Pass::DensityFilter { every: f.shepard_every });
+            passes.push(Pass::DensityFilter {
+                every: f.shepard_every,
+            });
         }
         passes.push(Pass::DivergenceGuard);
         Pipeline { passes }
@@ -82,7 +84,9 @@ impl Pipeline {
 
     /// Does the pipeline contain this pass (any parameters)?
     pub fn has(&self, pass: Pass) -> bool {
-        self.passes.iter().any(|p| std::mem::discriminant(p) == std::mem::discriminant(&pass))
+        self.passes
+            .iter()
+            .any(|p| std::mem::discriminant(p) == std::mem::discriminant(&pass))
     }
 }
 
@@ -92,15 +96,28 @@ mod tests {
 
     #[test]
     fn features_decide_the_passes() {
-        let water_only = Pipeline::assemble(Features { fluid: true, ..Default::default() });
+        let water_only = Pipeline::assemble(Features {
+            fluid: true,
+            ..Default::default()
+        });
         assert!(water_only.has(Pass::FluidForces));
         assert!(!water_only.has(Pass::WallInterpolation));
         assert!(!water_only.has(Pass::MoveWalls));
         assert!(!water_only.has(Pass::DensityFilter { every: 1 }));
-        let tank = Pipeline::assemble(Features { fluid: true, walls: true, shepard_every: 30, ..Default::default() });
+        let tank = Pipeline::assemble(Features {
+            fluid: true,
+            walls: true,
+            shepard_every: 30,
+            ..Default::default()
+        });
         assert!(tank.has(Pass::WallInterpolation));
         assert!(tank.passes.contains(&Pass::DensityFilter { every: 30 }));
-        let couette = Pipeline::assemble(Features { fluid: true, walls: true, moving_walls: true, shepard_every: 0 });
+        let couette = Pipeline::assemble(Features {
+            fluid: true,
+            walls: true,
+            moving_walls: true,
+            shepard_every: 0,
+        });
         assert!(couette.has(Pass::MoveWalls));
         let nothing = Pipeline::assemble(Features::default());
         assert!(!nothing.has(Pass::EquationOfState));

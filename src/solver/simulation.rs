@@ -1,7 +1,9 @@
 //! `Simulation`: particles, grid, models and the pipeline; `step()` advances one time step.
 
 use super::boundary::{WallModel, interpolate_walls};
-use super::fluid::{ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rates, shepard_filter};
+use super::fluid::{
+    ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rates, shepard_filter,
+};
 use super::integrate::{Scheme, advance, stable_dt};
 use super::kernel::Kernel;
 use super::neighbours::Grid;
@@ -38,6 +40,10 @@ pub struct Settings<V: Vector> {
     pub continuity: ContinuityForm,
     /// A time step below this fraction of the first one counts as a collapse.
     pub dt_collapse: f64,
+    /// Lower corner of the box the free particles must stay in.
+    pub domain_min: [f64; 3],
+    /// Upper corner of that box.
+    pub domain_max: [f64; 3],
 }
 
 /// Why a run stopped: the step, time, particle and cause.
@@ -60,7 +66,13 @@ impl fmt::Display for Divergence {
         write!(
             f,
             "run diverged at step {}, t = {:.6e} s: particle {} at ({:.4}, {:.4}, {:.4}): {}",
-            self.step, self.time, self.particle, self.position[0], self.position[1], self.position[2], self.cause
+            self.step,
+            self.time,
+            self.particle,
+            self.position[0],
+            self.position[1],
+            self.position[2],
+            self.cause
         )
     }
 }
@@ -74,6 +86,15 @@ pub struct Material {
     pub name: String,
     /// The physical model.
     pub model: MaterialModel,
+}
+
+impl Material {
+    /// The fluid model, if this material is a fluid.
+    pub fn fluid(&self) -> Option<&FluidModel> {
+        match &self.model {
+            MaterialModel::Fluid(f) => Some(f),
+        }
+    }
 }
 
 /// The physical model of a material.
@@ -154,7 +175,11 @@ impl<V: Vector> Simulation<V> {
             first_dt: None,
             fluid_models,
             wall_fluid,
-            inputs: PairInputs { p_rho2: vec![0.0; n], cs: vec![0.0; n], mu: vec![0.0; n] },
+            inputs: PairInputs {
+                p_rho2: vec![0.0; n],
+                cs: vec![0.0; n],
+                mu: vec![0.0; n],
+            },
             a_max: 0.0,
         }
     }
@@ -187,7 +212,7 @@ impl<V: Vector> Simulation<V> {
                 // The grid's cell ranges now refer to the permuted order.
                 Ok(())
             }
-            Err(e) => Err(self.divergence(e.index, "left the simulation domain".into())),
+            Err(e) => Err(self.divergence(e.index, "left the neighbour grid".into())),
         }
     }
 
@@ -205,14 +230,25 @@ impl<V: Vector> Simulation<V> {
                 })
                 .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
             let nu = self.fluid_models.iter().map(|m| m.nu()).fold(0.0, f64::max);
-            stable_dt(self.settings.cfl, self.kernel.h, c, v2.sqrt(), nu, self.a_max)
+            stable_dt(
+                self.settings.cfl,
+                self.kernel.h,
+                c,
+                v2.sqrt(),
+                nu,
+                self.a_max,
+            )
         };
         let first = *self.first_dt.get_or_insert(dt);
         if !(dt.is_finite() && dt > self.settings.dt_collapse * first) {
             let p = &self.particles;
             let worst = (0..p.len())
                 .filter(|&i| p.kind[i].is_free())
-                .max_by(|&a, &b| p.acc[a].length_squared().total_cmp(&p.acc[b].length_squared()))
+                .max_by(|&a, &b| {
+                    p.acc[a]
+                        .length_squared()
+                        .total_cmp(&p.acc[b].length_squared())
+                })
                 .unwrap_or(0);
             return Err(self.divergence(
                 worst,
@@ -257,20 +293,24 @@ impl<V: Vector> Simulation<V> {
 
     fn check_finite(&self) -> Result<(), Divergence> {
         let p = &self.particles;
-        let bad = (0..p.len()).into_par_iter().find_first(|&i| {
-            p.kind[i].is_free() && !(p.pos[i].is_finite_vec() && p.vel[i].is_finite_vec() && p.rho[i].is_finite() && p.rho[i] > 0.0)
-        });
-        match bad {
-            Some(i) => {
-                let what = if !p.pos[i].is_finite_vec() {
-                    "position is not finite"
-                } else if !p.vel[i].is_finite_vec() {
-                    "velocity is not finite"
-                } else {
-                    "density is not finite or not positive"
-                };
-                Err(self.divergence(i, what.into()))
+        let (lo, hi) = (self.settings.domain_min, self.settings.domain_max);
+        let cause = |i: usize| -> Option<&'static str> {
+            if !p.kind[i].is_free() {
+                None
+            } else if !p.pos[i].is_finite_vec() {
+                Some("position is not finite")
+            } else if !p.vel[i].is_finite_vec() {
+                Some("velocity is not finite")
+            } else if !(p.rho[i].is_finite() && p.rho[i] > 0.0) {
+                Some("density is not finite or not positive")
+            } else if (0..V::DIM).any(|a| p.pos[i].get(a) < lo[a] || p.pos[i].get(a) >= hi[a]) {
+                Some("left the simulation domain")
+            } else {
+                None
             }
+        };
+        match (0..p.len()).into_par_iter().find_first(|&i| cause(i).is_some()) {
+            Some(i) => Err(self.divergence(i, cause(i).unwrap_or_default().into())),
             None => Ok(()),
         }
     }
@@ -291,7 +331,15 @@ impl<V: Vector> Simulation<V> {
                 Pass::EquationOfState => self.equation_of_state(),
                 Pass::WallInterpolation => {
                     if let Some(f) = &self.wall_fluid {
-                        interpolate_walls(&mut self.particles, &self.grid, &self.kernel, &self.walls, f, gravity, &mut self.inputs);
+                        interpolate_walls(
+                            &mut self.particles,
+                            &self.grid,
+                            &self.kernel,
+                            &self.walls,
+                            f,
+                            gravity,
+                            &mut self.inputs,
+                        );
                     }
                 }
                 Pass::FluidForces => {
@@ -303,11 +351,24 @@ impl<V: Vector> Simulation<V> {
                         xsph: self.settings.xsph,
                         delta: self.settings.density_diffusion,
                     };
-                    fluid_rates(&mut self.particles, &self.grid, &self.inputs, &self.fluid_models, &pass);
+                    fluid_rates(
+                        &mut self.particles,
+                        &self.grid,
+                        &self.inputs,
+                        &self.fluid_models,
+                        &pass,
+                    );
                 }
                 Pass::Integrate => {
-                    let euler = self.settings.euler_every > 0 && self.step % self.settings.euler_every as u64 == 0;
-                    advance(&mut self.particles, self.settings.scheme, self.dt, euler, self.step == 0);
+                    let euler = self.settings.euler_every > 0
+                        && self.step.is_multiple_of(self.settings.euler_every as u64);
+                    advance(
+                        &mut self.particles,
+                        self.settings.scheme,
+                        self.dt,
+                        euler,
+                        self.step == 0,
+                    );
                     let p = &self.particles;
                     self.a_max = (0..p.len())
                         .into_par_iter()
@@ -333,7 +394,7 @@ impl<V: Vector> Simulation<V> {
                     }
                 }
                 Pass::DensityFilter { every } => {
-                    if (self.step + 1) % every as u64 == 0 {
+                    if (self.step + 1).is_multiple_of(every as u64) {
                         shepard_filter(&mut self.particles, &self.grid, &self.kernel);
                     }
                 }

@@ -5,8 +5,8 @@ pub mod reference;
 
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
+use crate::solver::Simulation;
 use crate::solver::particles::Kind;
-use crate::solver::{MaterialModel, Simulation};
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
 use serde::Serialize;
@@ -30,20 +30,35 @@ pub struct Metric {
     pub wall_seconds: f64,
 }
 
+/// Metrics of one case: (metric, value, bound).
+pub type Rows = Vec<(String, f64, f64)>;
+
 /// A validation case: its name and the function that runs it with `--set` overrides.
 pub struct Case {
     /// Case name (a built-in case of the same name is run).
     pub name: &'static str,
     /// Runs the case and returns its metrics (wall time filled in by the caller).
-    pub run: fn(&[String]) -> Result<Vec<(String, f64, f64)>>,
+    pub run: fn(&[String]) -> Result<Rows>,
 }
 
 /// All validation cases.
 pub const CASES: &[Case] = &[
-    Case { name: "poiseuille", run: poiseuille },
-    Case { name: "couette", run: couette },
-    Case { name: "hydrostatic", run: hydrostatic },
-    Case { name: "dam_break", run: dam_break },
+    Case {
+        name: "poiseuille",
+        run: poiseuille,
+    },
+    Case {
+        name: "couette",
+        run: couette,
+    },
+    Case {
+        name: "hydrostatic",
+        run: hydrostatic,
+    },
+    Case {
+        name: "dam_break",
+        run: dam_break,
+    },
 ];
 
 /// Runs one case and times it.
@@ -53,7 +68,14 @@ pub fn run_case(case: &Case, overrides: &[String]) -> Result<Vec<Metric>> {
     let wall = start.elapsed().as_secs_f64();
     Ok(rows
         .into_iter()
-        .map(|(metric, value, bound)| Metric { name: case.name.into(), metric, value, bound, pass: value <= bound, wall_seconds: wall })
+        .map(|(metric, value, bound)| Metric {
+            name: case.name.into(),
+            metric,
+            value,
+            bound,
+            pass: value <= bound,
+            wall_seconds: wall,
+        })
         .collect())
 }
 
@@ -67,13 +89,19 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
             .iter()
             .map(|n| {
                 CASES.iter().find(|c| c.name == n).with_context(|| {
-                    format!("no validation case `{n}`; there are: {}", CASES.iter().map(|c| c.name).collect::<Vec<_>>().join(", "))
+                    format!(
+                        "no validation case `{n}`; there are: {}",
+                        CASES.iter().map(|c| c.name).collect::<Vec<_>>().join(", ")
+                    )
                 })
             })
             .collect::<Result<_>>()?
     };
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    println!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
+    println!(
+        "{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}",
+        "case", "metric", "value", "bound", "pass", "wall s"
+    );
     let mut all = Vec::new();
     for case in selected {
         let rows = match run_case(case, overrides) {
@@ -120,10 +148,7 @@ fn sim2(name: &str, overrides: &[String]) -> Result<Simulation<DVec2>> {
 fn fluid_of(sim: &Simulation<DVec2>) -> Result<crate::solver::fluid::FluidModel> {
     sim.materials
         .iter()
-        .map(|m| match &m.model {
-            MaterialModel::Fluid(f) => f.clone(),
-        })
-        .next()
+        .find_map(|m| m.fluid().cloned())
         .context("no fluid material")
 }
 
@@ -142,7 +167,7 @@ fn rms_profile_error(sim: &Simulation<DVec2>, v_ref: &dyn Fn(f64) -> f64, scale:
 }
 
 /// Poiseuille: RMS(v - v_a)/v_max at t = 0.0225, 0.045, 0.1125, 0.225 s and at steady state.
-fn poiseuille(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
+fn poiseuille(overrides: &[String]) -> Result<Rows> {
     let mut sim = sim2("poiseuille", overrides)?;
     let (f, l) = (sim.settings.gravity.x, 1e-3);
     let nu = fluid_of(&sim)?.nu();
@@ -151,15 +176,23 @@ fn poiseuille(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
     let mut per_time = Vec::new();
     for t in [0.0225, 0.045, 0.1125, 0.225, 1.0] {
         sim.run_until(t)?;
-        let e = rms_profile_error(&sim, &|y| reference::poiseuille(y, sim.time, f, l, nu), vmax);
+        let e = rms_profile_error(
+            &sim,
+            &|y| reference::poiseuille(y, sim.time, f, l, nu),
+            vmax,
+        );
         per_time.push(format!("{t}:{e:.4}"));
         worst = worst.max(e);
     }
-    Ok(vec![(format!("max RMS(v-v_a)/v_max over 5 times"), worst, 0.01)])
+    Ok(vec![(
+        "max RMS(v-v_a)/v_max over 5 times".to_string(),
+        worst,
+        0.01,
+    )])
 }
 
 /// Couette: RMS(v - v_a)/V0 at t = 0.0225, 0.045, 0.1125 s and at steady state.
-fn couette(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
+fn couette(overrides: &[String]) -> Result<Rows> {
     let mut sim = sim2("couette", overrides)?;
     let l = 1e-3;
     let v0 = sim.walls.iter().map(|w| w.velocity.x).fold(0.0, f64::max);
@@ -170,12 +203,16 @@ fn couette(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
         let e = rms_profile_error(&sim, &|y| reference::couette(y, sim.time, v0, l, nu), v0);
         worst = worst.max(e);
     }
-    Ok(vec![(format!("max RMS(v-v_a)/V0 over 4 times"), worst, 0.01)])
+    Ok(vec![(
+        "max RMS(v-v_a)/V0 over 4 times".to_string(),
+        worst,
+        0.01,
+    )])
 }
 
 /// Hydrostatic tank: pressures averaged over the last third of the run against the
 /// hydrostatic reference; the gap between water and walls.
-fn hydrostatic(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
+fn hydrostatic(overrides: &[String]) -> Result<Rows> {
     let mut sim = sim2("hydrostatic", overrides)?;
     let fluid = fluid_of(&sim)?;
     let g = sim.settings.gravity.length();
@@ -220,13 +257,24 @@ fn hydrostatic(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
         }
     }
     let l2 = (num / den).sqrt();
-    let bottom = if bottom_n > 0 { (bottom_sim - bottom_ref).abs() / bottom_ref } else { f64::INFINITY };
+    let bottom = if bottom_n > 0 {
+        (bottom_sim - bottom_ref).abs() / bottom_ref
+    } else {
+        f64::INFINITY
+    };
     // Gap: distance of the nearest fluid particle to each wall surface, minus the ideal dx/2.
-    let fluid_pos: Vec<DVec2> = (0..n).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos[i]).collect();
+    let fluid_pos: Vec<DVec2> = (0..n)
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| p.pos[i])
+        .collect();
     let min_y = fluid_pos.iter().map(|x| x.y).fold(f64::MAX, f64::min);
     let min_x = fluid_pos.iter().map(|x| x.x).fold(f64::MAX, f64::min);
     let max_x = fluid_pos.iter().map(|x| x.x).fold(f64::MIN, f64::max);
-    let gap = [min_y, min_x, width - max_x].iter().map(|d| d - 0.5 * dx).fold(0.0, f64::max) / dx;
+    let gap = [min_y, min_x, width - max_x]
+        .iter()
+        .map(|d| d - 0.5 * dx)
+        .fold(0.0, f64::max)
+        / dx;
     Ok(vec![
         ("bottom pressure, time-averaged".into(), bottom, 0.01),
         ("L2 of p(y), time-averaged".into(), l2, 0.01),
@@ -235,7 +283,7 @@ fn hydrostatic(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
 }
 
 /// Dam break: surge front against Martin & Moyce (1952) and Koshizuka & Oka (1996) for T <= 2.5.
-fn dam_break(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
+fn dam_break(overrides: &[String]) -> Result<Rows> {
     let mut sim = sim2("dam_break", overrides)?;
     let a = 1.0;
     let g = sim.settings.gravity.length();
@@ -244,19 +292,37 @@ fn dam_break(overrides: &[String]) -> Result<Vec<(String, f64, f64)>> {
     let mut history: Vec<(f64, f64)> = Vec::new();
     let front = |s: &Simulation<DVec2>| {
         let p = &s.particles;
-        (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos[i].x).fold(f64::MIN, f64::max) + 0.5 * dx
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Fluid)
+            .map(|i| p.pos[i].x)
+            .fold(f64::MIN, f64::max)
+            + 0.5 * dx
     };
     history.push((0.0, front(&sim) / a));
     while sim.time * t_scale < 2.6 {
         sim.step()?;
         history.push((sim.time * t_scale, front(&sim) / a));
     }
-    let mut worst: f64 = 0.0;
-    for &(t, z) in reference::MARTIN_MOYCE.iter().chain(reference::KOSHIZUKA_OKA.iter()) {
-        if t > 0.0 && t <= 2.5 {
-            let zs = reference::interpolate(&history, t).context("front history too short")?;
-            worst = worst.max((zs - z).abs() / z);
+    let worst = |table: &[(f64, f64)]| -> Result<f64> {
+        let mut w: f64 = 0.0;
+        for &(t, z) in table {
+            if t > 0.0 && t <= 2.5 {
+                let zs = reference::interpolate(&history, t).context("front history too short")?;
+                w = w.max((zs - z).abs() / z);
+            }
         }
-    }
-    Ok(vec![("max |Z-Z_exp|/Z_exp, T<=2.5 (MM 1952, KO 1996)".into(), worst, 0.05)])
+        Ok(w)
+    };
+    Ok(vec![
+        (
+            "front max|Z-Z_exp|/Z_exp, T<=2.5, Martin&Moyce".into(),
+            worst(&reference::MARTIN_MOYCE)?,
+            0.05,
+        ),
+        (
+            "front max|Z-Z_exp|/Z_exp, T<=2.5, Koshizuka&Oka".into(),
+            worst(&reference::KOSHIZUKA_OKA)?,
+            0.05,
+        ),
+    ])
 }

@@ -1,0 +1,182 @@
+//! Malformed case files get an error naming the file, the key path (and line) and what is
+//! allowed, never a panic.
+
+use tanah::case::{CaseSource, build, find_case, load_scene};
+
+const GOOD: &str = r#"
+name = "box"
+dimension = 2
+
+[solver]
+dx = 0.1
+end_time = 1.0
+gravity = [0.0, -9.81]
+
+[materials.water]
+type = "fluid"
+density = 1000.0
+sound_speed = 20.0
+
+[[regions]]
+material = "water"
+shape = { type = "box", min = [0.0, 0.0], max = [1.0, 1.0] }
+
+[[walls]]
+shape = { type = "container", min = [0.0, 0.0], max = [1.0, 1.5], open_top = true }
+"#;
+
+fn err(text: &str, overrides: &[&str]) -> String {
+    let src = CaseSource {
+        file: "bad.toml".into(),
+        text: text.into(),
+    };
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let e = load_scene(&src, &o).expect_err("the case must be rejected");
+    let msg = e.to_string();
+    assert!(msg.starts_with("bad.toml"), "names the file: {msg}");
+    msg
+}
+
+#[test]
+fn the_good_file_loads_and_builds() {
+    let src = CaseSource {
+        file: "good.toml".into(),
+        text: GOOD.into(),
+    };
+    let scene = load_scene(&src, &[]).unwrap();
+    assert!(build(&scene).is_ok());
+}
+
+#[test]
+fn invalid_toml_names_the_line() {
+    let m = err(&GOOD.replace("dx = 0.1", "dx = = 0.1"), &[]);
+    assert!(m.contains("bad.toml:6"), "{m}");
+    assert!(m.contains("not valid TOML"), "{m}");
+}
+
+#[test]
+fn unknown_key_names_the_table_and_the_allowed_keys() {
+    let m = err(&GOOD.replace("density = 1000.0", "desnity = 1000.0"), &[]);
+    assert!(m.contains("materials.water"), "{m}");
+    assert!(m.contains("desnity") && m.contains("density"), "{m}");
+}
+
+#[test]
+fn wrong_type_names_the_key_and_line() {
+    let m = err(&GOOD.replace("dx = 0.1", "dx = \"fine\""), &[]);
+    assert!(m.contains("solver.dx"), "{m}");
+    assert!(m.contains(":6"), "{m}");
+}
+
+#[test]
+fn out_of_range_values_say_what_is_allowed() {
+    let m = err(&GOOD.replace("density = 1000.0", "density = -5.0"), &[]);
+    assert!(
+        m.contains("materials.water.density") && m.contains("> 0") && m.contains(":12"),
+        "{m}"
+    );
+    let m = err(&GOOD.replace("dimension = 2", "dimension = 4"), &[]);
+    assert!(m.contains("dimension") && m.contains("2 or 3"), "{m}");
+    let m = err(
+        &GOOD.replace("gravity = [0.0, -9.81]", "gravity = [0.0, -9.81, 0.0]"),
+        &[],
+    );
+    assert!(
+        m.contains("solver.gravity") && m.contains("2 finite numbers"),
+        "{m}"
+    );
+    let m = err(GOOD, &["solver.cfl=3"]);
+    assert!(m.contains("solver.cfl") && m.contains("(0, 1]"), "{m}");
+}
+
+#[test]
+fn unknown_material_and_kernel_are_listed() {
+    let m = err(
+        &GOOD.replace("material = \"water\"", "material = \"sand\""),
+        &[],
+    );
+    assert!(
+        m.contains("regions[0].material") && m.contains("water"),
+        "{m}"
+    );
+    let m = err(GOOD, &["solver.kernel=cubic"]);
+    assert!(
+        m.contains("solver.kernel") && m.contains("wendland_c2"),
+        "{m}"
+    );
+}
+
+#[test]
+fn missing_keys_are_named() {
+    let m = err(&GOOD.replace("end_time = 1.0", ""), &[]);
+    assert!(m.contains("end_time"), "{m}");
+    let m = err(&GOOD.replace("sound_speed = 20.0", ""), &[]);
+    assert!(
+        m.contains("materials.water.sound_speed") && m.contains("required"),
+        "{m}"
+    );
+}
+
+#[test]
+fn inverted_boxes_and_short_periods_are_rejected() {
+    let m = err(&GOOD.replace("max = [1.0, 1.0]", "max = [1.0, -1.0]"), &[]);
+    assert!(
+        m.contains("regions[0].shape.max") && m.contains("greater than min"),
+        "{m}"
+    );
+    let periodic = format!(
+        "{GOOD}\n[domain]\nmin = [0.0, -1.0]\nmax = [0.5, 2.0]\nperiodic = [true, false]\n"
+    );
+    let m = err(&periodic, &[]);
+    assert!(m.contains("three kernel supports"), "{m}");
+}
+
+#[test]
+fn bad_overrides_are_explained() {
+    let m = err(GOOD, &["regions.3.velocity=[1.0, 0.0]"]);
+    assert!(m.contains("out of range"), "{m}");
+    let m = err(GOOD, &["solver.dx"]);
+    assert!(m.contains("KEY=VALUE"), "{m}");
+    let m = err(GOOD, &["solver.dx.x=1"]);
+    assert!(m.contains("not a table"), "{m}");
+}
+
+#[test]
+fn overrides_change_the_scene() {
+    let src = CaseSource {
+        file: "good.toml".into(),
+        text: GOOD.into(),
+    };
+    let o = vec![
+        "solver.dx=0.05".to_string(),
+        "regions.0.velocity=[1.0, 2.0]".to_string(),
+        "solver.kernel=wendland_c2".into(),
+    ];
+    let scene = load_scene(&src, &o).unwrap();
+    assert_eq!(scene.solver.dx, 0.05);
+    assert_eq!(scene.regions[0].velocity, vec![1.0, 2.0]);
+    assert_eq!(
+        scene.solver.kernel,
+        tanah::solver::kernel::KernelKind::WendlandC2
+    );
+}
+
+#[test]
+fn unknown_case_names_the_built_in_ones() {
+    let e = find_case("no_such_case").unwrap_err().to_string();
+    assert!(e.contains("dam_break") && e.contains("poiseuille"), "{e}");
+    let e = find_case("missing/file.toml").unwrap_err().to_string();
+    assert!(
+        e.contains("missing/file.toml") && e.contains("cannot read"),
+        "{e}"
+    );
+}
+
+#[test]
+fn every_built_in_case_loads_and_builds() {
+    for b in tanah::case::builtin::all() {
+        let scene = tanah::case::load(b.name, &[]).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(scene.name, b.name, "file name and case name agree");
+        build(&scene).unwrap_or_else(|e| panic!("{}: {e}", b.name));
+    }
+}

@@ -1,0 +1,173 @@
+//! The `tanah` binary as a user runs it.
+
+use std::path::Path;
+use std::process::Command;
+use tanah::output::{FieldData, read_vtu};
+
+fn tanah(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_tanah"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("summary.json")).expect("summary.json exists");
+    serde_json::from_str(&text).expect("summary.json is JSON")
+}
+
+#[test]
+fn every_built_in_case_runs_and_writes_its_series() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Short runs at the cases' own resolution (the 3D case coarser to stay quick).
+    for (case, until, extra) in [
+        ("hydrostatic", "0.02", None),
+        ("poiseuille", "0.01", None),
+        ("couette", "0.01", None),
+        ("dam_break", "0.02", None),
+        ("dam_break_3d", "0.02", Some("solver.dx=0.1")),
+    ] {
+        let out = tmp.path().join(case);
+        let out_s = out.to_str().unwrap();
+        let mut args = vec![
+            "run",
+            case,
+            "--out",
+            out_s,
+            "--until",
+            until,
+            "--set",
+            "output.interval=0.005",
+        ];
+        if let Some(e) = extra {
+            args.extend(["--set", e]);
+        }
+        let o = tanah(&args);
+        assert!(
+            o.status.success(),
+            "{case}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let s = summary(&out);
+        for key in [
+            "case",
+            "dimension",
+            "particles",
+            "steps",
+            "simulated_time",
+            "wall_seconds",
+            "particle_steps_per_second",
+        ] {
+            assert!(s.get(key).is_some(), "{case}: summary.json lacks {key}");
+        }
+        assert_eq!(s["case"], case);
+        assert_eq!(s["status"], "completed");
+        assert!(s["simulated_time"].as_f64().unwrap() >= until.parse::<f64>().unwrap());
+        let pvd = std::fs::read_to_string(out.join(format!("{case}.pvd"))).unwrap();
+        let n = s["snapshots"].as_u64().unwrap() as usize;
+        assert!(n >= 2, "{case}: {n} snapshots");
+        assert_eq!(pvd.matches("<DataSet").count(), n);
+        let last = read_vtu(&out.join(format!("{case}_{:04}.vtu", n - 1))).unwrap();
+        assert_eq!(
+            last.positions.len() as u64,
+            s["particles"].as_u64().unwrap()
+        );
+        assert!(last.fields.iter().any(|f| f.name == "pressure"));
+    }
+}
+
+#[test]
+fn cases_lists_every_built_in_case() {
+    let o = tanah(&["cases"]);
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    for name in [
+        "hydrostatic",
+        "poiseuille",
+        "couette",
+        "dam_break",
+        "dam_break_3d",
+    ] {
+        assert!(
+            text.lines().any(|l| l.starts_with(name)),
+            "{name} missing in:\n{text}"
+        );
+    }
+}
+
+#[test]
+fn bad_input_gets_a_clear_error_and_exit_code_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        "name = \"x\"\ndimension = 2\n[solver]\ndx = -1.0\nend_time = 1.0\n",
+    )
+    .unwrap();
+    let o = tanah(&[
+        "run",
+        bad.to_str().unwrap(),
+        "--out",
+        tmp.path().join("o").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad.toml") && err.contains("materials"),
+        "{err}"
+    );
+    let o = tanah(&["run", "dam_break", "--set", "solver.dx=-0.1"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("solver.dx"));
+    let o = tanah(&["run", "dam_break", "--until", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let o = tanah(&["validate", "no_such_case"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("poiseuille"));
+}
+
+#[test]
+fn a_diverging_run_stops_with_step_time_particle_and_keeps_its_snapshots() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("div");
+    // A fixed time step far above the stability limit.
+    let o = tanah(&[
+        "run",
+        "dam_break",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "solver.dx=0.05",
+        "--set",
+        "solver.dt=0.02",
+        "--set",
+        "output.interval=0.02",
+    ]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("step") && err.contains("t = ") && err.contains("particle"),
+        "{err}"
+    );
+    let s = summary(&out);
+    assert_eq!(s["status"], "diverged");
+    let n = s["snapshots"].as_u64().unwrap();
+    assert!(n >= 1);
+    for k in 0..n {
+        let snap = read_vtu(&out.join(format!("dam_break_{k:04}.vtu")))
+            .expect("earlier snapshots stay readable");
+        for f in &snap.fields {
+            if let FieldData::Vector(v) = &f.data {
+                assert!(
+                    v.iter().flatten().all(|x| x.is_finite()),
+                    "snapshot {k} holds only good values"
+                );
+            }
+        }
+    }
+}
