@@ -7,6 +7,7 @@
 //! neighbour's position by the period (at least three cells per periodic axis).
 
 use super::vector::Vector;
+use rayon::prelude::*;
 
 /// The cell grid of one step.
 #[derive(Clone, Debug, Default)]
@@ -91,18 +92,24 @@ impl Grid {
     /// outside the grid.
     pub fn build<V: Vector>(&mut self, pos: &[V]) -> Result<Vec<u32>, OutsideGrid> {
         let ncell = self.n[0] * self.n[1] * self.n[2];
+        let keys: Vec<Option<u32>> = pos
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&x| {
+                let c = self.coord(x);
+                if c.iter().zip(&self.n).take(V::DIM).any(|(&ca, &n)| ca < 0 || ca >= n as i64) {
+                    None
+                } else {
+                    Some(self.key(c) as u32)
+                }
+            })
+            .collect();
         self.keys.clear();
-        self.keys.reserve(pos.len());
-        for (i, &x) in pos.iter().enumerate() {
-            let c = self.coord(x);
-            if c.iter()
-                .zip(&self.n)
-                .take(V::DIM)
-                .any(|(&ca, &n)| ca < 0 || ca >= n as i64)
-            {
-                return Err(OutsideGrid { index: i });
+        for (i, k) in keys.into_iter().enumerate() {
+            match k {
+                Some(k) => self.keys.push(k),
+                None => return Err(OutsideGrid { index: i }),
             }
-            self.keys.push(self.key(c) as u32);
         }
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);

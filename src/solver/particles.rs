@@ -1,6 +1,7 @@
 //! Structure-of-arrays particle storage, re-ordered by cell whenever the grid is rebuilt.
 
 use super::vector::Vector;
+use rayon::prelude::*;
 
 /// What a particle is; fixed for its life.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -93,8 +94,8 @@ impl<V: Vector> Particles<V> {
 
     /// Re-orders every array so that new index `k` holds the particle that was at `order[k]`.
     pub fn permute(&mut self, order: &[u32]) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
-            let new: Vec<T> = order.iter().map(|&k| v[k as usize]).collect();
+        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32]) {
+            let new: Vec<T> = order.par_iter().with_min_len(4096).map(|&k| v[k as usize]).collect();
             *v = new;
         }
         apply(&mut self.id, order);
