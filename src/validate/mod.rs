@@ -315,12 +315,12 @@ fn dam_break(overrides: &[String]) -> Result<Rows> {
     };
     Ok(vec![
         (
-            "front max|Z-Z_exp|/Z_exp, T<=2.5, Martin&Moyce".into(),
+            "front max abs(Z-Z_exp)/Z_exp, T<=2.5, Martin&Moyce".into(),
             worst(&reference::MARTIN_MOYCE)?,
             0.05,
         ),
         (
-            "front max|Z-Z_exp|/Z_exp, T<=2.5, Koshizuka&Oka".into(),
+            "front max abs(Z-Z_exp)/Z_exp, T<=2.5, Koshizuka&Oka".into(),
             worst(&reference::KOSHIZUKA_OKA)?,
             0.05,
         ),
