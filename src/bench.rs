@@ -38,26 +38,11 @@ struct Target {
 }
 
 const TARGETS: &[Target] = &[
-    Target {
-        case: "dam_break",
-        target: 10_000,
-    },
-    Target {
-        case: "dam_break",
-        target: 21_000,
-    },
-    Target {
-        case: "dam_break",
-        target: 40_000,
-    },
-    Target {
-        case: "dam_break",
-        target: 160_000,
-    },
-    Target {
-        case: "dam_break_3d",
-        target: 50_000,
-    },
+    Target { case: "dam_break", target: 10_000 },
+    Target { case: "dam_break", target: 21_000 },
+    Target { case: "dam_break", target: 40_000 },
+    Target { case: "dam_break", target: 160_000 },
+    Target { case: "dam_break_3d", target: 50_000 },
 ];
 
 fn count(case: &str, dx: f64) -> Result<(usize, usize)> {
@@ -78,9 +63,7 @@ fn spacing_for(case: &str, target: usize) -> Result<f64> {
 
 fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> {
     let scene = load(case, &[format!("solver.dx={dx}")])?;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     pool.install(|| {
         let mut sim: AnySimulation = build(&scene).map_err(anyhow::Error::msg)?;
         let n = with_sim!(&sim, s => s.particles.len());
@@ -116,9 +99,7 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
 /// `out/bench.json`.
 pub fn run_bench(out: &Path, steps: u64) -> Result<Vec<BenchRun>> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let all = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let all = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let mut threads = vec![1];
     if all > 1 {
         threads.push(all);
@@ -131,19 +112,11 @@ pub fn run_bench(out: &Path, steps: u64) -> Result<Vec<BenchRun>> {
     for t in TARGETS {
         let dx = spacing_for(t.case, t.target)?;
         for &th in &threads {
-            let steps =
-                (steps as f64 * (40_000.0 / t.target as f64).clamp(0.25, 4.0)).ceil() as u64;
+            let steps = (steps as f64 * (40_000.0 / t.target as f64).clamp(0.25, 4.0)).ceil() as u64;
             let r = measure(t.case, dx, th, steps)?;
             println!(
                 "{:<14} {:>3} {:>9.5} {:>10} {:>7} {:>7} {:>9.3} {:>14.3e}",
-                r.case,
-                r.dimension,
-                r.dx,
-                r.particles,
-                r.threads,
-                r.steps,
-                r.wall_seconds,
-                r.particle_steps_per_second
+                r.case, r.dimension, r.dx, r.particles, r.threads, r.steps, r.wall_seconds, r.particle_steps_per_second
             );
             runs.push(r);
         }
@@ -153,10 +126,7 @@ pub fn run_bench(out: &Path, steps: u64) -> Result<Vec<BenchRun>> {
         cores: usize,
         runs: &'a [BenchRun],
     }
-    let json = serde_json::to_string_pretty(&Report {
-        cores: all,
-        runs: &runs,
-    })?;
+    let json = serde_json::to_string_pretty(&Report { cores: all, runs: &runs })?;
     write_atomic(&out.join("bench.json"), json.as_bytes())?;
     Ok(runs)
 }

@@ -11,11 +11,7 @@ use tanah::runner::{RunOptions, run_scene, with_threads};
 const DEFAULT_CASE: &str = "dam_break";
 
 #[derive(Parser)]
-#[command(
-    name = "tanah",
-    version,
-    about = "SPH for soil and water: simulate soil deformation and watch it live"
-)]
+#[command(name = "tanah", version, about = "SPH for soil and water: simulate soil deformation and watch it live")]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -67,13 +63,7 @@ enum Command {
     },
 }
 
-fn run(
-    case: &str,
-    out: Option<PathBuf>,
-    until: Option<f64>,
-    threads: Option<usize>,
-    set: &[String],
-) -> Result<bool> {
+fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usize>, set: &[String]) -> Result<bool> {
     if let Some(t) = until
         && !(t.is_finite() && t > 0.0)
     {
@@ -84,11 +74,7 @@ fn run(
     }
     let scene = load(case, set)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-    let opts = RunOptions {
-        out: out.clone(),
-        until,
-        progress: true,
-    };
+    let opts = RunOptions { out: out.clone(), until, progress: true };
     let summary = with_threads(threads, || run_scene(&scene, &opts))??;
     println!(
         "{}: {} particles, {} steps to t = {:.4} s in {:.1} s ({:.3e} particle-steps/s, {} threads); {} snapshots in {}",
@@ -104,10 +90,7 @@ fn run(
     );
     if let Some(m) = &summary.message {
         eprintln!("error: {m}");
-        eprintln!(
-            "the snapshots written before it are kept in {}",
-            out.display()
-        );
+        eprintln!("the snapshots written before it are kept in {}", out.display());
         return Ok(false);
     }
     Ok(true)
@@ -117,28 +100,16 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         None => run(DEFAULT_CASE, None, None, None, &[]),
-        Some(Command::Run {
-            case,
-            out,
-            until,
-            threads,
-            set,
-        }) => run(&case, out, until, threads, &set),
+        Some(Command::Run { case, out, until, threads, set }) => run(&case, out, until, threads, &set),
         Some(Command::Cases) => {
             for b in builtin::all() {
                 println!("{:<14} {}", b.name, builtin::description(b));
             }
             Ok(true)
         }
-        Some(Command::Validate {
-            names,
-            out,
-            threads,
-            set,
-        }) => with_threads(threads, || {
-            tanah::validate::run_validation(&names, &out, &set)
-        })
-        .and_then(|r| r),
+        Some(Command::Validate { names, out, threads, set }) => {
+            with_threads(threads, || tanah::validate::run_validation(&names, &out, &set)).and_then(|r| r)
+        }
         Some(Command::Bench { out, steps }) => tanah::bench::run_bench(&out, steps).map(|_| true),
     };
     match result {

@@ -65,8 +65,7 @@ pub struct SeriesWriter {
 impl SeriesWriter {
     /// A series `DIR/NAME.pvd` + `DIR/NAME_NNNN.vtu`; creates the folder.
     pub fn new(dir: &Path, name: &str, interval: f64) -> Result<Self> {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
         Ok(SeriesWriter {
             dir: dir.to_path_buf(),
             name: name.to_string(),
@@ -103,23 +102,13 @@ impl SeriesWriter {
     }
 }
 
-fn run_dim<V: Vector>(
-    scene: &Scene,
-    sim: &mut Simulation<V>,
-    opts: &RunOptions,
-) -> Result<Summary> {
+fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions) -> Result<Summary> {
     let end = opts.until.unwrap_or(scene.solver.end_time);
     let mut series = SeriesWriter::new(&opts.out, &scene.name, scene.output.interval)?;
-    let bar = if opts.progress {
-        ProgressBar::new(1000)
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = if opts.progress { ProgressBar::new(1000) } else { ProgressBar::hidden() };
     bar.set_style(
-        ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta} {msg}",
-        )
-        .expect("valid template"),
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta} {msg}")
+            .expect("valid template"),
     );
     series.observe(sim, true)?;
     let start = Instant::now();
@@ -132,10 +121,7 @@ fn run_dim<V: Vector>(
         series.observe(sim, false)?;
         if sim.step.is_multiple_of(20) {
             bar.set_position((1000.0 * sim.time / end).min(1000.0) as u64);
-            bar.set_message(format!(
-                "t = {:.4} s, step {}, dt = {:.2e} s",
-                sim.time, sim.step, sim.dt
-            ));
+            bar.set_message(format!("t = {:.4} s, step {}, dt = {:.2e} s", sim.time, sim.step, sim.dt));
         }
     }
     if failure.is_none() {
@@ -155,11 +141,7 @@ fn run_dim<V: Vector>(
         particle_steps_per_second: n as f64 * sim.step as f64 / wall.max(1e-9),
         threads: rayon::current_num_threads(),
         snapshots: series.count(),
-        status: if failure.is_some() {
-            "diverged".into()
-        } else {
-            "completed".into()
-        },
+        status: if failure.is_some() { "diverged".into() } else { "completed".into() },
         message: failure.map(|d| d.to_string()),
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),
     })
@@ -183,10 +165,8 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
     match threads {
         None => Ok(f()),
         Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .context("cannot start the thread pool")?;
+            let pool =
+                rayon::ThreadPoolBuilder::new().num_threads(n).build().context("cannot start the thread pool")?;
             Ok(pool.install(f))
         }
     }

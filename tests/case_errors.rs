@@ -26,10 +26,7 @@ shape = { type = "container", min = [0.0, 0.0], max = [1.0, 1.5], open_top = tru
 "#;
 
 fn err(text: &str, overrides: &[&str]) -> String {
-    let src = CaseSource {
-        file: "bad.toml".into(),
-        text: text.into(),
-    };
+    let src = CaseSource { file: "bad.toml".into(), text: text.into() };
     let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let e = load_scene(&src, &o).expect_err("the case must be rejected");
     let msg = e.to_string();
@@ -39,10 +36,7 @@ fn err(text: &str, overrides: &[&str]) -> String {
 
 #[test]
 fn the_good_file_loads_and_builds() {
-    let src = CaseSource {
-        file: "good.toml".into(),
-        text: GOOD.into(),
-    };
+    let src = CaseSource { file: "good.toml".into(), text: GOOD.into() };
     let scene = load_scene(&src, &[]).unwrap();
     assert!(build(&scene).is_ok());
 }
@@ -71,39 +65,21 @@ fn wrong_type_names_the_key_and_line() {
 #[test]
 fn out_of_range_values_say_what_is_allowed() {
     let m = err(&GOOD.replace("density = 1000.0", "density = -5.0"), &[]);
-    assert!(
-        m.contains("materials.water.density") && m.contains("> 0") && m.contains(":12"),
-        "{m}"
-    );
+    assert!(m.contains("materials.water.density") && m.contains("> 0") && m.contains(":12"), "{m}");
     let m = err(&GOOD.replace("dimension = 2", "dimension = 4"), &[]);
     assert!(m.contains("dimension") && m.contains("2 or 3"), "{m}");
-    let m = err(
-        &GOOD.replace("gravity = [0.0, -9.81]", "gravity = [0.0, -9.81, 0.0]"),
-        &[],
-    );
-    assert!(
-        m.contains("solver.gravity") && m.contains("2 finite numbers"),
-        "{m}"
-    );
+    let m = err(&GOOD.replace("gravity = [0.0, -9.81]", "gravity = [0.0, -9.81, 0.0]"), &[]);
+    assert!(m.contains("solver.gravity") && m.contains("2 finite numbers"), "{m}");
     let m = err(GOOD, &["solver.cfl=3"]);
     assert!(m.contains("solver.cfl") && m.contains("(0, 1]"), "{m}");
 }
 
 #[test]
 fn unknown_material_and_kernel_are_listed() {
-    let m = err(
-        &GOOD.replace("material = \"water\"", "material = \"sand\""),
-        &[],
-    );
-    assert!(
-        m.contains("regions[0].material") && m.contains("water"),
-        "{m}"
-    );
+    let m = err(&GOOD.replace("material = \"water\"", "material = \"sand\""), &[]);
+    assert!(m.contains("regions[0].material") && m.contains("water"), "{m}");
     let m = err(GOOD, &["solver.kernel=cubic"]);
-    assert!(
-        m.contains("solver.kernel") && m.contains("wendland_c2"),
-        "{m}"
-    );
+    assert!(m.contains("solver.kernel") && m.contains("wendland_c2"), "{m}");
 }
 
 #[test]
@@ -111,22 +87,14 @@ fn missing_keys_are_named() {
     let m = err(&GOOD.replace("end_time = 1.0", ""), &[]);
     assert!(m.contains("end_time"), "{m}");
     let m = err(&GOOD.replace("sound_speed = 20.0", ""), &[]);
-    assert!(
-        m.contains("materials.water.sound_speed") && m.contains("required"),
-        "{m}"
-    );
+    assert!(m.contains("materials.water.sound_speed") && m.contains("required"), "{m}");
 }
 
 #[test]
 fn inverted_boxes_and_short_periods_are_rejected() {
     let m = err(&GOOD.replace("max = [1.0, 1.0]", "max = [1.0, -1.0]"), &[]);
-    assert!(
-        m.contains("regions[0].shape.max") && m.contains("greater than min"),
-        "{m}"
-    );
-    let periodic = format!(
-        "{GOOD}\n[domain]\nmin = [0.0, -1.0]\nmax = [0.5, 2.0]\nperiodic = [true, false]\n"
-    );
+    assert!(m.contains("regions[0].shape.max") && m.contains("greater than min"), "{m}");
+    let periodic = format!("{GOOD}\n[domain]\nmin = [0.0, -1.0]\nmax = [0.5, 2.0]\nperiodic = [true, false]\n");
     let m = err(&periodic, &[]);
     assert!(m.contains("three kernel supports"), "{m}");
 }
@@ -143,10 +111,7 @@ fn bad_overrides_are_explained() {
 
 #[test]
 fn overrides_change_the_scene() {
-    let src = CaseSource {
-        file: "good.toml".into(),
-        text: GOOD.into(),
-    };
+    let src = CaseSource { file: "good.toml".into(), text: GOOD.into() };
     let o = vec![
         "solver.dx=0.05".to_string(),
         "regions.0.velocity=[1.0, 2.0]".to_string(),
@@ -155,10 +120,7 @@ fn overrides_change_the_scene() {
     let scene = load_scene(&src, &o).unwrap();
     assert_eq!(scene.solver.dx, 0.05);
     assert_eq!(scene.regions[0].velocity, vec![1.0, 2.0]);
-    assert_eq!(
-        scene.solver.kernel,
-        tanah::solver::kernel::KernelKind::WendlandC2
-    );
+    assert_eq!(scene.solver.kernel, tanah::solver::kernel::KernelKind::WendlandC2);
 }
 
 #[test]
@@ -166,10 +128,7 @@ fn unknown_case_names_the_built_in_ones() {
     let e = find_case("no_such_case").unwrap_err().to_string();
     assert!(e.contains("dam_break") && e.contains("poiseuille"), "{e}");
     let e = find_case("missing/file.toml").unwrap_err().to_string();
-    assert!(
-        e.contains("missing/file.toml") && e.contains("cannot read"),
-        "{e}"
-    );
+    assert!(e.contains("missing/file.toml") && e.contains("cannot read"), "{e}");
 }
 
 #[test]

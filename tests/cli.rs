@@ -5,10 +5,7 @@ use std::process::Command;
 use tanah::output::{FieldData, read_vtu};
 
 fn tanah(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_tanah"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    Command::new(env!("CARGO_BIN_EXE_tanah")).args(args).output().expect("the binary runs")
 }
 
 fn summary(dir: &Path) -> serde_json::Value {
@@ -29,35 +26,16 @@ fn every_built_in_case_runs_and_writes_its_series() {
     ] {
         let out = tmp.path().join(case);
         let out_s = out.to_str().unwrap();
-        let mut args = vec![
-            "run",
-            case,
-            "--out",
-            out_s,
-            "--until",
-            until,
-            "--set",
-            "output.interval=0.005",
-        ];
+        let mut args = vec!["run", case, "--out", out_s, "--until", until, "--set", "output.interval=0.005"];
         if let Some(e) = extra {
             args.extend(["--set", e]);
         }
         let o = tanah(&args);
-        assert!(
-            o.status.success(),
-            "{case}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        assert!(o.status.success(), "{case}: {}", String::from_utf8_lossy(&o.stderr));
         let s = summary(&out);
-        for key in [
-            "case",
-            "dimension",
-            "particles",
-            "steps",
-            "simulated_time",
-            "wall_seconds",
-            "particle_steps_per_second",
-        ] {
+        for key in
+            ["case", "dimension", "particles", "steps", "simulated_time", "wall_seconds", "particle_steps_per_second"]
+        {
             assert!(s.get(key).is_some(), "{case}: summary.json lacks {key}");
         }
         assert_eq!(s["case"], case);
@@ -68,10 +46,7 @@ fn every_built_in_case_runs_and_writes_its_series() {
         assert!(n >= 2, "{case}: {n} snapshots");
         assert_eq!(pvd.matches("<DataSet").count(), n);
         let last = read_vtu(&out.join(format!("{case}_{:04}.vtu", n - 1))).unwrap();
-        assert_eq!(
-            last.positions.len() as u64,
-            s["particles"].as_u64().unwrap()
-        );
+        assert_eq!(last.positions.len() as u64, s["particles"].as_u64().unwrap());
         assert!(last.fields.iter().any(|f| f.name == "pressure"));
     }
 }
@@ -81,17 +56,8 @@ fn cases_lists_every_built_in_case() {
     let o = tanah(&["cases"]);
     assert!(o.status.success());
     let text = String::from_utf8_lossy(&o.stdout);
-    for name in [
-        "hydrostatic",
-        "poiseuille",
-        "couette",
-        "dam_break",
-        "dam_break_3d",
-    ] {
-        assert!(
-            text.lines().any(|l| l.starts_with(name)),
-            "{name} missing in:\n{text}"
-        );
+    for name in ["hydrostatic", "poiseuille", "couette", "dam_break", "dam_break_3d"] {
+        assert!(text.lines().any(|l| l.starts_with(name)), "{name} missing in:\n{text}");
     }
 }
 
@@ -99,23 +65,11 @@ fn cases_lists_every_built_in_case() {
 fn bad_input_gets_a_clear_error_and_exit_code_2() {
     let tmp = tempfile::tempdir().unwrap();
     let bad = tmp.path().join("bad.toml");
-    std::fs::write(
-        &bad,
-        "name = \"x\"\ndimension = 2\n[solver]\ndx = -1.0\nend_time = 1.0\n",
-    )
-    .unwrap();
-    let o = tanah(&[
-        "run",
-        bad.to_str().unwrap(),
-        "--out",
-        tmp.path().join("o").to_str().unwrap(),
-    ]);
+    std::fs::write(&bad, "name = \"x\"\ndimension = 2\n[solver]\ndx = -1.0\nend_time = 1.0\n").unwrap();
+    let o = tanah(&["run", bad.to_str().unwrap(), "--out", tmp.path().join("o").to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("bad.toml") && err.contains("materials"),
-        "{err}"
-    );
+    assert!(err.contains("bad.toml") && err.contains("materials"), "{err}");
     let o = tanah(&["run", "dam_break", "--set", "solver.dx=-0.1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("solver.dx"));
@@ -143,30 +97,18 @@ fn a_diverging_run_stops_with_step_time_particle_and_keeps_its_snapshots() {
         "--set",
         "output.interval=0.02",
     ]);
-    assert_eq!(
-        o.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    assert_eq!(o.status.code(), Some(1), "{}", String::from_utf8_lossy(&o.stderr));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        err.contains("step") && err.contains("t = ") && err.contains("particle"),
-        "{err}"
-    );
+    assert!(err.contains("step") && err.contains("t = ") && err.contains("particle"), "{err}");
     let s = summary(&out);
     assert_eq!(s["status"], "diverged");
     let n = s["snapshots"].as_u64().unwrap();
     assert!(n >= 1);
     for k in 0..n {
-        let snap = read_vtu(&out.join(format!("dam_break_{k:04}.vtu")))
-            .expect("earlier snapshots stay readable");
+        let snap = read_vtu(&out.join(format!("dam_break_{k:04}.vtu"))).expect("earlier snapshots stay readable");
         for f in &snap.fields {
             if let FieldData::Vector(v) = &f.data {
-                assert!(
-                    v.iter().flatten().all(|x| x.is_finite()),
-                    "snapshot {k} holds only good values"
-                );
+                assert!(v.iter().flatten().all(|x| x.is_finite()), "snapshot {k} holds only good values");
             }
         }
     }

@@ -7,16 +7,9 @@ fn check(name: &str) {
     let metrics = run_case(case, &[]).unwrap();
     assert!(!metrics.is_empty());
     for m in &metrics {
-        eprintln!(
-            "{}: {} = {:.5} (bound {})",
-            m.name, m.metric, m.value, m.bound
-        );
+        eprintln!("{}: {} = {:.5} (bound {})", m.name, m.metric, m.value, m.bound);
         assert!(m.value.is_finite());
-        assert!(
-            m.pass,
-            "{}: {} = {} exceeds {}",
-            m.name, m.metric, m.value, m.bound
-        );
+        assert!(m.pass, "{}: {} = {} exceeds {}", m.name, m.metric, m.value, m.bound);
     }
 }
 

@@ -1,13 +1,14 @@
 //! Scene → Simulation: particle lattices for the regions and walls, models, settings.
 
-use super::scene::{MaterialType, Scene, Shape};
+use super::scene::{DampingEntry, MaterialSpec, MaterialType, Scene, Shape, VelocityProfile};
 use crate::solver::boundary::WallModel;
 use crate::solver::fluid::{EosKind, FluidModel};
 use crate::solver::integrate::Scheme;
 use crate::solver::kernel::Kernel;
 use crate::solver::neighbours::Grid;
 use crate::solver::particles::{Kind, Particles};
-use crate::solver::{Material, MaterialModel, Settings, Simulation, Vector};
+use crate::solver::soil::{FlowRule, SolidModel, Yield, drucker_prager_constants};
+use crate::solver::{Damping, Material, MaterialModel, Settings, Simulation, Vector};
 use glam::{DVec2, DVec3};
 
 /// A simulation of either dimension: the front ends hold this and dispatch once.
@@ -42,11 +43,7 @@ pub fn build(scene: &Scene) -> Result<AnySimulation, String> {
 }
 
 fn vec_or_zero<V: Vector>(v: &[f64]) -> V {
-    if v.is_empty() {
-        V::ZERO
-    } else {
-        V::from_slice(v)
-    }
+    if v.is_empty() { V::ZERO } else { V::from_slice(v) }
 }
 
 /// Lattice points of a box: round(L/dx) per axis, half a spacing inside `min`; the index
@@ -98,19 +95,11 @@ fn shape_points(dim: usize, shape: &Shape, dx: f64, layers: usize) -> Vec<[f64; 
         Shape::Box { min, max } => lattice(dim, min, max, dx, 0, 0, |p, _| out.push(p)),
         Shape::Container { min, max, open_top } => {
             let l = layers as i64;
-            lattice(
-                dim,
-                min,
-                max,
-                dx,
-                l,
-                if *open_top { 0 } else { l },
-                |p, inside| {
-                    if !inside[..dim].iter().all(|&b| b) {
-                        out.push(p);
-                    }
-                },
-            )
+            lattice(dim, min, max, dx, l, if *open_top { 0 } else { l }, |p, inside| {
+                if !inside[..dim].iter().all(|&b| b) {
+                    out.push(p);
+                }
+            })
         }
     }
     out
@@ -124,11 +113,7 @@ fn contains(dim: usize, shape: &Shape, p: &[f64; 3], dx: f64, layers: usize) -> 
             let t = layers as f64 * dx;
             let inner = (0..dim).all(|a| p[a] > min[a] && p[a] < max[a]);
             let outer = (0..dim).all(|a| {
-                let top = if a == dim - 1 && *open_top {
-                    max[a]
-                } else {
-                    max[a] + t
-                };
+                let top = if a == dim - 1 && *open_top { max[a] } else { max[a] + t };
                 p[a] > min[a] - t && p[a] < top
             });
             outer && !inner
@@ -162,15 +147,21 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
                     alpha: m.alpha.unwrap_or(0.0),
                     beta: m.beta.unwrap_or(0.0),
                 }),
+                MaterialType::Soil | MaterialType::Elastic => MaterialModel::Solid(solid_model(m, dim)),
             },
         })
         .collect();
+    // Wall particles take the density of the fluid, or of the first solid in a scene without
+    // fluid, so that their volume m/ρ is dx^D in the pair sums.
     let wall_density = materials
         .iter()
         .find_map(|m| m.fluid().map(|f| f.rho0))
+        .or_else(|| materials.iter().find_map(|m| m.solid().map(|s| s.rho0)))
         .unwrap_or(1000.0);
 
     let mut particles = Particles::<V>::default();
+    // region index of each particle (None for walls), for the initial stress
+    let mut region_of: Vec<Option<usize>> = Vec::new();
     let mut taken: Vec<(&Shape, usize)> = Vec::new();
     let mut walls = Vec::new();
     for (k, w) in scene.walls.iter().enumerate() {
@@ -184,36 +175,21 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
             if taken.iter().any(|(s, l)| contains(dim, s, &p, dx, *l)) {
                 continue;
             }
-            particles.push(
-                Kind::Wall,
-                k as u16,
-                V::from_slice(&p),
-                vel,
-                wall_density,
-                wall_density * volume,
-            );
+            particles.push(Kind::Wall, k as u16, V::from_slice(&p), vel, wall_density, wall_density * volume);
+            region_of.push(None);
         }
         taken.push((&w.shape, layers));
         walls.push(WallModel {
-            name: if w.name.is_empty() {
-                format!("wall{k}")
-            } else {
-                w.name.clone()
-            },
+            name: if w.name.is_empty() { format!("wall{k}") } else { w.name.clone() },
             velocity: vel,
             slip: w.slip,
         });
         if particles.len() > MAX_PARTICLES {
-            return Err(format!(
-                "more than {MAX_PARTICLES} particles: increase solver.dx"
-            ));
+            return Err(format!("more than {MAX_PARTICLES} particles: increase solver.dx"));
         }
     }
     for (k, r) in scene.regions.iter().enumerate() {
-        let mat = names
-            .iter()
-            .position(|n| **n == r.material)
-            .expect("checked by the loader");
+        let mat = names.iter().position(|n| **n == r.material).expect("checked by the loader");
         let vel: V = vec_or_zero(&r.velocity);
         let top = match &r.shape {
             Shape::Box { max, .. } | Shape::Container { max, .. } => max[dim - 1],
@@ -223,20 +199,22 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
             if taken.iter().any(|(s, l)| contains(dim, s, &p, dx, *l)) {
                 continue;
             }
-            let rho = match &materials[mat].model {
-                MaterialModel::Fluid(f) if r.hydrostatic => {
-                    f.density(f.rho0 * g_abs * (top - p[dim - 1]))
-                }
-                MaterialModel::Fluid(f) => f.rho0,
+            let (kind, rho) = match &materials[mat].model {
+                MaterialModel::Fluid(f) if r.hydrostatic => (Kind::Fluid, f.density(f.rho0 * g_abs * (top - p[dim - 1]))),
+                MaterialModel::Fluid(f) => (Kind::Fluid, f.rho0),
+                MaterialModel::Solid(s) => (Kind::Solid, s.rho0),
             };
-            particles.push(
-                Kind::Fluid,
-                mat as u16,
-                V::from_slice(&p),
-                vel,
-                rho,
-                rho * volume,
-            );
+            let x = V::from_slice(&p);
+            let v = match (&r.velocity_profile, &materials[mat].model) {
+                (Some(VelocityProfile::CantileverMode { amplitude, length, clamp_x }), MaterialModel::Solid(s)) => {
+                    let mut v = V::ZERO;
+                    v.set(1, cantilever_mode(p[0] - clamp_x, *length, *amplitude * s.bulk_speed()));
+                    v
+                }
+                _ => vel,
+            };
+            particles.push(kind, mat as u16, x, v, rho, rho * volume);
+            region_of.push(Some(k));
         }
         if particles.len() == before {
             return Err(format!(
@@ -245,14 +223,12 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         }
         taken.push((&r.shape, 0));
         if particles.len() > MAX_PARTICLES {
-            return Err(format!(
-                "more than {MAX_PARTICLES} particles: increase solver.dx"
-            ));
+            return Err(format!("more than {MAX_PARTICLES} particles: increase solver.dx"));
         }
     }
 
-    // The simulation box: the given domain, or the particles' bounding box enlarged by half
-    // its size on each side.
+    geostatic_stress(scene, &mut particles, &region_of, &materials, g_abs, dx);
+
     // The domain holds the free particles: the given box, or their bounding box enlarged by
     // half its size on each side. The grid also covers the walls, which may lie outside it.
     let mut periodic = [false; 3];
@@ -285,7 +261,10 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         let (wmn, wmx) = bbox(false, a);
         if periodic[a] {
             if wmn < lo[a] || wmx >= hi[a] {
-                return Err(format!("domain: walls reach [{wmn}, {wmx}] on the periodic axis {a}, outside its period [{}, {}]", lo[a], hi[a]));
+                return Err(format!(
+                    "domain: walls reach [{wmn}, {wmx}] on the periodic axis {a}, outside its period [{}, {}]",
+                    lo[a], hi[a]
+                ));
             }
             grid_lo[a] = lo[a];
             grid_hi[a] = hi[a];
@@ -298,11 +277,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     let settings = Settings {
         dx,
         scheme: sv.scheme,
-        euler_every: if sv.scheme == Scheme::Verlet {
-            sv.euler_every
-        } else {
-            0
-        },
+        euler_every: if sv.scheme == Scheme::Verlet { sv.euler_every } else { 0 },
         cfl: sv.cfl,
         fixed_dt: sv.dt,
         gravity,
@@ -312,10 +287,109 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         density_diffusion: sv.density_diffusion,
         continuity: sv.continuity,
         dt_collapse: 1e-4,
+        damping_soil: damping(scene.damping.soil),
+        damping_water: damping(scene.damping.water),
         domain_min: lo,
         domain_max: hi,
     };
-    Ok(Simulation::new(
-        particles, grid, kernel, materials, walls, settings,
-    ))
+    Ok(Simulation::new(particles, grid, kernel, materials, walls, settings))
+}
+
+fn damping(d: Option<DampingEntry>) -> Damping {
+    d.map_or(Damping::default(), |d| Damping { coefficient: d.coefficient, until: d.until })
+}
+
+/// The solid model of a soil or elastic material spec (checked by the loader).
+fn solid_model(m: &MaterialSpec, dim: usize) -> SolidModel {
+    let (e, k, g) = match (m.young_modulus, m.poisson_ratio, m.bulk_modulus, m.shear_modulus) {
+        (Some(e), Some(nu), _, _) => (e, e / (3.0 * (1.0 - 2.0 * nu)), e / (2.0 * (1.0 + nu))),
+        (_, _, Some(k), Some(g)) => (9.0 * k * g / (3.0 * k + g), k, g),
+        _ => (0.0, 0.0, 0.0),
+    };
+    let yield_surface = (m.kind == MaterialType::Soil).then(|| {
+        let phi = m.friction_angle.unwrap_or(0.0).to_radians();
+        let (alpha_phi, k_c) = drucker_prager_constants(phi, m.cohesion.unwrap_or(0.0), dim);
+        let alpha_psi = match m.flow_rule.unwrap_or_default() {
+            FlowRule::Associated => alpha_phi,
+            FlowRule::NonAssociated => drucker_prager_constants(m.dilatancy_angle.unwrap_or(0.0).to_radians(), 0.0, dim).0,
+        };
+        Yield { alpha_phi, k_c, alpha_psi }
+    });
+    SolidModel {
+        rho0: m.density,
+        e,
+        k,
+        g,
+        yield_surface,
+        alpha: m.alpha.unwrap_or(0.0),
+        beta: m.beta.unwrap_or(0.0),
+        art_eps: m.artificial_stress.unwrap_or(0.0),
+        art_n: m.artificial_stress_n.unwrap_or(2.55),
+    }
+}
+
+/// First bending mode velocity of a cantilever at distance x from the clamp (Gray et al. 2001).
+fn cantilever_mode(x: f64, length: f64, vf_c0: f64) -> f64 {
+    if x < 0.0 {
+        return 0.0;
+    }
+    let kl = 1.875104f64;
+    let k = kl / length;
+    let m = kl.sin() + kl.sinh();
+    let n = kl.cos() + kl.cosh();
+    let q = 2.0 * (kl.cos() * kl.sinh() - kl.sin() * kl.cosh());
+    let kx = k * x;
+    vf_c0 * (m * (kx.cos() - kx.cosh()) - n * (kx.sin() - kx.sinh())) / q
+}
+
+/// Geostatic initial stress of the solid regions that ask for it: in each lattice column the
+/// vertical stress is the weight of the solid particles above per unit area (half of the
+/// particle's own), σ_v = -g Σ m / dx^(D-1), and the horizontal (and, in 2D, the plane-strain
+/// out-of-plane) stress is K0 σ_v with K0 = ν/(1-ν) unless the region gives k0.
+fn geostatic_stress<V: Vector>(
+    scene: &Scene,
+    p: &mut Particles<V>,
+    region_of: &[Option<usize>],
+    materials: &[Material],
+    g: f64,
+    dx: f64,
+) {
+    let dim = V::DIM;
+    let vert = dim - 1;
+    let wanted = |i: usize| region_of[i].is_some_and(|r| scene.regions[r].geostatic);
+    if !(0..p.len()).any(wanted) {
+        return;
+    }
+    let area = dx.powi(dim as i32 - 1);
+    let mut columns: std::collections::HashMap<(i64, i64), Vec<usize>> = std::collections::HashMap::new();
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Solid {
+            let cx = (p.pos[i].get(0) / dx).floor() as i64;
+            let cz = if dim == 3 { (p.pos[i].get(1) / dx).floor() as i64 } else { 0 };
+            columns.entry((cx, cz)).or_default().push(i);
+        }
+    }
+    for col in columns.values_mut() {
+        col.sort_by(|&a, &b| p.pos[b].get(vert).total_cmp(&p.pos[a].get(vert)));
+        let mut above = 0.0;
+        for &i in col.iter() {
+            let own = p.mass[i];
+            let sv = -g * (above + 0.5 * own) / area;
+            above += own;
+            if !wanted(i) {
+                continue;
+            }
+            let r = &scene.regions[region_of[i].unwrap()];
+            let s = materials[p.group[i] as usize].solid().expect("solid particle");
+            let nu = (3.0 * s.k - 2.0 * s.g) / (2.0 * (3.0 * s.k + s.g));
+            let k0 = r.k0.unwrap_or(nu / (1.0 - nu));
+            let mut st = [k0 * sv; 6];
+            st[3] = 0.0;
+            st[4] = 0.0;
+            st[5] = 0.0;
+            st[vert] = sv;
+            p.stress[i] = st;
+            p.stress_aux[i] = st;
+        }
+    }
 }

@@ -21,7 +21,12 @@ static ALL: &[Builtin] = cases![
     "dam_break_3d",
     "hydrostatic",
     "poiseuille",
-    "couette"
+    "couette",
+    "oscillating_plate",
+    "geostatic",
+    "column_collapse",
+    "column_collapse_3d",
+    "cohesive_block",
 ];
 
 /// Every built-in case.

@@ -2,7 +2,7 @@
 //! that name the file, the key path, the line and what is allowed.
 
 use super::builtin;
-use super::scene::{MaterialType, Scene, Shape};
+use super::scene::{MaterialSpec, MaterialType, Scene, Shape, VelocityProfile};
 use std::fmt;
 use std::path::Path;
 use toml_edit::{DocumentMut, Item, TableLike, Value};
@@ -54,27 +54,17 @@ pub fn find_case(case: &str) -> Result<CaseSource, CaseError> {
             line: None,
             message: format!("cannot read the file: {e}"),
         })?;
-        return Ok(CaseSource {
-            file: case.to_string(),
-            text,
-        });
+        return Ok(CaseSource { file: case.to_string(), text });
     }
     match builtin::get(case) {
-        Some(b) => Ok(CaseSource {
-            file: format!("cases/{}.toml", b.name),
-            text: b.text.to_string(),
-        }),
+        Some(b) => Ok(CaseSource { file: format!("cases/{}.toml", b.name), text: b.text.to_string() }),
         None => Err(CaseError {
             file: case.to_string(),
             path: String::new(),
             line: None,
             message: format!(
                 "no such file and no built-in case of that name; built-in cases: {}",
-                builtin::all()
-                    .iter()
-                    .map(|b| b.name)
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                builtin::all().iter().map(|b| b.name).collect::<Vec<_>>().join(", ")
             ),
         }),
     }
@@ -120,13 +110,8 @@ pub fn load(case: &str, overrides: &[String]) -> Result<Scene, CaseError> {
 /// `regions`). The value is read as TOML (number, boolean, array, inline table, quoted
 /// string); anything else is taken as a bare string.
 fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
-    let (key, raw) = spec
-        .split_once('=')
-        .ok_or_else(|| format!("--set `{spec}`: expected KEY=VALUE"))?;
-    let value: Value = raw
-        .trim()
-        .parse()
-        .unwrap_or_else(|_| Value::from(raw.trim()));
+    let (key, raw) = spec.split_once('=').ok_or_else(|| format!("--set `{spec}`: expected KEY=VALUE"))?;
+    let value: Value = raw.trim().parse().unwrap_or_else(|_| Value::from(raw.trim()));
     let parts: Vec<&str> = key.trim().split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
         return Err(format!("--set `{spec}`: empty key segment"));
@@ -140,22 +125,18 @@ fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
             table.insert(part, Item::Table(toml_edit::Table::new()));
         }
         let here = parts[..=k].join(".");
-        let item = table
-            .get_mut(part)
-            .ok_or_else(|| format!("--set `{spec}`: there is no `{here}`"))?;
+        let item = table.get_mut(part).ok_or_else(|| format!("--set `{spec}`: there is no `{here}`"))?;
         if let Some(idx) = index {
             let arr = item
                 .as_array_of_tables_mut()
                 .ok_or_else(|| format!("--set `{spec}`: `{here}` is not a list of tables"))?;
             let len = arr.len();
-            table = arr.get_mut(idx).ok_or_else(|| {
-                format!("--set `{spec}`: index {idx} is out of range (`{here}` has {len} entries)")
-            })?;
+            table = arr
+                .get_mut(idx)
+                .ok_or_else(|| format!("--set `{spec}`: index {idx} is out of range (`{here}` has {len} entries)"))?;
             k += 2;
         } else {
-            table = item
-                .as_table_like_mut()
-                .ok_or_else(|| format!("--set `{spec}`: `{here}` is not a table"))?;
+            table = item.as_table_like_mut().ok_or_else(|| format!("--set `{spec}`: `{here}` is not a table"))?;
             k += 1;
         }
     }
@@ -168,11 +149,7 @@ fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
 
 /// 1-based line of a byte offset.
 fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())]
-        .bytes()
-        .filter(|&b| b == b'\n')
-        .count()
-        + 1
+    text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
 }
 
 /// Line of the key at a path like `regions[1].shape.min` (the deepest part found).
@@ -209,19 +186,11 @@ fn line_of_path(text: &str, path: &str) -> Option<usize> {
 type Check = Result<(), (String, String)>;
 
 fn positive(path: &str, v: f64) -> Check {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err((path.into(), format!("is {v}; must be a finite number > 0")))
-    }
+    if v.is_finite() && v > 0.0 { Ok(()) } else { Err((path.into(), format!("is {v}; must be a finite number > 0"))) }
 }
 
 fn non_negative(path: &str, v: f64) -> Check {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err((path.into(), format!("is {v}; must be a finite number >= 0")))
-    }
+    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err((path.into(), format!("is {v}; must be a finite number >= 0"))) }
 }
 
 fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
@@ -230,10 +199,7 @@ fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
     } else {
         Err((
             path.into(),
-            format!(
-                "has {} components {v:?}; must be {dim} finite numbers (dimension = {dim})",
-                v.len()
-            ),
+            format!("has {} components {v:?}; must be {dim} finite numbers (dimension = {dim})", v.len()),
         ))
     }
 }
@@ -248,11 +214,89 @@ fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
         if max[a] <= min[a] {
             return Err((
                 format!("{path}.max"),
-                format!(
-                    "must be greater than min on every axis (axis {a}: {} <= {})",
-                    max[a], min[a]
-                ),
+                format!("must be greater than min on every axis (axis {a}: {} <= {})", max[a], min[a]),
             ));
+        }
+    }
+    Ok(())
+}
+
+fn in_range(path: &str, v: f64, lo: f64, hi: f64, what: &str) -> Check {
+    if v.is_finite() && v >= lo && v <= hi { Ok(()) } else { Err((path.into(), format!("is {v}; must be {what}"))) }
+}
+
+/// Type-specific keys of a material: required ones present, ranges, and no key of another type.
+fn check_material(p: &str, m: &MaterialSpec) -> Check {
+    let kind = match m.kind {
+        MaterialType::Fluid => "fluid",
+        MaterialType::Soil => "soil",
+        MaterialType::Elastic => "elastic",
+    };
+    let fluid_keys = [("sound_speed", m.sound_speed.is_some()), ("eos", m.eos.is_some()), ("viscosity", m.viscosity.is_some())];
+    let solid_keys = [
+        ("young_modulus", m.young_modulus.is_some()),
+        ("poisson_ratio", m.poisson_ratio.is_some()),
+        ("bulk_modulus", m.bulk_modulus.is_some()),
+        ("shear_modulus", m.shear_modulus.is_some()),
+        ("artificial_stress", m.artificial_stress.is_some()),
+        ("artificial_stress_n", m.artificial_stress_n.is_some()),
+    ];
+    let soil_keys = [
+        ("cohesion", m.cohesion.is_some()),
+        ("friction_angle", m.friction_angle.is_some()),
+        ("dilatancy_angle", m.dilatancy_angle.is_some()),
+        ("flow_rule", m.flow_rule.is_some()),
+    ];
+    let foreign: Vec<&(&str, bool)> = match m.kind {
+        MaterialType::Fluid => solid_keys.iter().chain(soil_keys.iter()).collect(),
+        MaterialType::Soil => fluid_keys.iter().collect(),
+        MaterialType::Elastic => fluid_keys.iter().chain(soil_keys.iter()).collect(),
+    };
+    if let Some((key, _)) = foreign.iter().find(|(_, set)| *set) {
+        return Err((format!("{p}.{key}"), format!("does not apply to type = \"{kind}\"")));
+    }
+    non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
+    non_negative(&format!("{p}.beta"), m.beta.unwrap_or(0.0))?;
+    match m.kind {
+        MaterialType::Fluid => {
+            let c = m.sound_speed.ok_or_else(|| {
+                (format!("{p}.sound_speed"), "is required for type = \"fluid\" (m/s, > 0)".to_string())
+            })?;
+            positive(&format!("{p}.sound_speed"), c)?;
+            non_negative(&format!("{p}.viscosity"), m.viscosity.unwrap_or(0.0))?;
+        }
+        MaterialType::Soil | MaterialType::Elastic => {
+            match (m.young_modulus, m.poisson_ratio, m.bulk_modulus, m.shear_modulus) {
+                (Some(e), Some(nu), None, None) => {
+                    positive(&format!("{p}.young_modulus"), e)?;
+                    in_range(&format!("{p}.poisson_ratio"), nu, 0.0, 0.499, "in [0, 0.499]")?;
+                }
+                (None, None, Some(k), Some(g)) => {
+                    positive(&format!("{p}.bulk_modulus"), k)?;
+                    positive(&format!("{p}.shear_modulus"), g)?;
+                }
+                _ => {
+                    return Err((
+                        format!("{p}.young_modulus"),
+                        "give either young_modulus and poisson_ratio, or bulk_modulus and shear_modulus".into(),
+                    ));
+                }
+            }
+            in_range(&format!("{p}.artificial_stress"), m.artificial_stress.unwrap_or(0.0), 0.0, 1.0, "in [0, 1]")?;
+            in_range(&format!("{p}.artificial_stress_n"), m.artificial_stress_n.unwrap_or(2.55), 0.5, 10.0, "in [0.5, 10]")?;
+            if m.kind == MaterialType::Soil {
+                let c = m.cohesion.ok_or_else(|| (format!("{p}.cohesion"), "is required for type = \"soil\" (Pa, >= 0)".to_string()))?;
+                non_negative(&format!("{p}.cohesion"), c)?;
+                let phi = m.friction_angle.ok_or_else(|| {
+                    (format!("{p}.friction_angle"), "is required for type = \"soil\" (degrees, in [0, 89])".to_string())
+                })?;
+                in_range(&format!("{p}.friction_angle"), phi, 0.0, 89.0, "in [0, 89] degrees")?;
+                let psi = m.dilatancy_angle.unwrap_or(0.0);
+                in_range(&format!("{p}.dilatancy_angle"), psi, 0.0, phi, "in [0, friction_angle] degrees")?;
+                if phi == 0.0 && c == 0.0 {
+                    return Err((format!("{p}.cohesion"), "a soil with c = 0 and φ = 0 has no strength".into()));
+                }
+            }
         }
     }
     Ok(())
@@ -265,24 +309,15 @@ fn check(s: &Scene) -> Check {
         return Err(("dimension".into(), format!("is {dim}; must be 2 or 3")));
     }
     if s.name.trim().is_empty() || s.name.contains(['/', '\\']) {
-        return Err((
-            "name".into(),
-            "must be a non-empty name without path separators".into(),
-        ));
+        return Err(("name".into(), "must be a non-empty name without path separators".into()));
     }
     let sv = &s.solver;
     positive("solver.dx", sv.dx)?;
     if !(sv.h_factor >= 0.5 && sv.h_factor <= 3.0) {
-        return Err((
-            "solver.h_factor".into(),
-            format!("is {}; must be in [0.5, 3]", sv.h_factor),
-        ));
+        return Err(("solver.h_factor".into(), format!("is {}; must be in [0.5, 3]", sv.h_factor)));
     }
     if !(sv.cfl > 0.0 && sv.cfl <= 1.0) {
-        return Err((
-            "solver.cfl".into(),
-            format!("is {}; must be in (0, 1]", sv.cfl),
-        ));
+        return Err(("solver.cfl".into(), format!("is {}; must be in (0, 1]", sv.cfl)));
     }
     if let Some(dt) = sv.dt {
         positive("solver.dt", dt)?;
@@ -291,23 +326,14 @@ fn check(s: &Scene) -> Check {
     vector("solver.gravity", &sv.gravity, dim, true)?;
     non_negative("solver.gravity_ramp", sv.gravity_ramp)?;
     if !(sv.xsph >= 0.0 && sv.xsph <= 1.0) {
-        return Err((
-            "solver.xsph".into(),
-            format!("is {}; must be in [0, 1]", sv.xsph),
-        ));
+        return Err(("solver.xsph".into(), format!("is {}; must be in [0, 1]", sv.xsph)));
     }
     if !(sv.density_diffusion >= 0.0 && sv.density_diffusion <= 1.0) {
-        return Err((
-            "solver.density_diffusion".into(),
-            format!("is {}; must be in [0, 1]", sv.density_diffusion),
-        ));
+        return Err(("solver.density_diffusion".into(), format!("is {}; must be in [0, 1]", sv.density_diffusion)));
     }
     non_negative("output.interval", s.output.interval)?;
     if !s.domain.periodic.is_empty() && s.domain.periodic.len() != dim {
-        return Err((
-            "domain.periodic".into(),
-            format!("has {} entries; must have {dim}", s.domain.periodic.len()),
-        ));
+        return Err(("domain.periodic".into(), format!("has {} entries; must have {dim}", s.domain.periodic.len())));
     }
     if let Some(m) = &s.domain.min {
         vector("domain.min", m, dim, false)?;
@@ -318,10 +344,7 @@ fn check(s: &Scene) -> Check {
     if let (Some(lo), Some(hi)) = (&s.domain.min, &s.domain.max) {
         for a in 0..dim {
             if hi[a] <= lo[a] {
-                return Err((
-                    "domain.max".into(),
-                    format!("must be greater than domain.min on axis {a}"),
-                ));
+                return Err(("domain.max".into(), format!("must be greater than domain.min on axis {a}")));
             }
         }
     }
@@ -329,10 +352,7 @@ fn check(s: &Scene) -> Check {
     for (a, &p) in s.domain.periodic.iter().enumerate() {
         if p {
             let (Some(lo), Some(hi)) = (&s.domain.min, &s.domain.max) else {
-                return Err((
-                    "domain.periodic".into(),
-                    "a periodic axis needs domain.min and domain.max".into(),
-                ));
+                return Err(("domain.periodic".into(), "a periodic axis needs domain.min and domain.max".into()));
             };
             if hi[a] - lo[a] < 3.0 * support {
                 return Err((
@@ -352,26 +372,10 @@ fn check(s: &Scene) -> Check {
     for (name, m) in &s.materials {
         let p = format!("materials.{name}");
         positive(&format!("{p}.density"), m.density)?;
-        match m.kind {
-            MaterialType::Fluid => {
-                let c = m.sound_speed.ok_or_else(|| {
-                    (
-                        format!("{p}.sound_speed"),
-                        "is required for type = \"fluid\" (m/s, > 0)".to_string(),
-                    )
-                })?;
-                positive(&format!("{p}.sound_speed"), c)?;
-                non_negative(&format!("{p}.viscosity"), m.viscosity.unwrap_or(0.0))?;
-                non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
-                non_negative(&format!("{p}.beta"), m.beta.unwrap_or(0.0))?;
-            }
-        }
+        check_material(&p, m)?;
     }
     if s.regions.is_empty() {
-        return Err((
-            "regions".into(),
-            "at least one region of particles is needed".into(),
-        ));
+        return Err(("regions".into(), "at least one region of particles is needed".into()));
     }
     for (k, r) in s.regions.iter().enumerate() {
         let p = format!("regions[{k}]");
@@ -386,13 +390,33 @@ fn check(s: &Scene) -> Check {
             ));
         }
         if matches!(r.shape, Shape::Container { .. }) {
-            return Err((
-                format!("{p}.shape.type"),
-                "a region must be a \"box\" (\"container\" is for walls)".into(),
-            ));
+            return Err((format!("{p}.shape.type"), "a region must be a \"box\" (\"container\" is for walls)".into()));
         }
         check_shape(&format!("{p}.shape"), &r.shape, dim)?;
         vector(&format!("{p}.velocity"), &r.velocity, dim, true)?;
+        let mk = s.materials[&r.material].kind;
+        if r.hydrostatic && mk != MaterialType::Fluid {
+            return Err((format!("{p}.hydrostatic"), "applies to fluid regions only (use geostatic for solids)".into()));
+        }
+        if (r.geostatic || r.k0.is_some()) && mk == MaterialType::Fluid {
+            return Err((format!("{p}.geostatic"), "applies to soil and elastic regions only (use hydrostatic for fluids)".into()));
+        }
+        if let Some(k0) = r.k0 {
+            in_range(&format!("{p}.k0"), k0, 0.0, 10.0, "in [0, 10]")?;
+        }
+        if let Some(VelocityProfile::CantileverMode { amplitude, length, .. }) = &r.velocity_profile {
+            non_negative(&format!("{p}.velocity_profile.amplitude"), *amplitude)?;
+            positive(&format!("{p}.velocity_profile.length"), *length)?;
+            if mk == MaterialType::Fluid {
+                return Err((format!("{p}.velocity_profile"), "cantilever_mode applies to solid regions".into()));
+            }
+        }
+    }
+    for (name, d) in [("soil", &s.damping.soil), ("water", &s.damping.water)] {
+        if let Some(d) = d {
+            in_range(&format!("damping.{name}.coefficient"), d.coefficient, 0.0, 10.0, "in [0, 10]")?;
+            non_negative(&format!("damping.{name}.until"), d.until)?;
+        }
     }
     for (k, w) in s.walls.iter().enumerate() {
         let p = format!("walls[{k}]");

@@ -7,6 +7,7 @@ use crate::solver::boundary::Slip;
 use crate::solver::fluid::{ContinuityForm, EosKind};
 use crate::solver::integrate::Scheme;
 use crate::solver::kernel::KernelKind;
+use crate::solver::soil::FlowRule;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -38,6 +39,29 @@ pub struct Scene {
     /// Wall bodies of fixed (or moving) particles.
     #[serde(default)]
     pub walls: Vec<WallSpec>,
+    /// Linear viscous damping (geostatic settling).
+    #[serde(default)]
+    pub damping: DampingSpec,
+}
+
+/// Damping of soil and water, each with a coefficient and an end time.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct DampingSpec {
+    /// Soil and elastic solids: a -= ξ √(E/(ρ h²)) v.
+    pub soil: Option<DampingEntry>,
+    /// Water: a -= ξ c0/h v.
+    pub water: Option<DampingEntry>,
+}
+
+/// One damping setting.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DampingEntry {
+    /// Dimensionless coefficient ξ (0.02 is usual).
+    pub coefficient: f64,
+    /// Time at which the damping stops (s).
+    pub until: f64,
 }
 
 /// The simulation box.
@@ -122,9 +146,7 @@ pub struct OutputSpec {
 
 impl Default for OutputSpec {
     fn default() -> Self {
-        OutputSpec {
-            interval: default_interval(),
-        }
+        OutputSpec { interval: default_interval() }
     }
 }
 
@@ -134,6 +156,10 @@ impl Default for OutputSpec {
 pub enum MaterialType {
     /// Weakly compressible fluid (water).
     Fluid,
+    /// Elastic-perfectly plastic Drucker-Prager soil.
+    Soil,
+    /// Linear elastic solid (Jaumann rate).
+    Elastic,
 }
 
 /// A material. Which keys apply depends on `type`; the loader rejects keys of other types.
@@ -155,6 +181,26 @@ pub struct MaterialSpec {
     pub alpha: Option<f64>,
     /// Artificial viscosity β.
     pub beta: Option<f64>,
+    /// Solids: Young's modulus E (Pa); give E and ν, or K and G.
+    pub young_modulus: Option<f64>,
+    /// Solids: Poisson's ratio ν.
+    pub poisson_ratio: Option<f64>,
+    /// Solids: bulk modulus K (Pa).
+    pub bulk_modulus: Option<f64>,
+    /// Solids: shear modulus G (Pa).
+    pub shear_modulus: Option<f64>,
+    /// Soil: cohesion c (Pa).
+    pub cohesion: Option<f64>,
+    /// Soil: friction angle φ (degrees).
+    pub friction_angle: Option<f64>,
+    /// Soil: dilatancy angle ψ (degrees, default 0; ignored for associated flow).
+    pub dilatancy_angle: Option<f64>,
+    /// Soil: flow rule.
+    pub flow_rule: Option<FlowRule>,
+    /// Solids: artificial stress ε (0 = off; 0.3-0.5 usual).
+    pub artificial_stress: Option<f64>,
+    /// Solids: artificial stress exponent n (default 2.55).
+    pub artificial_stress_n: Option<f64>,
 }
 
 /// A geometric shape. Boxes are filled with round(L/dx) particles per axis, starting half a
@@ -196,6 +242,31 @@ pub struct RegionSpec {
     /// Fluid only: start with the hydrostatic density below the region's top.
     #[serde(default)]
     pub hydrostatic: bool,
+    /// Solids only: start from the geostatic stress of the overburden, σ_v = -Σ ρ g Δz over
+    /// the solid particles above, σ_h = K0 σ_v.
+    #[serde(default)]
+    pub geostatic: bool,
+    /// K0 of the geostatic stress (default ν/(1 - ν)).
+    pub k0: Option<f64>,
+    /// An initial velocity field instead of the uniform `velocity`.
+    pub velocity_profile: Option<VelocityProfile>,
+}
+
+/// Initial velocity fields.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
+pub enum VelocityProfile {
+    /// First bending mode of a cantilever clamped at x = `clamp_x`, free at
+    /// `clamp_x + length` (Gray et al. 2001): v_y = V_f c0 [M (cos kx - cosh kx) -
+    /// N (sin kx - sinh kx)]/Q, kL = 1.875104, c0 = √(K/ρ).
+    CantileverMode {
+        /// V_f.
+        amplitude: f64,
+        /// Free length L.
+        length: f64,
+        /// x of the clamp.
+        clamp_x: f64,
+    },
 }
 
 /// A wall body.

@@ -47,18 +47,11 @@ pub enum OutputError {
 
 impl OutputError {
     fn io(op: &'static str, path: &Path, source: io::Error) -> Self {
-        OutputError::Io {
-            op,
-            path: path.to_path_buf(),
-            source,
-        }
+        OutputError::Io { op, path: path.to_path_buf(), source }
     }
 
     fn invalid(path: &Path, message: impl Into<String>) -> Self {
-        OutputError::Invalid {
-            path: path.to_path_buf(),
-            message: message.into(),
-        }
+        OutputError::Invalid { path: path.to_path_buf(), message: message.into() }
     }
 }
 
@@ -67,20 +60,15 @@ impl OutputError {
 /// one, never a truncated file. The temporary file is removed if any step fails.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let file_name = path.file_name().ok_or_else(|| {
-        OutputError::io(
-            "write",
-            path,
-            io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"),
-        )
+        OutputError::io("write", path, io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))
     })?;
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(file_name);
     tmp_name.push(".tmp");
     let tmp = path.with_file_name(tmp_name);
 
-    let result = write_and_sync(&tmp, bytes).and_then(|()| {
-        fs::rename(&tmp, path).map_err(|e| OutputError::io("rename temporary file onto", path, e))
-    });
+    let result = write_and_sync(&tmp, bytes)
+        .and_then(|()| fs::rename(&tmp, path).map_err(|e| OutputError::io("rename temporary file onto", path, e)));
     if result.is_err() {
         // Best effort: the original error is the one worth reporting.
         let _ = fs::remove_file(&tmp);
@@ -101,10 +89,8 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 
 fn write_and_sync(tmp: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let mut file = File::create(tmp).map_err(|e| OutputError::io("create", tmp, e))?;
-    file.write_all(bytes)
-        .map_err(|e| OutputError::io("write", tmp, e))?;
-    file.sync_all()
-        .map_err(|e| OutputError::io("fsync", tmp, e))
+    file.write_all(bytes).map_err(|e| OutputError::io("write", tmp, e))?;
+    file.sync_all().map_err(|e| OutputError::io("fsync", tmp, e))
 }
 
 #[cfg(test)]
@@ -112,10 +98,8 @@ mod tests {
     use super::*;
 
     fn entries(dir: &Path) -> Vec<String> {
-        let mut names: Vec<String> = fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
+        let mut names: Vec<String> =
+            fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
         names.sort();
         names
     }

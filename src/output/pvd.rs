@@ -20,10 +20,7 @@ impl PvdWriter {
     /// A writer for the collection file at `path`, starting with no entries (an existing file
     /// there is replaced on the first [`add`](PvdWriter::add)).
     pub fn new(path: PathBuf) -> Self {
-        PvdWriter {
-            path,
-            entries: Vec::new(),
-        }
+        PvdWriter { path, entries: Vec::new() }
     }
 
     /// The `.pvd` file this writer maintains.
@@ -42,10 +39,7 @@ impl PvdWriter {
     /// A non-finite time or an empty name is rejected. If the write fails, the entry is not kept.
     pub fn add(&mut self, time: f64, vtu_file_name: &str) -> Result<(), OutputError> {
         if !time.is_finite() {
-            return Err(OutputError::invalid(
-                &self.path,
-                format!("time {time} of {vtu_file_name:?} is not finite"),
-            ));
+            return Err(OutputError::invalid(&self.path, format!("time {time} of {vtu_file_name:?} is not finite")));
         }
         if vtu_file_name.is_empty() {
             return Err(OutputError::invalid(&self.path, "empty data set file name"));
@@ -107,11 +101,7 @@ mod tests {
 
         pvd.add(0.0, "snap_0000.vtu").unwrap();
         let first = std::fs::read_to_string(&path).unwrap();
-        assert!(
-            first.contains(
-                "<DataSet timestep=\"0.0\" group=\"\" part=\"0\" file=\"snap_0000.vtu\"/>"
-            )
-        );
+        assert!(first.contains("<DataSet timestep=\"0.0\" group=\"\" part=\"0\" file=\"snap_0000.vtu\"/>"));
 
         pvd.add(0.1 + 0.2, "snap_0001.vtu").unwrap();
         pvd.add(1e-300, "a&b <\"c\">.vtu").unwrap();
@@ -141,11 +131,8 @@ mod tests {
             pvd.add(t, &format!("s{i}.vtu")).unwrap();
         }
         let text = std::fs::read_to_string(pvd.path()).unwrap();
-        let parsed: Vec<f64> = text
-            .split("timestep=\"")
-            .skip(1)
-            .map(|s| s[..s.find('"').unwrap()].parse().unwrap())
-            .collect();
+        let parsed: Vec<f64> =
+            text.split("timestep=\"").skip(1).map(|s| s[..s.find('"').unwrap()].parse().unwrap()).collect();
         assert_eq!(parsed, times);
     }
 
@@ -153,10 +140,7 @@ mod tests {
     fn rejects_bad_entries_and_keeps_state_on_write_failure() {
         let dir = tempfile::tempdir().unwrap();
         let mut pvd = PvdWriter::new(dir.path().join("run.pvd"));
-        assert!(matches!(
-            pvd.add(f64::NAN, "x.vtu"),
-            Err(OutputError::Invalid { .. })
-        ));
+        assert!(matches!(pvd.add(f64::NAN, "x.vtu"), Err(OutputError::Invalid { .. })));
         assert!(matches!(pvd.add(1.0, ""), Err(OutputError::Invalid { .. })));
         assert!(pvd.entries().is_empty());
 

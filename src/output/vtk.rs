@@ -13,8 +13,8 @@ use std::path::Path;
 
 use vtkio::Vtk;
 use vtkio::model::{
-    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, ElementType, IOBuffer,
-    Piece, UnstructuredGridPiece, Version, VertexNumbers,
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataArray, DataSet, ElementType, IOBuffer, Piece,
+    UnstructuredGridPiece, Version, VertexNumbers,
 };
 
 use super::{OutputError, write_atomic};
@@ -100,18 +100,12 @@ pub fn read_vtu(path: &Path) -> Result<Snapshot, OutputError> {
         _ => return Err(OutputError::invalid(path, "not an UnstructuredGrid file")),
     };
     if pieces.len() != 1 {
-        return Err(OutputError::invalid(
-            path,
-            format!("expected exactly one piece, found {}", pieces.len()),
-        ));
+        return Err(OutputError::invalid(path, format!("expected exactly one piece, found {}", pieces.len())));
     }
     let piece = match pieces.pop() {
         Some(Piece::Inline(piece)) => *piece,
         _ => {
-            return Err(OutputError::invalid(
-                path,
-                "piece data is not stored inline",
-            ));
+            return Err(OutputError::invalid(path, "piece data is not stored inline"));
         }
     };
 
@@ -120,10 +114,7 @@ pub fn read_vtu(path: &Path) -> Result<Snapshot, OutputError> {
         .cast_into::<f64>()
         .ok_or_else(|| OutputError::invalid(path, "point coordinates are not numeric"))?;
     if coords.len() % 3 != 0 {
-        return Err(OutputError::invalid(
-            path,
-            format!("{} point coordinates is not a multiple of 3", coords.len()),
-        ));
+        return Err(OutputError::invalid(path, format!("{} point coordinates is not a multiple of 3", coords.len())));
     }
     let positions = chunks::<3>(&coords);
 
@@ -136,21 +127,13 @@ pub fn read_vtu(path: &Path) -> Result<Snapshot, OutputError> {
         if data.len() != positions.len() {
             return Err(OutputError::invalid(
                 path,
-                format!(
-                    "point array {name:?} has {} tuples for {} points",
-                    data.len(),
-                    positions.len()
-                ),
+                format!("point array {name:?} has {} tuples for {} points", data.len(), positions.len()),
             ));
         }
         fields.push(Field { name, data });
     }
 
-    Ok(Snapshot {
-        time,
-        positions,
-        fields,
-    })
+    Ok(Snapshot { time, positions, fields })
 }
 
 /// Builds the complete `.vtu` document for `snap`; `path` is only used in error messages.
@@ -162,29 +145,19 @@ fn encode_vtu(path: &Path, snap: &Snapshot) -> Result<Vec<u8>, OutputError> {
             return Err(OutputError::invalid(path, "a field has an empty name"));
         }
         if !names.insert(field.name.as_str()) {
-            return Err(OutputError::invalid(
-                path,
-                format!("field name {:?} is used twice", field.name),
-            ));
+            return Err(OutputError::invalid(path, format!("field name {:?} is used twice", field.name)));
         }
         if field.data.len() != n {
             return Err(OutputError::invalid(
                 path,
-                format!(
-                    "field {:?} has {} values for {n} positions",
-                    field.name,
-                    field.data.len()
-                ),
+                format!("field {:?} has {} values for {n} positions", field.name, field.data.len()),
             ));
         }
     }
 
     let points: Vec<f64> = snap.positions.iter().flatten().copied().collect();
     let cells = Cells {
-        cell_verts: VertexNumbers::XML {
-            connectivity: (0..n as u64).collect(),
-            offsets: (1..=n as u64).collect(),
-        },
+        cell_verts: VertexNumbers::XML { connectivity: (0..n as u64).collect(), offsets: (1..=n as u64).collect() },
         types: vec![CellType::Vertex; n],
     };
     let point = snap.fields.iter().map(encode_field).collect();
@@ -197,10 +170,7 @@ fn encode_vtu(path: &Path, snap: &Snapshot) -> Result<Vec<u8>, OutputError> {
         data: DataSet::inline(UnstructuredGridPiece {
             points: IOBuffer::F64(points),
             cells,
-            data: Attributes {
-                point,
-                cell: Vec::new(),
-            },
+            data: Attributes { point, cell: Vec::new() },
         }),
     };
     let mut xml = Vec::new();
@@ -216,46 +186,25 @@ fn encode_vtu(path: &Path, snap: &Snapshot) -> Result<Vec<u8>, OutputError> {
 }
 
 fn encode_field(field: &Field) -> Attribute {
-    let scalars = ElementType::Scalars {
-        num_comp: 1,
-        lookup_table: None,
-    };
+    let scalars = ElementType::Scalars { num_comp: 1, lookup_table: None };
     let (elem, data) = match &field.data {
         FieldData::Scalar(v) => (scalars, IOBuffer::F64(v.clone())),
-        FieldData::Vector(v) => (
-            ElementType::Vectors,
-            IOBuffer::F64(v.iter().flatten().copied().collect()),
-        ),
-        FieldData::Tensor(v) => (
-            ElementType::Tensors,
-            IOBuffer::F64(v.iter().flatten().copied().collect()),
-        ),
+        FieldData::Vector(v) => (ElementType::Vectors, IOBuffer::F64(v.iter().flatten().copied().collect())),
+        FieldData::Tensor(v) => (ElementType::Tensors, IOBuffer::F64(v.iter().flatten().copied().collect())),
         FieldData::Int(v) => (scalars, IOBuffer::I32(v.clone())),
     };
-    Attribute::DataArray(DataArray {
-        name: field.name.clone(),
-        elem,
-        data,
-    })
+    Attribute::DataArray(DataArray { name: field.name.clone(), elem, data })
 }
 
-fn decode_field(
-    path: &Path,
-    name: &str,
-    num_comp: u32,
-    data: IOBuffer,
-) -> Result<FieldData, OutputError> {
+fn decode_field(path: &Path, name: &str, num_comp: u32, data: IOBuffer) -> Result<FieldData, OutputError> {
     if let (1, IOBuffer::I32(v)) = (num_comp, &data) {
         return Ok(FieldData::Int(v.clone()));
     }
-    let values = data.cast_into::<f64>().ok_or_else(|| {
-        OutputError::invalid(path, format!("point array {name:?} is not numeric"))
-    })?;
+    let values = data
+        .cast_into::<f64>()
+        .ok_or_else(|| OutputError::invalid(path, format!("point array {name:?} is not numeric")))?;
     if values.len() % num_comp.max(1) as usize != 0 {
-        return Err(OutputError::invalid(
-            path,
-            format!("point array {name:?} is not a whole number of tuples"),
-        ));
+        return Err(OutputError::invalid(path, format!("point array {name:?} is not a whole number of tuples")));
     }
     match num_comp {
         1 => Ok(FieldData::Scalar(values)),
@@ -280,10 +229,7 @@ fn chunks<const N: usize>(flat: &[f64]) -> Vec<[f64; N]> {
 }
 
 fn vtk_error(path: &Path, e: vtkio::Error) -> OutputError {
-    OutputError::Vtk {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
+    OutputError::Vtk { path: path.to_path_buf(), message: e.to_string() }
 }
 
 /// Inserts a `TimeValue` field-data element right after the `<UnstructuredGrid>` start tag.
@@ -339,10 +285,7 @@ mod tests {
                 [f64::MAX, f64::MIN_POSITIVE, -std::f64::consts::PI],
             ],
             fields: vec![
-                Field {
-                    name: "density".into(),
-                    data: FieldData::Scalar(vec![1000.0, -1e-300, 1e300]),
-                },
+                Field { name: "density".into(), data: FieldData::Scalar(vec![1000.0, -1e-300, 1e300]) },
                 Field {
                     name: "velocity".into(),
                     data: FieldData::Vector(vec![
@@ -359,14 +302,8 @@ mod tests {
                         [f64::MIN, f64::MAX, 5e-324, -5e-324, 0.1, 0.2, 0.3, 0.4, 0.5],
                     ]),
                 },
-                Field {
-                    name: "material".into(),
-                    data: FieldData::Int(vec![i32::MIN, -1, i32::MAX]),
-                },
-                Field {
-                    name: "second scalar & <odd> \"name\"".into(),
-                    data: FieldData::Scalar(vec![-1.0, 0.0, 1.0]),
-                },
+                Field { name: "material".into(), data: FieldData::Int(vec![i32::MIN, -1, i32::MAX]) },
+                Field { name: "second scalar & <odd> \"name\"".into(), data: FieldData::Scalar(vec![-1.0, 0.0, 1.0]) },
             ],
         }
     }
@@ -378,10 +315,7 @@ mod tests {
         }
         assert_eq!(a, b);
         assert_eq!(a.time.to_bits(), b.time.to_bits());
-        assert_eq!(
-            bits(a.positions.iter().flatten().copied()),
-            bits(b.positions.iter().flatten().copied())
-        );
+        assert_eq!(bits(a.positions.iter().flatten().copied()), bits(b.positions.iter().flatten().copied()));
         for (fa, fb) in a.fields.iter().zip(&b.fields) {
             let flat = |d: &FieldData| -> Vec<u64> {
                 match d {
@@ -418,11 +352,7 @@ mod tests {
         assert!(text.contains("Name=\"TimeValue\""));
         assert!(text.contains("type=\"Int32\" Name=\"material\""));
         assert!(text.contains("Name=\"stress\" format=\"binary\" NumberOfComponents=\"9\""));
-        assert_eq!(
-            text.matches("format=\"ascii\"").count(),
-            1,
-            "only the time is ASCII"
-        );
+        assert_eq!(text.matches("format=\"ascii\"").count(), 1, "only the time is ASCII");
     }
 
     #[test]
@@ -432,10 +362,7 @@ mod tests {
         let snap = Snapshot {
             time: 0.0,
             positions: Vec::new(),
-            fields: vec![Field {
-                name: "p".into(),
-                data: FieldData::Scalar(Vec::new()),
-            }],
+            fields: vec![Field { name: "p".into(), data: FieldData::Scalar(Vec::new()) }],
         };
         write_vtu(&path, &snap).unwrap();
         assert_eq!(read_vtu(&path).unwrap(), snap);
@@ -445,11 +372,7 @@ mod tests {
     fn non_finite_time_is_not_stored() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("nan.vtu");
-        let snap = Snapshot {
-            time: f64::INFINITY,
-            positions: vec![[1.0, 2.0, 3.0]],
-            fields: Vec::new(),
-        };
+        let snap = Snapshot { time: f64::INFINITY, positions: vec![[1.0, 2.0, 3.0]], fields: Vec::new() };
         write_vtu(&path, &snap).unwrap();
         let back = read_vtu(&path).unwrap();
         assert!(back.time.is_nan());
@@ -460,20 +383,9 @@ mod tests {
     fn rejects_inconsistent_snapshots() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("bad.vtu");
-        let field = |name: &str, n: usize| Field {
-            name: name.into(),
-            data: FieldData::Int(vec![0; n]),
-        };
-        for fields in [
-            vec![field("short", 1)],
-            vec![field("", 2)],
-            vec![field("twice", 2), field("twice", 2)],
-        ] {
-            let snap = Snapshot {
-                time: 1.0,
-                positions: vec![[0.0; 3]; 2],
-                fields,
-            };
+        let field = |name: &str, n: usize| Field { name: name.into(), data: FieldData::Int(vec![0; n]) };
+        for fields in [vec![field("short", 1)], vec![field("", 2)], vec![field("twice", 2), field("twice", 2)]] {
+            let snap = Snapshot { time: 1.0, positions: vec![[0.0; 3]; 2], fields };
             let err = write_vtu(&path, &snap).unwrap_err();
             assert!(matches!(err, OutputError::Invalid { .. }), "{err}");
             assert!(err.to_string().contains("bad.vtu"), "{err}");

@@ -3,8 +3,10 @@
 //! Each wall particle w takes, from the fluid particles f within the support,
 //! - pressure p_w = Σ_f (p_f + ρ_f (g - a_w)·(x_w - x_f)) W_wf / Σ_f W_wf (hydrostatic term),
 //! - density ρ_w from p_w through the fluid's equation of state,
-//! - the velocity seen by the viscous term: 2 v_w - ṽ_w for no-slip, ṽ_w for free-slip,
-//!   ṽ_w = Σ_f v_f W_wf / Σ_f W_wf.
+//! - the velocity seen by the viscous term (and the solids' strain rate): 2 v_w - ṽ_w for
+//!   no-slip; for free-slip the tangential part of ṽ_w with the normal part mirrored,
+//!   ṽ_w + 2 n (v_w·n - ṽ_w·n), n the wall normal; ṽ_w = Σ_f v_f W_wf / Σ_f W_wf.
+//! - Wall normals, computed once at the start: n_w ∝ Σ_f (x_f - x_w) W_wf.
 //!
 //! Continuity and artificial viscosity use the wall's own (prescribed) velocity.
 
@@ -12,6 +14,7 @@ use super::fluid::{FluidModel, PairInputs};
 use super::kernel::Kernel;
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
+use super::soil::{SolidInputs, Sym3, reflect};
 use super::vector::Vector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -45,70 +48,117 @@ impl<V: Vector> WallModel<V> {
     }
 }
 
-/// Interpolates pressure, density and viscous velocity onto every wall particle, then fills
-/// the wall entries of the per-particle pair inputs.
+/// Interpolates pressure and density (from the fluid), stress (from the solids) and the
+/// viscous velocity (from all free particles) onto every wall particle, then fills the wall
+/// entries of the per-particle pair inputs. The wall stress is the kernel average of the
+/// solid stresses with the same hydrostatic term as the pressure, applied isotropically:
+/// σ_w = Σ_s (σ_s - ρ_s (g·x_ws) I) W_ws / Σ_s W_ws, mirrored across free-slip walls
+/// (R σ_w R, R = I - 2 n nᵀ) so that they carry no shear traction.
+#[allow(clippy::too_many_arguments)]
 pub fn interpolate_walls<V: Vector>(
     p: &mut Particles<V>,
     grid: &Grid,
     kernel: &Kernel,
     walls: &[WallModel<V>],
-    fluid: &FluidModel,
+    fluid: Option<&FluidModel>,
     gravity: V,
     inputs: &mut PairInputs,
+    solid_inputs: &mut SolidInputs,
 ) {
-    let Particles {
-        kind,
-        group,
-        pos,
-        vel,
-        rho,
-        pressure,
-        visc_vel,
-        ..
-    } = p;
-    let (kind, group, pos, vel) = (&*kind, &*group, &*pos, &*vel);
-    let pres_in: &[f64] = pressure;
-    let rho_in: &[f64] = rho;
-    let results: Vec<(f64, V)> = (0..pos.len())
+    struct Gathered<V> {
+        wf: f64,
+        pf: f64,
+        ws: f64,
+        sig: Sym3,
+        v: V,
+    }
+    let Particles { kind, group, pos, vel, rho, pressure, visc_vel, stress, normal, .. } = p;
+    let (kind, group, pos, vel, normal) = (&*kind, &*group, &*pos, &*vel, &*normal);
+    let (pres_in, rho_in, stress_in): (&[f64], &[f64], &[Sym3]) = (pressure, rho, stress);
+    let results: Vec<Option<Gathered<V>>> = (0..pos.len())
         .into_par_iter()
         .with_min_len(128)
         .map(|w| {
             if kind[w] != Kind::Wall {
-                return (0.0, V::ZERO);
+                return None;
             }
-            let mut sum_w = 0.0;
-            let mut sum_p = 0.0;
-            let mut sum_rx = V::ZERO;
-            let mut sum_v = V::ZERO;
+            let (mut wf, mut pf, mut ws, mut wall_w) = (0.0, 0.0, 0.0, 0.0);
+            let mut sig: Sym3 = [0.0; 6];
+            let mut v = V::ZERO;
             grid.for_each_neighbour(pos, w, |f, xwf, r2| {
-                if kind[f] == Kind::Fluid {
-                    let wk = kernel.w(r2.sqrt());
-                    sum_w += wk;
-                    sum_p += pres_in[f] * wk;
-                    sum_rx += xwf * (rho_in[f] * wk);
-                    sum_v += vel[f] * wk;
+                let k = kind[f];
+                if k == Kind::Wall {
+                    return;
                 }
+                let wk = kernel.w(r2.sqrt());
+                let hydro = gravity.dot(xwf) * rho_in[f];
+                if k == Kind::Fluid {
+                    wf += wk;
+                    pf += (pres_in[f] + hydro) * wk;
+                } else {
+                    ws += wk;
+                    let s = &stress_in[f];
+                    for c in 0..6 {
+                        sig[c] += s[c] * wk;
+                    }
+                    for c in sig.iter_mut().take(3) {
+                        *c -= hydro * wk;
+                    }
+                }
+                wall_w += wk;
+                v += vel[f] * wk;
             });
-            if sum_w > 0.0 {
-                ((sum_p + gravity.dot(sum_rx)) / sum_w, sum_v * (1.0 / sum_w))
-            } else {
-                (0.0, vel[w])
-            }
+            let v = if wall_w > 0.0 { v * (1.0 / wall_w) } else { vel[w] };
+            Some(Gathered { wf, pf, ws, sig, v })
         })
         .collect();
-    for (w, (pw, vt)) in results.into_iter().enumerate() {
-        if kind[w] != Kind::Wall {
-            continue;
-        }
+    for (w, g) in results.into_iter().enumerate() {
+        let Some(g) = g else { continue };
         let wall = &walls[group[w] as usize];
-        pressure[w] = pw;
-        rho[w] = fluid.density(pw);
         visc_vel[w] = match wall.slip {
-            Slip::NoSlip => vel[w] * 2.0 - vt,
-            Slip::FreeSlip => vt,
+            Slip::NoSlip => vel[w] * 2.0 - g.v,
+            Slip::FreeSlip => {
+                // tangential velocity of the free particles, normal velocity mirrored
+                let n = normal[w];
+                g.v + n * (2.0 * vel[w].dot(n) - 2.0 * g.v.dot(n))
+            }
         };
-        inputs.p_rho2[w] = pw / (rho[w] * rho[w]);
-        inputs.cs[w] = fluid.sound_speed(rho[w]);
-        inputs.mu[w] = fluid.mu;
+        if let Some(fluid) = fluid {
+            let pw = if g.wf > 0.0 { g.pf / g.wf } else { 0.0 };
+            pressure[w] = pw;
+            rho[w] = fluid.density(pw);
+            inputs.p_rho2[w] = pw / (rho[w] * rho[w]);
+            inputs.cs[w] = fluid.sound_speed(rho[w]);
+            inputs.mu[w] = fluid.mu;
+        }
+        if !solid_inputs.sig_rho2.is_empty() {
+            let mut s = if g.ws > 0.0 { g.sig.map(|c| c / g.ws) } else { [0.0; 6] };
+            if wall.slip == Slip::FreeSlip {
+                // no shear traction on a free-slip wall: mirror the stress across it
+                s = reflect(&s, normal[w].to_array3());
+            }
+            stress[w] = s;
+            let r2 = rho[w] * rho[w];
+            solid_inputs.sig_rho2[w] = s.map(|c| c / r2);
+        }
     }
+}
+
+/// Unit normals of the wall particles, pointing into the free particles:
+/// n_w ∝ Σ_f (x_f - x_w) W_wf (zero where no free particle is near).
+pub fn wall_normals<V: Vector>(p: &mut Particles<V>, grid: &Grid, kernel: &Kernel) {
+    let (kind, pos) = (&p.kind, &p.pos);
+    p.normal.par_iter_mut().enumerate().with_min_len(256).for_each(|(w, n)| {
+        if kind[w] != Kind::Wall {
+            return;
+        }
+        let mut sum = V::ZERO;
+        grid.for_each_neighbour(pos, w, |f, xwf, r2| {
+            if kind[f] != Kind::Wall {
+                sum -= xwf * kernel.w(r2.sqrt());
+            }
+        });
+        let l = sum.length();
+        *n = if l > 0.0 { sum * (1.0 / l) } else { V::ZERO };
+    });
 }

@@ -41,7 +41,7 @@ pub enum ContinuityForm {
 }
 
 /// The parameters of a weakly compressible fluid.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct FluidModel {
     /// Reference density ρ0.
     pub rho0: f64,
@@ -132,54 +132,36 @@ pub struct FluidPass<V: Vector> {
 
 /// Evaluates the fluid rates dv/dt and dρ/dt of every fluid particle (gather: each particle
 /// writes only its own rates, so the result is independent of the thread count).
+/// `damping[material]` is the coefficient D of a -= D v (0 = off).
 pub fn fluid_rates<V: Vector>(
     p: &mut Particles<V>,
     grid: &super::neighbours::Grid,
     inputs: &PairInputs,
     models: &[FluidModel],
     pass: &FluidPass<V>,
+    damping: &[f64],
 ) {
-    let Particles {
-        kind,
-        group,
-        pos,
-        vel,
-        rho,
-        mass,
-        acc,
-        drho,
-        visc_vel,
-        xsph,
-        ..
-    } = p;
-    let (kind, group, pos, vel, rho, mass, visc_vel) =
-        (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel);
+    let Particles { kind, group, pos, vel, rho, mass, acc, drho, visc_vel, xsph, .. } = p;
+    let (kind, group, pos, vel, rho, mass, visc_vel) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel);
     let h = pass.kernel.h;
     let eta2 = 0.01 * h * h;
-    acc.par_iter_mut()
-        .zip(drho.par_iter_mut())
-        .zip(xsph.par_iter_mut())
-        .enumerate()
-        .with_min_len(128)
-        .for_each(|(i, ((a_out, d_out), x_out))| {
+    acc.par_iter_mut().zip(drho.par_iter_mut()).zip(xsph.par_iter_mut()).enumerate().with_min_len(128).for_each(
+        |(i, ((a_out, d_out), x_out))| {
             if kind[i] != Kind::Fluid {
                 return;
             }
             let m = &models[group[i] as usize];
-            let (vi, rhoi, pri, ci, mui, vvi) = (
-                vel[i],
-                rho[i],
-                inputs.p_rho2[i],
-                inputs.cs[i],
-                inputs.mu[i],
-                visc_vel[i],
-            );
+            let (vi, rhoi, pri, ci, mui, vvi) =
+                (vel[i], rho[i], inputs.p_rho2[i], inputs.cs[i], inputs.mu[i], visc_vel[i]);
             let mut a = V::ZERO;
             let mut d = 0.0;
             let mut xs = V::ZERO;
             let mut diffusion = 0.0;
             let inv_c2 = 1.0 / (ci * ci);
             grid.for_each_neighbour(pos, i, |j, xij, r2| {
+                if kind[j] == Kind::Solid {
+                    return;
+                }
                 let r = r2.sqrt();
                 let grad = xij * pass.kernel.grad_factor(r);
                 let vij = vi - vel[j];
@@ -213,19 +195,16 @@ pub fn fluid_rates<V: Vector>(
                     xs += (vel[j] - vi) * (mj / (0.5 * (rhoi + rhoj)) * pass.kernel.w(r));
                 }
             });
-            *a_out = a + pass.gravity;
+            *a_out = a + pass.gravity - vi * damping[group[i] as usize];
             *d_out = d + 2.0 * pass.delta * h * ci * diffusion;
             *x_out = xs * pass.xsph;
-        });
+        },
+    );
 }
 
 /// Shepard density filter: ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij over the fluid particles
 /// (self included). The correction is added to both time levels of the integrator.
-pub fn shepard_filter<V: Vector>(
-    p: &mut Particles<V>,
-    grid: &super::neighbours::Grid,
-    kernel: &Kernel,
-) {
+pub fn shepard_filter<V: Vector>(p: &mut Particles<V>, grid: &super::neighbours::Grid, kernel: &Kernel) {
     let (kind, pos, rho, mass) = (&p.kind, &p.pos, &p.rho, &p.mass);
     let w0 = kernel.w(0.0);
     let delta: Vec<f64> = (0..p.len())
@@ -258,14 +237,7 @@ mod tests {
     use super::*;
 
     fn water(eos: EosKind) -> FluidModel {
-        FluidModel {
-            rho0: 1000.0,
-            c0: 20.0,
-            eos,
-            mu: 1e-3,
-            alpha: 0.0,
-            beta: 0.0,
-        }
+        FluidModel { rho0: 1000.0, c0: 20.0, eos, mu: 1e-3, alpha: 0.0, beta: 0.0 }
     }
 
     #[test]

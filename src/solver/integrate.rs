@@ -40,18 +40,7 @@ pub fn stable_dt(cfl: f64, h: f64, c_max: f64, v_max: f64, nu_max: f64, a_max: f
 /// Advances the free particles by one step of the scheme. `first` marks the very first step
 /// (leapfrog's start-up half kick); `euler` requests Verlet's Euler step.
 pub fn advance<V: Vector>(p: &mut Particles<V>, scheme: Scheme, dt: f64, euler: bool, first: bool) {
-    let Particles {
-        kind,
-        pos,
-        vel,
-        rho,
-        vel_aux,
-        rho_aux,
-        acc,
-        drho,
-        xsph,
-        ..
-    } = p;
+    let Particles { kind, pos, vel, rho, vel_aux, rho_aux, acc, drho, xsph, .. } = p;
     let (kind, acc, drho, xsph) = (&*kind, &*acc, &*drho, &*xsph);
     pos.par_iter_mut()
         .zip(vel.par_iter_mut())
@@ -68,11 +57,8 @@ pub fn advance<V: Vector>(p: &mut Particles<V>, scheme: Scheme, dt: f64, euler: 
             match scheme {
                 Scheme::Verlet => {
                     *x += (*v + xsph[i]) * dt + a * (0.5 * dt * dt);
-                    let (vn, rn) = if euler {
-                        (*v + a * dt, *r + d * dt)
-                    } else {
-                        (*va + a * (2.0 * dt), *ra + d * (2.0 * dt))
-                    };
+                    let (vn, rn) =
+                        if euler { (*v + a * dt, *r + d * dt) } else { (*va + a * (2.0 * dt), *ra + d * (2.0 * dt)) };
                     *va = *v;
                     *ra = *r;
                     *v = vn;

@@ -225,19 +225,11 @@ mod tests {
         let range = -n..=n;
         for i in range.clone() {
             for j in range.clone() {
-                let zs: Vec<i64> = if dim == 3 {
-                    range.clone().collect()
-                } else {
-                    vec![0]
-                };
+                let zs: Vec<i64> = if dim == 3 { range.clone().collect() } else { vec![0] };
                 for kz in zs {
                     let x = i as f64 * dx + offset;
                     let y = j as f64 * dx + offset * 0.5;
-                    let z = if dim == 3 {
-                        kz as f64 * dx + offset * 0.25
-                    } else {
-                        0.0
-                    };
+                    let z = if dim == 3 { kz as f64 * dx + offset * 0.25 } else { 0.0 };
                     sum += k.w((x * x + y * y + z * z).sqrt());
                 }
             }
@@ -251,10 +243,7 @@ mod tests {
             for dim in [2, 3] {
                 let k = Kernel::new(kind, 0.1, dim);
                 let integral = lattice_integral(&k, dim, 0.1 / 12.0, 0.0013);
-                assert!(
-                    (integral - 1.0).abs() < 1e-3,
-                    "{kind:?} in {dim}D integrates to {integral}"
-                );
+                assert!((integral - 1.0).abs() < 1e-3, "{kind:?} in {dim}D integrates to {integral}");
             }
         }
     }
@@ -270,10 +259,7 @@ mod tests {
                     let fd = (k.w(r + e) - k.w(r - e)) / (2.0 * e);
                     let an = k.grad_factor(r) * r;
                     let scale = k.w(0.0) / k.h;
-                    assert!(
-                        (fd - an).abs() < 1e-6 * scale,
-                        "{kind:?} {dim}D at r={r}: fd {fd} analytic {an}"
-                    );
+                    assert!((fd - an).abs() < 1e-6 * scale, "{kind:?} {dim}D at r={r}: fd {fd} analytic {an}");
                     r += 0.0137;
                 }
             }

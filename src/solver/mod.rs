@@ -8,7 +8,8 @@ pub mod neighbours;
 pub mod particles;
 pub mod pipeline;
 pub mod simulation;
+pub mod soil;
 pub mod vector;
 
-pub use simulation::{Divergence, Material, MaterialModel, Settings, Simulation};
+pub use simulation::{Damping, Divergence, Material, MaterialModel, Settings, Simulation};
 pub use vector::Vector;

@@ -162,19 +162,10 @@ impl Grid {
     /// where x_ij = x_i - x_j (periodic image) and r2 = |x_ij|^2. The order of j is fixed by
     /// the grid, so sums over neighbours are reproducible.
     #[inline(always)]
-    pub fn for_each_neighbour<V: Vector, F: FnMut(usize, V, f64)>(
-        &self,
-        pos: &[V],
-        i: usize,
-        mut f: F,
-    ) {
+    pub fn for_each_neighbour<V: Vector, F: FnMut(usize, V, f64)>(&self, pos: &[V], i: usize, mut f: F) {
         let xi = pos[i];
         let c = self.coord(xi);
-        let (zs, nz) = if V::DIM == 3 {
-            self.axis_neighbours(2, c[2])
-        } else {
-            ([(0, 0.0); 3], 1)
-        };
+        let (zs, nz) = if V::DIM == 3 { self.axis_neighbours(2, c[2]) } else { ([(0, 0.0); 3], 1) };
         let (ys, ny) = self.axis_neighbours(1, c[1]);
         // x: one contiguous run of cells, plus one wrapped cell on a periodic edge.
         let nx = self.n[0] as i64;
@@ -270,9 +261,7 @@ mod tests {
         let mut seed = 0x9e3779b97f4a7c15u64;
         let mut pos: Vec<V> = (0..n)
             .map(|_| {
-                let c: Vec<f64> = (0..3)
-                    .map(|a| lo[a] + rng(&mut seed) * (hi[a] - lo[a]))
-                    .collect();
+                let c: Vec<f64> = (0..3).map(|a| lo[a] + rng(&mut seed) * (hi[a] - lo[a])).collect();
                 V::from_slice(&c)
             })
             .collect();

@@ -1,5 +1,6 @@
 //! Structure-of-arrays particle storage, re-ordered by cell whenever the grid is rebuilt.
 
+use super::soil::Sym3;
 use super::vector::Vector;
 use rayon::prelude::*;
 
@@ -9,6 +10,8 @@ use rayon::prelude::*;
 pub enum Kind {
     /// A free water particle, integrated in time.
     Fluid = 0,
+    /// A free soil or elastic-solid particle, integrated in time, carrying stress.
+    Solid = 2,
     /// A wall particle: never integrated; it moves only with a prescribed velocity and takes
     /// pressure and velocity interpolated from the free particles near it.
     Wall = 1,
@@ -18,7 +21,7 @@ impl Kind {
     /// True for particles that the integrator moves.
     #[inline(always)]
     pub fn is_free(self) -> bool {
-        self == Kind::Fluid
+        self != Kind::Wall
     }
 }
 
@@ -60,6 +63,18 @@ pub struct Particles<V: Vector> {
     pub visc_vel: Vec<V>,
     /// XSPH velocity correction (zero unless XSPH is on).
     pub xsph: Vec<V>,
+    /// Cauchy stress [xx, yy, zz, xy, yz, xz], tension positive (solids; walls: interpolated).
+    pub stress: Vec<Sym3>,
+    /// Integrator history of the stress.
+    pub stress_aux: Vec<Sym3>,
+    /// Stress rate of the last rate evaluation.
+    pub dstress: Vec<Sym3>,
+    /// Plastic multiplier λ̇ of the last rate evaluation.
+    pub plastic_rate: Vec<f64>,
+    /// Accumulated plastic multiplier ∫ λ̇ dt (an equivalent plastic shear strain).
+    pub plastic: Vec<f64>,
+    /// Walls: unit normal pointing into the free particles (zero where none are near).
+    pub normal: Vec<V>,
 }
 
 impl<V: Vector> Particles<V> {
@@ -90,6 +105,12 @@ impl<V: Vector> Particles<V> {
         self.drho.push(0.0);
         self.visc_vel.push(vel);
         self.xsph.push(V::ZERO);
+        self.stress.push([0.0; 6]);
+        self.stress_aux.push([0.0; 6]);
+        self.dstress.push([0.0; 6]);
+        self.plastic_rate.push(0.0);
+        self.plastic.push(0.0);
+        self.normal.push(V::ZERO);
     }
 
     /// Re-orders every array so that new index `k` holds the particle that was at `order[k]`.
@@ -113,6 +134,12 @@ impl<V: Vector> Particles<V> {
         apply(&mut self.drho, order);
         apply(&mut self.visc_vel, order);
         apply(&mut self.xsph, order);
+        apply(&mut self.stress, order);
+        apply(&mut self.stress_aux, order);
+        apply(&mut self.dstress, order);
+        apply(&mut self.plastic_rate, order);
+        apply(&mut self.plastic, order);
+        apply(&mut self.normal, order);
     }
 
     /// Number of particles of a kind.

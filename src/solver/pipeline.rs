@@ -12,11 +12,15 @@ pub enum Pass {
     TimeStep,
     /// Pressure, sound speed and p/ρ² of the fluid particles from their density.
     EquationOfState,
-    /// Pressure, density and velocity of the wall particles from the fluid near them.
+    /// σ/ρ², artificial stress and mean stress of the solid particles.
+    SolidPrep,
+    /// Pressure, density, stress and velocity of the wall particles from the free particles near them.
     WallInterpolation,
     /// Continuity, momentum, viscosity (and XSPH) of the fluid particles.
     FluidForces,
-    /// Advance the free particles (Verlet or leapfrog).
+    /// Strain rate, spin, stress rate (Drucker-Prager), momentum of the solid particles.
+    SolidForces,
+    /// Advance the free particles (Verlet or leapfrog), stress included.
     Integrate,
     /// Move the walls that have a prescribed velocity.
     MoveWalls,
@@ -43,6 +47,10 @@ impl fmt::Display for Pass {
 pub struct Features {
     /// Free fluid particles exist.
     pub fluid: bool,
+    /// Free solid (soil, elastic) particles exist.
+    pub solid: bool,
+    /// A solid material uses artificial stress.
+    pub artificial_stress: bool,
     /// Wall particles exist.
     pub walls: bool,
     /// At least one wall moves.
@@ -61,22 +69,29 @@ pub struct Pipeline {
 impl Pipeline {
     /// Assembles the passes a scene needs.
     pub fn assemble(f: Features) -> Self {
-        let mut passes = vec![Pass::SortByCell, Pass::TimeStep];
+        let mut passes = vec![Pass::SortByCell];
         if f.fluid {
             passes.push(Pass::EquationOfState);
-            if f.walls {
-                passes.push(Pass::WallInterpolation);
-            }
+        }
+        if f.solid {
+            passes.push(Pass::SolidPrep);
+        }
+        passes.push(Pass::TimeStep);
+        if f.walls && (f.fluid || f.solid) {
+            passes.push(Pass::WallInterpolation);
+        }
+        if f.fluid {
             passes.push(Pass::FluidForces);
+        }
+        if f.solid {
+            passes.push(Pass::SolidForces);
         }
         passes.push(Pass::Integrate);
         if f.moving_walls {
             passes.push(Pass::MoveWalls);
         }
         if f.fluid && f.shepard_every > 0 {
-            passes.push(Pass::DensityFilter {
-                every: f.shepard_every,
-            });
+            passes.push(Pass::DensityFilter { every: f.shepard_every });
         }
         passes.push(Pass::DivergenceGuard);
         Pipeline { passes }
@@ -84,9 +99,7 @@ impl Pipeline {
 
     /// Does the pipeline contain this pass (any parameters)?
     pub fn has(&self, pass: Pass) -> bool {
-        self.passes
-            .iter()
-            .any(|p| std::mem::discriminant(p) == std::mem::discriminant(&pass))
+        self.passes.iter().any(|p| std::mem::discriminant(p) == std::mem::discriminant(&pass))
     }
 }
 
@@ -96,29 +109,20 @@ mod tests {
 
     #[test]
     fn features_decide_the_passes() {
-        let water_only = Pipeline::assemble(Features {
-            fluid: true,
-            ..Default::default()
-        });
+        let water_only = Pipeline::assemble(Features { fluid: true, ..Default::default() });
         assert!(water_only.has(Pass::FluidForces));
         assert!(!water_only.has(Pass::WallInterpolation));
         assert!(!water_only.has(Pass::MoveWalls));
         assert!(!water_only.has(Pass::DensityFilter { every: 1 }));
-        let tank = Pipeline::assemble(Features {
-            fluid: true,
-            walls: true,
-            shepard_every: 30,
-            ..Default::default()
-        });
+        let tank = Pipeline::assemble(Features { fluid: true, walls: true, shepard_every: 30, ..Default::default() });
         assert!(tank.has(Pass::WallInterpolation));
         assert!(tank.passes.contains(&Pass::DensityFilter { every: 30 }));
-        let couette = Pipeline::assemble(Features {
-            fluid: true,
-            walls: true,
-            moving_walls: true,
-            shepard_every: 0,
-        });
+        let couette = Pipeline::assemble(Features { fluid: true, walls: true, moving_walls: true, ..Default::default() });
         assert!(couette.has(Pass::MoveWalls));
+        let soil = Pipeline::assemble(Features { solid: true, walls: true, ..Default::default() });
+        assert!(soil.has(Pass::SolidForces) && soil.has(Pass::SolidPrep) && soil.has(Pass::WallInterpolation));
+        assert!(!soil.has(Pass::EquationOfState) && !soil.has(Pass::FluidForces));
+        assert!(!water_only.has(Pass::SolidForces) && !water_only.has(Pass::SolidPrep));
         let nothing = Pipeline::assemble(Features::default());
         assert!(!nothing.has(Pass::EquationOfState));
         assert!(!nothing.has(Pass::FluidForces));

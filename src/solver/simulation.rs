@@ -1,14 +1,13 @@
 //! `Simulation`: particles, grid, models and the pipeline; `step()` advances one time step.
 
-use super::boundary::{WallModel, interpolate_walls};
-use super::fluid::{
-    ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rates, shepard_filter,
-};
+use super::boundary::{WallModel, interpolate_walls, wall_normals};
+use super::fluid::{ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rates, shepard_filter};
 use super::integrate::{Scheme, advance, stable_dt};
 use super::kernel::Kernel;
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::pipeline::{Features, Pass, Pipeline};
+use super::soil::{SolidInputs, SolidModel, SolidPass, Sym3, artificial_stress, solid_rates, trace};
 use super::vector::Vector;
 use rayon::prelude::*;
 use std::fmt;
@@ -40,10 +39,30 @@ pub struct Settings<V: Vector> {
     pub continuity: ContinuityForm,
     /// A time step below this fraction of the first one counts as a collapse.
     pub dt_collapse: f64,
+    /// Geostatic damping of the solids: coefficient ξ and end time; a -= ξ √(E/(ρh²)) v.
+    pub damping_soil: Damping,
+    /// Damping of the water: coefficient ξ and end time; a -= ξ c0/h v.
+    pub damping_water: Damping,
     /// Lower corner of the box the free particles must stay in.
     pub domain_min: [f64; 3],
     /// Upper corner of that box.
     pub domain_max: [f64; 3],
+}
+
+/// Linear viscous damping a -= D v while t < `until` (D from the coefficient, see `Settings`).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Damping {
+    /// Dimensionless coefficient ξ (0 = off).
+    pub coefficient: f64,
+    /// End time (s).
+    pub until: f64,
+}
+
+impl Damping {
+    /// Is the damping on at time t?
+    pub fn active(&self, t: f64) -> bool {
+        self.coefficient > 0.0 && t < self.until
+    }
 }
 
 /// Why a run stopped: the step, time, particle and cause.
@@ -66,13 +85,7 @@ impl fmt::Display for Divergence {
         write!(
             f,
             "run diverged at step {}, t = {:.6e} s: particle {} at ({:.4}, {:.4}, {:.4}): {}",
-            self.step,
-            self.time,
-            self.particle,
-            self.position[0],
-            self.position[1],
-            self.position[2],
-            self.cause
+            self.step, self.time, self.particle, self.position[0], self.position[1], self.position[2], self.cause
         )
     }
 }
@@ -93,6 +106,15 @@ impl Material {
     pub fn fluid(&self) -> Option<&FluidModel> {
         match &self.model {
             MaterialModel::Fluid(f) => Some(f),
+            MaterialModel::Solid(_) => None,
+        }
+    }
+
+    /// The solid model, if this material is a soil or an elastic solid.
+    pub fn solid(&self) -> Option<&SolidModel> {
+        match &self.model {
+            MaterialModel::Solid(s) => Some(s),
+            MaterialModel::Fluid(_) => None,
         }
     }
 }
@@ -102,6 +124,8 @@ impl Material {
 pub enum MaterialModel {
     /// Weakly compressible fluid.
     Fluid(FluidModel),
+    /// Elastic solid or Drucker-Prager soil.
+    Solid(SolidModel),
 }
 
 /// A running simulation; the same object runs in tests, the CLI and the app.
@@ -129,8 +153,10 @@ pub struct Simulation<V: Vector> {
     pub dt: f64,
     first_dt: Option<f64>,
     fluid_models: Vec<FluidModel>,
+    solid_models: Vec<SolidModel>,
     wall_fluid: Option<FluidModel>,
     inputs: PairInputs,
+    solid_inputs: SolidInputs,
     a_max: f64,
 }
 
@@ -144,24 +170,25 @@ impl<V: Vector> Simulation<V> {
         walls: Vec<WallModel<V>>,
         settings: Settings<V>,
     ) -> Self {
-        let fluid_models: Vec<FluidModel> = materials
-            .iter()
-            .map(|m| match &m.model {
-                MaterialModel::Fluid(f) => f.clone(),
-            })
-            .collect();
+        let fluid_models: Vec<FluidModel> = materials.iter().map(|m| m.fluid().cloned().unwrap_or_default()).collect();
+        let solid_models: Vec<SolidModel> = materials.iter().map(|m| m.solid().cloned().unwrap_or_default()).collect();
         let has_fluid = particles.kind.contains(&Kind::Fluid);
+        let has_solid = particles.kind.contains(&Kind::Solid);
         let has_walls = particles.kind.contains(&Kind::Wall);
         let moving = walls.iter().any(|w| w.moves());
+        let art = (0..particles.len())
+            .any(|i| particles.kind[i] == Kind::Solid && solid_models[particles.group[i] as usize].art_eps > 0.0);
         let pipeline = Pipeline::assemble(Features {
             fluid: has_fluid,
+            solid: has_solid,
+            artificial_stress: art,
             walls: has_walls,
             moving_walls: moving,
             shepard_every: settings.shepard_every,
         });
-        let wall_fluid = fluid_models.first().cloned();
+        let wall_fluid = if has_fluid { materials.iter().find_map(|m| m.fluid().cloned()) } else { None };
         let n = particles.len();
-        Simulation {
+        let mut sim = Simulation {
             particles,
             grid,
             kernel,
@@ -174,25 +201,41 @@ impl<V: Vector> Simulation<V> {
             dt: 0.0,
             first_dt: None,
             fluid_models,
+            solid_models,
             wall_fluid,
-            inputs: PairInputs {
-                p_rho2: vec![0.0; n],
-                cs: vec![0.0; n],
-                mu: vec![0.0; n],
+            inputs: PairInputs { p_rho2: vec![0.0; n], cs: vec![0.0; n], mu: vec![0.0; n] },
+            solid_inputs: if has_solid {
+                SolidInputs { sig_rho2: vec![[0.0; 6]; n], art: vec![[0.0; 6]; n] }
+            } else {
+                SolidInputs::default()
             },
             a_max: 0.0,
+        };
+        if has_walls && sim.sort().is_ok() {
+            wall_normals(&mut sim.particles, &sim.grid, &sim.kernel);
         }
+        sim
+    }
+
+    /// The solid models, indexed like `materials` (defaults for non-solids).
+    pub fn solid_models(&self) -> &[SolidModel] {
+        &self.solid_models
+    }
+
+    /// Replaces the model of material `index` between steps (a live parameter change).
+    pub fn set_material(&mut self, index: usize, model: MaterialModel) {
+        match &model {
+            MaterialModel::Fluid(f) => self.fluid_models[index] = f.clone(),
+            MaterialModel::Solid(s) => self.solid_models[index] = s.clone(),
+        }
+        self.materials[index].model = model;
     }
 
     /// Body force at time t, with the optional ramp.
     pub fn gravity_at(&self, t: f64) -> V {
         let g = self.settings.gravity;
         let tr = self.settings.gravity_ramp;
-        if tr > 0.0 && t < tr {
-            g * (0.5 * ((std::f64::consts::PI * (t / tr - 0.5)).sin() + 1.0))
-        } else {
-            g
-        }
+        if tr > 0.0 && t < tr { g * (0.5 * ((std::f64::consts::PI * (t / tr - 0.5)).sin() + 1.0)) } else { g }
     }
 
     fn divergence(&self, i: usize, cause: String) -> Divergence {
@@ -225,30 +268,23 @@ impl<V: Vector> Simulation<V> {
                 .into_par_iter()
                 .filter(|&i| p.kind[i].is_free())
                 .map(|i| {
-                    let m = &self.fluid_models[p.group[i] as usize];
-                    (p.vel[i].length_squared(), m.sound_speed(p.rho[i]))
+                    let c = match p.kind[i] {
+                        Kind::Fluid => self.fluid_models[p.group[i] as usize].sound_speed(p.rho[i]),
+                        _ => self.solid_models[p.group[i] as usize].p_wave_speed(),
+                    };
+                    (p.vel[i].length_squared(), c)
                 })
                 .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
-            let nu = self.fluid_models.iter().map(|m| m.nu()).fold(0.0, f64::max);
-            stable_dt(
-                self.settings.cfl,
-                self.kernel.h,
-                c,
-                v2.sqrt(),
-                nu,
-                self.a_max,
-            )
+            let has_fluid = self.pipeline.has(Pass::EquationOfState);
+            let nu = if has_fluid { self.fluid_models.iter().map(|m| m.nu()).fold(0.0, f64::max) } else { 0.0 };
+            stable_dt(self.settings.cfl, self.kernel.h, c, v2.sqrt(), nu, self.a_max)
         };
         let first = *self.first_dt.get_or_insert(dt);
         if !(dt.is_finite() && dt > self.settings.dt_collapse * first) {
             let p = &self.particles;
             let worst = (0..p.len())
                 .filter(|&i| p.kind[i].is_free())
-                .max_by(|&a, &b| {
-                    p.acc[a]
-                        .length_squared()
-                        .total_cmp(&p.acc[b].length_squared())
-                })
+                .max_by(|&a, &b| p.acc[a].length_squared().total_cmp(&p.acc[b].length_squared()))
                 .unwrap_or(0);
             return Err(self.divergence(
                 worst,
@@ -263,16 +299,13 @@ impl<V: Vector> Simulation<V> {
         let p = &mut self.particles;
         let models = &self.fluid_models;
         let (kind, group, rho, vel) = (&p.kind, &p.group, &p.rho, &p.vel);
-        p.visc_vel
-            .par_iter_mut()
-            .zip(vel.par_iter())
-            .zip(kind.par_iter())
-            .with_min_len(1024)
-            .for_each(|((vv, v), k)| {
+        p.visc_vel.par_iter_mut().zip(vel.par_iter()).zip(kind.par_iter()).with_min_len(1024).for_each(
+            |((vv, v), k)| {
                 if *k == Kind::Fluid {
                     *vv = *v;
                 }
-            });
+            },
+        );
         p.pressure
             .par_iter_mut()
             .zip(self.inputs.p_rho2.par_iter_mut())
@@ -288,6 +321,84 @@ impl<V: Vector> Simulation<V> {
                     *c = m.sound_speed(rho[i]);
                     *mu = m.mu;
                 }
+            });
+    }
+
+    /// σ/ρ², artificial stress and mean stress of the solid particles.
+    fn solid_prep(&mut self) {
+        let p = &mut self.particles;
+        let models = &self.solid_models;
+        let (kind, group, rho, stress) = (&p.kind, &p.group, &p.rho, &p.stress);
+        let dim = V::DIM;
+        p.pressure
+            .par_iter_mut()
+            .zip(self.solid_inputs.sig_rho2.par_iter_mut())
+            .zip(self.solid_inputs.art.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, ((pr, sr), art))| {
+                if kind[i] == Kind::Solid {
+                    let s = &stress[i];
+                    let r2 = rho[i] * rho[i];
+                    *sr = s.map(|c| c / r2);
+                    *pr = -trace(s) / 3.0;
+                    let m = &models[group[i] as usize];
+                    *art = if m.art_eps > 0.0 { artificial_stress(s, rho[i], m.art_eps, dim) } else { [0.0; 6] };
+                }
+            });
+    }
+
+    /// Damping coefficients D per material at the current time (zero where off).
+    fn damping_coefficients(&self) -> Vec<f64> {
+        let h = self.kernel.h;
+        let (ds, dw) = (self.settings.damping_soil, self.settings.damping_water);
+        self.materials
+            .iter()
+            .map(|m| match &m.model {
+                MaterialModel::Solid(s) if ds.active(self.time) => ds.coefficient * (s.e / (s.rho0 * h * h)).sqrt(),
+                MaterialModel::Fluid(f) if dw.active(self.time) => dw.coefficient * f.c0 / h,
+                _ => 0.0,
+            })
+            .collect()
+    }
+
+    fn advance_stress(&mut self, euler: bool, first: bool) {
+        let dt = self.dt;
+        let scheme = self.settings.scheme;
+        let p = &mut self.particles;
+        let models = &self.solid_models;
+        let (kind, group, dstress, lam) = (&p.kind, &p.group, &p.dstress, &p.plastic_rate);
+        p.stress
+            .par_iter_mut()
+            .zip(p.stress_aux.par_iter_mut())
+            .zip(p.plastic.par_iter_mut())
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(i, ((s, sa), pl))| {
+                if kind[i] != Kind::Solid {
+                    return;
+                }
+                let m = &models[group[i] as usize];
+                let r = &dstress[i];
+                let add = |a: &Sym3, f: f64| -> Sym3 { std::array::from_fn(|k| a[k] + f * r[k]) };
+                match scheme {
+                    Scheme::Verlet => {
+                        let mut new = if euler { add(s, dt) } else { add(sa, 2.0 * dt) };
+                        m.return_to_surface(&mut new);
+                        *sa = *s;
+                        *s = new;
+                    }
+                    Scheme::Leapfrog => {
+                        if first {
+                            *sa = add(s, -0.5 * dt);
+                        }
+                        *sa = add(sa, dt);
+                        m.return_to_surface(sa);
+                        *s = add(sa, 0.5 * dt);
+                        m.return_to_surface(s);
+                    }
+                }
+                *pl += lam[i] * dt;
             });
     }
 
@@ -326,22 +437,24 @@ impl<V: Vector> Simulation<V> {
                     self.inputs.p_rho2.resize(n, 0.0);
                     self.inputs.cs.resize(n, 0.0);
                     self.inputs.mu.resize(n, 0.0);
+                    if !self.solid_inputs.sig_rho2.is_empty() {
+                        self.solid_inputs.sig_rho2.resize(n, [0.0; 6]);
+                        self.solid_inputs.art.resize(n, [0.0; 6]);
+                    }
                 }
                 Pass::TimeStep => self.choose_dt()?,
                 Pass::EquationOfState => self.equation_of_state(),
-                Pass::WallInterpolation => {
-                    if let Some(f) = &self.wall_fluid {
-                        interpolate_walls(
-                            &mut self.particles,
-                            &self.grid,
-                            &self.kernel,
-                            &self.walls,
-                            f,
-                            gravity,
-                            &mut self.inputs,
-                        );
-                    }
-                }
+                Pass::SolidPrep => self.solid_prep(),
+                Pass::WallInterpolation => interpolate_walls(
+                    &mut self.particles,
+                    &self.grid,
+                    &self.kernel,
+                    &self.walls,
+                    self.wall_fluid.as_ref(),
+                    gravity,
+                    &mut self.inputs,
+                    &mut self.solid_inputs,
+                ),
                 Pass::FluidForces => {
                     let pass = FluidPass {
                         kernel: self.kernel,
@@ -351,24 +464,26 @@ impl<V: Vector> Simulation<V> {
                         xsph: self.settings.xsph,
                         delta: self.settings.density_diffusion,
                     };
-                    fluid_rates(
-                        &mut self.particles,
-                        &self.grid,
-                        &self.inputs,
-                        &self.fluid_models,
-                        &pass,
-                    );
+                    let damping = self.damping_coefficients();
+                    fluid_rates(&mut self.particles, &self.grid, &self.inputs, &self.fluid_models, &pass, &damping);
+                }
+                Pass::SolidForces => {
+                    let pass = SolidPass {
+                        kernel: self.kernel,
+                        gravity,
+                        w_dp: self.kernel.w(self.settings.dx),
+                        artificial_stress: self.solid_models.iter().any(|m| m.art_eps > 0.0),
+                    };
+                    let damping = self.damping_coefficients();
+                    solid_rates(&mut self.particles, &self.grid, &self.solid_inputs, &self.solid_models, &pass, &damping);
                 }
                 Pass::Integrate => {
-                    let euler = self.settings.euler_every > 0
-                        && self.step.is_multiple_of(self.settings.euler_every as u64);
-                    advance(
-                        &mut self.particles,
-                        self.settings.scheme,
-                        self.dt,
-                        euler,
-                        self.step == 0,
-                    );
+                    let euler =
+                        self.settings.euler_every > 0 && self.step.is_multiple_of(self.settings.euler_every as u64);
+                    advance(&mut self.particles, self.settings.scheme, self.dt, euler, self.step == 0);
+                    if self.pipeline.has(Pass::SolidForces) {
+                        self.advance_stress(euler, self.step == 0);
+                    }
                     let p = &self.particles;
                     self.a_max = (0..p.len())
                         .into_par_iter()
@@ -422,9 +537,6 @@ impl<V: Vector> Simulation<V> {
     /// Kinetic energy of the free particles (J, or J/m in 2D).
     pub fn kinetic_energy(&self) -> f64 {
         let p = &self.particles;
-        (0..p.len())
-            .filter(|&i| p.kind[i].is_free())
-            .map(|i| 0.5 * p.mass[i] * p.vel[i].length_squared())
-            .sum()
+        (0..p.len()).filter(|&i| p.kind[i].is_free()).map(|i| 0.5 * p.mass[i] * p.vel[i].length_squared()).sum()
     }
 }

@@ -43,22 +43,11 @@ pub struct Case {
 
 /// All validation cases.
 pub const CASES: &[Case] = &[
-    Case {
-        name: "poiseuille",
-        run: poiseuille,
-    },
-    Case {
-        name: "couette",
-        run: couette,
-    },
-    Case {
-        name: "hydrostatic",
-        run: hydrostatic,
-    },
-    Case {
-        name: "dam_break",
-        run: dam_break,
-    },
+    Case { name: "poiseuille", run: poiseuille },
+    Case { name: "couette", run: couette },
+    Case { name: "hydrostatic", run: hydrostatic },
+    Case { name: "dam_break", run: dam_break },
+    Case { name: "geostatic", run: geostatic },
 ];
 
 /// Runs one case and times it.
@@ -98,10 +87,7 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
             .collect::<Result<_>>()?
     };
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    println!(
-        "{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}",
-        "case", "metric", "value", "bound", "pass", "wall s"
-    );
+    println!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
     let mut all = Vec::new();
     for case in selected {
         let rows = match run_case(case, overrides) {
@@ -146,10 +132,7 @@ fn sim2(name: &str, overrides: &[String]) -> Result<Simulation<DVec2>> {
 }
 
 fn fluid_of(sim: &Simulation<DVec2>) -> Result<crate::solver::fluid::FluidModel> {
-    sim.materials
-        .iter()
-        .find_map(|m| m.fluid().cloned())
-        .context("no fluid material")
+    sim.materials.iter().find_map(|m| m.fluid().cloned()).context("no fluid material")
 }
 
 /// RMS over the fluid particles of (v_x - v_ref(y)) / scale.
@@ -176,19 +159,11 @@ fn poiseuille(overrides: &[String]) -> Result<Rows> {
     let mut per_time = Vec::new();
     for t in [0.0225, 0.045, 0.1125, 0.225, 1.0] {
         sim.run_until(t)?;
-        let e = rms_profile_error(
-            &sim,
-            &|y| reference::poiseuille(y, sim.time, f, l, nu),
-            vmax,
-        );
+        let e = rms_profile_error(&sim, &|y| reference::poiseuille(y, sim.time, f, l, nu), vmax);
         per_time.push(format!("{t}:{e:.4}"));
         worst = worst.max(e);
     }
-    Ok(vec![(
-        "max RMS(v-v_a)/v_max over 5 times".to_string(),
-        worst,
-        0.01,
-    )])
+    Ok(vec![("max RMS(v-v_a)/v_max over 5 times".to_string(), worst, 0.01)])
 }
 
 /// Couette: RMS(v - v_a)/V0 at t = 0.0225, 0.045, 0.1125 s and at steady state.
@@ -203,11 +178,7 @@ fn couette(overrides: &[String]) -> Result<Rows> {
         let e = rms_profile_error(&sim, &|y| reference::couette(y, sim.time, v0, l, nu), v0);
         worst = worst.max(e);
     }
-    Ok(vec![(
-        "max RMS(v-v_a)/V0 over 4 times".to_string(),
-        worst,
-        0.01,
-    )])
+    Ok(vec![("max RMS(v-v_a)/V0 over 4 times".to_string(), worst, 0.01)])
 }
 
 /// Hydrostatic tank: pressures averaged over the last third of the run against the
@@ -257,24 +228,13 @@ fn hydrostatic(overrides: &[String]) -> Result<Rows> {
         }
     }
     let l2 = (num / den).sqrt();
-    let bottom = if bottom_n > 0 {
-        (bottom_sim - bottom_ref).abs() / bottom_ref
-    } else {
-        f64::INFINITY
-    };
+    let bottom = if bottom_n > 0 { (bottom_sim - bottom_ref).abs() / bottom_ref } else { f64::INFINITY };
     // Gap: distance of the nearest fluid particle to each wall surface, minus the ideal dx/2.
-    let fluid_pos: Vec<DVec2> = (0..n)
-        .filter(|&i| p.kind[i] == Kind::Fluid)
-        .map(|i| p.pos[i])
-        .collect();
+    let fluid_pos: Vec<DVec2> = (0..n).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos[i]).collect();
     let min_y = fluid_pos.iter().map(|x| x.y).fold(f64::MAX, f64::min);
     let min_x = fluid_pos.iter().map(|x| x.x).fold(f64::MAX, f64::min);
     let max_x = fluid_pos.iter().map(|x| x.x).fold(f64::MIN, f64::max);
-    let gap = [min_y, min_x, width - max_x]
-        .iter()
-        .map(|d| d - 0.5 * dx)
-        .fold(0.0, f64::max)
-        / dx;
+    let gap = [min_y, min_x, width - max_x].iter().map(|d| d - 0.5 * dx).fold(0.0, f64::max) / dx;
     Ok(vec![
         ("bottom pressure, time-averaged".into(), bottom, 0.01),
         ("L2 of p(y), time-averaged".into(), l2, 0.01),
@@ -292,11 +252,7 @@ fn dam_break(overrides: &[String]) -> Result<Rows> {
     let mut history: Vec<(f64, f64)> = Vec::new();
     let front = |s: &Simulation<DVec2>| {
         let p = &s.particles;
-        (0..p.len())
-            .filter(|&i| p.kind[i] == Kind::Fluid)
-            .map(|i| p.pos[i].x)
-            .fold(f64::MIN, f64::max)
-            + 0.5 * dx
+        (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos[i].x).fold(f64::MIN, f64::max) + 0.5 * dx
     };
     history.push((0.0, front(&sim) / a));
     while sim.time * t_scale < 2.6 {
@@ -314,15 +270,43 @@ fn dam_break(overrides: &[String]) -> Result<Rows> {
         Ok(w)
     };
     Ok(vec![
-        (
-            "front max abs(Z-Z_exp)/Z_exp, T<=2.5, Martin&Moyce".into(),
-            worst(&reference::MARTIN_MOYCE)?,
-            0.05,
-        ),
-        (
-            "front max abs(Z-Z_exp)/Z_exp, T<=2.5, Koshizuka&Oka".into(),
-            worst(&reference::KOSHIZUKA_OKA)?,
-            0.05,
-        ),
+        ("front max abs(Z-Z_exp)/Z_exp, T<=2.5, Martin&Moyce".into(), worst(&reference::MARTIN_MOYCE)?, 0.05),
+        ("front max abs(Z-Z_exp)/Z_exp, T<=2.5, Koshizuka&Oka".into(), worst(&reference::KOSHIZUKA_OKA)?, 0.05),
+    ])
+}
+
+/// Geostatic column: σ_yy against -γ z and σ_xx against -K0 γ z (z the initial depth below
+/// the top, so that γ z is the weight above), L2 over the particles above the two bottom
+/// layers, at the end of the run.
+fn geostatic(overrides: &[String]) -> Result<Rows> {
+    let scene = load("geostatic", overrides)?;
+    let mut sim = sim2("geostatic", overrides)?;
+    sim.run_until(scene.solver.end_time)?;
+    let s = sim.solid_models().iter().find(|m| m.e > 0.0).context("no solid material")?.clone();
+    let nu = (3.0 * s.k - 2.0 * s.g) / (2.0 * (3.0 * s.k + s.g));
+    let k0 = nu / (1.0 - nu);
+    let g = sim.settings.gravity.length();
+    let dx = sim.settings.dx;
+    let p = &sim.particles;
+    let solid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
+    // The weight above a particle per unit area is ρ0 g times its initial depth (mass is conserved).
+    let top = solid.iter().map(|&i| p.pos0[i].y).fold(f64::MIN, f64::max) + 0.5 * dx;
+    let bottom = solid.iter().map(|&i| p.pos0[i].y).fold(f64::MAX, f64::min);
+    let (mut ny, mut dy, mut nx, mut dxx) = (0.0, 0.0, 0.0, 0.0);
+    for &i in &solid {
+        let y = p.pos0[i].y;
+        if y < bottom + 2.0 * dx {
+            continue;
+        }
+        let sv = -s.rho0 * g * (top - y);
+        let st = p.stress[i];
+        ny += (st[1] - sv).powi(2);
+        dy += sv * sv;
+        nx += (st[0] - k0 * sv).powi(2);
+        dxx += (k0 * sv).powi(2);
+    }
+    Ok(vec![
+        ("L2 of sigma_yy against gamma z".into(), (ny / dy).sqrt(), 0.02),
+        ("L2 of sigma_xx against K0 gamma z".into(), (nx / dxx).sqrt(), 0.02),
     ])
 }

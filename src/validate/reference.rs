@@ -22,10 +22,7 @@ pub fn couette(y: f64, t: f64, v0: f64, l: f64, nu: f64) -> f64 {
     for n in 1..400 {
         let k = n as f64;
         let sign = if n % 2 == 0 { 1.0 } else { -1.0 };
-        v += 2.0 * v0 / (k * PI)
-            * sign
-            * (k * PI * y / l).sin()
-            * (-nu * k * k * PI * PI * t / (l * l)).exp();
+        v += 2.0 * v0 / (k * PI) * sign * (k * PI * y / l).sin() * (-nu * k * k * PI * PI * t / (l * l)).exp();
     }
     v
 }
@@ -78,13 +75,10 @@ pub const KOSHIZUKA_OKA: [(f64, f64); 9] = [
 
 /// Linear interpolation in a table sorted by x.
 pub fn interpolate(table: &[(f64, f64)], x: f64) -> Option<f64> {
-    table
-        .windows(2)
-        .find(|w| x >= w[0].0 && x <= w[1].0)
-        .map(|w| {
-            let s = (x - w[0].0) / (w[1].0 - w[0].0);
-            w[0].1 + s * (w[1].1 - w[0].1)
-        })
+    table.windows(2).find(|w| x >= w[0].0 && x <= w[1].0).map(|w| {
+        let s = (x - w[0].0) / (w[1].0 - w[0].0);
+        w[0].1 + s * (w[1].1 - w[0].1)
+    })
 }
 
 #[cfg(test)]
@@ -95,12 +89,7 @@ mod tests {
     fn poiseuille_matches_the_published_centre_line_fractions() {
         let (f, l, nu) = (2e-4, 1e-3, 1e-6);
         let vmax = f * l * l / (8.0 * nu);
-        for (t, frac) in [
-            (0.0225, 0.179),
-            (0.045, 0.339),
-            (0.1125, 0.660),
-            (0.225, 0.888),
-        ] {
+        for (t, frac) in [(0.0225, 0.179), (0.045, 0.339), (0.1125, 0.660), (0.225, 0.888)] {
             let v = poiseuille(l / 2.0, t, f, l, nu) / vmax;
             assert!((v - frac).abs() < 0.002, "t = {t}: {v} vs {frac}");
         }

@@ -1,0 +1,596 @@
+//! Elastic and elastic-perfectly plastic solids (Bui, Fukagawa, Sako & Ohno 2008).
+//!
+//! Stress is a symmetric 3x3 tensor, also in 2D (plane strain keeps σ_zz), tension positive,
+//! stored as [xx, yy, zz, xy, yz, xz].
+//! - Strain rate and spin: ε̇_i = ½ Σ_j V_j (v_ji ⊗ ∇W_ij + ∇W_ij ⊗ v_ji),
+//!   ω_i = ½ Σ_j V_j (v_ji ⊗ ∇W_ij - ∇W_ij ⊗ v_ji), V_j = m_j/ρ_j.
+//! - Jaumann elastic rate: σ̇ = σ ωᵀ + ω σ + 2G ė + K tr(ε̇) I  (ė the deviatoric strain rate).
+//! - Drucker-Prager yield f = √J2 + α_φ I1 - k_c. Plane strain (2D), matching Mohr-Coulomb in
+//!   plane strain: α_φ = tan φ/√(9 + 12 tan²φ), k_c = 3c/√(9 + 12 tan²φ). 3D: the cone through
+//!   the compression corners of Mohr-Coulomb: α_φ = 2 sin φ/(√3 (3 - sin φ)),
+//!   k_c = 6 c cos φ/(√3 (3 - sin φ)).
+//! - Plastic potential g = √J2 + α_ψ I1 (α_ψ from ψ with the same formula as α_φ; ψ = φ gives
+//!   associated flow, so the two rules are one formula):
+//!   λ̇ = (3 α_φ K tr ε̇ + (G/√J2) s:ε̇) / (9 α_φ α_ψ K + G),
+//!   σ̇ -= λ̇ (3 α_ψ K I + (G/√J2) s), applied when the stress is on the surface and λ̇ > 0.
+//!   (PersianSPH writes 3 sin ψ for α_ψ here; the two agree only at ψ = 0.)
+//! - Return to the surface after each update: tension cracking (if -α_φ I1 + k_c < 0 the
+//!   hydrostatic part is shifted so that I1 = k_c/α_φ), then stress scaling
+//!   (s ← s (-α_φ I1 + k_c)/√J2 where √J2 exceeds -α_φ I1 + k_c).
+//! - Artificial stress (Gray, Monaghan & Swift 2001): in principal axes R'_a = -ε σ'_a/ρ² for
+//!   σ'_a > 0 (else 0), rotated back; the pair term is (R_i + R_j) f_ij^n with
+//!   f_ij = W(r_ij)/W(Δp).
+
+use super::kernel::Kernel;
+use super::neighbours::Grid;
+use super::particles::{Kind, Particles};
+use super::vector::Vector;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Symmetric 3x3 tensor [xx, yy, zz, xy, yz, xz].
+pub type Sym3 = [f64; 6];
+
+/// Trace.
+#[inline(always)]
+pub fn trace(s: &Sym3) -> f64 {
+    s[0] + s[1] + s[2]
+}
+
+/// Deviatoric part.
+#[inline(always)]
+pub fn deviator(s: &Sym3) -> Sym3 {
+    let m = trace(s) / 3.0;
+    [s[0] - m, s[1] - m, s[2] - m, s[3], s[4], s[5]]
+}
+
+/// a : b for symmetric tensors.
+#[inline(always)]
+pub fn ddot(a: &Sym3, b: &Sym3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + 2.0 * (a[3] * b[3] + a[4] * b[4] + a[5] * b[5])
+}
+
+/// Second invariant of the deviator, J2 = ½ s:s.
+#[inline(always)]
+pub fn j2(s: &Sym3) -> f64 {
+    let d = deviator(s);
+    0.5 * ddot(&d, &d)
+}
+
+/// The tensor as a row-major 3x3 array.
+pub fn to_matrix(s: &Sym3) -> [f64; 9] {
+    [s[0], s[3], s[5], s[3], s[1], s[4], s[5], s[4], s[2]]
+}
+
+/// The mirror image R σ R of a stress across a plane of unit normal n (R = I - 2 n nᵀ): the
+/// normal-tangential shear changes sign, the rest is kept.
+pub fn reflect(s: &Sym3, n: [f64; 3]) -> Sym3 {
+    let m = to_matrix(s);
+    let r = |a: usize, b: usize| (if a == b { 1.0 } else { 0.0 }) - 2.0 * n[a] * n[b];
+    let mut rm = [0.0; 9];
+    for a in 0..3 {
+        for b in 0..3 {
+            rm[a * 3 + b] = (0..3).map(|k| r(a, k) * m[k * 3 + b]).sum();
+        }
+    }
+    let out = |a: usize, b: usize| (0..3).map(|k| rm[a * 3 + k] * r(k, b)).sum::<f64>();
+    [out(0, 0), out(1, 1), out(2, 2), out(0, 1), out(1, 2), out(0, 2)]
+}
+
+/// (σ · x) for a vector of the simulated space.
+#[inline(always)]
+pub fn mul_vec<V: Vector>(s: &Sym3, x: V) -> V {
+    let mut out = V::ZERO;
+    if V::DIM == 2 {
+        out.set(0, s[0] * x.get(0) + s[3] * x.get(1));
+        out.set(1, s[3] * x.get(0) + s[1] * x.get(1));
+    } else {
+        let (a, b, c) = (x.get(0), x.get(1), x.get(2));
+        out.set(0, s[0] * a + s[3] * b + s[5] * c);
+        out.set(1, s[3] * a + s[1] * b + s[4] * c);
+        out.set(2, s[5] * a + s[4] * b + s[2] * c);
+    }
+    out
+}
+
+/// Flow rule of a Drucker-Prager soil.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FlowRule {
+    /// Potential g = f (dilatancy ψ = φ).
+    Associated,
+    /// Potential g = √J2 + α_ψ I1 with the dilatancy angle ψ.
+    #[default]
+    NonAssociated,
+}
+
+/// Drucker-Prager constants (α, k) for friction angle φ (rad) and cohesion c: plane strain
+/// in 2D, the compression cone in 3D (module documentation).
+pub fn drucker_prager_constants(phi: f64, c: f64, dim: usize) -> (f64, f64) {
+    if dim == 2 {
+        let t = phi.tan();
+        let d = (9.0 + 12.0 * t * t).sqrt();
+        (t / d, 3.0 * c / d)
+    } else {
+        let s = phi.sin();
+        let d = 3.0f64.sqrt() * (3.0 - s);
+        (2.0 * s / d, 6.0 * c * phi.cos() / d)
+    }
+}
+
+/// The yield surface and flow rule of a soil.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Yield {
+    /// α_φ.
+    pub alpha_phi: f64,
+    /// k_c.
+    pub k_c: f64,
+    /// α_ψ (equal to α_φ for associated flow).
+    pub alpha_psi: f64,
+}
+
+/// Parameters of an elastic or elastic-plastic solid.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct SolidModel {
+    /// Reference density.
+    pub rho0: f64,
+    /// Young's modulus.
+    pub e: f64,
+    /// Bulk modulus.
+    pub k: f64,
+    /// Shear modulus.
+    pub g: f64,
+    /// Drucker-Prager yield; None for an elastic solid.
+    pub yield_surface: Option<Yield>,
+    /// Artificial viscosity α.
+    pub alpha: f64,
+    /// Artificial viscosity β.
+    pub beta: f64,
+    /// Artificial stress ε (0 = off).
+    pub art_eps: f64,
+    /// Artificial stress exponent n.
+    pub art_n: f64,
+}
+
+impl SolidModel {
+    /// P-wave speed √((K + 4G/3)/ρ): it sets the time step.
+    pub fn p_wave_speed(&self) -> f64 {
+        ((self.k + 4.0 * self.g / 3.0) / self.rho0).sqrt()
+    }
+
+    /// Bulk sound speed √(K/ρ), used by the artificial viscosity.
+    pub fn bulk_speed(&self) -> f64 {
+        (self.k / self.rho0).sqrt()
+    }
+
+    /// Yield function f = √J2 + α_φ I1 - k_c (negative inside; None for elastic solids).
+    pub fn yield_value(&self, s: &Sym3) -> Option<f64> {
+        self.yield_surface.as_ref().map(|y| j2(s).sqrt() + y.alpha_phi * trace(s) - y.k_c)
+    }
+
+    /// Stress rate from the strain rate and spin (Jaumann elastic rate plus the plastic
+    /// correction when the stress is on the yield surface and loading). Returns (σ̇, λ̇).
+    #[inline]
+    pub fn stress_rate(&self, s: &Sym3, eps: &Sym3, omega: &[f64; 3]) -> (Sym3, f64) {
+        // Jaumann terms ω σ - σ ω with ω = [[0, w_xy, w_xz], [-w_xy, 0, w_yz], [-w_xz, -w_yz, 0]]
+        let [wxy, wyz, wxz] = *omega;
+        let sm = to_matrix(s);
+        let w = [0.0, wxy, wxz, -wxy, 0.0, wyz, -wxz, -wyz, 0.0];
+        let mut ws = [0.0; 9];
+        for r in 0..3 {
+            for c in 0..3 {
+                let mut acc = 0.0;
+                for k in 0..3 {
+                    acc += w[r * 3 + k] * sm[k * 3 + c] - sm[r * 3 + k] * w[k * 3 + c];
+                }
+                ws[r * 3 + c] = acc;
+            }
+        }
+        let tr = trace(eps);
+        let e_dev = deviator(eps);
+        let mut rate: Sym3 = [0.0; 6];
+        let idx = [(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (0, 2)];
+        for (k, &(r, c)) in idx.iter().enumerate() {
+            rate[k] = ws[r * 3 + c] + 2.0 * self.g * e_dev[k];
+        }
+        for v in rate.iter_mut().take(3) {
+            *v += self.k * tr;
+        }
+        let mut lambda = 0.0;
+        if let Some(y) = &self.yield_surface {
+            let sd = deviator(s);
+            let sj2 = (0.5 * ddot(&sd, &sd)).sqrt();
+            let f = sj2 + y.alpha_phi * trace(s) - y.k_c;
+            let scale = y.k_c.abs() + (y.alpha_phi * trace(s)).abs() + sj2 + 1e-300;
+            if f >= -1e-9 * scale {
+                let g_j = if sj2 > 0.0 { self.g / sj2 } else { 0.0 };
+                let l = (3.0 * y.alpha_phi * self.k * tr + g_j * ddot(&sd, eps))
+                    / (9.0 * y.alpha_phi * y.alpha_psi * self.k + self.g);
+                if l > 0.0 {
+                    lambda = l;
+                    for (k, v) in rate.iter_mut().enumerate() {
+                        *v -= l * g_j * sd[k];
+                    }
+                    for v in rate.iter_mut().take(3) {
+                        *v -= l * 3.0 * y.alpha_psi * self.k;
+                    }
+                }
+            }
+        }
+        (rate, lambda)
+    }
+
+    /// Brings a stress back onto or inside the yield surface (tension cracking, then stress
+    /// scaling). Returns true when a correction was applied.
+    #[inline]
+    pub fn return_to_surface(&self, s: &mut Sym3) -> bool {
+        let Some(y) = &self.yield_surface else { return false };
+        let mut corrected = false;
+        if y.alpha_phi > 0.0 {
+            let i1 = trace(s);
+            if -y.alpha_phi * i1 + y.k_c < 0.0 {
+                let shift = (i1 - y.k_c / y.alpha_phi) / 3.0;
+                for v in s.iter_mut().take(3) {
+                    *v -= shift;
+                }
+                corrected = true;
+            }
+        }
+        let i1 = trace(s);
+        let sd = deviator(s);
+        let sj2 = (0.5 * ddot(&sd, &sd)).sqrt();
+        let limit = -y.alpha_phi * i1 + y.k_c;
+        if sj2 > limit {
+            let r = if sj2 > 0.0 { limit.max(0.0) / sj2 } else { 0.0 };
+            let m = i1 / 3.0;
+            for k in 0..6 {
+                s[k] = sd[k] * r + if k < 3 { m } else { 0.0 };
+            }
+            corrected = true;
+        }
+        corrected
+    }
+}
+
+/// Eigen-decomposition of a symmetric 3x3 matrix (cyclic Jacobi): eigenvalues and the
+/// eigenvectors as the columns of a row-major matrix.
+pub fn symmetric_eigen(s: &Sym3) -> ([f64; 3], [[f64; 3]; 3]) {
+    let mut a = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
+    let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    for _sweep in 0..32 {
+        let off = a[0][1].abs() + a[0][2].abs() + a[1][2].abs();
+        let scale = a[0][0].abs() + a[1][1].abs() + a[2][2].abs();
+        if off <= 1e-15 * scale || off == 0.0 {
+            break;
+        }
+        for (p, q) in [(0usize, 1usize), (0, 2), (1, 2)] {
+            if a[p][q] == 0.0 {
+                continue;
+            }
+            let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
+            let t = if theta == 0.0 { 1.0 } else { t };
+            let c = 1.0 / (t * t + 1.0).sqrt();
+            let sn = t * c;
+            for k in 0..3 {
+                let (akp, akq) = (a[k][p], a[k][q]);
+                a[k][p] = c * akp - sn * akq;
+                a[k][q] = sn * akp + c * akq;
+            }
+            for k in 0..3 {
+                let (apk, aqk) = (a[p][k], a[q][k]);
+                a[p][k] = c * apk - sn * aqk;
+                a[q][k] = sn * apk + c * aqk;
+            }
+            for row in v.iter_mut() {
+                let (vkp, vkq) = (row[p], row[q]);
+                row[p] = c * vkp - sn * vkq;
+                row[q] = sn * vkp + c * vkq;
+            }
+        }
+    }
+    ([a[0][0], a[1][1], a[2][2]], v)
+}
+
+/// Artificial stress R of a particle (Gray et al. 2001); zero where all principal stresses
+/// are compressive. In 2D the in-plane principal axes are found analytically.
+pub fn artificial_stress(s: &Sym3, rho: f64, eps: f64, dim: usize) -> Sym3 {
+    let r = |sig: f64| if sig > 0.0 { -eps * sig / (rho * rho) } else { 0.0 };
+    if dim == 2 {
+        let (sxx, syy, sxy) = (s[0], s[1], s[3]);
+        let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+        let (sn, c) = theta.sin_cos();
+        let s1 = c * c * sxx + 2.0 * c * sn * sxy + sn * sn * syy;
+        let s2 = sn * sn * sxx - 2.0 * c * sn * sxy + c * c * syy;
+        let (r1, r2) = (r(s1), r(s2));
+        [c * c * r1 + sn * sn * r2, sn * sn * r1 + c * c * r2, 0.0, c * sn * (r1 - r2), 0.0, 0.0]
+    } else {
+        let (vals, v) = symmetric_eigen(s);
+        let rv = [r(vals[0]), r(vals[1]), r(vals[2])];
+        let m = |a: usize, b: usize| (0..3).map(|k| v[a][k] * rv[k] * v[b][k]).sum::<f64>();
+        [m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(1, 2), m(0, 2)]
+    }
+}
+
+/// Per-particle quantities of the solid pass, computed once per step.
+#[derive(Clone, Debug, Default)]
+pub struct SolidInputs {
+    /// σ/ρ² of every particle (walls: their interpolated stress).
+    pub sig_rho2: Vec<Sym3>,
+    /// Artificial stress R (zero where not used).
+    pub art: Vec<Sym3>,
+}
+
+/// Constants of the solid pair pass.
+#[derive(Clone, Copy, Debug)]
+pub struct SolidPass<V: Vector> {
+    /// Kernel.
+    pub kernel: Kernel,
+    /// Body force.
+    pub gravity: V,
+    /// W(Δp) of the initial spacing, for the artificial stress.
+    pub w_dp: f64,
+    /// Any material uses artificial stress.
+    pub artificial_stress: bool,
+}
+
+/// Computes acceleration, density rate, stress rate and the plastic multiplier of every solid
+/// particle, summing over solid and wall neighbours (gather; thread-count independent).
+/// `damping[material]` is the coefficient D of the geostatic damping a -= D v (0 = off).
+pub fn solid_rates<V: Vector>(
+    p: &mut Particles<V>,
+    grid: &Grid,
+    inputs: &SolidInputs,
+    models: &[SolidModel],
+    pass: &SolidPass<V>,
+    damping: &[f64],
+) {
+    let Particles { kind, group, pos, vel, rho, mass, acc, drho, visc_vel, stress, dstress, plastic_rate, .. } = p;
+    let (kind, group, pos, vel, rho, mass, visc_vel, stress) =
+        (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel, &*stress);
+    let h = pass.kernel.h;
+    let eta2 = 0.01 * h * h;
+    acc.par_iter_mut()
+        .zip(drho.par_iter_mut())
+        .zip(dstress.par_iter_mut())
+        .zip(plastic_rate.par_iter_mut())
+        .enumerate()
+        .with_min_len(128)
+        .for_each(|(i, (((a_out, d_out), s_out), l_out))| {
+            if kind[i] != Kind::Solid {
+                return;
+            }
+            let m = &models[group[i] as usize];
+            let (vi, rhoi) = (vel[i], rho[i]);
+            let si = inputs.sig_rho2[i];
+            let ri = inputs.art[i];
+            let ci = m.bulk_speed();
+            let use_art = pass.artificial_stress && m.art_eps > 0.0;
+            let mut a = V::ZERO;
+            let mut d = 0.0;
+            let mut eps: Sym3 = [0.0; 6];
+            let mut om = [0.0; 3];
+            grid.for_each_neighbour(pos, i, |j, xij, r2| {
+                if kind[j] == Kind::Fluid {
+                    return;
+                }
+                let r = r2.sqrt();
+                let grad = xij * pass.kernel.grad_factor(r);
+                let mj = mass[j];
+                let rhoj = rho[j];
+                let vj = if kind[j] == Kind::Wall { visc_vel[j] } else { vel[j] };
+                let vij = vi - vj;
+                d += mj * vij.dot(grad);
+                // strain rate and spin from v_ji = -v_ij
+                let vol = mj / rhoj;
+                let (gx, gy) = (grad.get(0), grad.get(1));
+                let (ux, uy) = (-vij.get(0) * vol, -vij.get(1) * vol);
+                eps[0] += ux * gx;
+                eps[1] += uy * gy;
+                eps[3] += 0.5 * (ux * gy + uy * gx);
+                om[0] += 0.5 * (ux * gy - uy * gx);
+                if V::DIM == 3 {
+                    let (gz, uz) = (grad.get(2), -vij.get(2) * vol);
+                    eps[2] += uz * gz;
+                    eps[4] += 0.5 * (uy * gz + uz * gy);
+                    eps[5] += 0.5 * (ux * gz + uz * gx);
+                    om[1] += 0.5 * (uy * gz - uz * gy);
+                    om[2] += 0.5 * (ux * gz - uz * gx);
+                }
+                let sj = inputs.sig_rho2[j];
+                let mut sum: Sym3 =
+                    [si[0] + sj[0], si[1] + sj[1], si[2] + sj[2], si[3] + sj[3], si[4] + sj[4], si[5] + sj[5]];
+                let vr = vij.dot(xij);
+                if vr < 0.0 && (m.alpha > 0.0 || m.beta > 0.0) {
+                    let mu = h * vr / (r2 + eta2);
+                    let pi = (-m.alpha * ci * mu + m.beta * mu * mu) / (0.5 * (rhoi + rhoj));
+                    sum[0] -= pi;
+                    sum[1] -= pi;
+                    sum[2] -= pi;
+                }
+                if use_art {
+                    let f = (pass.kernel.w(r) / pass.w_dp).powf(m.art_n);
+                    let rj = inputs.art[j];
+                    for k in 0..6 {
+                        sum[k] += (ri[k] + rj[k]) * f;
+                    }
+                }
+                a += mul_vec(&sum, grad) * mj;
+            });
+            let damp = damping[group[i] as usize];
+            *a_out = a + pass.gravity - vi * damp;
+            *d_out = d;
+            let (rate, lambda) = m.stress_rate(&stress[i], &eps, &om);
+            *s_out = rate;
+            *l_out = lambda;
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn soil(phi_deg: f64, psi_deg: f64, c: f64, dim: usize) -> SolidModel {
+        let (e, nu) = (1e7, 0.3);
+        let (a, k) = drucker_prager_constants(phi_deg.to_radians(), c, dim);
+        let (ap, _) = drucker_prager_constants(psi_deg.to_radians(), 0.0, dim);
+        SolidModel {
+            rho0: 2000.0,
+            e,
+            k: e / (3.0 * (1.0 - 2.0 * nu)),
+            g: e / (2.0 * (1.0 + nu)),
+            yield_surface: Some(Yield { alpha_phi: a, k_c: k, alpha_psi: ap }),
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn yield_constants_against_hand_values() {
+        // φ = 30°, c = 10 kPa, plane strain: tan 30° = 0.57735, √(9 + 12/3) = √13
+        let (a, k) = drucker_prager_constants(30f64.to_radians(), 1e4, 2);
+        assert!((a - 0.577_350_269 / 13f64.sqrt()).abs() < 1e-9, "{a}");
+        assert!((k - 3e4 / 13f64.sqrt()).abs() < 1e-6, "{k}");
+        // 3D compression cone: sin 30° = 0.5 → α = 1/(√3·2.5), k = 6c cos30°/(√3·2.5)
+        let (a, k) = drucker_prager_constants(30f64.to_radians(), 1e4, 3);
+        assert!((a - 1.0 / (3f64.sqrt() * 2.5)).abs() < 1e-12);
+        assert!((k - 6e4 * 30f64.to_radians().cos() / (3f64.sqrt() * 2.5)).abs() < 1e-8);
+        // φ = 0: Tresca in plane strain, k = c (√J2 = c at yield: q_u = (2 + π) c footing)
+        let (a, k) = drucker_prager_constants(0.0, 5e3, 2);
+        assert_eq!(a, 0.0);
+        assert!((k - 5e3).abs() < 1e-9);
+    }
+
+    #[test]
+    fn return_mapping_leaves_every_stress_on_or_inside_the_surface() {
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for dim in [2, 3] {
+            for (phi, c) in [(30.0, 0.0), (20.0, 1e4), (0.0, 5e3), (40.0, 2e3)] {
+                let m = soil(phi, 0.0, c, dim);
+                for _ in 0..2000 {
+                    let mut s: Sym3 = [0.0; 6];
+                    for v in s.iter_mut() {
+                        *v = rnd() * 1e5;
+                    }
+                    m.return_to_surface(&mut s);
+                    let f = m.yield_value(&s).unwrap();
+                    assert!(f <= 1e-9 * 1e5, "φ {phi} c {c}: f = {f} after return, {s:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn jaumann_rate_of_a_rigid_rotation_keeps_the_invariants() {
+        let m = SolidModel { k: 1e7, g: 5e6, rho0: 1000.0, ..Default::default() };
+        let s: Sym3 = [-3e4, -1e4, -2e4, 5e3, 2e3, -1e3];
+        // rigid rotation: zero strain rate, spin ω_xy = 0.7, ω_yz = -0.2, ω_xz = 0.3 rad/s
+        let (rate, l) = m.stress_rate(&s, &[0.0; 6], &[0.7, -0.2, 0.3]);
+        assert_eq!(l, 0.0);
+        assert!(trace(&rate).abs() < 1e-9, "I1 rate {}", trace(&rate));
+        let dj2 = ddot(&deviator(&s), &rate);
+        assert!(dj2.abs() < 1e-6 * 3e4 * 3e4, "J2 rate {dj2}");
+        // and integrating the rotation keeps the eigenvalues
+        let mut st = s;
+        let dt = 1e-4;
+        for _ in 0..10000 {
+            let (r1, _) = m.stress_rate(&st, &[0.0; 6], &[0.7, -0.2, 0.3]);
+            let mut mid = st;
+            for k in 0..6 {
+                mid[k] += 0.5 * dt * r1[k];
+            }
+            let (r2, _) = m.stress_rate(&mid, &[0.0; 6], &[0.7, -0.2, 0.3]);
+            for k in 0..6 {
+                st[k] += dt * r2[k];
+            }
+        }
+        let (mut e0, _) = symmetric_eigen(&s);
+        let (mut e1, _) = symmetric_eigen(&st);
+        e0.sort_by(f64::total_cmp);
+        e1.sort_by(f64::total_cmp);
+        for k in 0..3 {
+            assert!((e0[k] - e1[k]).abs() < 1e-6 * 3e4, "{e0:?} vs {e1:?}");
+        }
+        assert!(st != s, "the stress did rotate");
+    }
+
+    /// Hand computation of a loading step on the yield surface, plane strain, φ = 30°, c = 0:
+    /// σ = -p I + s with s = diag(q, -q, 0), chosen so that f = 0.
+    #[test]
+    fn plastic_multipliers_against_a_hand_computed_stress_path() {
+        for (psi, assoc) in [(0.0, false), (10.0, false), (30.0, true)] {
+            let m = soil(30.0, psi, 0.0, 2);
+            let y = m.yield_surface.clone().unwrap();
+            let p = 1e5;
+            // √J2 = q for s = diag(q, -q, 0); f = q - 3 α p = 0
+            let q = 3.0 * y.alpha_phi * p;
+            let s: Sym3 = [-p + q, -p - q, -p, 0.0, 0.0, 0.0];
+            assert!(m.yield_value(&s).unwrap().abs() < 1e-6);
+            // shearing strain rate along s, plus a small compaction
+            let eps: Sym3 = [1e-3, -1e-3, 0.0, 0.0, 0.0, 0.0];
+            let (rate, l) = m.stress_rate(&s, &eps, &[0.0; 3]);
+            // by hand: tr ε̇ = 0, s:ε̇ = 2 q 1e-3, √J2 = q → λ̇ = (G/q · 2q·1e-3)/(9 α_φ α_ψ K + G)
+            let expect = m.g * 2e-3 / (9.0 * y.alpha_phi * y.alpha_psi * m.k + m.g);
+            assert!((l - expect).abs() < 1e-12 * expect.max(1.0), "ψ {psi}: {l} vs {expect}");
+            // the rate stays tangent to the surface: ḟ = ∂f/∂σ : σ̇ = 0
+            let sd = deviator(&s);
+            let grad_f: Sym3 = [
+                sd[0] / (2.0 * q) + y.alpha_phi,
+                sd[1] / (2.0 * q) + y.alpha_phi,
+                sd[2] / (2.0 * q) + y.alpha_phi,
+                0.0,
+                0.0,
+                0.0,
+            ];
+            let fdot = ddot(&grad_f, &rate);
+            assert!(fdot.abs() < 1e-6 * m.g * 1e-3, "ψ {psi}: ḟ = {fdot}");
+            // volumetric plastic rate: -3 α_ψ K λ̇ per normal component, zero for ψ = 0
+            let elastic_tr = 0.0;
+            let tr_rate = trace(&rate);
+            assert!((tr_rate - (elastic_tr - 9.0 * y.alpha_psi * m.k * l)).abs() < 1e-6 * m.k * 1e-3);
+            if assoc {
+                assert!((y.alpha_psi - y.alpha_phi).abs() < 1e-15);
+            }
+        }
+        // unloading from the surface is elastic
+        let m = soil(30.0, 0.0, 0.0, 2);
+        let y = m.yield_surface.clone().unwrap();
+        let p = 1e5;
+        let q = 3.0 * y.alpha_phi * p;
+        let s: Sym3 = [-p + q, -p - q, -p, 0.0, 0.0, 0.0];
+        let (_, l) = m.stress_rate(&s, &[-1e-3, 1e-3, 0.0, 0.0, 0.0, 0.0], &[0.0; 3]);
+        assert_eq!(l, 0.0);
+    }
+
+    #[test]
+    fn artificial_stress_acts_only_on_tension_and_matches_in_2d_and_3d() {
+        let comp: Sym3 = [-1e4, -2e4, -1e4, 3e3, 0.0, 0.0];
+        assert_eq!(artificial_stress(&comp, 1000.0, 0.3, 2), [0.0; 6]);
+        let s: Sym3 = [2e4, -1e4, 0.0, 5e3, 0.0, 0.0];
+        let r2 = artificial_stress(&s, 1000.0, 0.3, 2);
+        let r3 = artificial_stress(&s, 1000.0, 0.3, 3);
+        for k in [0, 1, 3] {
+            assert!((r2[k] - r3[k]).abs() < 1e-12, "{r2:?} vs {r3:?}");
+        }
+        // only the tensile principal value: R = -ε σ1/ρ² n⊗n
+        let s1 = 0.5e4 + (1.5e4f64.powi(2) + 5e3f64.powi(2)).sqrt();
+        let tr = r2[0] + r2[1];
+        assert!((tr - (-0.3 * s1 / 1e6)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn eigen_decomposition_reconstructs_the_tensor() {
+        let s: Sym3 = [3.0, -1.0, 2.0, 0.5, -0.7, 1.1];
+        let (vals, v) = symmetric_eigen(&s);
+        let m = |a: usize, b: usize| (0..3).map(|k| v[a][k] * vals[k] * v[b][k]).sum::<f64>();
+        let back = [m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(1, 2), m(0, 2)];
+        for k in 0..6 {
+            assert!((back[k] - s[k]).abs() < 1e-12, "{back:?}");
+        }
+    }
+}
