@@ -2,6 +2,7 @@
 //! times steps, over wall-clock seconds) of the built-in scenes at several sizes, on one
 //! thread and on all cores. Each figure is the median of three timed blocks after a warm-up.
 
+use crate::case::build::check_spacing;
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
 use crate::with_sim;
@@ -43,6 +44,8 @@ const TARGETS: &[Target] = &[
     Target { case: "dam_break", target: 40_000 },
     Target { case: "dam_break", target: 160_000 },
     Target { case: "dam_break_3d", target: 50_000 },
+    Target { case: "column_collapse", target: 20_000 },
+    Target { case: "column_collapse", target: 80_000 },
 ];
 
 fn count(case: &str, dx: f64) -> Result<(usize, usize)> {
@@ -51,14 +54,34 @@ fn count(case: &str, dx: f64) -> Result<(usize, usize)> {
     Ok((with_sim!(&sim, s => s.particles.len()), scene.dimension))
 }
 
-/// The spacing that gives about `target` particles (two corrections of dx ∝ N^(-1/D)).
+/// The spacing that gives about `target` particles (dx ∝ N^(-1/D)), snapped to the nearest
+/// spacing that divides every box of the case.
 fn spacing_for(case: &str, target: usize) -> Result<f64> {
-    let mut dx = load(case, &[])?.solver.dx;
+    let base = load(case, &[])?;
+    let mut dx = base.solver.dx;
     for _ in 0..3 {
         let (n, dim) = count(case, dx)?;
         dx *= (n as f64 / target as f64).powf(1.0 / dim as f64);
+        dx = snap(case, dx)?;
     }
     Ok(dx)
+}
+
+/// The spacing closest to `dx` (of the form dx0/k or dx0*k for the case's own dx0) for which
+/// every box holds a whole number of spacings.
+fn snap(case: &str, dx: f64) -> Result<f64> {
+    let dx0 = load(case, &[])?.solver.dx;
+    let ok = |d: f64| load(case, &[format!("solver.dx={d}")]).map(|s| check_spacing(&s).is_ok()).unwrap_or(false);
+    let mut best = dx0;
+    for k in 1..400 {
+        for d in [dx0 / k as f64, dx0 * k as f64] {
+            if (d / dx).ln().abs() < (best / dx).ln().abs() && ok(d) {
+                best = d;
+            }
+        }
+    }
+    let _ = ok;
+    Ok(best)
 }
 
 fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> {

@@ -46,7 +46,8 @@ fn vec_or_zero<V: Vector>(v: &[f64]) -> V {
     if v.is_empty() { V::ZERO } else { V::from_slice(v) }
 }
 
-/// Lattice points of a box: round(L/dx) per axis, half a spacing inside `min`; the index
+/// Lattice points of a box: round(L/dx) per axis, centred in the box (half a spacing inside
+/// `min` when L is a whole number of spacings); the index
 /// range can be widened by `pad` layers on each side (`top_pad` on the last axis's top).
 fn lattice(
     dim: usize,
@@ -58,8 +59,11 @@ fn lattice(
     mut f: impl FnMut([f64; 3], [bool; 3]),
 ) {
     let mut n = [1i64; 3];
+    let mut start = [0.0; 3];
     for a in 0..dim {
         n[a] = ((max[a] - min[a]) / dx).round().max(1.0) as i64;
+        // centre the lattice in the box when its length is not a whole number of spacings
+        start[a] = min[a] + 0.5 * (max[a] - min[a] - n[a] as f64 * dx);
     }
     let range = |a: usize| -> (i64, i64) {
         if a >= dim {
@@ -80,7 +84,7 @@ fn lattice(
                 let mut p = [0.0; 3];
                 let mut inside = [true; 3];
                 for a in 0..dim {
-                    p[a] = min[a] + (idx[a] as f64 + 0.5) * dx;
+                    p[a] = start[a] + (idx[a] as f64 + 0.5) * dx;
                     inside[a] = idx[a] >= 0 && idx[a] < n[a];
                 }
                 f(p, inside);
@@ -121,7 +125,35 @@ fn contains(dim: usize, shape: &Shape, p: &[f64; 3], dx: f64, layers: usize) -> 
     }
 }
 
+/// Every box edge must hold a whole number of spacings, or particles of neighbouring boxes
+/// would overlap (walls and soil then push each other apart violently).
+pub fn check_spacing(scene: &Scene) -> Result<(), String> {
+    let dx = scene.solver.dx;
+    let shapes = scene
+        .regions
+        .iter()
+        .enumerate()
+        .map(|(k, r)| (format!("regions[{k}].shape"), &r.shape))
+        .chain(scene.walls.iter().enumerate().map(|(k, w)| (format!("walls[{k}].shape"), &w.shape)));
+    for (path, shape) in shapes {
+        let (Shape::Box { min, max } | Shape::Container { min, max, .. }) = shape;
+        for a in 0..scene.dimension {
+            let n = (max[a] - min[a]) / dx;
+            if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
+                return Err(format!(
+                    "{path}: its length {} on axis {a} is {n:.3} spacings of solver.dx = {dx}; \
+                     box lengths must be whole multiples of dx (e.g. dx = {})",
+                    max[a] - min[a],
+                    (max[a] - min[a]) / n.round().max(1.0)
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
+    check_spacing(scene)?;
     let dim = V::DIM;
     let sv = &scene.solver;
     let dx = sv.dx;
@@ -285,6 +317,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         shepard_every: sv.shepard_every,
         xsph: sv.xsph,
         density_diffusion: sv.density_diffusion,
+        gradient_correction: sv.gradient_correction,
         continuity: sv.continuity,
         dt_collapse: 1e-4,
         damping_soil: damping(scene.damping.soil),

@@ -120,8 +120,14 @@ pub struct SolverSpec {
     /// Continuity equation form.
     #[serde(default)]
     pub continuity: ContinuityForm,
+    /// Solids: corrected kernel gradient in the strain rate and spin (Randles & Libersky).
+    #[serde(default = "default_true")]
+    pub gradient_correction: bool,
 }
 
+fn default_true() -> bool {
+    true
+}
 fn default_h_factor() -> f64 {
     1.3
 }

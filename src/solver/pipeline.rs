@@ -49,8 +49,6 @@ pub struct Features {
     pub fluid: bool,
     /// Free solid (soil, elastic) particles exist.
     pub solid: bool,
-    /// A solid material uses artificial stress.
-    pub artificial_stress: bool,
     /// Wall particles exist.
     pub walls: bool,
     /// At least one wall moves.

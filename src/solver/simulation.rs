@@ -7,7 +7,11 @@ use super::kernel::Kernel;
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::pipeline::{Features, Pass, Pipeline};
-use super::soil::{SolidInputs, SolidModel, SolidPass, Sym3, artificial_stress, solid_rates, trace};
+use super::soil::{
+    SolidInputs, SolidModel, SolidPass, Sym3, artificial_stress, gradient_correction, solid_rates, trace,
+};
+
+const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 use super::vector::Vector;
 use rayon::prelude::*;
 use std::fmt;
@@ -39,6 +43,8 @@ pub struct Settings<V: Vector> {
     pub continuity: ContinuityForm,
     /// A time step below this fraction of the first one counts as a collapse.
     pub dt_collapse: f64,
+    /// Correct the kernel gradient in the solids' strain rate and spin.
+    pub gradient_correction: bool,
     /// Geostatic damping of the solids: coefficient ξ and end time; a -= ξ √(E/(ρh²)) v.
     pub damping_soil: Damping,
     /// Damping of the water: coefficient ξ and end time; a -= ξ c0/h v.
@@ -176,12 +182,9 @@ impl<V: Vector> Simulation<V> {
         let has_solid = particles.kind.contains(&Kind::Solid);
         let has_walls = particles.kind.contains(&Kind::Wall);
         let moving = walls.iter().any(|w| w.moves());
-        let art = (0..particles.len())
-            .any(|i| particles.kind[i] == Kind::Solid && solid_models[particles.group[i] as usize].art_eps > 0.0);
         let pipeline = Pipeline::assemble(Features {
             fluid: has_fluid,
             solid: has_solid,
-            artificial_stress: art,
             walls: has_walls,
             moving_walls: moving,
             shepard_every: settings.shepard_every,
@@ -205,7 +208,7 @@ impl<V: Vector> Simulation<V> {
             wall_fluid,
             inputs: PairInputs { p_rho2: vec![0.0; n], cs: vec![0.0; n], mu: vec![0.0; n] },
             solid_inputs: if has_solid {
-                SolidInputs { sig_rho2: vec![[0.0; 6]; n], art: vec![[0.0; 6]; n] }
+                SolidInputs { sig_rho2: vec![[0.0; 6]; n], art: vec![[0.0; 6]; n], correction: vec![IDENTITY; n] }
             } else {
                 SolidInputs::default()
             },
@@ -324,8 +327,11 @@ impl<V: Vector> Simulation<V> {
             });
     }
 
-    /// σ/ρ², artificial stress and mean stress of the solid particles.
+    /// σ/ρ², artificial stress, mean stress and gradient correction of the solid particles.
     fn solid_prep(&mut self) {
+        if self.settings.gradient_correction {
+            gradient_correction(&self.particles, &self.grid, &self.kernel, &mut self.solid_inputs.correction);
+        }
         let p = &mut self.particles;
         let models = &self.solid_models;
         let (kind, group, rho, stress) = (&p.kind, &p.group, &p.rho, &p.stress);
@@ -440,6 +446,7 @@ impl<V: Vector> Simulation<V> {
                     if !self.solid_inputs.sig_rho2.is_empty() {
                         self.solid_inputs.sig_rho2.resize(n, [0.0; 6]);
                         self.solid_inputs.art.resize(n, [0.0; 6]);
+                        self.solid_inputs.correction.resize(n, IDENTITY);
                     }
                 }
                 Pass::TimeStep => self.choose_dt()?,

@@ -319,6 +319,64 @@ pub struct SolidInputs {
     pub sig_rho2: Vec<Sym3>,
     /// Artificial stress R (zero where not used).
     pub art: Vec<Sym3>,
+    /// Gradient correction L_i (row-major 3x3; identity where off), used for the strain rate
+    /// and spin: ∇̃W_ij = L_i ∇W_ij with L_i = (Σ_j V_j ∇W_ij ⊗ x_ji)⁻¹ (Randles & Libersky
+    /// 1996; Bonet & Lok 1999), exact velocity gradients for linear fields, also at free
+    /// surfaces where the kernel is truncated.
+    pub correction: Vec<[f64; 9]>,
+}
+
+/// Inverse of a 2x2 (2D) or 3x3 (3D) matrix stored row-major in a 3x3; identity when singular.
+fn invert(m: &[f64; 9], dim: usize) -> [f64; 9] {
+    const ID: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    if dim == 2 {
+        let det = m[0] * m[4] - m[1] * m[3];
+        if det.abs() < 1e-6 {
+            return ID;
+        }
+        [m[4] / det, -m[1] / det, 0.0, -m[3] / det, m[0] / det, 0.0, 0.0, 0.0, 1.0]
+    } else {
+        let c = |r: usize, k: usize| m[r * 3 + k];
+        let det = c(0, 0) * (c(1, 1) * c(2, 2) - c(1, 2) * c(2, 1)) - c(0, 1) * (c(1, 0) * c(2, 2) - c(1, 2) * c(2, 0))
+            + c(0, 2) * (c(1, 0) * c(2, 1) - c(1, 1) * c(2, 0));
+        if det.abs() < 1e-6 {
+            return ID;
+        }
+        let inv = |r: usize, k: usize| {
+            let (r1, r2) = ((k + 1) % 3, (k + 2) % 3);
+            let (c1, c2) = ((r + 1) % 3, (r + 2) % 3);
+            (c(r1, c1) * c(r2, c2) - c(r1, c2) * c(r2, c1)) / det
+        };
+        std::array::from_fn(|i| inv(i / 3, i % 3))
+    }
+}
+
+/// Computes the gradient correction L_i of every solid particle from its solid and wall
+/// neighbours.
+pub fn gradient_correction<V: Vector>(p: &Particles<V>, grid: &Grid, kernel: &Kernel, out: &mut [[f64; 9]]) {
+    let (kind, pos, rho, mass) = (&p.kind, &p.pos, &p.rho, &p.mass);
+    out.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, l)| {
+        if kind[i] != Kind::Solid {
+            return;
+        }
+        let mut n = [0.0; 9];
+        grid.for_each_neighbour(pos, i, |j, xij, r2| {
+            if kind[j] == Kind::Fluid {
+                return;
+            }
+            let grad = xij * kernel.grad_factor(r2.sqrt());
+            let vol = mass[j] / rho[j];
+            for d in 0..V::DIM {
+                for c in 0..V::DIM {
+                    n[d * 3 + c] -= vol * grad.get(d) * xij.get(c);
+                }
+            }
+        });
+        if V::DIM == 2 {
+            n[8] = 1.0;
+        }
+        *l = invert(&n, V::DIM);
+    });
 }
 
 /// Constants of the solid pair pass.
@@ -383,14 +441,23 @@ pub fn solid_rates<V: Vector>(
                 d += mj * vij.dot(grad);
                 // strain rate and spin from v_ji = -v_ij
                 let vol = mj / rhoj;
-                let (gx, gy) = (grad.get(0), grad.get(1));
+                let cg = &inputs.correction[i];
+                let (gx, gy) = if V::DIM == 2 {
+                    (cg[0] * grad.get(0) + cg[1] * grad.get(1), cg[3] * grad.get(0) + cg[4] * grad.get(1))
+                } else {
+                    (
+                        cg[0] * grad.get(0) + cg[1] * grad.get(1) + cg[2] * grad.get(2),
+                        cg[3] * grad.get(0) + cg[4] * grad.get(1) + cg[5] * grad.get(2),
+                    )
+                };
                 let (ux, uy) = (-vij.get(0) * vol, -vij.get(1) * vol);
                 eps[0] += ux * gx;
                 eps[1] += uy * gy;
                 eps[3] += 0.5 * (ux * gy + uy * gx);
                 om[0] += 0.5 * (ux * gy - uy * gx);
                 if V::DIM == 3 {
-                    let (gz, uz) = (grad.get(2), -vij.get(2) * vol);
+                    let gz = cg[6] * grad.get(0) + cg[7] * grad.get(1) + cg[8] * grad.get(2);
+                    let uz = -vij.get(2) * vol;
                     eps[2] += uz * gz;
                     eps[4] += 0.5 * (uy * gz + uz * gy);
                     eps[5] += 0.5 * (ux * gz + uz * gx);

@@ -47,7 +47,10 @@ pub const CASES: &[Case] = &[
     Case { name: "couette", run: couette },
     Case { name: "hydrostatic", run: hydrostatic },
     Case { name: "dam_break", run: dam_break },
+    Case { name: "oscillating_plate", run: oscillating_plate },
     Case { name: "geostatic", run: geostatic },
+    Case { name: "column_collapse", run: column_collapse },
+    Case { name: "column_collapse_3d", run: column_collapse_3d },
 ];
 
 /// Runs one case and times it.
@@ -309,4 +312,135 @@ fn geostatic(overrides: &[String]) -> Result<Rows> {
         ("L2 of sigma_yy against gamma z".into(), (ny / dy).sqrt(), 0.02),
         ("L2 of sigma_xx against K0 gamma z".into(), (nx / dxx).sqrt(), 0.02),
     ])
+}
+
+/// Oscillating plate: the period from the zero crossings of the tip's vertical velocity
+/// against the thin-plate value ω² = E H² k⁴/(12 ρ (1 - ν²)), kL = 1.875104.
+fn oscillating_plate(overrides: &[String]) -> Result<Rows> {
+    let scene = load("oscillating_plate", overrides)?;
+    let mut sim = sim2("oscillating_plate", overrides)?;
+    let s = sim.solid_models().iter().find(|m| m.e > 0.0).context("no solid material")?.clone();
+    let nu = (3.0 * s.k - 2.0 * s.g) / (2.0 * (3.0 * s.k + s.g));
+    let (length, thick): (f64, f64) = (0.2, 0.02);
+    let k = 1.875104 / length;
+    let omega = (s.e * thick * thick * k.powi(4) / (12.0 * s.rho0 * (1.0 - nu * nu))).sqrt();
+    let t_ref = 2.0 * std::f64::consts::PI / omega;
+    // the tip particle: the one farthest out, nearest the mid-plane
+    let p = &sim.particles;
+    let tip_id = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Solid)
+        .max_by(|&a, &b| {
+            let score = |i: usize| p.pos[i].x - (p.pos[i].y - 0.5 * thick).abs();
+            score(a).total_cmp(&score(b))
+        })
+        .map(|i| p.id[i])
+        .context("no plate particles")?;
+    let tip_vy = |s: &Simulation<DVec2>| {
+        let i = s.particles.id.iter().position(|&id| id == tip_id).expect("tip exists");
+        s.particles.vel[i].y
+    };
+    let mut crossings = Vec::new();
+    let (mut t_prev, mut v_prev) = (sim.time, tip_vy(&sim));
+    while sim.time < scene.solver.end_time {
+        sim.step()?;
+        let v = tip_vy(&sim);
+        if v_prev != 0.0 && v.signum() != v_prev.signum() {
+            crossings.push(t_prev + (sim.time - t_prev) * v_prev / (v_prev - v));
+        }
+        t_prev = sim.time;
+        v_prev = v;
+    }
+    if crossings.len() < 3 {
+        bail!("only {} zero crossings of the tip velocity by t = {}", crossings.len(), sim.time);
+    }
+    let periods: Vec<f64> = crossings.windows(3).map(|w| w[2] - w[0]).collect();
+    let period = periods.iter().sum::<f64>() / periods.len() as f64;
+    Ok(vec![(format!("period {period:.4} s vs thin plate {t_ref:.4} s"), (period - t_ref).abs() / t_ref, 0.03)])
+}
+
+/// Final run-out and height of a granular column collapse, and the failure-line angle.
+struct Collapse {
+    runout: f64,
+    height: f64,
+    angle_deg: f64,
+}
+
+fn collapse_run(overrides: &[String]) -> Result<Collapse> {
+    let scene = load("column_collapse", overrides)?;
+    let mut sim = sim2("column_collapse", overrides)?;
+    sim.run_until(scene.solver.end_time)?;
+    let dx = sim.settings.dx;
+    let p = &sim.particles;
+    let solid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
+    let runout = solid.iter().map(|&i| p.pos[i].x).fold(f64::MIN, f64::max) + 0.5 * dx;
+    let height = solid.iter().filter(|&&i| p.pos[i].x < 2.0 * dx).map(|&i| p.pos[i].y).fold(0.0, f64::max) + 0.5 * dx;
+    // Failure line in the initial configuration: in each row of the initial column, the
+    // farthest particle that moved less than half a spacing; a straight line through these
+    // points between 10 % and 90 % of the column height gives the angle.
+    let h0 = solid.iter().map(|&i| p.pos0[i].y).fold(0.0, f64::max) + 0.5 * dx;
+    let mut rows: std::collections::BTreeMap<i64, f64> = std::collections::BTreeMap::new();
+    for &i in &solid {
+        if (p.pos[i] - p.pos0[i]).length() < 0.5 * dx {
+            let r = (p.pos0[i].y / dx).floor() as i64;
+            let e = rows.entry(r).or_insert(f64::MIN);
+            *e = e.max(p.pos0[i].x);
+        }
+    }
+    let pts: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|(&r, &x)| (x, (r as f64 + 0.5) * dx))
+        .filter(|&(_, y)| y > 0.1 * h0 && y < 0.9 * h0)
+        .collect();
+    if pts.len() < 3 {
+        bail!("no static wedge found: the whole column moved");
+    }
+    let n = pts.len() as f64;
+    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let syy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
+    // x = a + b y  →  the line rises at atan(-1/b) from the horizontal
+    let b = sxy / syy;
+    let angle_deg = (-1.0 / b).atan().to_degrees();
+    Ok(Collapse { runout, height, angle_deg })
+}
+
+/// Granular column collapse (Bui et al. 2008): failure-line angle against the Rankine angle
+/// 45° + φ/2, and convergence of the run-out between the two finest of three resolutions.
+fn column_collapse(overrides: &[String]) -> Result<Rows> {
+    let scene = load("column_collapse", overrides)?;
+    let phi = scene.materials.values().find_map(|m| m.friction_angle).context("no soil")?;
+    let dx = scene.solver.dx;
+    let mut runs = Vec::new();
+    for f in [2.0, 4.0 / 3.0, 1.0] {
+        let mut o = overrides.to_vec();
+        o.push(format!("solver.dx={}", dx * f));
+        runs.push(collapse_run(&o).with_context(|| format!("at dx = {}", dx * f))?);
+    }
+    let fine = &runs[2];
+    let rankine = 45.0 + phi / 2.0;
+    let conv = (runs[2].runout - runs[1].runout).abs() / runs[2].runout;
+    Ok(vec![
+        (format!("failure angle {:.1} deg vs 45+phi/2 = {rankine:.1} (deg/90)", fine.angle_deg), (fine.angle_deg - rankine).abs() / 90.0, 5.0 / 90.0),
+        (
+            format!("run-out {:.4} m / {:.4} m at dx, 4dx/3 (height {:.4} m)", runs[2].runout, runs[1].runout, fine.height),
+            conv,
+            0.05,
+        ),
+    ])
+}
+
+/// 3D column collapse: runs to rest: the final kinetic energy against its peak.
+fn column_collapse_3d(overrides: &[String]) -> Result<Rows> {
+    let scene = load("column_collapse_3d", overrides)?;
+    let mut sim = match build(&scene).map_err(anyhow::Error::msg)? {
+        AnySimulation::D3(s) => s,
+        AnySimulation::D2(_) => bail!("expected a 3D case"),
+    };
+    let mut peak: f64 = 0.0;
+    while sim.time < scene.solver.end_time {
+        sim.step()?;
+        peak = peak.max(sim.kinetic_energy());
+    }
+    let ratio = sim.kinetic_energy() / peak.max(1e-300);
+    Ok(vec![("at rest: final / peak kinetic energy".into(), ratio, 0.01)])
 }

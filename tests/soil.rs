@@ -1,0 +1,92 @@
+//! Soil behaviour: a cohesive block stands below its critical height and fails above it,
+//! without tensile-instability clumping; soil scenes run only the passes they need and stay
+//! bitwise identical on 1 and 2 threads.
+
+use glam::DVec2;
+use tanah::case::{AnySimulation, build, load};
+use tanah::runner::with_threads;
+use tanah::solver::Simulation;
+use tanah::solver::particles::Kind;
+use tanah::solver::pipeline::Pass;
+
+fn sim2(case: &str, set: &[&str]) -> Simulation<DVec2> {
+    let o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    match build(&load(case, &o).unwrap()).unwrap() {
+        AnySimulation::D2(s) => s,
+        AnySimulation::D3(_) => panic!("2D case"),
+    }
+}
+
+fn max_displacement(s: &Simulation<DVec2>) -> f64 {
+    let p = &s.particles;
+    (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).map(|i| (p.pos[i] - p.pos0[i]).length()).fold(0.0, f64::max)
+}
+
+fn min_spacing(s: &Simulation<DVec2>) -> f64 {
+    let p = &s.particles;
+    let mut m = f64::MAX;
+    for i in 0..p.len() {
+        if p.kind[i] != Kind::Solid {
+            continue;
+        }
+        s.grid.for_each_neighbour(&p.pos, i, |j, _, r2| {
+            if p.kind[j] == Kind::Solid {
+                m = m.min(r2.sqrt());
+            }
+        });
+    }
+    m
+}
+
+/// Critical height of a vertical cut in Tresca soil: H_c = 4c/γ = 1.02 m here.
+#[test]
+fn cohesive_block_well_below_the_critical_height_stands_without_clumping() {
+    let mut s = sim2("cohesive_block", &[]);
+    let h = 0.3;
+    s.run_until(1.0).unwrap();
+    let d = max_displacement(&s);
+    assert!(d < 0.02 * h, "the block moved {d} m");
+    let spacing = min_spacing(&s) / s.settings.dx;
+    assert!(spacing > 0.7, "particles clumped: closest pair at {spacing} dx");
+}
+
+#[test]
+fn cohesive_block_well_above_the_critical_height_fails() {
+    // 3 m high: three times the critical height
+    let mut s = sim2("cohesive_block", &["regions.0.shape.max=[1.0, 3.0]", "solver.dx=0.05"]);
+    s.run_until(0.5).unwrap();
+    let d = max_displacement(&s);
+    assert!(d > 0.3, "the block should collapse, moved only {d} m");
+    let plastic = s.particles.plastic.iter().fold(0.0f64, |a, &b| a.max(b));
+    assert!(plastic > 0.01, "failure is plastic: {plastic}");
+}
+
+#[test]
+fn soil_scenes_run_no_water_passes_and_water_scenes_no_stress_passes() {
+    let soil = sim2("column_collapse", &["solver.dx=0.01"]);
+    assert!(soil.pipeline.has(Pass::SolidForces) && soil.pipeline.has(Pass::SolidPrep));
+    assert!(!soil.pipeline.has(Pass::EquationOfState) && !soil.pipeline.has(Pass::FluidForces));
+    let water = sim2("dam_break", &["solver.dx=0.05"]);
+    assert!(!water.pipeline.has(Pass::SolidForces) && !water.pipeline.has(Pass::SolidPrep));
+    assert!(water.pipeline.has(Pass::FluidForces));
+}
+
+#[test]
+fn soil_is_bitwise_identical_on_1_and_2_threads() {
+    let run = |threads: usize| {
+        with_threads(Some(threads), || {
+            let mut s = sim2("cohesive_block", &["solver.dx=0.04"]);
+            for _ in 0..150 {
+                s.step().unwrap();
+            }
+            let mut bits: Vec<u64> = Vec::new();
+            for &i in &s.particles.output_order() {
+                bits.extend([s.particles.pos[i].x, s.particles.pos[i].y].map(f64::to_bits));
+                bits.extend(s.particles.stress[i].map(f64::to_bits));
+            }
+            bits
+        })
+        .unwrap()
+    };
+    assert!(run(1) == run(2));
+}
