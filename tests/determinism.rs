@@ -42,6 +42,6 @@ fn dam_break_2d_is_bitwise_identical_on_1_and_2_threads() {
 
 #[test]
 fn periodic_couette_and_3d_dam_break_are_bitwise_identical() {
-    assert!(run("couette", &["solver.dx=5e-5"], 200, 1) == run("couette", &["solver.dx=5e-5"], 200, 2));
+    assert!(run("couette", &[], 200, 1) == run("couette", &[], 200, 2));
     assert!(run("dam_break_3d", &["solver.dx=0.1"], 40, 1) == run("dam_break_3d", &["solver.dx=0.1"], 40, 2));
 }

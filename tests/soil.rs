@@ -75,7 +75,7 @@ fn soil_scenes_run_no_water_passes_and_water_scenes_no_stress_passes() {
 fn soil_is_bitwise_identical_on_1_and_2_threads() {
     let run = |threads: usize| {
         with_threads(Some(threads), || {
-            let mut s = sim2("cohesive_block", &["solver.dx=0.04"]);
+            let mut s = sim2("cohesive_block", &["solver.dx=0.05"]);
             for _ in 0..150 {
                 s.step().unwrap();
             }

@@ -27,3 +27,8 @@ fn couette() {
 fn hydrostatic() {
     check("hydrostatic");
 }
+
+#[test]
+fn geostatic() {
+    check("geostatic");
+}

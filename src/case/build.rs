@@ -232,7 +232,9 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
                 continue;
             }
             let (kind, rho) = match &materials[mat].model {
-                MaterialModel::Fluid(f) if r.hydrostatic => (Kind::Fluid, f.density(f.rho0 * g_abs * (top - p[dim - 1]))),
+                MaterialModel::Fluid(f) if r.hydrostatic => {
+                    (Kind::Fluid, f.density(f.rho0 * g_abs * (top - p[dim - 1])))
+                }
                 MaterialModel::Fluid(f) => (Kind::Fluid, f.rho0),
                 MaterialModel::Solid(s) => (Kind::Solid, s.rho0),
             };
@@ -344,7 +346,9 @@ fn solid_model(m: &MaterialSpec, dim: usize) -> SolidModel {
         let (alpha_phi, k_c) = drucker_prager_constants(phi, m.cohesion.unwrap_or(0.0), dim);
         let alpha_psi = match m.flow_rule.unwrap_or_default() {
             FlowRule::Associated => alpha_phi,
-            FlowRule::NonAssociated => drucker_prager_constants(m.dilatancy_angle.unwrap_or(0.0).to_radians(), 0.0, dim).0,
+            FlowRule::NonAssociated => {
+                drucker_prager_constants(m.dilatancy_angle.unwrap_or(0.0).to_radians(), 0.0, dim).0
+            }
         };
         Yield { alpha_phi, k_c, alpha_psi }
     });

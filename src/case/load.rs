@@ -232,7 +232,8 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
         MaterialType::Soil => "soil",
         MaterialType::Elastic => "elastic",
     };
-    let fluid_keys = [("sound_speed", m.sound_speed.is_some()), ("eos", m.eos.is_some()), ("viscosity", m.viscosity.is_some())];
+    let fluid_keys =
+        [("sound_speed", m.sound_speed.is_some()), ("eos", m.eos.is_some()), ("viscosity", m.viscosity.is_some())];
     let solid_keys = [
         ("young_modulus", m.young_modulus.is_some()),
         ("poisson_ratio", m.poisson_ratio.is_some()),
@@ -283,9 +284,17 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
                 }
             }
             in_range(&format!("{p}.artificial_stress"), m.artificial_stress.unwrap_or(0.0), 0.0, 1.0, "in [0, 1]")?;
-            in_range(&format!("{p}.artificial_stress_n"), m.artificial_stress_n.unwrap_or(2.55), 0.5, 10.0, "in [0.5, 10]")?;
+            in_range(
+                &format!("{p}.artificial_stress_n"),
+                m.artificial_stress_n.unwrap_or(2.55),
+                0.5,
+                10.0,
+                "in [0.5, 10]",
+            )?;
             if m.kind == MaterialType::Soil {
-                let c = m.cohesion.ok_or_else(|| (format!("{p}.cohesion"), "is required for type = \"soil\" (Pa, >= 0)".to_string()))?;
+                let c = m.cohesion.ok_or_else(|| {
+                    (format!("{p}.cohesion"), "is required for type = \"soil\" (Pa, >= 0)".to_string())
+                })?;
                 non_negative(&format!("{p}.cohesion"), c)?;
                 let phi = m.friction_angle.ok_or_else(|| {
                     (format!("{p}.friction_angle"), "is required for type = \"soil\" (degrees, in [0, 89])".to_string())
@@ -396,10 +405,16 @@ fn check(s: &Scene) -> Check {
         vector(&format!("{p}.velocity"), &r.velocity, dim, true)?;
         let mk = s.materials[&r.material].kind;
         if r.hydrostatic && mk != MaterialType::Fluid {
-            return Err((format!("{p}.hydrostatic"), "applies to fluid regions only (use geostatic for solids)".into()));
+            return Err((
+                format!("{p}.hydrostatic"),
+                "applies to fluid regions only (use geostatic for solids)".into(),
+            ));
         }
         if (r.geostatic || r.k0.is_some()) && mk == MaterialType::Fluid {
-            return Err((format!("{p}.geostatic"), "applies to soil and elastic regions only (use hydrostatic for fluids)".into()));
+            return Err((
+                format!("{p}.geostatic"),
+                "applies to soil and elastic regions only (use hydrostatic for fluids)".into(),
+            ));
         }
         if let Some(k0) = r.k0 {
             in_range(&format!("{p}.k0"), k0, 0.0, 10.0, "in [0, 10]")?;

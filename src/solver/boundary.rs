@@ -3,9 +3,12 @@
 //! Each wall particle w takes, from the fluid particles f within the support,
 //! - pressure p_w = Σ_f (p_f + ρ_f (g - a_w)·(x_w - x_f)) W_wf / Σ_f W_wf (hydrostatic term),
 //! - density ρ_w from p_w through the fluid's equation of state,
-//! - the velocity seen by the viscous term (and the solids' strain rate): 2 v_w - ṽ_w for
-//!   no-slip; for free-slip the tangential part of ṽ_w with the normal part mirrored,
-//!   ṽ_w + 2 n (v_w·n - ṽ_w·n), n the wall normal; ṽ_w = Σ_f v_f W_wf / Σ_f W_wf.
+//! - the velocity seen by the fluid's viscous term: 2 v_w - ṽ_w for no-slip; for free-slip
+//!   the tangential part of ṽ_w with the normal part mirrored, ṽ_w + 2 n (v_w·n - ṽ_w·n),
+//!   n the wall normal; ṽ_w = Σ_f v_f W_wf / Σ_f W_wf;
+//! - the velocity seen by the solids' strain rate: v_w for no-slip, ṽ_w + n (v_w·n - ṽ_w·n)
+//!   for free-slip (the extrapolated mirror velocities of sparsely covered wall particles
+//!   give the soil at a flow front shear rates far above the real ones).
 //! - Wall normals, computed once at the start: n_w ∝ Σ_f (x_f - x_w) W_wf.
 //!
 //! Continuity and artificial viscosity use the wall's own (prescribed) velocity.
@@ -63,7 +66,7 @@ pub fn interpolate_walls<V: Vector>(
     fluid: Option<&FluidModel>,
     gravity: V,
     inputs: &mut PairInputs,
-    solid_inputs: &mut SolidInputs,
+    solid_inputs: &mut SolidInputs<V>,
 ) {
     struct Gathered<V> {
         wf: f64,
@@ -140,6 +143,11 @@ pub fn interpolate_walls<V: Vector>(
             stress[w] = s;
             let r2 = rho[w] * rho[w];
             solid_inputs.sig_rho2[w] = s.map(|c| c / r2);
+            let n = normal[w];
+            solid_inputs.wall_vel[w] = match wall.slip {
+                Slip::NoSlip => vel[w],
+                Slip::FreeSlip => g.v + n * (vel[w].dot(n) - g.v.dot(n)),
+            };
         }
     }
 }

@@ -115,7 +115,8 @@ mod tests {
         let tank = Pipeline::assemble(Features { fluid: true, walls: true, shepard_every: 30, ..Default::default() });
         assert!(tank.has(Pass::WallInterpolation));
         assert!(tank.passes.contains(&Pass::DensityFilter { every: 30 }));
-        let couette = Pipeline::assemble(Features { fluid: true, walls: true, moving_walls: true, ..Default::default() });
+        let couette =
+            Pipeline::assemble(Features { fluid: true, walls: true, moving_walls: true, ..Default::default() });
         assert!(couette.has(Pass::MoveWalls));
         let soil = Pipeline::assemble(Features { solid: true, walls: true, ..Default::default() });
         assert!(soil.has(Pass::SolidForces) && soil.has(Pass::SolidPrep) && soil.has(Pass::WallInterpolation));

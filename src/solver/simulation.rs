@@ -162,7 +162,7 @@ pub struct Simulation<V: Vector> {
     solid_models: Vec<SolidModel>,
     wall_fluid: Option<FluidModel>,
     inputs: PairInputs,
-    solid_inputs: SolidInputs,
+    solid_inputs: SolidInputs<V>,
     a_max: f64,
 }
 
@@ -208,7 +208,12 @@ impl<V: Vector> Simulation<V> {
             wall_fluid,
             inputs: PairInputs { p_rho2: vec![0.0; n], cs: vec![0.0; n], mu: vec![0.0; n] },
             solid_inputs: if has_solid {
-                SolidInputs { sig_rho2: vec![[0.0; 6]; n], art: vec![[0.0; 6]; n], correction: vec![IDENTITY; n] }
+                SolidInputs {
+                    sig_rho2: vec![[0.0; 6]; n],
+                    art: vec![[0.0; 6]; n],
+                    correction: vec![IDENTITY; n],
+                    wall_vel: vec![V::ZERO; n],
+                }
             } else {
                 SolidInputs::default()
             },
@@ -447,6 +452,7 @@ impl<V: Vector> Simulation<V> {
                         self.solid_inputs.sig_rho2.resize(n, [0.0; 6]);
                         self.solid_inputs.art.resize(n, [0.0; 6]);
                         self.solid_inputs.correction.resize(n, IDENTITY);
+                        self.solid_inputs.wall_vel.resize(n, V::ZERO);
                     }
                 }
                 Pass::TimeStep => self.choose_dt()?,
@@ -482,7 +488,14 @@ impl<V: Vector> Simulation<V> {
                         artificial_stress: self.solid_models.iter().any(|m| m.art_eps > 0.0),
                     };
                     let damping = self.damping_coefficients();
-                    solid_rates(&mut self.particles, &self.grid, &self.solid_inputs, &self.solid_models, &pass, &damping);
+                    solid_rates(
+                        &mut self.particles,
+                        &self.grid,
+                        &self.solid_inputs,
+                        &self.solid_models,
+                        &pass,
+                        &damping,
+                    );
                 }
                 Pass::Integrate => {
                     let euler =

@@ -254,6 +254,7 @@ impl SolidModel {
 
 /// Eigen-decomposition of a symmetric 3x3 matrix (cyclic Jacobi): eigenvalues and the
 /// eigenvectors as the columns of a row-major matrix.
+#[allow(clippy::needless_range_loop)]
 pub fn symmetric_eigen(s: &Sym3) -> ([f64; 3], [[f64; 3]; 3]) {
     let mut a = [[s[0], s[3], s[5]], [s[3], s[1], s[4]], [s[5], s[4], s[2]]];
     let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
@@ -313,8 +314,8 @@ pub fn artificial_stress(s: &Sym3, rho: f64, eps: f64, dim: usize) -> Sym3 {
 }
 
 /// Per-particle quantities of the solid pass, computed once per step.
-#[derive(Clone, Debug, Default)]
-pub struct SolidInputs {
+#[derive(Clone, Debug)]
+pub struct SolidInputs<V: Vector> {
     /// σ/ρ² of every particle (walls: their interpolated stress).
     pub sig_rho2: Vec<Sym3>,
     /// Artificial stress R (zero where not used).
@@ -324,6 +325,10 @@ pub struct SolidInputs {
     /// 1996; Bonet & Lok 1999), exact velocity gradients for linear fields, also at free
     /// surfaces where the kernel is truncated.
     pub correction: Vec<[f64; 9]>,
+    /// Wall velocity seen by the solids' strain rate: the wall's own for no-slip walls; for
+    /// free-slip walls the tangential velocity of the soil near it with the wall's own normal
+    /// velocity.
+    pub wall_vel: Vec<V>,
 }
 
 /// Inverse of a 2x2 (2D) or 3x3 (3D) matrix stored row-major in a 3x3; identity when singular.
@@ -398,14 +403,13 @@ pub struct SolidPass<V: Vector> {
 pub fn solid_rates<V: Vector>(
     p: &mut Particles<V>,
     grid: &Grid,
-    inputs: &SolidInputs,
+    inputs: &SolidInputs<V>,
     models: &[SolidModel],
     pass: &SolidPass<V>,
     damping: &[f64],
 ) {
-    let Particles { kind, group, pos, vel, rho, mass, acc, drho, visc_vel, stress, dstress, plastic_rate, .. } = p;
-    let (kind, group, pos, vel, rho, mass, visc_vel, stress) =
-        (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel, &*stress);
+    let Particles { kind, group, pos, vel, rho, mass, acc, drho, stress, dstress, plastic_rate, .. } = p;
+    let (kind, group, pos, vel, rho, mass, stress) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*stress);
     let h = pass.kernel.h;
     let eta2 = 0.01 * h * h;
     acc.par_iter_mut()
@@ -436,7 +440,7 @@ pub fn solid_rates<V: Vector>(
                 let grad = xij * pass.kernel.grad_factor(r);
                 let mj = mass[j];
                 let rhoj = rho[j];
-                let vj = if kind[j] == Kind::Wall { visc_vel[j] } else { vel[j] };
+                let vj = if kind[j] == Kind::Wall { inputs.wall_vel[j] } else { vel[j] };
                 let vij = vi - vj;
                 d += mj * vij.dot(grad);
                 // strain rate and spin from v_ji = -v_ij
@@ -491,6 +495,12 @@ pub fn solid_rates<V: Vector>(
             *s_out = rate;
             *l_out = lambda;
         });
+}
+
+impl<V: Vector> Default for SolidInputs<V> {
+    fn default() -> Self {
+        SolidInputs { sig_rho2: Vec::new(), art: Vec::new(), correction: Vec::new(), wall_vel: Vec::new() }
+    }
 }
 
 #[cfg(test)]

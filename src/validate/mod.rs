@@ -386,11 +386,8 @@ fn collapse_run(overrides: &[String]) -> Result<Collapse> {
             *e = e.max(p.pos0[i].x);
         }
     }
-    let pts: Vec<(f64, f64)> = rows
-        .iter()
-        .map(|(&r, &x)| (x, (r as f64 + 0.5) * dx))
-        .filter(|&(_, y)| y > 0.1 * h0 && y < 0.9 * h0)
-        .collect();
+    let pts: Vec<(f64, f64)> =
+        rows.iter().map(|(&r, &x)| (x, (r as f64 + 0.5) * dx)).filter(|&(_, y)| y > 0.1 * h0 && y < 0.9 * h0).collect();
     if pts.len() < 3 {
         bail!("no static wedge found: the whole column moved");
     }
@@ -420,9 +417,16 @@ fn column_collapse(overrides: &[String]) -> Result<Rows> {
     let rankine = 45.0 + phi / 2.0;
     let conv = (runs[2].runout - runs[1].runout).abs() / runs[2].runout;
     Ok(vec![
-        (format!("failure angle {:.1} deg vs 45+phi/2 = {rankine:.1} (deg/90)", fine.angle_deg), (fine.angle_deg - rankine).abs() / 90.0, 5.0 / 90.0),
         (
-            format!("run-out {:.4} m / {:.4} m at dx, 4dx/3 (height {:.4} m)", runs[2].runout, runs[1].runout, fine.height),
+            format!("failure angle {:.1} deg vs 45+phi/2 = {rankine:.1} (deg/90)", fine.angle_deg),
+            (fine.angle_deg - rankine).abs() / 90.0,
+            5.0 / 90.0,
+        ),
+        (
+            format!(
+                "run-out {:.4} m / {:.4} m at dx, 4dx/3 (height {:.4} m)",
+                runs[2].runout, runs[1].runout, fine.height
+            ),
             conv,
             0.05,
         ),
