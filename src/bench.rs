@@ -3,6 +3,7 @@
 //! thread and on all cores. Each figure is the median of three timed blocks after a warm-up.
 
 use crate::case::build::check_spacing;
+use crate::case::scene::Shape;
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
 use crate::with_sim;
@@ -67,21 +68,30 @@ fn spacing_for(case: &str, target: usize) -> Result<f64> {
     Ok(dx)
 }
 
-/// The spacing closest to `dx` (of the form dx0/k or dx0*k for the case's own dx0) for which
-/// every box holds a whole number of spacings.
+/// The spacing closest to `dx` of the form L/n, L the shortest box edge of the case, for
+/// which every box holds a whole number of spacings.
 fn snap(case: &str, dx: f64) -> Result<f64> {
-    let dx0 = load(case, &[])?.solver.dx;
+    let scene = load(case, &[])?;
+    let l_min = scene
+        .regions
+        .iter()
+        .map(|r| &r.shape)
+        .chain(scene.walls.iter().map(|w| &w.shape))
+        .flat_map(|s| {
+            let (Shape::Box { min, max } | Shape::Container { min, max, .. }) = s;
+            (0..scene.dimension).map(|a| max[a] - min[a]).collect::<Vec<_>>()
+        })
+        .fold(f64::MAX, f64::min);
+    let n0 = (l_min / dx).round().max(1.0) as i64;
     let ok = |d: f64| load(case, &[format!("solver.dx={d}")]).map(|s| check_spacing(&s).is_ok()).unwrap_or(false);
-    let mut best = dx0;
-    for k in 1..400 {
-        for d in [dx0 / k as f64, dx0 * k as f64] {
-            if (d / dx).ln().abs() < (best / dx).ln().abs() && ok(d) {
-                best = d;
+    for k in 0..n0 {
+        for n in [n0 + k, n0 - k] {
+            if n >= 1 && ok(l_min / n as f64) {
+                return Ok(l_min / n as f64);
             }
         }
     }
-    let _ = ok;
-    Ok(best)
+    Ok(scene.solver.dx)
 }
 
 fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> {

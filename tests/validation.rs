@@ -32,3 +32,8 @@ fn hydrostatic() {
 fn geostatic() {
     check("geostatic");
 }
+
+#[test]
+fn column_collapse_3d_comes_to_rest() {
+    check("column_collapse_3d");
+}

@@ -114,7 +114,8 @@ impl<V: Vector> Particles<V> {
     }
 
     /// Re-orders every array so that new index `k` holds the particle that was at `order[k]`.
-    pub fn permute(&mut self, order: &[u32]) {
+    /// The stress arrays are left alone in a scene without solids (they are all zero there).
+    pub fn permute(&mut self, order: &[u32], solids: bool) {
         fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32]) {
             let new: Vec<T> = order.par_iter().with_min_len(4096).map(|&k| v[k as usize]).collect();
             *v = new;
@@ -134,11 +135,13 @@ impl<V: Vector> Particles<V> {
         apply(&mut self.drho, order);
         apply(&mut self.visc_vel, order);
         apply(&mut self.xsph, order);
-        apply(&mut self.stress, order);
-        apply(&mut self.stress_aux, order);
-        apply(&mut self.dstress, order);
-        apply(&mut self.plastic_rate, order);
-        apply(&mut self.plastic, order);
+        if solids {
+            apply(&mut self.stress, order);
+            apply(&mut self.stress_aux, order);
+            apply(&mut self.dstress, order);
+            apply(&mut self.plastic_rate, order);
+            apply(&mut self.plastic, order);
+        }
         apply(&mut self.normal, order);
     }
 

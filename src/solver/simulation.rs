@@ -163,6 +163,7 @@ pub struct Simulation<V: Vector> {
     wall_fluid: Option<FluidModel>,
     inputs: PairInputs,
     solid_inputs: SolidInputs<V>,
+    has_solids: bool,
     a_max: f64,
 }
 
@@ -217,6 +218,7 @@ impl<V: Vector> Simulation<V> {
             } else {
                 SolidInputs::default()
             },
+            has_solids: has_solid,
             a_max: 0.0,
         };
         if has_walls && sim.sort().is_ok() {
@@ -259,7 +261,7 @@ impl<V: Vector> Simulation<V> {
     fn sort(&mut self) -> Result<(), Divergence> {
         match self.grid.build(&self.particles.pos) {
             Ok(order) => {
-                self.particles.permute(&order);
+                self.particles.permute(&order, self.has_solids);
                 // The grid's cell ranges now refer to the permuted order.
                 Ok(())
             }
