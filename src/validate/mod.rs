@@ -159,11 +159,9 @@ fn poiseuille(overrides: &[String]) -> Result<Rows> {
     let nu = fluid_of(&sim)?.nu();
     let vmax = f * l * l / (8.0 * nu);
     let mut worst: f64 = 0.0;
-    let mut per_time = Vec::new();
     for t in [0.0225, 0.045, 0.1125, 0.225, 1.0] {
         sim.run_until(t)?;
         let e = rms_profile_error(&sim, &|y| reference::poiseuille(y, sim.time, f, l, nu), vmax);
-        per_time.push(format!("{t}:{e:.4}"));
         worst = worst.max(e);
     }
     Ok(vec![("max RMS(v-v_a)/v_max over 5 times".to_string(), worst, 0.01)])
