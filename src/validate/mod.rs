@@ -152,18 +152,32 @@ fn rms_profile_error(sim: &Simulation<DVec2>, v_ref: &dyn Fn(f64) -> f64, scale:
     (sum / n.max(1) as f64).sqrt() / scale
 }
 
+/// The worst RMS profile error over the sampling times (the reference taken at the
+/// simulation's actual time, which may overshoot a sampling time by one step).
+fn worst_profile_error(
+    sim: &mut Simulation<DVec2>,
+    times: &[f64],
+    scale: f64,
+    v_ref: &dyn Fn(f64, f64) -> f64,
+) -> Result<f64> {
+    let mut worst: f64 = 0.0;
+    for &t in times {
+        sim.run_until(t)?;
+        let now = sim.time;
+        worst = worst.max(rms_profile_error(sim, &|y| v_ref(y, now), scale));
+    }
+    Ok(worst)
+}
+
 /// Poiseuille: RMS(v - v_a)/v_max at t = 0.0225, 0.045, 0.1125, 0.225 s and at steady state.
 fn poiseuille(overrides: &[String]) -> Result<Rows> {
     let mut sim = sim2("poiseuille", overrides)?;
     let (f, l) = (sim.settings.gravity.x, 1e-3);
     let nu = fluid_of(&sim)?.nu();
     let vmax = f * l * l / (8.0 * nu);
-    let mut worst: f64 = 0.0;
-    for t in [0.0225, 0.045, 0.1125, 0.225, 1.0] {
-        sim.run_until(t)?;
-        let e = rms_profile_error(&sim, &|y| reference::poiseuille(y, sim.time, f, l, nu), vmax);
-        worst = worst.max(e);
-    }
+    let worst = worst_profile_error(&mut sim, &[0.0225, 0.045, 0.1125, 0.225, 1.0], vmax, &|y, t| {
+        reference::poiseuille(y, t, f, l, nu)
+    })?;
     Ok(vec![("max RMS(v-v_a)/v_max over 5 times".to_string(), worst, 0.01)])
 }
 
@@ -173,12 +187,8 @@ fn couette(overrides: &[String]) -> Result<Rows> {
     let l = 1e-3;
     let v0 = sim.walls.iter().map(|w| w.velocity.x).fold(0.0, f64::max);
     let nu = fluid_of(&sim)?.nu();
-    let mut worst: f64 = 0.0;
-    for t in [0.0225, 0.045, 0.1125, 1.0] {
-        sim.run_until(t)?;
-        let e = rms_profile_error(&sim, &|y| reference::couette(y, sim.time, v0, l, nu), v0);
-        worst = worst.max(e);
-    }
+    let worst =
+        worst_profile_error(&mut sim, &[0.0225, 0.045, 0.1125, 1.0], v0, &|y, t| reference::couette(y, t, v0, l, nu))?;
     Ok(vec![("max RMS(v-v_a)/V0 over 4 times".to_string(), worst, 0.01)])
 }
 
