@@ -90,3 +90,24 @@ fn soil_is_bitwise_identical_on_1_and_2_threads() {
     };
     assert!(run(1) == run(2));
 }
+
+/// A live change of cohesion through `Simulation::apply` reaches the running solver: a 3 m
+/// block standing with c = 50 kPa (critical height 10 m) collapses once c drops to 5 kPa.
+#[test]
+fn lowering_cohesion_while_running_makes_a_standing_block_fail() {
+    use tanah::solver::{Change, MaterialModel};
+    let mut s =
+        sim2("cohesive_block", &["regions.0.shape.max=[1.0, 3.0]", "solver.dx=0.05", "materials.clay.cohesion=5.0e4"]);
+    s.run_until(0.3).unwrap();
+    let standing = max_displacement(&s);
+    assert!(standing < 0.03, "the strong block should stand, moved {standing} m");
+    let mut weak = s.solid_models()[0].clone();
+    let strong_k = weak.yield_surface.as_ref().unwrap().k_c;
+    weak.yield_surface.as_mut().unwrap().k_c = strong_k / 10.0;
+    s.apply(Change::Material { index: 0, model: MaterialModel::Solid(weak) }).unwrap();
+    s.run_until(0.8).unwrap();
+    let d = max_displacement(&s);
+    assert!(d > 0.3, "after the cohesion drop the block should collapse, moved only {d} m");
+    let err = s.apply(Change::Cfl(2.0)).unwrap_err();
+    assert!(err.contains("cfl"), "{err}");
+}

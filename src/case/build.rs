@@ -168,20 +168,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     let materials: Vec<Material> = scene
         .materials
         .iter()
-        .map(|(name, m)| Material {
-            name: name.clone(),
-            model: match m.kind {
-                MaterialType::Fluid => MaterialModel::Fluid(FluidModel {
-                    rho0: m.density,
-                    c0: m.sound_speed.unwrap_or(0.0),
-                    eos: m.eos.unwrap_or(EosKind::Tait),
-                    mu: m.viscosity.unwrap_or(0.0),
-                    alpha: m.alpha.unwrap_or(0.0),
-                    beta: m.beta.unwrap_or(0.0),
-                }),
-                MaterialType::Soil | MaterialType::Elastic => MaterialModel::Solid(solid_model(m, dim)),
-            },
-        })
+        .map(|(name, m)| Material { name: name.clone(), model: material_model(m, dim) })
         .collect();
     // Wall particles take the density of the fluid, or of the first solid in a scene without
     // fluid, so that their volume m/ρ is dx^D in the pair sums.
@@ -332,6 +319,22 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
 
 fn damping(d: Option<DampingEntry>) -> Damping {
     d.map_or(Damping::default(), |d| Damping { coefficient: d.coefficient, until: d.until })
+}
+
+/// The solver model of a material spec (checked by the loader, or by
+/// [`crate::case::load::check_material_spec`] for a spec edited live).
+pub fn material_model(m: &MaterialSpec, dim: usize) -> MaterialModel {
+    match m.kind {
+        MaterialType::Fluid => MaterialModel::Fluid(FluidModel {
+            rho0: m.density,
+            c0: m.sound_speed.unwrap_or(0.0),
+            eos: m.eos.unwrap_or(EosKind::Tait),
+            mu: m.viscosity.unwrap_or(0.0),
+            alpha: m.alpha.unwrap_or(0.0),
+            beta: m.beta.unwrap_or(0.0),
+        }),
+        MaterialType::Soil | MaterialType::Elastic => MaterialModel::Solid(solid_model(m, dim)),
+    }
 }
 
 /// The solid model of a soil or elastic material spec (checked by the loader).

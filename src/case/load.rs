@@ -225,6 +225,11 @@ fn in_range(path: &str, v: f64, lo: f64, hi: f64, what: &str) -> Check {
     if v.is_finite() && v >= lo && v <= hi { Ok(()) } else { Err((path.into(), format!("is {v}; must be {what}"))) }
 }
 
+/// Checks one material spec, e.g. one edited in the app: `Err("PATH.key: message")`.
+pub fn check_material_spec(path: &str, m: &MaterialSpec) -> Result<(), String> {
+    check_material(path, m).map_err(|(key, msg)| format!("{key}: {msg}"))
+}
+
 /// Type-specific keys of a material: required ones present, ranges, and no key of another type.
 fn check_material(p: &str, m: &MaterialSpec) -> Check {
     let kind = match m.kind {
@@ -256,6 +261,7 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
     if let Some((key, _)) = foreign.iter().find(|(_, set)| *set) {
         return Err((format!("{p}.{key}"), format!("does not apply to type = \"{kind}\"")));
     }
+    positive(&format!("{p}.density"), m.density)?;
     non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
     non_negative(&format!("{p}.beta"), m.beta.unwrap_or(0.0))?;
     match m.kind {
@@ -380,7 +386,6 @@ fn check(s: &Scene) -> Check {
     }
     for (name, m) in &s.materials {
         let p = format!("materials.{name}");
-        positive(&format!("{p}.density"), m.density)?;
         check_material(&p, m)?;
     }
     if s.regions.is_empty() {

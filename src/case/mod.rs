@@ -5,6 +5,6 @@ pub mod builtin;
 pub mod load;
 pub mod scene;
 
-pub use build::{AnySimulation, build};
+pub use build::{AnySimulation, build, material_model};
 pub use load::{CaseError, CaseSource, find_case, load, load_scene};
 pub use scene::Scene;

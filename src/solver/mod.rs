@@ -11,5 +11,5 @@ pub mod simulation;
 pub mod soil;
 pub mod vector;
 
-pub use simulation::{Damping, Divergence, Material, MaterialModel, Settings, Simulation};
+pub use simulation::{Change, Damping, Divergence, Material, MaterialModel, Settings, Simulation};
 pub use vector::Vector;

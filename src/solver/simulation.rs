@@ -134,6 +134,24 @@ pub enum MaterialModel {
     Solid(SolidModel),
 }
 
+/// A parameter change applied to a running simulation between two steps.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Change {
+    /// Replace the model of material `index` (same kind: fluid stays fluid, solid stays solid).
+    Material {
+        /// Index into `Simulation::materials`.
+        index: usize,
+        /// The new model.
+        model: MaterialModel,
+    },
+    /// New soil damping (coefficient, end time).
+    DampingSoil(Damping),
+    /// New water damping (coefficient, end time).
+    DampingWater(Damping),
+    /// New time-step factor (CFL number).
+    Cfl(f64),
+}
+
 /// A running simulation; the same object runs in tests, the CLI and the app.
 #[derive(Clone, Debug)]
 pub struct Simulation<V: Vector> {
@@ -232,13 +250,37 @@ impl<V: Vector> Simulation<V> {
         &self.solid_models
     }
 
-    /// Replaces the model of material `index` between steps (a live parameter change).
-    pub fn set_material(&mut self, index: usize, model: MaterialModel) {
-        match &model {
-            MaterialModel::Fluid(f) => self.fluid_models[index] = f.clone(),
-            MaterialModel::Solid(s) => self.solid_models[index] = s.clone(),
+    /// Applies a live parameter change between steps: the one path the app and scripts use.
+    pub fn apply(&mut self, change: Change) -> Result<(), String> {
+        match change {
+            Change::Material { index, model } => {
+                if index >= self.materials.len() {
+                    return Err(format!("material {index}: the scene has {} materials", self.materials.len()));
+                }
+                let same_kind = matches!(
+                    (&self.materials[index].model, &model),
+                    (MaterialModel::Fluid(_), MaterialModel::Fluid(_))
+                        | (MaterialModel::Solid(_), MaterialModel::Solid(_))
+                );
+                if !same_kind {
+                    return Err(format!("material {index}: a fluid cannot become a solid or back (reset instead)"));
+                }
+                match &model {
+                    MaterialModel::Fluid(f) => self.fluid_models[index] = f.clone(),
+                    MaterialModel::Solid(s) => self.solid_models[index] = s.clone(),
+                }
+                self.materials[index].model = model;
+            }
+            Change::DampingSoil(d) => self.settings.damping_soil = d,
+            Change::DampingWater(d) => self.settings.damping_water = d,
+            Change::Cfl(c) => {
+                if !(c > 0.0 && c <= 1.0) {
+                    return Err(format!("CFL factor {c}: allowed 0 < cfl <= 1"));
+                }
+                self.settings.cfl = c;
+            }
         }
-        self.materials[index].model = model;
+        Ok(())
     }
 
     /// Body force at time t, with the optional ramp.
