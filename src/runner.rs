@@ -1,7 +1,7 @@
 //! Headless runs: a scene to completion with VTK snapshots, a progress bar and a summary.
 
 use crate::case::{AnySimulation, Scene, build};
-use crate::output::{PvdWriter, snapshot, write_atomic, write_vtu};
+use crate::output::{PlateLog, PvdWriter, snapshot, write_atomic, write_vtu};
 use crate::solver::{Divergence, Simulation, Vector};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -49,6 +49,30 @@ pub struct Summary {
     pub message: Option<String>,
     /// The passes of one step.
     pub passes: Vec<String>,
+    /// The plate's final values, if the scene has a plate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plate: Option<PlateSummary>,
+}
+
+/// The plate's final values in summary.json (units as in plate.csv).
+#[derive(Clone, Debug, Serialize)]
+pub struct PlateSummary {
+    /// Settlement at the end (m).
+    pub settlement: f64,
+    /// Reaction force at the end (N/m in 2D, N in 3D).
+    pub force: f64,
+    /// Mean contact pressure at the end (Pa).
+    pub pressure: f64,
+    /// Largest settlement reached (m).
+    pub max_settlement: f64,
+    /// Largest contact pressure logged (Pa).
+    pub peak_pressure: f64,
+    /// Largest settlement minus the final one (m): the rebound of an impact plate.
+    pub rebound: f64,
+    /// Downward speed at the end (m/s).
+    pub speed: f64,
+    /// Rows in plate.csv.
+    pub rows: usize,
 }
 
 /// Writes snapshots at the case's output interval into a `.pvd` series.
@@ -111,14 +135,28 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
             .expect("valid template"),
     );
     series.observe(sim, true)?;
+    let mut plate_log = match (&scene.plate, sim.plate_state()) {
+        (Some(spec), Some(state)) => {
+            let interval = spec.log_interval.unwrap_or(scene.output.interval / 10.0);
+            let mut log = PlateLog::create(&opts.out.join("plate.csv"), interval, scene.output.interval)?;
+            log.observe(&state)?;
+            Some(log)
+        }
+        _ => None,
+    };
+    let mut peak_pressure = f64::MIN;
     let start = Instant::now();
     let mut failure: Option<Divergence> = None;
-    while sim.time < end {
+    while sim.time < end && !sim.finished() {
         if let Err(d) = sim.step() {
             failure = Some(d);
             break;
         }
         series.observe(sim, false)?;
+        if let (Some(log), Some(state)) = (plate_log.as_mut(), sim.plate_state()) {
+            log.observe(&state)?;
+            peak_pressure = peak_pressure.max(state.pressure);
+        }
         if sim.step.is_multiple_of(20) {
             bar.set_position((1000.0 * sim.time / end).min(1000.0) as u64);
             bar.set_message(format!("t = {:.4} s, step {}, dt = {:.2e} s", sim.time, sim.step, sim.dt));
@@ -128,6 +166,22 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
         series.observe(sim, true)?;
     }
     bar.finish_and_clear();
+    let plate = match (plate_log.as_mut(), sim.plate_state(), sim.plate.as_ref()) {
+        (Some(log), Some(state), Some(p)) => {
+            log.finish(&state)?;
+            Some(PlateSummary {
+                settlement: state.settlement,
+                force: state.force,
+                pressure: state.pressure,
+                max_settlement: p.max_reached,
+                peak_pressure: peak_pressure.max(state.pressure),
+                rebound: p.max_reached - state.settlement,
+                speed: state.speed,
+                rows: log.rows(),
+            })
+        }
+        _ => None,
+    };
     let wall = start.elapsed().as_secs_f64();
     let n = sim.particles.len();
     Ok(Summary {
@@ -144,6 +198,7 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
         status: if failure.is_some() { "diverged".into() } else { "completed".into() },
         message: failure.map(|d| d.to_string()),
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),
+        plate,
     })
 }
 

@@ -1,14 +1,16 @@
 //! Scene → Simulation: particle lattices for the regions and walls, models, settings.
 
-use super::scene::{DampingEntry, MaterialSpec, MaterialType, Scene, Shape, VelocityProfile};
-use crate::solver::boundary::WallModel;
+use super::scene::{
+    Contact, DampingEntry, MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, Scene, Shape, VelocityProfile,
+};
+use crate::solver::boundary::{Slip, WallModel};
 use crate::solver::fluid::{EosKind, FluidModel};
 use crate::solver::integrate::Scheme;
 use crate::solver::kernel::Kernel;
 use crate::solver::neighbours::Grid;
 use crate::solver::particles::{Kind, Particles};
 use crate::solver::soil::{FlowRule, SolidModel, Yield, drucker_prager_constants};
-use crate::solver::{Damping, Material, MaterialModel, Settings, Simulation, Vector};
+use crate::solver::{Damping, Material, MaterialModel, Plate, PlateMode, Settings, Simulation, Vector};
 use glam::{DVec2, DVec3};
 
 /// A simulation of either dimension: the front ends hold this and dispatch once.
@@ -134,7 +136,8 @@ pub fn check_spacing(scene: &Scene) -> Result<(), String> {
         .iter()
         .enumerate()
         .map(|(k, r)| (format!("regions[{k}].shape"), &r.shape))
-        .chain(scene.walls.iter().enumerate().map(|(k, w)| (format!("walls[{k}].shape"), &w.shape)));
+        .chain(scene.walls.iter().enumerate().map(|(k, w)| (format!("walls[{k}].shape"), &w.shape)))
+        .chain(scene.plate.iter().map(|p| ("plate.shape".to_string(), &p.shape)));
     for (path, shape) in shapes {
         let (Shape::Box { min, max } | Shape::Container { min, max, .. }) = shape;
         for a in 0..scene.dimension {
@@ -206,6 +209,22 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         if particles.len() > MAX_PARTICLES {
             return Err(format!("more than {MAX_PARTICLES} particles: increase solver.dx"));
         }
+    }
+    let plate = match &scene.plate {
+        Some(spec) => Some(plate_particles(spec, &kernel, dx, walls.len(), &mut particles, wall_density)?),
+        None => None,
+    };
+    if let (Some(_), Some(spec)) = (&plate, &scene.plate) {
+        region_of.resize(particles.len(), None);
+        taken.push((&spec.shape, 0));
+        walls.push(WallModel {
+            name: "plate".into(),
+            velocity: V::ZERO,
+            slip: match spec.contact {
+                Contact::Rough => Slip::NoSlip,
+                Contact::Smooth => Slip::FreeSlip,
+            },
+        });
     }
     for (k, r) in scene.regions.iter().enumerate() {
         let mat = names.iter().position(|n| **n == r.material).expect("checked by the loader");
@@ -314,7 +333,54 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         domain_min: lo,
         domain_max: hi,
     };
-    Ok(Simulation::new(particles, grid, kernel, materials, walls, settings))
+    let sim = Simulation::new(particles, grid, kernel, materials, walls, settings);
+    Ok(match plate {
+        Some(p) => sim.with_plate(p),
+        None => sim,
+    })
+}
+
+/// Fills the plate's box with wall particles of wall entry `wall` and returns the plate.
+fn plate_particles<V: Vector>(
+    spec: &PlateSpec,
+    kernel: &Kernel,
+    dx: f64,
+    wall: usize,
+    particles: &mut Particles<V>,
+    density: f64,
+) -> Result<Plate<V>, String> {
+    let dim = V::DIM;
+    let (min, max) = match &spec.shape {
+        Shape::Box { min, max } | Shape::Container { min, max, .. } => (min, max),
+    };
+    let thickness = max[dim - 1] - min[dim - 1];
+    if thickness < kernel.support - 1e-9 * dx {
+        return Err(format!(
+            "plate.shape: the plate is {thickness} m thick; it must be at least the kernel support {:.4} m \
+             (so the soil below does not see through it)",
+            kernel.support
+        ));
+    }
+    let width: f64 = (0..dim - 1).map(|a| max[a] - min[a]).product();
+    let pts = shape_points(dim, &spec.shape, dx, 0);
+    if pts.is_empty() {
+        return Err(format!("plate.shape holds no particles at dx = {dx}"));
+    }
+    let volume = dx.powi(dim as i32);
+    for p in pts {
+        particles.push(Kind::Wall, wall as u16, V::from_slice(&p), V::ZERO, density, density * volume);
+    }
+    let mode = match spec.mode {
+        PlateModeSpec::Velocity => PlateMode::Velocity {
+            speed: spec.speed.unwrap_or(0.0),
+            schedule: spec.schedule.iter().flatten().map(|&[t, v]| (t, v)).collect(),
+            max_settlement: spec.max_settlement,
+        },
+        PlateModeSpec::Impact => {
+            PlateMode::Impact { mass: spec.mass.unwrap_or(1.0), initial_speed: spec.initial_speed.unwrap_or(0.0) }
+        }
+    };
+    Ok(Plate::new(wall, mode, spec.start, width))
 }
 
 fn damping(d: Option<DampingEntry>) -> Damping {

@@ -27,6 +27,9 @@ static ALL: &[Builtin] = cases![
     "column_collapse",
     "column_collapse_3d",
     "cohesive_block",
+    "footing_prandtl",
+    "footing_frictional",
+    "plate_load",
 ];
 
 /// Every built-in case.

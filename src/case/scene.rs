@@ -42,6 +42,59 @@ pub struct Scene {
     /// Linear viscous damping (geostatic settling).
     #[serde(default)]
     pub damping: DampingSpec,
+    /// The rigid plate (plate load test, impact).
+    pub plate: Option<PlateSpec>,
+}
+
+/// How the plate is driven.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PlateModeSpec {
+    /// Pushed down at a prescribed speed.
+    #[default]
+    Velocity,
+    /// Dropped with a mass and an initial speed, then free.
+    Impact,
+}
+
+/// Contact between plate and soil.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Contact {
+    /// No slip along the plate (no-slip wall).
+    #[default]
+    Rough,
+    /// No shear traction (free-slip wall).
+    Smooth,
+}
+
+/// `[plate]`: a rigid box of particles moving as one body, downwards (-y in 2D, -z in 3D).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlateSpec {
+    /// The plate's box (its particles replace any region they overlap).
+    pub shape: Shape,
+    /// `velocity` (default) or `impact`.
+    #[serde(default)]
+    pub mode: PlateModeSpec,
+    /// `rough` (default) or `smooth`.
+    #[serde(default)]
+    pub contact: Contact,
+    /// Loading starts at this time (s): after geostatic settling.
+    #[serde(default)]
+    pub start: f64,
+    /// Velocity mode: downward speed (m/s).
+    pub speed: Option<f64>,
+    /// Velocity mode: [[time, speed], ...] instead of `speed`, piecewise linear.
+    pub schedule: Option<Vec<[f64; 2]>>,
+    /// Velocity mode: the run ends when the settlement reaches this (m).
+    pub max_settlement: Option<f64>,
+    /// Impact mode: the plate's mass (kg/m in 2D, kg in 3D).
+    pub mass: Option<f64>,
+    /// Impact mode: downward speed at `start` (m/s).
+    pub initial_speed: Option<f64>,
+    /// Interval of the rows of plate.csv (s) [default: output.interval / 10].
+    pub log_interval: Option<f64>,
 }
 
 /// Damping of soil and water, each with a coefficient and an end time.

@@ -1,10 +1,12 @@
 //! Simulation output: VTK XML snapshots (`.vtu`), ParaView time series (`.pvd`), and the atomic
 //! file writing both rely on so that an interrupted run never leaves a truncated file behind.
 
+pub mod plate_log;
 pub mod pvd;
 pub mod snapshot;
 pub mod vtk;
 
+pub use plate_log::{PlateLog, read_plate_csv};
 pub use pvd::PvdWriter;
 pub use snapshot::snapshot;
 pub use vtk::{Field, FieldData, Snapshot, read_vtu, write_vtu};

@@ -54,29 +54,51 @@ pub fn advance<V: Vector>(p: &mut Particles<V>, scheme: Scheme, dt: f64, euler: 
                 return;
             }
             let (a, d) = (acc[i], drho[i]);
+            (*x, *v, *va) = advance_point(scheme, *x, *v, *va, a, xsph[i], dt, euler, first);
             match scheme {
                 Scheme::Verlet => {
-                    *x += (*v + xsph[i]) * dt + a * (0.5 * dt * dt);
-                    let (vn, rn) =
-                        if euler { (*v + a * dt, *r + d * dt) } else { (*va + a * (2.0 * dt), *ra + d * (2.0 * dt)) };
-                    *va = *v;
+                    let rn = if euler { *r + d * dt } else { *ra + d * (2.0 * dt) };
                     *ra = *r;
-                    *v = vn;
                     *r = rn;
                 }
                 Scheme::Leapfrog => {
                     if first {
-                        *va = *v - a * (0.5 * dt);
                         *ra = *r - d * (0.5 * dt);
                     }
-                    *va += a * dt;
                     *ra += d * dt;
-                    *x += (*va + xsph[i]) * dt;
-                    *v = *va + a * (0.5 * dt);
                     *r = *ra + d * (0.5 * dt);
                 }
             }
         });
+}
+
+/// One step of the scheme for a point with position x, velocity v, the scheme's auxiliary
+/// velocity va (v(n-1) for Verlet, v(n-½) for leapfrog), acceleration a and an extra drift
+/// velocity (XSPH); returns the new (x, v, va). Used for particles and the rigid plate.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub fn advance_point<V: Vector>(
+    scheme: Scheme,
+    x: V,
+    v: V,
+    va: V,
+    a: V,
+    drift: V,
+    dt: f64,
+    euler: bool,
+    first: bool,
+) -> (V, V, V) {
+    match scheme {
+        Scheme::Verlet => {
+            let x = x + (v + drift) * dt + a * (0.5 * dt * dt);
+            let vn = if euler { v + a * dt } else { va + a * (2.0 * dt) };
+            (x, vn, v)
+        }
+        Scheme::Leapfrog => {
+            let va = if first { v - a * (0.5 * dt) } else { va } + a * dt;
+            (x + (va + drift) * dt, va + a * (0.5 * dt), va)
+        }
+    }
 }
 
 #[cfg(test)]

@@ -7,9 +7,11 @@ pub mod kernel;
 pub mod neighbours;
 pub mod particles;
 pub mod pipeline;
+pub mod plate;
 pub mod simulation;
 pub mod soil;
 pub mod vector;
 
+pub use plate::{Plate, PlateMode, PlateState};
 pub use simulation::{Change, Damping, Divergence, Material, MaterialModel, Settings, Simulation};
 pub use vector::Vector;

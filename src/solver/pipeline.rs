@@ -24,6 +24,8 @@ pub enum Pass {
     Integrate,
     /// Move the walls that have a prescribed velocity.
     MoveWalls,
+    /// Sum the soil's reaction on the rigid plate, advance the plate and move its particles.
+    MovePlate,
     /// Shepard density filter every `n` steps.
     DensityFilter {
         /// Interval in steps.
@@ -53,6 +55,8 @@ pub struct Features {
     pub walls: bool,
     /// At least one wall moves.
     pub moving_walls: bool,
+    /// A rigid plate exists.
+    pub plate: bool,
     /// Shepard filter interval (0 = off).
     pub shepard_every: u32,
 }
@@ -88,6 +92,9 @@ impl Pipeline {
         if f.moving_walls {
             passes.push(Pass::MoveWalls);
         }
+        if f.plate {
+            passes.push(Pass::MovePlate);
+        }
         if f.fluid && f.shepard_every > 0 {
             passes.push(Pass::DensityFilter { every: f.shepard_every });
         }
@@ -111,6 +118,7 @@ mod tests {
         assert!(water_only.has(Pass::FluidForces));
         assert!(!water_only.has(Pass::WallInterpolation));
         assert!(!water_only.has(Pass::MoveWalls));
+        assert!(!water_only.has(Pass::MovePlate));
         assert!(!water_only.has(Pass::DensityFilter { every: 1 }));
         let tank = Pipeline::assemble(Features { fluid: true, walls: true, shepard_every: 30, ..Default::default() });
         assert!(tank.has(Pass::WallInterpolation));
@@ -122,6 +130,8 @@ mod tests {
         assert!(soil.has(Pass::SolidForces) && soil.has(Pass::SolidPrep) && soil.has(Pass::WallInterpolation));
         assert!(!soil.has(Pass::EquationOfState) && !soil.has(Pass::FluidForces));
         assert!(!water_only.has(Pass::SolidForces) && !water_only.has(Pass::SolidPrep));
+        let plate = Pipeline::assemble(Features { solid: true, walls: true, plate: true, ..Default::default() });
+        assert!(plate.has(Pass::MovePlate) && !plate.has(Pass::MoveWalls));
         let nothing = Pipeline::assemble(Features::default());
         assert!(!nothing.has(Pass::EquationOfState));
         assert!(!nothing.has(Pass::FluidForces));

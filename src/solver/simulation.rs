@@ -1,12 +1,13 @@
 //! `Simulation`: particles, grid, models and the pipeline; `step()` advances one time step.
 
-use super::boundary::{WallModel, interpolate_walls, wall_normals};
+use super::boundary::{Slip, WallModel, interpolate_walls, wall_normals};
 use super::fluid::{ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rates, shepard_filter};
 use super::integrate::{Scheme, advance, stable_dt};
 use super::kernel::Kernel;
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::pipeline::{Features, Pass, Pipeline};
+use super::plate::{Plate, PlateState};
 use super::soil::{
     SolidInputs, SolidModel, SolidPass, Sym3, artificial_stress, gradient_correction, solid_rates, trace,
 };
@@ -150,6 +151,8 @@ pub enum Change {
     DampingWater(Damping),
     /// New time-step factor (CFL number).
     Cfl(f64),
+    /// New constant downward speed of a velocity-driven plate (m/s).
+    PlateSpeed(f64),
 }
 
 /// A running simulation; the same object runs in tests, the CLI and the app.
@@ -175,6 +178,9 @@ pub struct Simulation<V: Vector> {
     pub step: u64,
     /// Last time step.
     pub dt: f64,
+    /// The rigid plate, if the scene has one.
+    pub plate: Option<Plate<V>>,
+    plate_acc: Vec<V>,
     first_dt: Option<f64>,
     fluid_models: Vec<FluidModel>,
     solid_models: Vec<SolidModel>,
@@ -200,14 +206,7 @@ impl<V: Vector> Simulation<V> {
         let has_fluid = particles.kind.contains(&Kind::Fluid);
         let has_solid = particles.kind.contains(&Kind::Solid);
         let has_walls = particles.kind.contains(&Kind::Wall);
-        let moving = walls.iter().any(|w| w.moves());
-        let pipeline = Pipeline::assemble(Features {
-            fluid: has_fluid,
-            solid: has_solid,
-            walls: has_walls,
-            moving_walls: moving,
-            shepard_every: settings.shepard_every,
-        });
+        let pipeline = Pipeline::assemble(Self::features(&particles, &walls, &settings, false));
         let wall_fluid = if has_fluid { materials.iter().find_map(|m| m.fluid().cloned()) } else { None };
         let n = particles.len();
         let mut sim = Simulation {
@@ -221,6 +220,8 @@ impl<V: Vector> Simulation<V> {
             time: 0.0,
             step: 0,
             dt: 0.0,
+            plate: None,
+            plate_acc: Vec::new(),
             first_dt: None,
             fluid_models,
             solid_models,
@@ -243,6 +244,56 @@ impl<V: Vector> Simulation<V> {
             wall_normals(&mut sim.particles, &sim.grid, &sim.kernel);
         }
         sim
+    }
+
+    fn features(particles: &Particles<V>, walls: &[WallModel<V>], settings: &Settings<V>, plate: bool) -> Features {
+        Features {
+            fluid: particles.kind.contains(&Kind::Fluid),
+            solid: particles.kind.contains(&Kind::Solid),
+            walls: particles.kind.contains(&Kind::Wall),
+            moving_walls: walls.iter().any(|w| w.moves()),
+            plate,
+            shepard_every: settings.shepard_every,
+        }
+    }
+
+    /// Makes the particles of wall entry `plate.wall` a rigid plate. A smooth (free-slip)
+    /// plate takes its normals from its own shape: n_i ∝ Σ_j∈plate (x_i - x_j) W_ij.
+    pub fn with_plate(mut self, plate: Plate<V>) -> Self {
+        let w = plate.wall as u16;
+        self.walls[plate.wall].velocity = V::ZERO;
+        self.pipeline = Pipeline::assemble(Self::features(&self.particles, &self.walls, &self.settings, true));
+        if self.walls[plate.wall].slip == Slip::FreeSlip && self.sort().is_ok() {
+            let p = &self.particles;
+            let normals: Vec<(usize, V)> = (0..p.len())
+                .filter(|&i| p.kind[i] == Kind::Wall && p.group[i] == w)
+                .map(|i| {
+                    let mut n = V::ZERO;
+                    self.grid.for_each_neighbour(&p.pos, i, |j, xij, r2| {
+                        if p.kind[j] == Kind::Wall && p.group[j] == w {
+                            n += xij * self.kernel.w(r2.sqrt());
+                        }
+                    });
+                    let l = n.length();
+                    (i, if l > 1e-9 * self.kernel.w(0.0) * self.kernel.h { n * (1.0 / l) } else { V::ZERO })
+                })
+                .collect();
+            for (i, n) in normals {
+                self.particles.normal[i] = n;
+            }
+        }
+        self.plate = Some(plate);
+        self
+    }
+
+    /// The plate's current state, if there is a plate.
+    pub fn plate_state(&self) -> Option<PlateState> {
+        self.plate.as_ref().map(|p| p.state(self.time))
+    }
+
+    /// True when the run has nothing left to do: the plate reached its maximum settlement.
+    pub fn finished(&self) -> bool {
+        self.plate.as_ref().is_some_and(|p| p.finished())
     }
 
     /// The solid models, indexed like `materials` (defaults for non-solids).
@@ -273,6 +324,10 @@ impl<V: Vector> Simulation<V> {
             }
             Change::DampingSoil(d) => self.settings.damping_soil = d,
             Change::DampingWater(d) => self.settings.damping_water = d,
+            Change::PlateSpeed(v) => match self.plate.as_mut() {
+                Some(p) => p.set_speed(v)?,
+                None => return Err("this scene has no plate".into()),
+            },
             Change::Cfl(c) => {
                 if !(c > 0.0 && c <= 1.0) {
                     return Err(format!("CFL factor {c}: allowed 0 < cfl <= 1"));
@@ -457,6 +512,31 @@ impl<V: Vector> Simulation<V> {
             });
     }
 
+    /// Sums the soil's reaction on the plate, F = -Σ_i m_i a_i(plate) over the solid
+    /// particles (in particle order: thread-count independent), advances the plate and moves
+    /// its particles rigidly.
+    fn move_plate(&mut self, gravity: V) {
+        let Some(plate) = self.plate.as_mut() else { return };
+        let p = &mut self.particles;
+        let mut force = V::ZERO;
+        if self.plate_acc.len() == p.len() {
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Solid {
+                    force -= self.plate_acc[i] * p.mass[i];
+                }
+            }
+        }
+        let euler = self.settings.euler_every > 0 && self.step.is_multiple_of(self.settings.euler_every as u64);
+        let dx = plate.advance(force, gravity, self.time, self.dt, self.settings.scheme, euler);
+        let (w, v) = (plate.wall as u16, plate.velocity);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Wall && p.group[i] == w {
+                p.pos[i] += dx;
+                p.vel[i] = v;
+            }
+        }
+    }
+
     fn check_finite(&self) -> Result<(), Divergence> {
         let p = &self.particles;
         let (lo, hi) = (self.settings.domain_min, self.settings.domain_max);
@@ -530,6 +610,7 @@ impl<V: Vector> Simulation<V> {
                         gravity,
                         w_dp: self.kernel.w(self.settings.dx),
                         artificial_stress: self.solid_models.iter().any(|m| m.art_eps > 0.0),
+                        plate_wall: self.plate.as_ref().map(|p| p.wall as u16),
                     };
                     let damping = self.damping_coefficients();
                     solid_rates(
@@ -539,6 +620,7 @@ impl<V: Vector> Simulation<V> {
                         &self.solid_models,
                         &pass,
                         &damping,
+                        &mut self.plate_acc,
                     );
                 }
                 Pass::Integrate => {
@@ -572,6 +654,7 @@ impl<V: Vector> Simulation<V> {
                         }
                     }
                 }
+                Pass::MovePlate => self.move_plate(gravity),
                 Pass::DensityFilter { every } => {
                     if (self.step + 1).is_multiple_of(every as u64) {
                         shepard_filter(&mut self.particles, &self.grid, &self.kernel);

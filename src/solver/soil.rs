@@ -395,11 +395,17 @@ pub struct SolidPass<V: Vector> {
     pub w_dp: f64,
     /// Any material uses artificial stress.
     pub artificial_stress: bool,
+    /// Wall group of the rigid plate, whose pair forces on each solid particle are also
+    /// returned separately (for the plate's reaction force).
+    pub plate_wall: Option<u16>,
 }
 
 /// Computes acceleration, density rate, stress rate and the plastic multiplier of every solid
 /// particle, summing over solid and wall neighbours (gather; thread-count independent).
 /// `damping[material]` is the coefficient D of the geostatic damping a -= D v (0 = off).
+/// With a plate (`pass.plate_wall`), `plate_acc[i]` receives the part of particle i's
+/// acceleration due to the plate's particles (zero for non-solids).
+#[allow(clippy::too_many_arguments)]
 pub fn solid_rates<V: Vector>(
     p: &mut Particles<V>,
     grid: &Grid,
@@ -407,94 +413,107 @@ pub fn solid_rates<V: Vector>(
     models: &[SolidModel],
     pass: &SolidPass<V>,
     damping: &[f64],
+    plate_acc: &mut Vec<V>,
 ) {
     let Particles { kind, group, pos, vel, rho, mass, acc, drho, stress, dstress, plastic_rate, .. } = p;
     let (kind, group, pos, vel, rho, mass, stress) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*stress);
     let h = pass.kernel.h;
     let eta2 = 0.01 * h * h;
-    acc.par_iter_mut()
-        .zip(drho.par_iter_mut())
-        .zip(dstress.par_iter_mut())
-        .zip(plastic_rate.par_iter_mut())
-        .enumerate()
-        .with_min_len(128)
-        .for_each(|(i, (((a_out, d_out), s_out), l_out))| {
-            if kind[i] != Kind::Solid {
+    // Rates of particle i: (acceleration, acceleration from the plate, dρ/dt, dσ/dt, λ̇).
+    let rates = |i: usize| -> (V, V, f64, Sym3, f64) {
+        let m = &models[group[i] as usize];
+        let (vi, rhoi) = (vel[i], rho[i]);
+        let si = inputs.sig_rho2[i];
+        let ri = inputs.art[i];
+        let ci = m.bulk_speed();
+        let use_art = pass.artificial_stress && m.art_eps > 0.0;
+        let mut a = V::ZERO;
+        let mut a_plate = V::ZERO;
+        let mut d = 0.0;
+        let mut eps: Sym3 = [0.0; 6];
+        let mut om = [0.0; 3];
+        grid.for_each_neighbour(pos, i, |j, xij, r2| {
+            if kind[j] == Kind::Fluid {
                 return;
             }
-            let m = &models[group[i] as usize];
-            let (vi, rhoi) = (vel[i], rho[i]);
-            let si = inputs.sig_rho2[i];
-            let ri = inputs.art[i];
-            let ci = m.bulk_speed();
-            let use_art = pass.artificial_stress && m.art_eps > 0.0;
-            let mut a = V::ZERO;
-            let mut d = 0.0;
-            let mut eps: Sym3 = [0.0; 6];
-            let mut om = [0.0; 3];
-            grid.for_each_neighbour(pos, i, |j, xij, r2| {
-                if kind[j] == Kind::Fluid {
-                    return;
+            let r = r2.sqrt();
+            let grad = xij * pass.kernel.grad_factor(r);
+            let mj = mass[j];
+            let rhoj = rho[j];
+            let vj = if kind[j] == Kind::Wall { inputs.wall_vel[j] } else { vel[j] };
+            let vij = vi - vj;
+            d += mj * vij.dot(grad);
+            // strain rate and spin from v_ji = -v_ij
+            let vol = mj / rhoj;
+            let cg = &inputs.correction[i];
+            let (gx, gy) = if V::DIM == 2 {
+                (cg[0] * grad.get(0) + cg[1] * grad.get(1), cg[3] * grad.get(0) + cg[4] * grad.get(1))
+            } else {
+                (
+                    cg[0] * grad.get(0) + cg[1] * grad.get(1) + cg[2] * grad.get(2),
+                    cg[3] * grad.get(0) + cg[4] * grad.get(1) + cg[5] * grad.get(2),
+                )
+            };
+            let (ux, uy) = (-vij.get(0) * vol, -vij.get(1) * vol);
+            eps[0] += ux * gx;
+            eps[1] += uy * gy;
+            eps[3] += 0.5 * (ux * gy + uy * gx);
+            om[0] += 0.5 * (ux * gy - uy * gx);
+            if V::DIM == 3 {
+                let gz = cg[6] * grad.get(0) + cg[7] * grad.get(1) + cg[8] * grad.get(2);
+                let uz = -vij.get(2) * vol;
+                eps[2] += uz * gz;
+                eps[4] += 0.5 * (uy * gz + uz * gy);
+                eps[5] += 0.5 * (ux * gz + uz * gx);
+                om[1] += 0.5 * (uy * gz - uz * gy);
+                om[2] += 0.5 * (ux * gz - uz * gx);
+            }
+            let sj = inputs.sig_rho2[j];
+            let mut sum: Sym3 =
+                [si[0] + sj[0], si[1] + sj[1], si[2] + sj[2], si[3] + sj[3], si[4] + sj[4], si[5] + sj[5]];
+            let vr = vij.dot(xij);
+            if vr < 0.0 && (m.alpha > 0.0 || m.beta > 0.0) {
+                let mu = h * vr / (r2 + eta2);
+                let pi = (-m.alpha * ci * mu + m.beta * mu * mu) / (0.5 * (rhoi + rhoj));
+                sum[0] -= pi;
+                sum[1] -= pi;
+                sum[2] -= pi;
+            }
+            if use_art {
+                let f = (pass.kernel.w(r) / pass.w_dp).powf(m.art_n);
+                let rj = inputs.art[j];
+                for k in 0..6 {
+                    sum[k] += (ri[k] + rj[k]) * f;
                 }
-                let r = r2.sqrt();
-                let grad = xij * pass.kernel.grad_factor(r);
-                let mj = mass[j];
-                let rhoj = rho[j];
-                let vj = if kind[j] == Kind::Wall { inputs.wall_vel[j] } else { vel[j] };
-                let vij = vi - vj;
-                d += mj * vij.dot(grad);
-                // strain rate and spin from v_ji = -v_ij
-                let vol = mj / rhoj;
-                let cg = &inputs.correction[i];
-                let (gx, gy) = if V::DIM == 2 {
-                    (cg[0] * grad.get(0) + cg[1] * grad.get(1), cg[3] * grad.get(0) + cg[4] * grad.get(1))
-                } else {
-                    (
-                        cg[0] * grad.get(0) + cg[1] * grad.get(1) + cg[2] * grad.get(2),
-                        cg[3] * grad.get(0) + cg[4] * grad.get(1) + cg[5] * grad.get(2),
-                    )
-                };
-                let (ux, uy) = (-vij.get(0) * vol, -vij.get(1) * vol);
-                eps[0] += ux * gx;
-                eps[1] += uy * gy;
-                eps[3] += 0.5 * (ux * gy + uy * gx);
-                om[0] += 0.5 * (ux * gy - uy * gx);
-                if V::DIM == 3 {
-                    let gz = cg[6] * grad.get(0) + cg[7] * grad.get(1) + cg[8] * grad.get(2);
-                    let uz = -vij.get(2) * vol;
-                    eps[2] += uz * gz;
-                    eps[4] += 0.5 * (uy * gz + uz * gy);
-                    eps[5] += 0.5 * (ux * gz + uz * gx);
-                    om[1] += 0.5 * (uy * gz - uz * gy);
-                    om[2] += 0.5 * (ux * gz - uz * gx);
-                }
-                let sj = inputs.sig_rho2[j];
-                let mut sum: Sym3 =
-                    [si[0] + sj[0], si[1] + sj[1], si[2] + sj[2], si[3] + sj[3], si[4] + sj[4], si[5] + sj[5]];
-                let vr = vij.dot(xij);
-                if vr < 0.0 && (m.alpha > 0.0 || m.beta > 0.0) {
-                    let mu = h * vr / (r2 + eta2);
-                    let pi = (-m.alpha * ci * mu + m.beta * mu * mu) / (0.5 * (rhoi + rhoj));
-                    sum[0] -= pi;
-                    sum[1] -= pi;
-                    sum[2] -= pi;
-                }
-                if use_art {
-                    let f = (pass.kernel.w(r) / pass.w_dp).powf(m.art_n);
-                    let rj = inputs.art[j];
-                    for k in 0..6 {
-                        sum[k] += (ri[k] + rj[k]) * f;
-                    }
-                }
-                a += mul_vec(&sum, grad) * mj;
-            });
-            let damp = damping[group[i] as usize];
-            *a_out = a + pass.gravity - vi * damp;
-            *d_out = d;
-            let (rate, lambda) = m.stress_rate(&stress[i], &eps, &om);
-            *s_out = rate;
-            *l_out = lambda;
+            }
+            let aij = mul_vec(&sum, grad) * mj;
+            a += aij;
+            if kind[j] == Kind::Wall && Some(group[j]) == pass.plate_wall {
+                a_plate += aij;
+            }
         });
+        let damp = damping[group[i] as usize];
+        let (rate, lambda) = m.stress_rate(&stress[i], &eps, &om);
+        (a + pass.gravity - vi * damp, a_plate, d, rate, lambda)
+    };
+    let outputs = acc.par_iter_mut().zip(drho.par_iter_mut()).zip(dstress.par_iter_mut()).zip(plastic_rate.par_iter_mut());
+    if pass.plate_wall.is_some() {
+        plate_acc.resize(kind.len(), V::ZERO);
+        outputs.zip(plate_acc.par_iter_mut()).enumerate().with_min_len(128).for_each(
+            |(i, ((((a_out, d_out), s_out), l_out), p_out))| {
+                if kind[i] == Kind::Solid {
+                    (*a_out, *p_out, *d_out, *s_out, *l_out) = rates(i);
+                }
+            },
+        );
+    } else {
+        outputs.enumerate().with_min_len(128).for_each(|(i, (((a_out, d_out), s_out), l_out))| {
+            if kind[i] == Kind::Solid {
+                let (a, _, d, s, l) = rates(i);
+                (*a_out, *d_out, *s_out, *l_out) = (a, d, s, l);
+            }
+        });
+    }
 }
 
 impl<V: Vector> Default for SolidInputs<V> {

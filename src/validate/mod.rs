@@ -51,6 +51,8 @@ pub const CASES: &[Case] = &[
     Case { name: "geostatic", run: geostatic },
     Case { name: "column_collapse", run: column_collapse },
     Case { name: "column_collapse_3d", run: column_collapse_3d },
+    Case { name: "footing_prandtl", run: footing_prandtl },
+    Case { name: "footing_frictional", run: footing_frictional },
 ];
 
 /// Runs one case and times it.
@@ -455,4 +457,44 @@ fn column_collapse_3d(overrides: &[String]) -> Result<Rows> {
     }
     let ratio = sim.kinetic_energy() / peak.max(1e-300);
     Ok(vec![("at rest: final / peak kinetic energy".into(), ratio, 0.01)])
+}
+
+/// Mean contact pressure over the second half of a velocity-driven plate's settlement range:
+/// the plateau of the load-settlement curve. Also returns the curve (settlement, pressure).
+pub fn footing_plateau(name: &str, overrides: &[String]) -> Result<(f64, Vec<(f64, f64)>)> {
+    let scene = load(name, overrides)?;
+    let plate = scene.plate.as_ref().context("the case has no plate")?;
+    let max = plate.max_settlement.context("the case's plate has no max_settlement")?;
+    let mut sim = sim2(name, overrides)?;
+    let mut curve = Vec::new();
+    while sim.time < scene.solver.end_time && !sim.finished() {
+        sim.step()?;
+        let s = sim.plate_state().context("no plate")?;
+        curve.push((s.settlement, s.pressure));
+    }
+    let plateau: Vec<f64> = curve.iter().filter(|(s, _)| *s >= 0.5 * max).map(|c| c.1).collect();
+    if plateau.is_empty() {
+        bail!("the plate did not reach half its max_settlement {max} m by end_time");
+    }
+    Ok((plateau.iter().sum::<f64>() / plateau.len() as f64, curve))
+}
+
+/// Strip footing on weightless soil: the plateau against c N_c (Prandtl for φ = 0).
+fn footing(name: &str, bound: f64, overrides: &[String]) -> Result<Rows> {
+    let scene = load(name, overrides)?;
+    let soil = scene.materials.values().find(|m| m.cohesion.is_some()).context("no soil")?;
+    let (c, phi) = (soil.cohesion.unwrap_or(0.0), soil.friction_angle.unwrap_or(0.0));
+    let nc = reference::bearing_capacity_nc(phi);
+    let (q, _) = footing_plateau(name, overrides)?;
+    Ok(vec![(format!("plateau {:.3} c vs N_c = {nc:.3} (phi = {phi})", q / c), (q / (c * nc) - 1.0).abs(), bound)])
+}
+
+/// Rough strip footing on weightless Tresca soil: plateau within 5 % of (2 + π) c.
+fn footing_prandtl(overrides: &[String]) -> Result<Rows> {
+    footing("footing_prandtl", 0.05, overrides)
+}
+
+/// Rough strip footing on weightless c-φ soil (φ = 20°): plateau within 10 % of 14.83 c.
+fn footing_frictional(overrides: &[String]) -> Result<Rows> {
+    footing("footing_frictional", 0.10, overrides)
 }

@@ -81,6 +81,18 @@ pub fn interpolate(table: &[(f64, f64)], x: f64) -> Option<f64> {
     })
 }
 
+/// Bearing capacity factor N_c of a strip footing on weightless soil (Prandtl 1920,
+/// Reissner 1924): N_c = 2 + π for φ = 0, else (N_q - 1) cot φ with
+/// N_q = e^(π tan φ) tan²(45° + φ/2). φ in degrees.
+pub fn bearing_capacity_nc(phi_deg: f64) -> f64 {
+    if phi_deg == 0.0 {
+        return 2.0 + std::f64::consts::PI;
+    }
+    let phi = phi_deg.to_radians();
+    let nq = (std::f64::consts::PI * phi.tan()).exp() * (std::f64::consts::FRAC_PI_4 + 0.5 * phi).tan().powi(2);
+    (nq - 1.0) / phi.tan()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -109,5 +121,15 @@ mod tests {
     fn incompressible_hydrostatics_is_linear() {
         let p = hydrostatic_pressure(0.3, 9.81, 0.9, &|_| 1000.0);
         assert!((p - 1000.0 * 9.81 * 0.6).abs() < 1e-9);
+    }
+
+    #[test]
+    fn bearing_capacity_factors_against_tables() {
+        // Prandtl 5.142; Terzaghi/Vesic tables: N_c(20°) = 14.83, N_c(30°) = 30.14
+        assert!((bearing_capacity_nc(0.0) - 5.1416).abs() < 1e-4);
+        assert!((bearing_capacity_nc(20.0) - 14.83).abs() < 0.01);
+        assert!((bearing_capacity_nc(30.0) - 30.14).abs() < 0.01);
+        // continuous at φ → 0
+        assert!((bearing_capacity_nc(1e-6) - 5.1416).abs() < 1e-3);
     }
 }
