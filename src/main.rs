@@ -88,6 +88,20 @@ fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usi
         summary.snapshots,
         out.display()
     );
+    if let Some(p) = &summary.plate {
+        println!(
+            "plate: settlement {:.4} m (largest {:.4} m, rebound {:.4} m), force {:.4e}, pressure {:.4e} Pa \
+             (peak {:.4e} Pa); {} rows in {}",
+            p.settlement,
+            p.max_settlement,
+            p.rebound,
+            p.force,
+            p.pressure,
+            p.peak_pressure,
+            p.rows,
+            out.join("plate.csv").display()
+        );
+    }
     if let Some(m) = &summary.message {
         eprintln!("error: {m}");
         eprintln!("the snapshots written before it are kept in {}", out.display());
@@ -103,7 +117,7 @@ fn main() -> ExitCode {
         Some(Command::Run { case, out, until, threads, set }) => run(&case, out, until, threads, &set),
         Some(Command::Cases) => {
             for b in builtin::all() {
-                println!("{:<14} {}", b.name, builtin::description(b));
+                println!("{:<20} {}", b.name, builtin::description(b));
             }
             Ok(true)
         }

@@ -139,3 +139,33 @@ fn every_built_in_case_loads_and_builds() {
         build(&scene).unwrap_or_else(|e| panic!("{}: {e}", b.name));
     }
 }
+
+fn plate_err(set: &[&str]) -> String {
+    let src = find_case("footing_prandtl").unwrap();
+    let o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    load_scene(&src, &o).expect_err("the plate must be rejected").to_string()
+}
+
+#[test]
+fn plate_keys_are_checked_per_mode() {
+    let m = plate_err(&["plate.mass=10.0"]);
+    assert!(m.contains("plate.mass") && m.contains("velocity"), "{m}");
+    let m = plate_err(&["plate.mode=\"impact\""]);
+    assert!(m.contains("plate.speed") && m.contains("impact"), "{m}");
+    let m = plate_err(&["plate.speed=-0.1"]);
+    assert!(m.contains("plate.speed") && m.contains(">= 0"), "{m}");
+    let m = plate_err(&["plate.schedule=[[0.0, 0.1], [0.0, 0.2]]", "plate.speed=0.1"]);
+    assert!(m.contains("plate.schedule"), "{m}");
+    let m = plate_err(&["plate.max_settlement=0.0"]);
+    assert!(m.contains("plate.max_settlement"), "{m}");
+    let m = plate_err(&["plate.contact=\"sticky\""]);
+    assert!(m.contains("plate") && m.contains("rough") && m.contains("smooth"), "{m}");
+}
+
+#[test]
+fn a_plate_thinner_than_the_kernel_support_is_rejected_at_build() {
+    let src = find_case("footing_prandtl").unwrap();
+    let scene = load_scene(&src, &["plate.shape.max=[0.5, 0.05]".to_string()]).unwrap();
+    let e = build(&scene).err().expect("too thin");
+    assert!(e.contains("plate.shape") && e.contains("kernel support"), "{e}");
+}

@@ -30,6 +30,8 @@ static ALL: &[Builtin] = cases![
     "footing_prandtl",
     "footing_frictional",
     "plate_load",
+    "impact",
+    "footing_3d",
 ];
 
 /// Every built-in case.

@@ -1,0 +1,147 @@
+//! The rigid plate: reaction force, kinematics, thread independence, and plate.csv surviving
+//! a killed run.
+
+use glam::DVec2;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+use tanah::case::{AnySimulation, build, load};
+use tanah::output::read_plate_csv;
+use tanah::runner::with_threads;
+use tanah::solver::particles::Kind;
+use tanah::solver::{Change, Simulation};
+
+fn sim2(case: &str, set: &[&str]) -> Simulation<DVec2> {
+    let set: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    match build(&load(case, &set).unwrap()).unwrap() {
+        AnySimulation::D2(s) => s,
+        AnySimulation::D3(_) => panic!("2D case expected"),
+    }
+}
+
+/// A block set down on soil (no initial speed) under gravity comes to rest carrying its own
+/// weight: the soil's reaction equals M g.
+#[test]
+fn resting_impact_plate_carries_its_weight() {
+    let mut s = sim2("impact", &["plate.initial_speed=0.0", "damping.soil.until=2.0", "plate.start=0.0"]);
+    let weight = 2000.0 * 9.81;
+    let mut forces = Vec::new();
+    while s.time < 1.0 {
+        s.step().unwrap();
+        if s.time > 0.8 {
+            forces.push(s.plate_state().unwrap().force);
+        }
+    }
+    let mean = forces.iter().sum::<f64>() / forces.len() as f64;
+    assert!((mean / weight - 1.0).abs() < 0.03, "reaction {mean} N/m vs weight {weight} N/m");
+    let st = s.plate_state().unwrap();
+    assert!(st.settlement > 0.0 && st.settlement < 0.01, "elastic settlement {} m", st.settlement);
+    assert!(st.speed.abs() < 0.01, "at rest: {} m/s", st.speed);
+}
+
+/// The plate's particles move rigidly with the prescribed speed after `start`, the force is
+/// bitwise the same on 1 and 2 threads, and a live speed change takes effect.
+#[test]
+fn driven_plate_moves_rigidly_and_identically_on_1_and_2_threads() {
+    let run = |threads| {
+        with_threads(Some(threads), || {
+            let mut s = sim2("footing_prandtl", &["solver.dx=0.1", "plate.start=0.01", "plate.speed=0.1"]);
+            let x0: Vec<(u32, DVec2)> = plate_positions(&s);
+            s.run_until(0.05).unwrap();
+            (s.plate_state().unwrap(), x0, plate_positions(&s))
+        })
+        .unwrap()
+    };
+    let (a, x0, x1) = run(1);
+    let (b, _, _) = run(2);
+    assert_eq!(a.force.to_bits(), b.force.to_bits(), "force {} vs {}", a.force, b.force);
+    assert!(a.force > 0.0, "the soil resists: {}", a.force);
+    let expected = 0.1 * (a.time - 0.01);
+    assert!((a.settlement - expected).abs() < 0.1 * 0.002, "settlement {} vs {expected}", a.settlement);
+    for ((id0, p0), (id1, p1)) in x0.iter().zip(&x1) {
+        assert_eq!(id0, id1);
+        let d = *p1 - *p0;
+        assert!(d.x.abs() < 1e-12 && (d.y + a.settlement).abs() < 1e-12, "particle {id0} moved {d}");
+    }
+
+    let mut s = sim2("footing_prandtl", &["solver.dx=0.1", "plate.speed=0.1"]);
+    s.run_until(0.02).unwrap();
+    s.apply(Change::PlateSpeed(0.3)).unwrap();
+    let before = s.plate_state().unwrap();
+    s.run_until(0.04).unwrap();
+    let after = s.plate_state().unwrap();
+    let speed = (after.settlement - before.settlement) / (after.time - before.time);
+    assert!((speed - 0.3).abs() < 1e-9, "{speed}");
+    assert!(s.apply(Change::PlateSpeed(-1.0)).is_err());
+}
+
+fn plate_positions(s: &Simulation<DVec2>) -> Vec<(u32, DVec2)> {
+    let p = &s.particles;
+    let w = s.plate.as_ref().unwrap().wall as u16;
+    let mut v: Vec<(u32, DVec2)> =
+        (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall && p.group[i] == w).map(|i| (p.id[i], p.pos[i])).collect();
+    v.sort_by_key(|e| e.0);
+    v
+}
+
+/// Complete rows of plate.csv (lines ending in a newline), header excluded.
+fn complete_rows(path: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let complete = match text.rfind('\n') {
+        Some(k) => &text[..=k],
+        None => "",
+    };
+    complete.lines().skip(1).map(str::to_string).collect()
+}
+
+/// kill -9 in the middle of a run: every row flushed before the kill is still there, whole.
+#[test]
+fn plate_csv_survives_kill_9() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tanah"))
+        .args(["run", "footing_prandtl", "--threads", "1", "--out"])
+        .arg(dir.path())
+        .args(["--set", "output.interval=0.01", "--set", "solver.dx=0.1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let csv = dir.path().join("plate.csv");
+    let start = Instant::now();
+    let mut seen = Vec::new();
+    while seen.len() < 30 {
+        assert!(start.elapsed() < Duration::from_secs(120), "no rows after 2 minutes");
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before it could be killed");
+        std::thread::sleep(Duration::from_millis(50));
+        seen = complete_rows(&csv);
+    }
+    child.kill().unwrap(); // SIGKILL
+    child.wait().unwrap();
+    let after = complete_rows(&csv);
+    assert!(after.len() >= seen.len());
+    assert_eq!(&after[..seen.len()], &seen[..], "rows written before the kill changed");
+    let rows = read_plate_csv(&csv).unwrap_or_else(|e| {
+        // a kill during a write may leave a partial last line; all complete lines parse
+        let text: String = std::fs::read_to_string(&csv).unwrap();
+        panic!("{e}\n{text}")
+    });
+    assert!(rows.len() >= seen.len());
+    for w in rows.windows(2) {
+        assert!(w[1].time > w[0].time, "times increase: {:?}", w);
+    }
+    assert!(rows.last().unwrap().settlement > 0.0);
+}
+
+/// Quasi-static loading: halving the plate speed below the case's own speed leaves the
+/// plateau of the load-settlement curve unchanged (coarse footing_prandtl).
+#[test]
+fn the_plateau_does_not_depend_on_the_plate_speed_below_the_case_speed() {
+    let scene = load("footing_prandtl", &[]).unwrap();
+    let v = scene.plate.as_ref().unwrap().speed.unwrap();
+    let plateau = |speed: f64| {
+        let o = vec!["solver.dx=0.1".to_string(), format!("plate.speed={speed}"), "solver.end_time=10.0".to_string()];
+        tanah::validate::footing_plateau("footing_prandtl", &o).unwrap().0
+    };
+    let (fast, slow) = (plateau(v), plateau(0.5 * v));
+    assert!((fast / slow - 1.0).abs() < 0.02, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
+}
