@@ -4,7 +4,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tanah::case::{builtin, load};
+use tanah::case::{builtin, load, presets};
 use tanah::runner::{RunOptions, run_scene, with_threads};
 
 /// The case `tanah` runs with no subcommand.
@@ -38,6 +38,8 @@ enum Command {
     },
     /// List the built-in cases.
     Cases,
+    /// List the soil presets (use one with `preset = "NAME"` in a soil material).
+    Presets,
     /// Run validation cases against their references.
     Validate {
         /// Cases to validate [default: all].
@@ -96,6 +98,24 @@ fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usi
     Ok(true)
 }
 
+/// One line per soil preset: name, region / soil type, E, ν, c, φ, ψ, density.
+fn list_presets() -> Result<bool> {
+    for p in presets::presets()? {
+        println!(
+            "{:<28} {:<42} E {:>5.1} MPa  nu {:.2}  c {:>4.1} kPa  phi {:>2.0} deg  psi {:.0} deg  density {:.0} kg/m3",
+            p.name,
+            format!("{} / {}", p.region, p.soil_type),
+            p.young_modulus / 1e6,
+            p.poisson_ratio,
+            p.cohesion / 1e3,
+            p.friction_angle,
+            p.dilatancy_angle,
+            p.density
+        );
+    }
+    Ok(true)
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -107,6 +127,7 @@ fn main() -> ExitCode {
             }
             Ok(true)
         }
+        Some(Command::Presets) => list_presets(),
         Some(Command::Validate { names, out, threads, set }) => {
             with_threads(threads, || tanah::validate::run_validation(&names, &out, &set)).and_then(|r| r)
         }

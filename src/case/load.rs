@@ -2,6 +2,7 @@
 //! that name the file, the key path, the line and what is allowed.
 
 use super::builtin;
+use super::presets;
 use super::scene::{MaterialSpec, MaterialType, Scene, Shape, VelocityProfile};
 use std::fmt;
 use std::path::Path;
@@ -85,17 +86,22 @@ pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseE
     for o in overrides {
         apply_override(&mut doc, o).map_err(|m| err(o.split('=').next().unwrap_or(""), None, m))?;
     }
+    let before = doc.to_string();
+    resolve_presets(&mut doc).map_err(|(path, message)| err(&path, line_of_path(&before, &path), message))?;
     let text = doc.to_string();
+    // Lines in messages are those of the case as written, without the lines of preset values.
+    let lines = line_map(&before, &text);
+    let original = |l: usize| lines.get(l - 1).copied().unwrap_or(l);
     let de = toml::Deserializer::new(&text);
     let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let line = inner.span().map(|s| line_of(&text, s.start));
+        let line = inner.span().map(|s| original(line_of(&text, s.start)));
         let path = if path == "." { String::new() } else { path };
         err(&path, line, inner.message().to_string())
     })?;
     check(&scene).map_err(|(path, message)| {
-        let line = line_of_path(&text, &path);
+        let line = line_of_path(&before, &path);
         err(&path, line, message)
     })?;
     Ok(scene)
@@ -145,6 +151,51 @@ fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
     }
     table.insert(parts[k], Item::Value(value));
     Ok(())
+}
+
+/// Fills each soil or elastic material that names a `preset` with the preset's values of
+/// the keys it does not set itself; E and ν only if it sets neither K nor G. A `preset` that
+/// is not a string, or a material without a valid `type`, is left for serde to report.
+fn resolve_presets(doc: &mut DocumentMut) -> Result<(), (String, String)> {
+    let Some(materials) = doc.get_mut("materials").and_then(Item::as_table_like_mut) else {
+        return Ok(());
+    };
+    for (name, item) in materials.iter_mut() {
+        let Some(m) = item.as_table_like_mut() else { continue };
+        let Some(preset) = m.get("preset").and_then(Item::as_str).map(str::to_string) else { continue };
+        let path = format!("materials.{}.preset", name.get());
+        let kind = match m.get("type").and_then(Item::as_str) {
+            Some("soil") => MaterialType::Soil,
+            Some("elastic") => MaterialType::Elastic,
+            Some("fluid") => return Err((path, "applies to soil and elastic materials only".into())),
+            _ => continue,
+        };
+        let p = presets::find(&preset).map_err(|e| (path, e.to_string()))?;
+        let sets_k_or_g = m.contains_key("bulk_modulus") || m.contains_key("shear_modulus");
+        for (key, v) in p.values(kind) {
+            let e_or_nu = key == "young_modulus" || key == "poisson_ratio";
+            if !m.contains_key(key) && !(e_or_nu && sets_k_or_g) {
+                m.insert(key, Item::Value(Value::from(v)));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// For each line of `after` (`before` with lines inserted), its 1-based line in `before`; an
+/// inserted line maps to the line above it.
+fn line_map(before: &str, after: &str) -> Vec<usize> {
+    let old: Vec<&str> = before.lines().collect();
+    let mut j = 0;
+    after
+        .lines()
+        .map(|l| {
+            if old.get(j) == Some(&l) {
+                j += 1;
+            }
+            j.max(1)
+        })
+        .collect()
 }
 
 /// 1-based line of a byte offset.
@@ -246,6 +297,7 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
         ("shear_modulus", m.shear_modulus.is_some()),
         ("artificial_stress", m.artificial_stress.is_some()),
         ("artificial_stress_n", m.artificial_stress_n.is_some()),
+        ("preset", m.preset.is_some()),
     ];
     let soil_keys = [
         ("cohesion", m.cohesion.is_some()),
@@ -260,6 +312,9 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
     };
     if let Some((key, _)) = foreign.iter().find(|(_, set)| *set) {
         return Err((format!("{p}.{key}"), format!("does not apply to type = \"{kind}\"")));
+    }
+    if let Some(name) = &m.preset {
+        presets::find(name).map_err(|e| (format!("{p}.preset"), e.to_string()))?;
     }
     positive(&format!("{p}.density"), m.density)?;
     non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;

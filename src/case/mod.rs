@@ -3,6 +3,7 @@
 pub mod build;
 pub mod builtin;
 pub mod load;
+pub mod presets;
 pub mod scene;
 
 pub use build::{AnySimulation, build, material_model};

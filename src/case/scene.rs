@@ -175,6 +175,9 @@ pub struct MaterialSpec {
     /// Kind of material.
     #[serde(rename = "type")]
     pub kind: MaterialType,
+    /// Soil, elastic: a soil preset (`tanah presets`); the loader fills from it every key the
+    /// material does not set.
+    pub preset: Option<String>,
     /// Reference density (kg/m³).
     pub density: f64,
     /// Fluid: reference sound speed c0 (m/s).
