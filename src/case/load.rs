@@ -154,7 +154,8 @@ fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
 }
 
 /// Fills each soil or elastic material that names a `preset` with the preset's values of
-/// the keys it does not set itself; E and ν only if it sets neither K nor G. A `preset` that
+/// the keys it does not set itself; E and ν only if it sets neither K nor G, and ψ at most
+/// the material's own φ (ψ ≤ φ is required). A `preset` that
 /// is not a string, or a material without a valid `type`, is left for serde to report.
 fn resolve_presets(doc: &mut DocumentMut) -> Result<(), (String, String)> {
     let Some(materials) = doc.get_mut("materials").and_then(Item::as_table_like_mut) else {
@@ -172,8 +173,10 @@ fn resolve_presets(doc: &mut DocumentMut) -> Result<(), (String, String)> {
         };
         let p = presets::find(&preset).map_err(|e| (path, e.to_string()))?;
         let sets_k_or_g = m.contains_key("bulk_modulus") || m.contains_key("shear_modulus");
+        let own_phi = m.get("friction_angle").and_then(|i| i.as_float().or(i.as_integer().map(|v| v as f64)));
         for (key, v) in p.values(kind) {
             let e_or_nu = key == "young_modulus" || key == "poisson_ratio";
+            let v = if key == "dilatancy_angle" { own_phi.map_or(v, |phi| v.min(phi.max(0.0))) } else { v };
             if !m.contains_key(key) && !(e_or_nu && sets_k_or_g) {
                 m.insert(key, Item::Value(Value::from(v)));
             }
