@@ -59,7 +59,10 @@ fn every_row_of_the_table_is_a_consistent_preset_with_its_raw_values() {
         assert!(n.starts_with(&place), "{n}: named by region {}", row[1]);
         // The raw row as published.
         let r = &p.raw;
-        assert_eq!((r.no.to_string(), &r.region, &r.soil_type, &r.soil_type_en), (row[0].clone(), &row[1], &row[2], &row[3]));
+        assert_eq!(
+            (r.no.to_string(), &r.region, &r.soil_type, &r.soil_type_en),
+            (row[0].clone(), &row[1], &row[2], &row[3])
+        );
         let raw = [r.g_kn_per_m2, r.k1_n_per_m2, r.k2_n_per_m2, r.e1_n_per_m2, r.e2_n_per_m2];
         for (v, text) in raw.iter().zip(&row[4..9]) {
             assert_eq!(*v, text.parse::<f64>().unwrap(), "{n}: raw value {text}");
@@ -132,12 +135,19 @@ fn values_of_the_case_and_of_set_beat_the_preset() {
     let block = bare_block().replace("artificial_stress = 0.5", "artificial_stress = 0.5\ncohesion = 777.0");
     let scene = load_scene(&src(&block), &[format!("materials.clay.preset={}", p.name)]).unwrap();
     let m = &scene.materials["clay"];
-    assert_eq!((m.cohesion, m.friction_angle, m.dilatancy_angle), (Some(777.0), Some(p.friction_angle), Some(p.dilatancy_angle)));
+    assert_eq!(
+        (m.cohesion, m.friction_angle, m.dilatancy_angle),
+        (Some(777.0), Some(p.friction_angle), Some(p.dilatancy_angle))
+    );
     // A case that gives K and G keeps them; the preset's E and ν are not mixed in.
-    let kg = bare_block().replace("artificial_stress = 0.5", "artificial_stress = 0.5\nbulk_modulus = 4.0e6\nshear_modulus = 2.0e6");
+    let kg = bare_block()
+        .replace("artificial_stress = 0.5", "artificial_stress = 0.5\nbulk_modulus = 4.0e6\nshear_modulus = 2.0e6");
     let scene = load_scene(&src(&kg), &[format!("materials.clay.preset={}", p.name)]).unwrap();
     let m = &scene.materials["clay"];
-    assert_eq!((m.young_modulus, m.poisson_ratio, m.bulk_modulus, m.shear_modulus), (None, None, Some(4.0e6), Some(2.0e6)));
+    assert_eq!(
+        (m.young_modulus, m.poisson_ratio, m.bulk_modulus, m.shear_modulus),
+        (None, None, Some(4.0e6), Some(2.0e6))
+    );
     assert_eq!(m.density, p.density);
     // An elastic material takes density, E and ν only.
     let elastic = bare_block().replace("type = \"soil\"", "type = \"elastic\"");
@@ -163,7 +173,9 @@ fn unknown_presets_and_wrong_uses_get_a_clean_error_at_the_key() {
     let e = load("dam_break", &["materials.water.preset=gresik_clay".into()]).unwrap_err().to_string();
     assert!(e.contains("materials.water.preset") && e.contains("soil and elastic"), "{e}");
     // Edited specs (the app) are checked the same way.
-    let mut m = load_scene(&src(&bare_block()), &["materials.clay.preset=gresik_clay".into()]).unwrap().materials["clay"].clone();
+    let mut m =
+        load_scene(&src(&bare_block()), &["materials.clay.preset=gresik_clay".into()]).unwrap().materials["clay"]
+            .clone();
     m.preset = Some("no_such".into());
     let e = tanah::case::load::check_material_spec("materials.clay", &m).unwrap_err();
     assert!(e.starts_with("materials.clay.preset") && e.contains("tanah presets"), "{e}");
@@ -174,15 +186,22 @@ fn lines_in_errors_are_those_of_the_file_with_a_preset() {
     let block = bare_block().replace("type = \"soil\"", "type = \"soil\"\npreset = \"gresik_clay\"");
     // A type error (serde, from the text with the preset's values) and a range error (checks)
     // after the material.
-    for (from, to, key) in [
-        ("name = \"floor\"", "name = 5", "walls"),
-        ("max = [1.0, 0.3]", "max = [1.0, -0.3]", "regions[0].shape.max"),
-    ] {
+    for (from, to, key) in
+        [("name = \"floor\"", "name = 5", "walls"), ("max = [1.0, 0.3]", "max = [1.0, -0.3]", "regions[0].shape.max")]
+    {
         let bad = block.replace(from, to);
         let line = bad.lines().position(|l| l.contains(to)).unwrap() + 1;
         let e = load_scene(&src(&bad), &[]).unwrap_err().to_string();
         assert!(e.starts_with(&format!("block.toml:{line}:")) && e.contains(key), "line {line}: {e}");
     }
+}
+
+#[test]
+fn lines_in_errors_are_right_with_a_preset_in_an_inline_table() {
+    let text = "name = \"p\"\ndimension = 2\nmaterials = { clay = { type = \"soil\", preset = \"gresik_clay\" } }\n\
+                [solver]\ndx = 0.05\nend_time = \"x\"\n";
+    let e = load_scene(&src(text), &[]).unwrap_err().to_string();
+    assert!(e.starts_with("block.toml:6: `solver.end_time`"), "{e}");
 }
 
 #[test]

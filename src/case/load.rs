@@ -175,9 +175,9 @@ fn resolve_presets(doc: &mut DocumentMut) -> Result<(), (String, String)> {
         let sets_k_or_g = m.contains_key("bulk_modulus") || m.contains_key("shear_modulus");
         let own_phi = m.get("friction_angle").and_then(|i| i.as_float().or(i.as_integer().map(|v| v as f64)));
         for (key, v) in p.values(kind) {
-            let e_or_nu = key == "young_modulus" || key == "poisson_ratio";
+            let skip = m.contains_key(key) || (sets_k_or_g && (key == "young_modulus" || key == "poisson_ratio"));
             let v = if key == "dilatancy_angle" { own_phi.map_or(v, |phi| v.min(phi.max(0.0))) } else { v };
-            if !m.contains_key(key) && !(e_or_nu && sets_k_or_g) {
+            if !skip {
                 m.insert(key, Item::Value(Value::from(v)));
             }
         }
@@ -185,18 +185,19 @@ fn resolve_presets(doc: &mut DocumentMut) -> Result<(), (String, String)> {
     Ok(())
 }
 
-/// For each line of `after` (`before` with lines inserted), its 1-based line in `before`; an
-/// inserted line maps to the line above it.
+/// For each line of `after` (`before` with lines inserted or changed in place), its 1-based
+/// line in `before`; an inserted line maps to the line above it.
 fn line_map(before: &str, after: &str) -> Vec<usize> {
     let old: Vec<&str> = before.lines().collect();
+    let new: Vec<&str> = after.lines().collect();
     let mut j = 0;
-    after
-        .lines()
-        .map(|l| {
-            if old.get(j) == Some(&l) {
+    (0..new.len())
+        .map(|i| {
+            // Same line, or a changed one once no insertion is left.
+            if old.get(j) == Some(&new[i]) || new.len() - i <= old.len().saturating_sub(j) {
                 j += 1;
             }
-            j.max(1)
+            j.clamp(1, old.len().max(1))
         })
         .collect()
 }

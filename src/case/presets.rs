@@ -109,7 +109,7 @@ pub fn parse(text: &str) -> Result<Vec<Preset>, PresetError> {
         }
         let (e, nu) = (p.young_modulus, p.poisson_ratio);
         let positive = [e, p.bulk_modulus, p.shear_modulus, p.density].iter().all(|v| v.is_finite() && *v > 0.0);
-        if !positive || !(nu > 0.0 && nu < 0.5) {
+        if !(positive && nu > 0.0 && nu < 0.5) {
             return Err(bad("needs E, K, G, density > 0 and 0 < nu < 0.5".into()));
         }
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-9 * b.abs();
