@@ -111,3 +111,97 @@ fn lowering_cohesion_while_running_makes_a_standing_block_fail() {
     let err = s.apply(Change::Cfl(2.0)).unwrap_err();
     assert!(err.contains("cfl"), "{err}");
 }
+
+/// A 5 cm layer of the column-collapse soil (φ = 19.8°, c = 0, ψ = 0), periodic along x, on
+/// a no-slip floor, under gravity tilted by `slope_deg` (ramped on over 0.2 s) and with an
+/// initial velocity `v0` along the floor.
+fn layer(slope_deg: f64, v0: f64) -> Simulation<DVec2> {
+    let (s, c) = slope_deg.to_radians().sin_cos();
+    let text = format!(
+        r#"
+name = "layer"
+dimension = 2
+[domain]
+min = [0.0, -0.05]
+max = [0.1, 0.2]
+periodic = [true, false]
+[solver]
+dx = 0.005
+h_factor = 1.3
+kernel = "cubic_spline"
+scheme = "leapfrog"
+end_time = 1.0
+gravity = [{gx}, {gy}]
+gravity_ramp = {ramp}
+[output]
+interval = 0.1
+[materials.bars]
+type = "soil"
+density = 2650.0
+young_modulus = 0.84e6
+poisson_ratio = 0.3
+cohesion = 0.0
+friction_angle = 19.8
+dilatancy_angle = 0.0
+alpha = 0.1
+beta = 0.1
+[[regions]]
+material = "bars"
+shape = {{ type = "box", min = [0.0, 0.0], max = [0.1, 0.05] }}
+velocity = [{v0}, 0.0]
+geostatic = {geo}
+[[walls]]
+name = "floor"
+shape = {{ type = "box", min = [0.0, -0.02], max = [0.1, 0.0] }}
+"#,
+        gx = 9.81 * s,
+        gy = -9.81 * c,
+        ramp = if v0 == 0.0 { 0.2 } else { 0.0 },
+        geo = v0 != 0.0,
+    );
+    let src = tanah::case::CaseSource { file: "layer.toml".into(), text };
+    match build(&tanah::case::load_scene(&src, &[]).unwrap()).unwrap() {
+        AnySimulation::D2(s) => s,
+        AnySimulation::D3(_) => panic!("2D case"),
+    }
+}
+
+fn mean_vx(s: &Simulation<DVec2>) -> f64 {
+    let p = &s.particles;
+    let solid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
+    solid.iter().map(|&i| p.vel[i].x).sum::<f64>() / solid.len() as f64
+}
+
+/// Infinite slope of cohesionless soil: stable below the friction angle, sliding above it.
+/// For ψ = 0 plane-strain Drucker-Prager the limit is tan β = 3 α_φ (β = 18.4° at φ = 19.8°).
+/// At 10° the layer comes to rest; at 25° it accelerates at about
+/// g (sin β - 3 α_φ cos β) = 1.2 m/s² once gravity is on.
+#[test]
+fn infinite_slope_stands_below_the_friction_angle_and_slides_above() {
+    let mut flat = layer(10.0, 0.0);
+    flat.run_until(0.6).unwrap();
+    let v = mean_vx(&flat);
+    assert!(v.abs() < 1e-3, "the 10° slope should stand, creeps at {v} m/s");
+    let mut steep = layer(25.0, 0.0);
+    steep.run_until(0.6).unwrap();
+    let v = mean_vx(&steep);
+    assert!(v > 0.2, "the 25° slope should slide, moves at {v} m/s");
+}
+
+/// A layer sliding at 1 m/s on a level no-slip floor is stopped by the soil's own basal
+/// friction: in steady ψ = 0 simple shear τ/σ_n = 3 α_φ = 0.332, so it decelerates at
+/// 3 α_φ g = 3.26 m/s² (stops after about 0.31 s).
+#[test]
+fn a_sliding_layer_decelerates_at_the_soils_friction() {
+    let mut s = layer(0.0, 1.0);
+    let alpha = s.solid_models()[0].yield_surface.as_ref().unwrap().alpha_phi;
+    s.run_until(0.05).unwrap();
+    let (t0, v0) = (s.time, mean_vx(&s));
+    s.run_until(0.25).unwrap();
+    let (t1, v1) = (s.time, mean_vx(&s));
+    let decel = (v0 - v1) / (t1 - t0);
+    let expect = 3.0 * alpha * 9.81;
+    assert!((decel - expect).abs() < 0.15 * expect, "deceleration {decel} m/s² vs 3 α g = {expect}");
+    s.run_until(0.45).unwrap();
+    assert!(mean_vx(&s).abs() < 0.01, "the layer should have stopped: {} m/s", mean_vx(&s));
+}

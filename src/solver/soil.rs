@@ -644,6 +644,41 @@ mod tests {
         assert_eq!(l, 0.0);
     }
 
+    /// Plane-strain simple shear at constant volume from an isotropic p = 10 kPa (φ = 19.8°,
+    /// ψ = 0, the column-collapse soil): the elastic shear stress grows until √J2 reaches the
+    /// Drucker-Prager limit -α_φ I1 = 3 α_φ p and then stays there while the shearing goes on;
+    /// I1 does not change (ψ = 0 flow is isochoric) and the stress never leaves the surface.
+    #[test]
+    fn simple_shear_stops_at_the_drucker_prager_limit() {
+        let m = soil(19.8, 0.0, 0.0, 2);
+        let y = m.yield_surface.clone().unwrap();
+        let p = 1e4;
+        let limit = 3.0 * y.alpha_phi * p;
+        // by hand: tan 19.8° = 0.36002, √(9 + 12·0.12961) = 3.24904, α = 0.110809 → 3324 Pa
+        assert!((limit - 3324.3).abs() < 1.0, "{limit}");
+        let gamma_dot = 1.0;
+        let eps: Sym3 = [0.0, 0.0, 0.0, 0.5 * gamma_dot, 0.0, 0.0];
+        let spin = [0.5 * gamma_dot, 0.0, 0.0];
+        let mut st: Sym3 = [-p, -p, -p, 0.0, 0.0, 0.0];
+        let dt = 1e-6;
+        let mut plastic = 0.0;
+        // shear strain 2 %: the elastic limit 3324/G = 0.9 % is passed halfway
+        for _ in 0..20_000 {
+            let (rate, l) = m.stress_rate(&st, &eps, &spin);
+            for k in 0..6 {
+                st[k] += dt * rate[k];
+            }
+            m.return_to_surface(&mut st);
+            plastic += l * dt;
+            assert!(m.yield_value(&st).unwrap() <= 1e-9 * p, "left the surface: {st:?}");
+        }
+        let sj2 = j2(&st).sqrt();
+        assert!((sj2 - limit).abs() < 1e-3 * limit, "√J2 = {sj2} vs limit {limit}");
+        assert!((trace(&st) + 3.0 * p).abs() < 1e-6 * p, "I1 changed: {}", trace(&st));
+        assert!(st[3] > 0.99 * limit, "the shear stress carries the load: {st:?}");
+        assert!(plastic > 0.5 * 0.01, "plastic shear strain {plastic}");
+    }
+
     #[test]
     fn artificial_stress_acts_only_on_tension_and_matches_in_2d_and_3d() {
         let comp: Sym3 = [-1e4, -2e4, -1e4, 3e3, 0.0, 0.0];
