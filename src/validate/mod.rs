@@ -366,29 +366,38 @@ fn oscillating_plate(overrides: &[String]) -> Result<Rows> {
     Ok(vec![(format!("period {period:.4} s vs thin plate {t_ref:.4} s"), (period - t_ref).abs() / t_ref, 0.03)])
 }
 
-/// Final run-out and height of a granular column collapse, and the failure-line angle.
+/// Run-out, height and failure-line angles of a granular column collapse.
 struct Collapse {
     runout: f64,
     height: f64,
-    angle_deg: f64,
+    /// Failure line at the onset of the collapse (the edge of the plastic zone).
+    onset_deg: f64,
+    /// Edge of the undisturbed region in the final deposit.
+    final_deg: f64,
 }
 
-fn collapse_run(overrides: &[String]) -> Result<Collapse> {
-    let scene = load("column_collapse", overrides)?;
-    let mut sim = sim2("column_collapse", overrides)?;
-    sim.run_until(scene.solver.end_time)?;
-    let dx = sim.settings.dx;
-    let p = &sim.particles;
-    let solid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
-    let runout = solid.iter().map(|&i| p.pos[i].x).fold(f64::MIN, f64::max) + 0.5 * dx;
-    let height = solid.iter().filter(|&&i| p.pos[i].x < 2.0 * dx).map(|&i| p.pos[i].y).fold(0.0, f64::max) + 0.5 * dx;
-    // Failure line in the initial configuration: in each row of the initial column, the
-    // farthest particle that moved less than half a spacing; a straight line through these
-    // points between 10 % and 90 % of the column height gives the angle.
-    let h0 = solid.iter().map(|&i| p.pos0[i].y).fold(0.0, f64::max) + 0.5 * dx;
+/// Toe of the deposit: the farthest solid particle (plus dx/2) before the first gap wider
+/// than 2 dx along x, so that single particles thrown ahead of the front do not count.
+fn toe(p: &crate::solver::particles::Particles<DVec2>, solid: &[usize], dx: f64) -> f64 {
+    let mut xs: Vec<f64> = solid.iter().map(|&i| p.pos[i].x).collect();
+    xs.sort_by(f64::total_cmp);
+    let end = xs.windows(2).position(|w| w[1] - w[0] > 2.0 * dx).unwrap_or(xs.len() - 1);
+    xs[end] + 0.5 * dx
+}
+
+/// Angle (degrees from the horizontal) of the boundary of the particles for which `inside`
+/// holds, in the initial configuration: in each initial row the farthest such particle; a
+/// straight line through these points between 10 % and 90 % of the column height h0.
+fn boundary_angle(
+    p: &crate::solver::particles::Particles<DVec2>,
+    solid: &[usize],
+    dx: f64,
+    h0: f64,
+    inside: impl Fn(usize) -> bool,
+) -> Result<f64> {
     let mut rows: std::collections::BTreeMap<i64, f64> = std::collections::BTreeMap::new();
-    for &i in &solid {
-        if (p.pos[i] - p.pos0[i]).length() < 0.5 * dx {
+    for &i in solid {
+        if inside(i) {
             let r = (p.pos0[i].y / dx).floor() as i64;
             let e = rows.entry(r).or_insert(f64::MIN);
             *e = e.max(p.pos0[i].x);
@@ -404,13 +413,49 @@ fn collapse_run(overrides: &[String]) -> Result<Collapse> {
     let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let syy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
     // x = a + b y  →  the line rises at atan(-1/b) from the horizontal
-    let b = sxy / syy;
-    let angle_deg = (-1.0 / b).atan().to_degrees();
-    Ok(Collapse { runout, height, angle_deg })
+    Ok((-1.0 / (sxy / syy)).atan().to_degrees())
 }
 
-/// Granular column collapse (Bui et al. 2008): failure-line angle against the Rankine angle
-/// 45° + φ/2, and convergence of the run-out between the two finest of three resolutions.
+/// Runs the collapse. The failure line is taken at the onset, when the toe has advanced by
+/// a tenth of the column height: the edge of the zone whose accumulated plastic shear strain
+/// exceeds 1 %. (Later the flowing layer erodes the top of the static wedge, whose 45-55°
+/// face a cohesionless soil cannot keep, so the final undisturbed region is flatter; its
+/// edge — particles that moved less than dx/2 — is reported as `final_deg`.)
+fn collapse_run(overrides: &[String]) -> Result<Collapse> {
+    let scene = load("column_collapse", overrides)?;
+    let mut sim = sim2("column_collapse", overrides)?;
+    let dx = sim.settings.dx;
+    let solid: Vec<usize> = {
+        let p = &sim.particles;
+        (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect()
+    };
+    let h0 = solid.iter().map(|&i| sim.particles.pos0[i].y).fold(0.0, f64::max) + 0.5 * dx;
+    let toe0 = toe(&sim.particles, &solid, dx);
+    let solid_now = |s: &Simulation<DVec2>| -> Vec<usize> {
+        (0..s.particles.len()).filter(|&i| s.particles.kind[i] == Kind::Solid).collect()
+    };
+    while toe(&sim.particles, &solid_now(&sim), dx) < toe0 + 0.1 * h0 {
+        if sim.time >= scene.solver.end_time {
+            bail!("the toe did not advance by h0/10 by t = {}", sim.time);
+        }
+        sim.step()?;
+    }
+    let onset_deg = {
+        let p = &sim.particles;
+        boundary_angle(p, &solid_now(&sim), dx, h0, |i| p.plastic[i] < 0.01)?
+    };
+    sim.run_until(scene.solver.end_time)?;
+    let p = &sim.particles;
+    let solid = solid_now(&sim);
+    let runout = toe(p, &solid, dx);
+    let height = solid.iter().filter(|&&i| p.pos[i].x < 2.0 * dx).map(|&i| p.pos[i].y).fold(0.0, f64::max) + 0.5 * dx;
+    let final_deg = boundary_angle(p, &solid, dx, h0, |i| (p.pos[i] - p.pos0[i]).length() < 0.5 * dx)?;
+    Ok(Collapse { runout, height, onset_deg, final_deg })
+}
+
+/// Granular column collapse (Bui et al. 2008): failure-line angle at the onset against the
+/// Rankine angle 45° + φ/2, and convergence of the run-out (toe of the deposit) between the
+/// two finest of three resolutions.
 fn column_collapse(overrides: &[String]) -> Result<Rows> {
     let scene = load("column_collapse", overrides)?;
     let phi = scene.materials.values().find_map(|m| m.friction_angle).context("no soil")?;
@@ -426,8 +471,11 @@ fn column_collapse(overrides: &[String]) -> Result<Rows> {
     let conv = (runs[2].runout - runs[1].runout).abs() / runs[2].runout;
     Ok(vec![
         (
-            format!("failure angle {:.1} deg vs 45+phi/2 = {rankine:.1} (deg/90)", fine.angle_deg),
-            (fine.angle_deg - rankine).abs() / 90.0,
+            format!(
+                "failure angle at onset {:.1} deg vs 45+phi/2 = {rankine:.1} (deg/90; final wedge {:.1})",
+                fine.onset_deg, fine.final_deg
+            ),
+            (fine.onset_deg - rankine).abs() / 90.0,
             5.0 / 90.0,
         ),
         (
