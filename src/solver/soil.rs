@@ -496,7 +496,8 @@ pub fn solid_rates<V: Vector>(
         let (rate, lambda) = m.stress_rate(&stress[i], &eps, &om);
         (a + pass.gravity - vi * damp, a_plate, d, rate, lambda)
     };
-    let outputs = acc.par_iter_mut().zip(drho.par_iter_mut()).zip(dstress.par_iter_mut()).zip(plastic_rate.par_iter_mut());
+    let outputs =
+        acc.par_iter_mut().zip(drho.par_iter_mut()).zip(dstress.par_iter_mut()).zip(plastic_rate.par_iter_mut());
     if pass.plate_wall.is_some() {
         plate_acc.resize(kind.len(), V::ZERO);
         outputs.zip(plate_acc.par_iter_mut()).enumerate().with_min_len(128).for_each(
