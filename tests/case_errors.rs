@@ -166,6 +166,6 @@ fn plate_keys_are_checked_per_mode() {
 fn a_plate_thinner_than_the_kernel_support_is_rejected_at_build() {
     let src = find_case("footing_prandtl").unwrap();
     let scene = load_scene(&src, &["plate.shape.max=[0.5, 0.05]".to_string()]).unwrap();
-    let e = build(&scene).err().expect("too thin");
+    let Err(e) = build(&scene) else { panic!("a too thin plate must be rejected") };
     assert!(e.contains("plate.shape") && e.contains("kernel support"), "{e}");
 }
