@@ -400,6 +400,32 @@ pub struct SolidPass<V: Vector> {
     pub plate_wall: Option<u16>,
 }
 
+/// The artificial-stress factor f(r) = (W(r)/W(Δp))^n tabulated over the kernel support
+/// (linear interpolation, error below 1e-6 of f(0)): one `powf` per entry instead of one per pair.
+struct ArtTable {
+    inv_dr: f64,
+    values: Vec<f64>,
+}
+
+impl ArtTable {
+    const EMPTY: ArtTable = ArtTable { inv_dr: 0.0, values: Vec::new() };
+    const N: usize = 2048;
+
+    fn new<V: Vector>(pass: &SolidPass<V>, n: f64) -> Self {
+        let dr = pass.kernel.support / Self::N as f64;
+        let values = (0..=Self::N + 1).map(|k| (pass.kernel.w(k as f64 * dr) / pass.w_dp).powf(n)).collect();
+        ArtTable { inv_dr: 1.0 / dr, values }
+    }
+
+    #[inline]
+    fn at(&self, r: f64) -> f64 {
+        let x = r * self.inv_dr;
+        let k = (x as usize).min(Self::N);
+        let t = x - k as f64;
+        self.values[k] + t * (self.values[k + 1] - self.values[k])
+    }
+}
+
 /// Computes acceleration, density rate, stress rate and the plastic multiplier of every solid
 /// particle, summing over solid and wall neighbours (gather; thread-count independent).
 /// `damping[material]` is the coefficient D of the geostatic damping a -= D v (0 = off).
@@ -419,6 +445,10 @@ pub fn solid_rates<V: Vector>(
     let (kind, group, pos, vel, rho, mass, stress) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*stress);
     let h = pass.kernel.h;
     let eta2 = 0.01 * h * h;
+    let art_tables: Vec<ArtTable> = models
+        .iter()
+        .map(|m| if pass.artificial_stress && m.art_eps > 0.0 { ArtTable::new(pass, m.art_n) } else { ArtTable::EMPTY })
+        .collect();
     // Rates of particle i: (acceleration, acceleration from the plate, dρ/dt, dσ/dt, λ̇).
     let rates = |i: usize| -> (V, V, f64, Sym3, f64) {
         let m = &models[group[i] as usize];
@@ -480,7 +510,7 @@ pub fn solid_rates<V: Vector>(
                 sum[2] -= pi;
             }
             if use_art {
-                let f = (pass.kernel.w(r) / pass.w_dp).powf(m.art_n);
+                let f = art_tables[group[i] as usize].at(r);
                 let rj = inputs.art[j];
                 for k in 0..6 {
                     sum[k] += (ri[k] + rj[k]) * f;
@@ -724,5 +754,25 @@ mod tests {
         for k in 0..6 {
             assert!((back[k] - s[k]).abs() < 1e-12, "{back:?}");
         }
+    }
+
+    #[test]
+    fn tabulated_artificial_stress_factor_matches_powf() {
+        use crate::solver::kernel::{Kernel, KernelKind};
+        let kernel = Kernel::new(KernelKind::CubicSpline, 1.3, 2);
+        let pass = SolidPass {
+            kernel,
+            gravity: glam::DVec2::ZERO,
+            w_dp: kernel.w(1.0),
+            artificial_stress: true,
+            plate_wall: None,
+        };
+        let t = ArtTable::new(&pass, 2.55);
+        for k in 0..1000 {
+            let r = kernel.support * k as f64 / 1000.0;
+            let exact = (kernel.w(r) / pass.w_dp).powf(2.55);
+            assert!((t.at(r) - exact).abs() <= 1e-6 * t.values[0], "r = {r}: {} vs {exact}", t.at(r));
+        }
+        assert_eq!(t.at(2.0 * kernel.support), t.values[ArtTable::N]);
     }
 }
