@@ -7,9 +7,6 @@ use std::process::ExitCode;
 use tanah::case::{builtin, load};
 use tanah::runner::{RunOptions, run_scene, with_threads};
 
-/// The case `tanah` runs with no subcommand.
-const DEFAULT_CASE: &str = "dam_break";
-
 #[derive(Parser)]
 #[command(name = "tanah", version, about = "SPH for soil and water: simulate soil deformation and watch it live")]
 struct Cli {
@@ -19,6 +16,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Open the desktop app (also what `tanah` with no subcommand does).
+    App(AppArgs),
     /// Run a case headless: VTK series, summary.json.
     Run {
         /// A case file, or the name of a built-in case (see `tanah cases`).
@@ -63,6 +62,83 @@ enum Command {
     },
 }
 
+#[derive(clap::Args, Default)]
+struct AppArgs {
+    /// A case file, or the name of a built-in case [default: plate_load if built in, else column_collapse].
+    case: Option<String>,
+    /// Override a case value, e.g. --set solver.dx=0.01 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Output folder for snapshots, series and screenshots [default: out/NAME].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Number of solver threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Start running at once.
+    #[arg(long)]
+    run: bool,
+    /// Save a PNG screenshot of the window once particles are drawn, then close (unless --exit-after).
+    #[arg(long, value_name = "PNG")]
+    screenshot: Option<PathBuf>,
+    /// Seconds before that screenshot.
+    #[arg(long, default_value_t = 2.0, value_name = "SECONDS")]
+    screenshot_delay: f64,
+    /// Close the window after this many seconds.
+    #[arg(long, value_name = "SECONDS")]
+    exit_after: Option<f64>,
+    /// Step headless for SECONDS, then as long with the app open and running; print steps/s
+    /// of both and the UI's frame cost.
+    #[arg(long, value_name = "SECONDS")]
+    measure: Option<f64>,
+    /// Window size in points, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1400x850", value_parser = parse_size)]
+    size: [f32; 2],
+}
+
+fn parse_size(s: &str) -> Result<[f32; 2], String> {
+    let (w, h) = s.split_once('x').ok_or_else(|| format!("`{s}`: expected WIDTHxHEIGHT, e.g. 1400x850"))?;
+    let p = |v: &str| v.trim().parse::<f32>().ok().filter(|x| (200.0..=10_000.0).contains(x));
+    match (p(w), p(h)) {
+        (Some(w), Some(h)) => Ok([w, h]),
+        _ => Err(format!("`{s}`: width and height must be numbers in 200..=10000")),
+    }
+}
+
+#[cfg(feature = "app")]
+fn app(a: AppArgs) -> Result<bool> {
+    if a.threads == Some(0) {
+        anyhow::bail!("--threads 0: must be at least 1");
+    }
+    for (name, v) in [("--exit-after", a.exit_after), ("--measure", a.measure), ("--screenshot-delay", Some(a.screenshot_delay))] {
+        if let Some(v) = v
+            && !(v.is_finite() && v >= 0.0)
+        {
+            anyhow::bail!("{name} {v}: must be a number of seconds >= 0");
+        }
+    }
+    let defaults = tanah::app::AppOptions::default();
+    tanah::app::run(tanah::app::AppOptions {
+        case: a.case.unwrap_or(defaults.case),
+        overrides: a.set,
+        out: a.out,
+        threads: a.threads,
+        run: a.run,
+        screenshot: a.screenshot,
+        screenshot_delay: a.screenshot_delay,
+        exit_after: a.exit_after,
+        measure: a.measure,
+        dialogs: true,
+        size: a.size,
+    })?;
+    Ok(true)
+}
+
+#[cfg(not(feature = "app"))]
+fn app(_: AppArgs) -> Result<bool> {
+    anyhow::bail!("this tanah was built without the app (feature `app`); `tanah run CASE` runs a case headless")
+}
+
 fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usize>, set: &[String]) -> Result<bool> {
     if let Some(t) = until
         && !(t.is_finite() && t > 0.0)
@@ -99,7 +175,8 @@ fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usi
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => run(DEFAULT_CASE, None, None, None, &[]),
+        None => app(AppArgs { size: [1400.0, 850.0], screenshot_delay: 2.0, ..AppArgs::default() }),
+        Some(Command::App(a)) => app(a),
         Some(Command::Run { case, out, until, threads, set }) => run(&case, out, until, threads, &set),
         Some(Command::Cases) => {
             for b in builtin::all() {

@@ -1,0 +1,666 @@
+//! `TanahApp`: the eframe application: layout, frame intake, the particle view with its
+//! legend, the status bar and the keyboard.
+
+use super::colormap::ColorMap;
+use super::fields::{Field, FieldClass, NO_VALUE};
+use super::renderer::{self, ParticleCallback};
+use super::solver_thread::{Command, DisplaySpec, Frame, RunState, SolverHandle, Status};
+use super::view::{Clip, View, bounds};
+use super::{AppOptions, dialogs};
+use crate::case::Scene;
+use eframe::egui::{self, Color32, Key, RichText, Sense, Vec2};
+use eframe::egui_wgpu;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::time::{Duration, Instant};
+
+/// How the colour range follows the data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RangeMode {
+    /// Minimum to maximum of the shown particles (symmetric about zero for signed fields).
+    Auto,
+    /// Clip the lowest and highest `p` percent.
+    Percentile(f32),
+    /// Fixed limits.
+    Fixed(f32, f32),
+}
+
+/// What is drawn and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Display {
+    /// Field to colour by.
+    pub field: Field,
+    /// Colour map; None picks one for the field.
+    pub map: Option<ColorMap>,
+    /// Range mode.
+    pub range: RangeMode,
+    /// Sprite diameter in particle spacings.
+    pub point_size: f32,
+    /// Draw the wall (boundary) particles.
+    pub walls: bool,
+    /// 3D clipping plane.
+    pub clip: Clip,
+}
+
+impl Display {
+    /// The colour map in use.
+    pub fn colormap(&self) -> ColorMap {
+        self.map.unwrap_or(match self.field.class() {
+            FieldClass::Magnitude => ColorMap::Viridis,
+            FieldClass::Signed => ColorMap::CoolWarm,
+            FieldClass::Category => ColorMap::Categorical,
+        })
+    }
+}
+
+/// Results of worker threads (file dialogs, screenshots) for the UI.
+pub(super) enum UiEvent {
+    /// A case file was picked (None: cancelled).
+    Opened(Option<PathBuf>),
+    /// A screenshot was written (or failed).
+    Screenshot(Result<PathBuf, String>),
+}
+
+/// Wall-clock figures of the UI's own work, for the status bar and `--measure`.
+#[derive(Debug, Default)]
+pub(super) struct Timing {
+    /// CPU time of each `ui()` call (s), the last few hundred.
+    pub ui: Vec<f64>,
+    /// eframe's CPU time of whole frames (ui + tessellation + paint submission), when known.
+    pub frame: Vec<f64>,
+    /// Frames drawn.
+    pub frames: u64,
+    /// Measurement window: (start instant, solver step at start).
+    pub window: Option<(Instant, u64)>,
+}
+
+impl Timing {
+    fn push(v: &mut Vec<f64>, x: f64) {
+        if v.len() >= 600 {
+            v.remove(0);
+        }
+        v.push(x);
+    }
+}
+
+/// The desktop app.
+pub struct TanahApp {
+    pub(super) solver: SolverHandle,
+    /// The scene as edited in the panels.
+    pub(super) scene: Scene,
+    /// Where the scene came from (file or `cases/NAME.toml`).
+    pub(super) source: String,
+    /// An edit waits for a reset (geometry, resolution, kernel, density).
+    pub(super) reset_pending: bool,
+    pub(super) opts: AppOptions,
+    pub(super) display: Display,
+    pub(super) view: View,
+    need_fit: bool,
+    frame: Option<Frame>,
+    draw: Arc<Vec<[f32; 4]>>,
+    draw_version: u64,
+    resort: bool,
+    pub(super) range: (f32, f32),
+    gpu: bool,
+    pub(super) status: Status,
+    /// Per material name: why the last edit was not applied.
+    pub(super) material_errors: std::collections::BTreeMap<String, String>,
+    pub(super) log: Vec<String>,
+    seen_message: u64,
+    pub(super) events_tx: Sender<UiEvent>,
+    events: Receiver<UiEvent>,
+    pub(super) timing: Timing,
+    started: Instant,
+    screenshot_requested: bool,
+    pub(super) threads: usize,
+    view_rect: Option<egui::Rect>,
+}
+
+impl TanahApp {
+    /// Starts the solver thread on the options' case and sets up the renderer.
+    pub fn new(cc: &eframe::CreationContext<'_>, opts: AppOptions, scene: Scene, source: String) -> Self {
+        let gpu = renderer::init(cc.wgpu_render_state.as_ref());
+        let ctx = cc.egui_ctx.clone();
+        let solver = SolverHandle::start(scene.clone(), opts.threads, move || ctx.request_repaint());
+        let display = Display {
+            field: Field::Pressure,
+            map: None,
+            range: RangeMode::Auto,
+            point_size: 1.0,
+            walls: true,
+            clip: Clip::default(),
+        };
+        solver.send(Command::Display(DisplaySpec { field: display.field, walls: display.walls }));
+        if opts.run {
+            solver.send(Command::Run);
+        }
+        let (events_tx, events) = channel();
+        let threads = opts.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        TanahApp {
+            status: solver.status(),
+            solver,
+            scene,
+            source,
+            reset_pending: false,
+            opts,
+            display,
+            view: View::default(),
+            need_fit: true,
+            frame: None,
+            draw: Arc::new(Vec::new()),
+            draw_version: 0,
+            resort: false,
+            range: (0.0, 1.0),
+            gpu,
+            material_errors: Default::default(),
+            log: Vec::new(),
+            seen_message: 0,
+            events_tx,
+            events,
+            timing: Timing::default(),
+            started: Instant::now(),
+            screenshot_requested: false,
+            threads,
+            view_rect: None,
+        }
+    }
+
+    /// The solver thread (tests read its status).
+    pub fn solver(&self) -> &SolverHandle {
+        &self.solver
+    }
+
+    /// The scene as edited.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The latest frame received from the solver.
+    pub fn frame(&self) -> Option<&Frame> {
+        self.frame.as_ref()
+    }
+
+    /// The current colour range.
+    pub fn range(&self) -> (f32, f32) {
+        self.range
+    }
+
+    /// Messages shown to the user so far (newest last).
+    pub fn messages(&self) -> &[String] {
+        &self.log
+    }
+
+    /// Where the particle view was last drawn (screen points).
+    pub fn view_rect(&self) -> Option<egui::Rect> {
+        self.view_rect
+    }
+
+    /// Why the last edit of a material was not applied, if it was not.
+    pub fn material_error(&self, name: &str) -> Option<&str> {
+        self.material_errors.get(name).map(|s| s.as_str())
+    }
+
+    /// Colours by another field (what the Display panel's menu does).
+    pub fn set_field(&mut self, field: Field) {
+        self.display.field = field;
+        self.send_display();
+        self.update_range();
+    }
+
+    /// True when the wgpu particle renderer is set up.
+    pub fn has_renderer(&self) -> bool {
+        self.gpu
+    }
+
+    pub(super) fn say(&mut self, m: impl Into<String>) {
+        let m = m.into();
+        if self.log.len() > 200 {
+            self.log.remove(0);
+        }
+        self.log.push(m);
+    }
+
+    /// Tells the solver what the frames must carry.
+    pub(super) fn send_display(&self) {
+        self.solver.send(Command::Display(DisplaySpec { field: self.display.field, walls: self.display.walls }));
+    }
+
+    /// Rebuilds the simulation from the edited scene (checked first).
+    pub(super) fn reset(&mut self) {
+        match super::checked_scene(&self.scene) {
+            Ok(scene) => {
+                self.solver.send(Command::Reset(Box::new(scene)));
+                self.reset_pending = false;
+                self.need_fit = true;
+                self.material_errors.clear();
+            }
+            Err(e) => self.say(format!("not reset: {e}")),
+        }
+    }
+
+    /// Replaces the scene (a new case) and rebuilds.
+    pub(super) fn load_scene(&mut self, scene: Scene, source: String) {
+        self.scene = scene;
+        self.source = source;
+        self.reset();
+    }
+
+    pub(super) fn running(&self) -> bool {
+        self.status.state == RunState::Running
+    }
+
+    pub(super) fn toggle_run(&mut self) {
+        self.solver.send(if self.running() { Command::Pause } else { Command::Run });
+    }
+
+    /// The output folder: `--out`, or `out/NAME`.
+    pub(super) fn out_dir(&self) -> PathBuf {
+        self.opts.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&self.scene.name))
+    }
+
+    fn intake(&mut self) {
+        self.status = self.solver.status();
+        if self.status.message_id != self.seen_message {
+            self.seen_message = self.status.message_id;
+            if let Some(m) = self.status.message.clone() {
+                self.say(m);
+            }
+        }
+        while let Ok(ev) = self.events.try_recv() {
+            match ev {
+                UiEvent::Opened(Some(path)) => {
+                    let p = path.to_string_lossy().into_owned();
+                    match crate::case::load(&p, &[]) {
+                        Ok(scene) => {
+                            self.say(format!("opened {p}"));
+                            self.load_scene(scene, p);
+                        }
+                        Err(e) => self.say(format!("cannot open: {e}")),
+                    }
+                }
+                UiEvent::Opened(None) => {}
+                UiEvent::Screenshot(Ok(p)) => self.say(format!("screenshot saved to {}", p.display())),
+                UiEvent::Screenshot(Err(e)) => self.say(format!("screenshot not saved: {e}")),
+            }
+        }
+        if let Some(f) = self.solver.take_frame() {
+            if self.frame.as_ref().is_none_or(|old| old.generation != f.generation) {
+                self.need_fit = true;
+                self.view.dim = f.dim;
+            }
+            if let Some(old) = self.frame.replace(f) {
+                self.solver.recycle(old);
+            }
+            self.update_range();
+            self.resort = true;
+        }
+    }
+
+    /// Fits the view to the particles at the next frame.
+    pub(super) fn request_fit(&mut self) {
+        self.need_fit = true;
+    }
+
+    /// Recomputes the colour range (after a change of the range mode or field).
+    pub(super) fn refresh_range(&mut self) {
+        self.update_range();
+    }
+
+    /// Colour range of the current frame under the range mode.
+    fn update_range(&mut self) {
+        let Some(f) = &self.frame else { return };
+        if f.field != Some(self.display.field) {
+            return;
+        }
+        let class = self.display.field.class();
+        self.range = match self.display.range {
+            _ if class == FieldClass::Category => (-0.5, 255.5),
+            RangeMode::Fixed(a, b) => (a, b),
+            RangeMode::Auto => data_range(&f.points, 0.0, class == FieldClass::Signed),
+            RangeMode::Percentile(p) => data_range(&f.points, p, class == FieldClass::Signed),
+        };
+    }
+
+    /// The points in drawing order: as they come in 2D, far to near in 3D.
+    fn prepare_draw(&mut self) {
+        if !self.resort {
+            return;
+        }
+        self.resort = false;
+        let Some(f) = &self.frame else { return };
+        self.draw_version += 1;
+        if f.dim == 2 {
+            self.draw = f.points.clone();
+            return;
+        }
+        let r = self.view.rotation();
+        let mut keyed: Vec<(f32, u32)> =
+            f.points.iter().enumerate().map(|(i, p)| (self.view.to_view(&r, [p[0], p[1], p[2]])[2], i as u32)).collect();
+        keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        self.draw = Arc::new(keyed.iter().map(|&(_, i)| f.points[i as usize]).collect());
+    }
+
+    fn keyboard(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let (space, s, r, f) = ctx.input(|i| {
+            (i.key_pressed(Key::Space), i.key_pressed(Key::S), i.key_pressed(Key::R), i.key_pressed(Key::F))
+        });
+        if space {
+            self.toggle_run();
+        }
+        if s {
+            self.solver.send(Command::Step);
+        }
+        if r {
+            self.reset();
+        }
+        if f {
+            self.request_fit();
+        }
+    }
+
+    fn particle_view(&mut self, ui: &mut egui::Ui) {
+        let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
+        self.view_rect = Some(rect);
+        ui.painter().rect_filled(rect, 0.0, Color32::from_gray(24));
+        let size = rect.size();
+        if self.need_fit
+            && let Some(f) = &self.frame
+            && !f.points.is_empty()
+        {
+            self.view.dim = f.dim;
+            self.view.fit(&f.points, size);
+            self.need_fit = false;
+            self.resort = true;
+        }
+        if self.view.handle_input(ui, &response, rect) && self.view.dim == 3 {
+            self.resort = true;
+        }
+        self.prepare_draw();
+        let dx = self.frame.as_ref().map_or(0.01, |f| f.dx) as f32;
+        let clip = (self.view.dim == 3 && self.display.clip.enabled)
+            .then(|| {
+                let c = self.display.clip;
+                let (lo, hi) = bounds(&self.draw)?;
+                let mut plane = [0.0; 4];
+                plane[c.axis] = 1.0;
+                plane[3] = lo[c.axis] + c.fraction * (hi[c.axis] - lo[c.axis]);
+                Some(plane)
+            })
+            .flatten();
+        if self.gpu {
+            let cb = ParticleCallback {
+                points: self.draw.clone(),
+                version: self.draw_version,
+                view: self.view.matrix(size),
+                range: self.range,
+                map: self.display.colormap(),
+                point_size: (self.display.point_size * dx * self.view.scale).max(1.5),
+                size: [size.x, size.y],
+                clip,
+                shade: self.view.dim == 3,
+            };
+            ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+        } else {
+            ui.painter().text(
+                rect.center(),
+                egui::Align2::CENTER_CENTER,
+                "no wgpu renderer: particles cannot be drawn",
+                egui::FontId::proportional(16.0),
+                Color32::LIGHT_RED,
+            );
+        }
+        if let RunState::Diverged(m) | RunState::Failed(m) = &self.status.state {
+            let banner = egui::Rect::from_min_size(rect.min + Vec2::new(8.0, 8.0), Vec2::new(rect.width() - 16.0, 0.0));
+            ui.scope_builder(egui::UiBuilder::new().max_rect(banner.with_max_y(rect.max.y)), |ui| {
+                egui::Frame::popup(ui.style()).fill(Color32::from_rgb(90, 20, 20)).show(ui, |ui| {
+                    ui.label(RichText::new(m).color(Color32::WHITE));
+                    ui.label(RichText::new("Press Reset (R) to start again.").color(Color32::WHITE));
+                });
+            });
+        }
+        self.legend(ui, rect);
+    }
+
+    fn legend(&self, ui: &mut egui::Ui, view: egui::Rect) {
+        let w = 240.0;
+        let area = egui::Rect::from_min_size(egui::pos2(view.max.x - w - 10.0, view.min.y + 10.0), Vec2::new(w, 90.0));
+        ui.scope_builder(egui::UiBuilder::new().max_rect(area), |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.set_width(w - 20.0);
+                ui.label(RichText::new(self.display.field.title()).strong());
+                let (bar, _) = ui.allocate_exact_size(Vec2::new(w - 20.0, 14.0), Sense::hover());
+                let map = self.display.colormap();
+                let n = 48;
+                let mut mesh = egui::Mesh::default();
+                for k in 0..=n {
+                    let t = k as f32 / n as f32;
+                    let x = bar.min.x + t * bar.width();
+                    let c = if self.display.field.class() == FieldClass::Category {
+                        // ten palette entries side by side
+                        map.color32((t * 9.999).floor() / 255.0)
+                    } else {
+                        map.color32(t)
+                    };
+                    mesh.colored_vertex(egui::pos2(x, bar.min.y), c);
+                    mesh.colored_vertex(egui::pos2(x, bar.max.y), c);
+                    if k > 0 {
+                        let b = 2 * k as u32;
+                        mesh.add_triangle(b - 2, b - 1, b);
+                        mesh.add_triangle(b - 1, b, b + 1);
+                    }
+                }
+                ui.painter().add(mesh);
+                let (lo, hi) = self.range;
+                if self.display.field.class() == FieldClass::Category {
+                    let names: Vec<&str> = self.status.materials.iter().map(|m| m.name.as_str()).collect();
+                    ui.label(format!("materials: {}", names.join(", ")));
+                } else {
+                    let mode = match self.display.range {
+                        RangeMode::Auto => "auto".to_string(),
+                        RangeMode::Percentile(p) => format!("{p}-{}% percentiles", 100.0 - p),
+                        RangeMode::Fixed(..) => "fixed".to_string(),
+                    };
+                    ui.label(format!("{} … {}  ({mode})", fmt_value(lo), fmt_value(hi)));
+                }
+            });
+        });
+    }
+
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        let s = &self.status;
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!("t = {:.5} s", s.time));
+            ui.separator();
+            ui.label(format!("step {}", s.step));
+            ui.separator();
+            ui.label(format!("dt = {:.3e} s", s.dt));
+            ui.separator();
+            ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            ui.separator();
+            ui.label(format!("{} particles ({} free)", s.particles, s.free_particles));
+            ui.separator();
+            let colour = match s.state {
+                RunState::Running => Color32::LIGHT_GREEN,
+                RunState::Diverged(_) | RunState::Failed(_) => Color32::LIGHT_RED,
+                _ => ui.visuals().text_color(),
+            };
+            ui.label(RichText::new(s.state.label()).color(colour).strong());
+            if let Some(dir) = &s.recording {
+                ui.separator();
+                ui.label(RichText::new(format!("● recording into {}", dir.display())).color(Color32::LIGHT_RED));
+            }
+            ui.separator();
+            let n = self.timing.ui.len().min(60);
+            if n > 0 {
+                let mean = self.timing.ui[self.timing.ui.len() - n..].iter().sum::<f64>() / n as f64;
+                ui.label(format!("UI {:.2} ms/frame", mean * 1e3));
+            }
+        });
+        if let Some(m) = self.log.last() {
+            ui.label(RichText::new(m).small());
+        }
+    }
+
+    /// `--screenshot`, `--exit-after`, `--measure`: the scripted runs of the app.
+    fn scripted(&mut self, ctx: &egui::Context) {
+        let age = self.started.elapsed().as_secs_f64();
+        if let Some(secs) = self.opts.measure
+            && self.timing.window.is_none()
+            && age > 2.0
+        {
+            self.timing.window = Some((Instant::now(), self.status.step));
+            self.timing.ui.clear();
+            self.timing.frame.clear();
+            self.timing.frames = 0;
+            self.opts.exit_after = Some(age + secs);
+        }
+        if let Some(path) = self.opts.screenshot.clone()
+            && !self.screenshot_requested
+            && age > self.opts.screenshot_delay
+            && self.frame.as_ref().is_some_and(|f| !f.points.is_empty())
+        {
+            self.screenshot_requested = true;
+            // close after it unless the run is timed
+            dialogs::screenshot(ctx, path, self.events_tx.clone(), self.opts.exit_after.is_none());
+        }
+        if let Some(t) = self.opts.exit_after
+            && age > t
+        {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+        }
+    }
+
+    /// The `--measure` report: UI frame cost and solver throughput with the app open.
+    pub fn measurement(&self) -> Option<String> {
+        let (start, step0) = self.timing.window?;
+        let secs = start.elapsed().as_secs_f64();
+        let steps = self.status.step.saturating_sub(step0);
+        let stats = |v: &[f64]| {
+            let mut s = v.to_vec();
+            s.sort_by(f64::total_cmp);
+            let mean = s.iter().sum::<f64>() / s.len().max(1) as f64;
+            let p95 = s.get((s.len() as f64 * 0.95) as usize).copied().unwrap_or(0.0);
+            (mean * 1e3, p95 * 1e3)
+        };
+        let (ui_mean, ui_p95) = stats(&self.timing.ui);
+        let (fr_mean, fr_p95) = stats(&self.timing.frame);
+        Some(format!(
+            "app: {} particles shown, {} frames in {secs:.1} s ({:.1} fps); ui() CPU {ui_mean:.2} ms mean, {ui_p95:.2} ms p95; \
+             eframe frame CPU {fr_mean:.2} ms mean, {fr_p95:.2} ms p95; solver {:.1} steps/s with the app open",
+            self.frame.as_ref().map_or(0, |f| f.points.len()),
+            self.timing.frames,
+            self.timing.frames as f64 / secs,
+            steps as f64 / secs
+        ))
+    }
+}
+
+impl eframe::App for TanahApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let t0 = Instant::now();
+        let ctx = ui.ctx().clone();
+        if let Some(cpu) = frame.info().cpu_usage {
+            Timing::push(&mut self.timing.frame, cpu as f64);
+        }
+        self.intake();
+        self.keyboard(&ctx);
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::left("controls").resizable(true).default_size(330.0).show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| self.side_panels(ui));
+        });
+        egui::Panel::right("plots").resizable(true).default_size(320.0).show(ui, |ui| self.plots(ui));
+        egui::CentralPanel::default().show(ui, |ui| self.particle_view(ui));
+        self.scripted(&ctx);
+        self.solver.request_frame();
+        if self.running() || self.opts.screenshot.is_some() || self.opts.exit_after.is_some() {
+            // display rate, capped at 60 Hz so that a display without vsync does not spin
+            ctx.request_repaint_after(Duration::from_millis(16));
+        }
+        self.timing.frames += 1;
+        Timing::push(&mut self.timing.ui, t0.elapsed().as_secs_f64());
+    }
+
+    fn on_exit(&mut self) {
+        if let Some(m) = self.measurement() {
+            println!("{m}");
+        }
+    }
+}
+
+/// Value range of the points (NO_VALUE skipped), clipping `percent` at each end;
+/// symmetric about zero when `signed`.
+pub fn data_range(points: &[[f32; 4]], percent: f32, signed: bool) -> (f32, f32) {
+    let (lo, hi) = if percent <= 0.0 {
+        points
+            .iter()
+            .map(|p| p[3])
+            .filter(|v| *v < NO_VALUE)
+            .fold((f32::MAX, f32::MIN), |(a, b), v| (a.min(v), b.max(v)))
+    } else {
+        let mut v: Vec<f32> = points.iter().map(|p| p[3]).filter(|v| *v < NO_VALUE).collect();
+        if v.is_empty() {
+            (f32::MAX, f32::MIN)
+        } else {
+            let k = ((percent / 100.0) * (v.len() - 1) as f32).round() as usize;
+            let k = k.min((v.len() - 1) / 2);
+            let top = v.len() - 1 - k;
+            let lo = *v.select_nth_unstable_by(k, f32::total_cmp).1;
+            let hi = *v.select_nth_unstable_by(top, f32::total_cmp).1;
+            (lo, hi)
+        }
+    };
+    if lo > hi {
+        return (0.0, 1.0);
+    }
+    let (lo, hi) = if signed {
+        let a = lo.abs().max(hi.abs());
+        (-a, a)
+    } else {
+        (lo, hi)
+    };
+    if hi - lo <= f32::EPSILON * hi.abs().max(1e-30) {
+        let pad = if hi == 0.0 { 1.0 } else { 0.5 * hi.abs() };
+        (lo - pad, hi + pad)
+    } else {
+        (lo, hi)
+    }
+}
+
+/// A number for the legend: 4 significant digits, exponent form for large or small.
+pub fn fmt_value(v: f32) -> String {
+    let a = v.abs();
+    if a != 0.0 && !(1e-2..1e5).contains(&a) { format!("{v:.3e}") } else { format!("{v:.4}") }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_skips_missing_values_and_centres_signed_fields() {
+        let pts: Vec<[f32; 4]> = [-1.0, 3.0, NO_VALUE, 2.0].iter().map(|&v| [0.0, 0.0, 0.0, v]).collect();
+        assert_eq!(data_range(&pts, 0.0, false), (-1.0, 3.0));
+        assert_eq!(data_range(&pts, 0.0, true), (-3.0, 3.0));
+    }
+
+    #[test]
+    fn percentile_range_drops_outliers() {
+        let mut pts: Vec<[f32; 4]> = (0..1000).map(|k| [0.0, 0.0, 0.0, k as f32 / 1000.0]).collect();
+        pts.push([0.0, 0.0, 0.0, 1e9]);
+        let (lo, hi) = data_range(&pts, 1.0, false);
+        assert!(lo > 0.005 && lo < 0.015, "{lo}");
+        assert!(hi > 0.98 && hi < 1.0, "{hi}");
+    }
+
+    #[test]
+    fn a_constant_field_gets_a_non_empty_range() {
+        let pts = vec![[0.0, 0.0, 0.0, 5.0]; 3];
+        let (lo, hi) = data_range(&pts, 0.0, false);
+        assert!(lo < 5.0 && hi > 5.0);
+    }
+}

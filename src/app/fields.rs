@@ -1,0 +1,267 @@
+//! The particle fields the view can colour by: name, unit, which scenes have them, and the
+//! per-particle value (one `f32` each, computed on the solver thread for the shown field only).
+
+use crate::solver::particles::Kind;
+use crate::solver::soil::{j2, trace};
+use crate::solver::{Simulation, Vector};
+use rayon::prelude::*;
+
+/// The value drawn in grey: the field does not apply to that particle (e.g. plastic strain
+/// of water). The shader tests `v > NO_VALUE / 2`.
+pub const NO_VALUE: f32 = f32::MAX;
+
+/// What a scene holds, which decides the fields offered.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SceneKinds {
+    /// 2 or 3.
+    pub dim: usize,
+    /// Free water particles.
+    pub fluid: bool,
+    /// Free soil or elastic particles.
+    pub solid: bool,
+    /// A material with a yield surface.
+    pub soil: bool,
+}
+
+impl SceneKinds {
+    /// The kinds of a simulation's particles and materials.
+    pub fn of<V: Vector>(sim: &Simulation<V>) -> Self {
+        let k = &sim.particles.kind;
+        SceneKinds {
+            dim: V::DIM,
+            fluid: k.contains(&Kind::Fluid),
+            solid: k.contains(&Kind::Solid),
+            soil: sim.solid_models().iter().any(|m| m.yield_surface.is_some()),
+        }
+    }
+}
+
+/// A field to colour particles by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Field {
+    /// Water pressure, or the mean stress p = -tr σ/3 of solids (compression positive).
+    Pressure,
+    /// σ_xx (tension positive; -p for water).
+    SigmaXx,
+    /// σ_yy.
+    SigmaYy,
+    /// σ_zz (3D; in 2D it is the plane-strain out-of-plane stress, offered there too).
+    SigmaZz,
+    /// σ_xy.
+    SigmaXy,
+    /// √J2, the deviatoric (von Mises-like) stress.
+    SqrtJ2,
+    /// Mobilised strength √J2 / (k_c - α_φ I1): 1 on the yield surface.
+    YieldRatio,
+    /// Accumulated plastic strain ∫ λ̇ dt.
+    PlasticStrain,
+    /// |u| = |x - x0|.
+    Displacement,
+    /// u_x.
+    DisplacementX,
+    /// u_y.
+    DisplacementY,
+    /// u_z (3D).
+    DisplacementZ,
+    /// |v|.
+    Speed,
+    /// Density ρ.
+    Density,
+    /// Material index (walls: their own colour).
+    Material,
+    /// Pressure of the water particles in a scene of water and soil (pore water).
+    PorePressure,
+}
+
+/// Which colour map suits a field by default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FieldClass {
+    /// Non-negative magnitude: a sequential map.
+    Magnitude,
+    /// Signed: a diverging map centred on zero.
+    Signed,
+    /// Categories (material index).
+    Category,
+}
+
+impl Field {
+    /// Every field, in menu order.
+    pub const ALL: [Field; 16] = [
+        Field::Pressure,
+        Field::SigmaXx,
+        Field::SigmaYy,
+        Field::SigmaZz,
+        Field::SigmaXy,
+        Field::SqrtJ2,
+        Field::YieldRatio,
+        Field::PlasticStrain,
+        Field::Displacement,
+        Field::DisplacementX,
+        Field::DisplacementY,
+        Field::DisplacementZ,
+        Field::Speed,
+        Field::Density,
+        Field::Material,
+        Field::PorePressure,
+    ];
+
+    /// Name shown in the menu and the legend.
+    pub fn name(self) -> &'static str {
+        match self {
+            Field::Pressure => "pressure / mean stress p",
+            Field::SigmaXx => "σxx",
+            Field::SigmaYy => "σyy",
+            Field::SigmaZz => "σzz",
+            Field::SigmaXy => "σxy",
+            Field::SqrtJ2 => "√J2 (deviatoric stress)",
+            Field::YieldRatio => "yield ratio √J2/(k_c - α I1)",
+            Field::PlasticStrain => "plastic strain",
+            Field::Displacement => "displacement |u|",
+            Field::DisplacementX => "displacement ux",
+            Field::DisplacementY => "displacement uy",
+            Field::DisplacementZ => "displacement uz",
+            Field::Speed => "velocity |v|",
+            Field::Density => "density ρ",
+            Field::Material => "material",
+            Field::PorePressure => "pore water pressure",
+        }
+    }
+
+    /// SI unit ("" when dimensionless).
+    pub fn unit(self) -> &'static str {
+        match self {
+            Field::Pressure
+            | Field::SigmaXx
+            | Field::SigmaYy
+            | Field::SigmaZz
+            | Field::SigmaXy
+            | Field::SqrtJ2
+            | Field::PorePressure => "Pa",
+            Field::Displacement | Field::DisplacementX | Field::DisplacementY | Field::DisplacementZ => "m",
+            Field::Speed => "m/s",
+            Field::Density => "kg/m³",
+            Field::YieldRatio | Field::PlasticStrain | Field::Material => "",
+        }
+    }
+
+    /// Default colour map class.
+    pub fn class(self) -> FieldClass {
+        match self {
+            Field::SigmaXx
+            | Field::SigmaYy
+            | Field::SigmaZz
+            | Field::SigmaXy
+            | Field::DisplacementX
+            | Field::DisplacementY
+            | Field::DisplacementZ => FieldClass::Signed,
+            Field::Material => FieldClass::Category,
+            _ => FieldClass::Magnitude,
+        }
+    }
+
+    /// Does a scene of these kinds have this field?
+    pub fn available(self, k: SceneKinds) -> bool {
+        match self {
+            Field::SigmaXy | Field::SqrtJ2 => k.solid,
+            Field::SigmaXx | Field::SigmaYy | Field::SigmaZz => k.solid,
+            Field::YieldRatio | Field::PlasticStrain => k.soil,
+            Field::DisplacementZ => k.dim == 3,
+            Field::PorePressure => k.fluid && k.solid,
+            _ => true,
+        }
+    }
+
+    /// The fields a scene has.
+    pub fn available_in(k: SceneKinds) -> Vec<Field> {
+        Field::ALL.into_iter().filter(|f| f.available(k)).collect()
+    }
+
+    /// Legend title: name and unit.
+    pub fn title(self) -> String {
+        if self.unit().is_empty() { self.name().to_string() } else { format!("{} ({})", self.name(), self.unit()) }
+    }
+}
+
+/// The value of `field` at particle `i` ([`NO_VALUE`] where it does not apply).
+fn value<V: Vector>(sim: &Simulation<V>, field: Field, i: usize) -> f32 {
+    let p = &sim.particles;
+    let kind = p.kind[i];
+    let fluid = kind == Kind::Fluid;
+    let s = &p.stress[i];
+    let stress = |c: usize| if fluid { if c < 3 { -p.pressure[i] } else { 0.0 } } else { s[c] };
+    let v = match field {
+        Field::Pressure => p.pressure[i],
+        Field::SigmaXx => stress(0),
+        Field::SigmaYy => stress(1),
+        Field::SigmaZz => stress(2),
+        Field::SigmaXy => stress(3),
+        Field::SqrtJ2 => {
+            if fluid {
+                0.0
+            } else {
+                j2(s).sqrt()
+            }
+        }
+        Field::YieldRatio => {
+            let m = sim.solid_models().get(p.group[i] as usize).and_then(|m| m.yield_surface.as_ref());
+            match (kind, m) {
+                (Kind::Solid, Some(y)) => {
+                    let strength = y.k_c - y.alpha_phi * trace(s);
+                    if strength > 0.0 { j2(s).sqrt() / strength } else { 1.0 }
+                }
+                _ => return NO_VALUE,
+            }
+        }
+        Field::PlasticStrain => {
+            if kind == Kind::Solid {
+                p.plastic[i]
+            } else {
+                return NO_VALUE;
+            }
+        }
+        Field::Displacement => (p.pos[i] - p.pos0[i]).length(),
+        Field::DisplacementX => (p.pos[i] - p.pos0[i]).get(0),
+        Field::DisplacementY => (p.pos[i] - p.pos0[i]).get(1),
+        Field::DisplacementZ => {
+            if V::DIM == 3 {
+                (p.pos[i] - p.pos0[i]).get(2)
+            } else {
+                0.0
+            }
+        }
+        Field::Speed => p.vel[i].length(),
+        Field::Density => p.rho[i],
+        Field::Material => {
+            if kind.is_free() {
+                p.group[i] as f64
+            } else {
+                return NO_VALUE;
+            }
+        }
+        Field::PorePressure => {
+            if fluid {
+                p.pressure[i]
+            } else {
+                return NO_VALUE;
+            }
+        }
+    };
+    let v = v as f32;
+    if v.is_finite() { v } else { NO_VALUE }
+}
+
+/// Fills `out` with one `[x, y, z, value]` per shown particle (walls only when `walls`),
+/// reusing its allocation. This is the one copy of the state per displayed frame.
+pub fn fill_points<V: Vector>(sim: &Simulation<V>, field: Field, walls: bool, out: &mut Vec<[f32; 4]>) {
+    let p = &sim.particles;
+    out.clear();
+    let point = |i: usize| {
+        let x = p.pos[i].to_array3();
+        [x[0] as f32, x[1] as f32, x[2] as f32, value(sim, field, i)]
+    };
+    if walls {
+        (0..p.len()).into_par_iter().with_min_len(4096).map(point).collect_into_vec(out);
+    } else {
+        out.par_extend((0..p.len()).into_par_iter().with_min_len(4096).filter(|&i| p.kind[i].is_free()).map(point));
+    }
+}

@@ -1,0 +1,422 @@
+//! The controls: toolbar (run, pause, step, reset, fit, output) and the side panel's
+//! sections (case, materials, damping, solver, display, output). Materials, cases and
+//! fields are listed from the scene and the solver, so new ones appear without changes here.
+
+use super::app::{RangeMode, TanahApp};
+use super::colormap::ColorMap;
+use super::dialogs;
+use super::fields::Field;
+use super::solver_thread::{Command, RunState};
+use crate::case::builtin;
+use crate::case::load::check_material_spec;
+use crate::case::material_model;
+use crate::case::scene::{DampingEntry, MaterialSpec, MaterialType};
+use crate::solver::integrate::Scheme;
+use crate::solver::kernel::KernelKind;
+use crate::solver::soil::FlowRule;
+use crate::solver::{Change, Damping};
+use eframe::egui::{self, Color32, DragValue, RichText};
+
+/// A labelled number in a two-column grid; true when the user changed it.
+fn number(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64, range: std::ops::RangeInclusive<f64>) -> bool {
+    let l = ui.label(label);
+    let changed = ui.add(DragValue::new(value).speed(speed).range(range).max_decimals(6)).labelled_by(l.id).changed();
+    ui.end_row();
+    changed
+}
+
+/// A number shown in `unit` (value = shown × factor), e.g. E in MPa.
+fn scaled(ui: &mut egui::Ui, label: &str, value: &mut f64, factor: f64, range: std::ops::RangeInclusive<f64>) -> bool {
+    let mut shown = *value / factor;
+    let speed = (shown.abs() * 0.005).max(1e-3);
+    if number(ui, label, &mut shown, speed, range) {
+        *value = shown * factor;
+        true
+    } else {
+        false
+    }
+}
+
+impl TanahApp {
+    pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let running = self.running();
+            if ui.add_enabled(!running, egui::Button::new("▶ Run")).on_hover_text("Space").clicked() {
+                self.solver.send(Command::Run);
+            }
+            if ui.add_enabled(running, egui::Button::new("⏸ Pause")).on_hover_text("Space").clicked() {
+                self.solver.send(Command::Pause);
+            }
+            if ui.button("Step").on_hover_text("S: one time step").clicked() {
+                self.solver.send(Command::Step);
+            }
+            let reset = if self.reset_pending {
+                egui::Button::new(RichText::new("Reset (apply changes)").color(Color32::YELLOW))
+            } else {
+                egui::Button::new("Reset")
+            };
+            if ui.add(reset).on_hover_text("R: rebuild the scene from the panel values").clicked() {
+                self.reset();
+            }
+            if ui.button("Fit view").on_hover_text("F").clicked() {
+                self.request_fit();
+            }
+            ui.separator();
+            self.output_buttons(ui);
+        });
+    }
+
+    fn output_buttons(&mut self, ui: &mut egui::Ui) {
+        if ui.button("Save VTK snapshot…").clicked() {
+            self.save_snapshot();
+        }
+        let mut rec = self.status.recording.is_some();
+        let interval = self.scene.output.interval;
+        if ui
+            .checkbox(&mut rec, "Record series")
+            .on_hover_text(format!(".vtu + .pvd every {interval} s of simulated time"))
+            .changed()
+        {
+            if rec {
+                let dir = self.out_dir();
+                if self.opts.dialogs && dialogs::available() {
+                    dialogs::record_series(self.solver.sender(), dir);
+                } else {
+                    self.solver.send(Command::Record(Some(dir)));
+                }
+            } else {
+                self.solver.send(Command::Record(None));
+            }
+        }
+        if ui.button("Save screenshot").clicked() {
+            let path = dialogs::numbered(&self.out_dir(), "screenshot", "png");
+            dialogs::screenshot(ui.ctx(), path, self.events_tx.clone(), false);
+        }
+    }
+
+    /// Save VTK snapshot: a dialog where there is one, else straight into the output folder.
+    pub(super) fn save_snapshot(&mut self) {
+        let dir = self.out_dir();
+        let name = format!("{}_step{:07}.vtu", self.scene.name, self.status.step);
+        if self.opts.dialogs && dialogs::available() {
+            dialogs::save_snapshot(self.solver.sender(), dir, name);
+        } else {
+            let path = dialogs::numbered(&dir, &self.scene.name, "vtu");
+            self.say(format!("no file dialog here: saving into the output folder {}", dir.display()));
+            self.solver.send(Command::SaveSnapshot(path));
+        }
+    }
+
+    pub(super) fn side_panels(&mut self, ui: &mut egui::Ui) {
+        egui::CollapsingHeader::new("Case").default_open(true).show(ui, |ui| self.case_panel(ui));
+        egui::CollapsingHeader::new("Materials").default_open(true).show(ui, |ui| self.materials_panel(ui));
+        egui::CollapsingHeader::new("Damping").default_open(false).show(ui, |ui| self.damping_panel(ui));
+        egui::CollapsingHeader::new("Solver").default_open(false).show(ui, |ui| self.solver_panel(ui));
+        egui::CollapsingHeader::new("Display").default_open(true).show(ui, |ui| self.display_panel(ui));
+        egui::CollapsingHeader::new("Messages").default_open(false).show(ui, |ui| {
+            for m in self.log.iter().rev().take(30) {
+                ui.label(RichText::new(m).small());
+            }
+        });
+    }
+
+    fn case_panel(&mut self, ui: &mut egui::Ui) {
+        ui.label(RichText::new(&self.scene.name).strong());
+        if !self.scene.description.is_empty() {
+            ui.label(RichText::new(&self.scene.description).small());
+        }
+        ui.label(RichText::new(format!("from {}", self.source)).small().weak());
+        let mut picked = None;
+        egui::ComboBox::from_label("Built-in case").selected_text(self.scene.name.clone()).show_ui(ui, |ui| {
+            for b in builtin::all() {
+                let r = ui.selectable_label(b.name == self.scene.name, b.name).on_hover_text(builtin::description(b));
+                if r.clicked() {
+                    picked = Some(b.name);
+                }
+            }
+        });
+        if let Some(name) = picked {
+            match crate::case::load(name, &[]) {
+                Ok(scene) => self.load_scene(scene, format!("cases/{name}.toml")),
+                Err(e) => self.say(format!("cannot load {name}: {e}")),
+            }
+        }
+        ui.horizontal(|ui| {
+            if ui.button("Open…").on_hover_text("a case file (.toml)").clicked() {
+                if dialogs::available() && self.opts.dialogs {
+                    dialogs::open_case(self.events_tx.clone(), ui.ctx().clone());
+                } else {
+                    self.say("no file dialog here: give the case on the command line, `tanah app FILE.toml`");
+                }
+            }
+            if ui.button("Reset").clicked() {
+                self.reset();
+            }
+        });
+    }
+
+    fn materials_panel(&mut self, ui: &mut egui::Ui) {
+        let dim = self.scene.dimension;
+        let names: Vec<String> = self.scene.materials.keys().cloned().collect();
+        for (index, name) in names.iter().enumerate() {
+            let Some(spec) = self.scene.materials.get_mut(name) else { continue };
+            let kind = spec.kind;
+            let title = format!(
+                "{name} ({})",
+                match kind {
+                    MaterialType::Fluid => "water",
+                    MaterialType::Soil => "soil",
+                    MaterialType::Elastic => "elastic",
+                }
+            );
+            let mut live = false;
+            let mut reset_only = false;
+            ui.label(RichText::new(title).strong());
+            egui::Grid::new(("material", name)).num_columns(2).show(ui, |ui| {
+                reset_only |= number(ui, "Density ρ (kg/m³)", &mut spec.density, 10.0, 1.0..=30_000.0);
+                match kind {
+                    MaterialType::Fluid => live |= fluid_rows(ui, spec),
+                    MaterialType::Soil | MaterialType::Elastic => live |= solid_rows(ui, spec, kind, name),
+                }
+            });
+            if reset_only {
+                self.reset_pending = true;
+            }
+            if live {
+                let path = format!("materials.{name}");
+                match check_material_spec(&path, spec) {
+                    Ok(()) => {
+                        let model = material_model(spec, dim);
+                        self.solver.send(Command::Change(Change::Material { index, model }));
+                        self.material_errors.remove(name);
+                    }
+                    Err(e) => {
+                        self.material_errors.insert(name.clone(), e);
+                    }
+                }
+            }
+            if let Some(e) = self.material_errors.get(name) {
+                ui.label(RichText::new(format!("not applied: {e}")).color(Color32::LIGHT_RED));
+            }
+            ui.add_space(6.0);
+        }
+        ui.label(RichText::new("Changes apply to the running simulation at the next step; density at Reset.").small());
+    }
+
+    fn damping_panel(&mut self, ui: &mut egui::Ui) {
+        let has = self.status.kinds;
+        let rows: [(&str, bool); 2] = [("soil", has.solid), ("water", has.fluid)];
+        egui::Grid::new("damping").num_columns(2).show(ui, |ui| {
+            for (what, present) in rows {
+                if !present {
+                    continue;
+                }
+                let entry = if what == "soil" { &mut self.scene.damping.soil } else { &mut self.scene.damping.water };
+                let mut d = entry.unwrap_or(DampingEntry { coefficient: 0.0, until: 0.0 });
+                let mut changed = number(ui, &format!("{what}: coefficient ξ"), &mut d.coefficient, 0.001, 0.0..=10.0);
+                changed |= number(ui, &format!("{what}: until t (s)"), &mut d.until, 0.01, 0.0..=1e6);
+                if changed {
+                    *entry = Some(d);
+                    let damping = Damping { coefficient: d.coefficient, until: d.until };
+                    let c = if what == "soil" { Change::DampingSoil(damping) } else { Change::DampingWater(damping) };
+                    self.solver.send(Command::Change(c));
+                }
+            }
+        });
+        ui.label(RichText::new("a -= ξ √(E/(ρh²)) v for soil, ξ c0/h v for water, while t < until.").small());
+    }
+
+    fn solver_panel(&mut self, ui: &mut egui::Ui) {
+        let sv = &mut self.scene.solver;
+        let mut pending = false;
+        egui::Grid::new("solver").num_columns(2).show(ui, |ui| {
+            ui.label("Kernel");
+            egui::ComboBox::from_id_salt("kernel").selected_text(format!("{:?}", sv.kernel)).show_ui(ui, |ui| {
+                for k in KernelKind::ALL {
+                    pending |= ui.selectable_value(&mut sv.kernel, k, format!("{k:?}")).changed();
+                }
+            });
+            ui.end_row();
+            ui.label("Scheme");
+            egui::ComboBox::from_id_salt("scheme").selected_text(format!("{:?}", sv.scheme)).show_ui(ui, |ui| {
+                for s in [Scheme::Verlet, Scheme::Leapfrog] {
+                    pending |= ui.selectable_value(&mut sv.scheme, s, format!("{s:?}")).changed();
+                }
+            });
+            ui.end_row();
+            let speed = sv.dx * 0.01;
+            pending |= number(ui, "Resolution dx (m)", &mut sv.dx, speed, 1e-5..=10.0);
+            if number(ui, "CFL factor (live)", &mut sv.cfl, 0.005, 0.01..=1.0) {
+                self.solver.send(Command::Change(Change::Cfl(sv.cfl)));
+            }
+            let max = std::thread::available_parallelism().map_or(64, |n| n.get().max(64));
+            let l = ui.label("Threads");
+            let mut t = self.threads as f64;
+            if ui.add(DragValue::new(&mut t).range(1.0..=max as f64).speed(0.05)).labelled_by(l.id).changed() {
+                self.threads = t as usize;
+                self.solver.send(Command::Threads(self.threads));
+            }
+            ui.end_row();
+        });
+        if pending {
+            self.reset_pending = true;
+        }
+        ui.label(
+            RichText::new(format!(
+                "Kernel, scheme and dx rebuild the scene at Reset (box lengths must be whole multiples of dx). \
+                 {} threads stepping.",
+                self.status.threads
+            ))
+            .small(),
+        );
+    }
+
+    fn display_panel(&mut self, ui: &mut egui::Ui) {
+        let before = self.display.clone();
+        let fields = Field::available_in(self.status.kinds);
+        let mut changed = false;
+        egui::Grid::new("display").num_columns(2).show(ui, |ui| {
+            ui.label("Colour by");
+            egui::ComboBox::from_id_salt("field").selected_text(self.display.field.name()).show_ui(ui, |ui| {
+                for f in &fields {
+                    changed |= ui.selectable_value(&mut self.display.field, *f, f.name()).changed();
+                }
+            });
+            ui.end_row();
+            ui.label("Colour map");
+            let current = self.display.map.map_or("by field", |m| m.name());
+            egui::ComboBox::from_id_salt("map").selected_text(current).show_ui(ui, |ui| {
+                ui.selectable_value(&mut self.display.map, None, "by field");
+                for m in ColorMap::ALL {
+                    ui.selectable_value(&mut self.display.map, Some(m), m.name());
+                }
+            });
+            ui.end_row();
+            ui.label("Range");
+            ui.horizontal(|ui| {
+                let r = &mut self.display.range;
+                let (lo, hi) = self.range;
+                if ui.radio(matches!(r, RangeMode::Auto), "auto").clicked() {
+                    *r = RangeMode::Auto;
+                }
+                if ui.radio(matches!(r, RangeMode::Percentile(_)), "percentile").clicked() {
+                    *r = RangeMode::Percentile(2.0);
+                }
+                if ui.radio(matches!(r, RangeMode::Fixed(..)), "fixed").clicked() {
+                    *r = RangeMode::Fixed(lo, hi);
+                }
+            });
+            ui.end_row();
+            match &mut self.display.range {
+                RangeMode::Percentile(p) => {
+                    ui.label("clip each end (%)");
+                    ui.add(egui::Slider::new(p, 0.1..=20.0));
+                    ui.end_row();
+                }
+                RangeMode::Fixed(a, b) => {
+                    let speed = ((*b - *a).abs() * 0.005).max(1e-6);
+                    ui.label("min … max");
+                    ui.horizontal(|ui| {
+                        ui.add(DragValue::new(a).speed(speed));
+                        ui.add(DragValue::new(b).speed(speed));
+                    });
+                    ui.end_row();
+                }
+                RangeMode::Auto => {}
+            }
+            ui.label("Point size (× dx)");
+            ui.add(egui::Slider::new(&mut self.display.point_size, 0.2..=4.0));
+            ui.end_row();
+            ui.label("Boundary particles");
+            changed |= ui.checkbox(&mut self.display.walls, "show").changed();
+            ui.end_row();
+            if self.view.dim == 3 {
+                let c = &mut self.display.clip;
+                ui.label("Clipping plane");
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut c.enabled, "on");
+                    for (k, n) in ["x", "y", "z"].iter().enumerate() {
+                        ui.radio_value(&mut c.axis, k, *n);
+                    }
+                });
+                ui.end_row();
+                ui.label("plane at");
+                ui.add(egui::Slider::new(&mut c.fraction, 0.0..=1.0).text("of extent"));
+                ui.end_row();
+            }
+        });
+        if changed {
+            self.send_display();
+        }
+        if self.display != before {
+            self.refresh_range();
+        }
+        if let RunState::Diverged(m) = &self.status.state {
+            ui.label(RichText::new(m).color(Color32::LIGHT_RED));
+        }
+    }
+}
+
+fn fluid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec) -> bool {
+    let mut changed = false;
+    let mut c = spec.sound_speed.unwrap_or(0.0);
+    if number(ui, "Sound speed c0 (m/s)", &mut c, 0.1, 0.01..=1e4) {
+        spec.sound_speed = Some(c);
+        changed = true;
+    }
+    let mut mu = spec.viscosity.unwrap_or(0.0);
+    if number(ui, "Viscosity μ (Pa s)", &mut mu, 1e-4, 0.0..=1e3) {
+        spec.viscosity = Some(mu);
+        changed = true;
+    }
+    let mut a = spec.alpha.unwrap_or(0.0);
+    if number(ui, "Artificial viscosity α", &mut a, 0.001, 0.0..=5.0) {
+        spec.alpha = Some(a);
+        changed = true;
+    }
+    changed
+}
+
+fn solid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec, kind: MaterialType, name: &str) -> bool {
+    let mut changed = false;
+    if let (Some(e), Some(nu)) = (&mut spec.young_modulus, &mut spec.poisson_ratio) {
+        changed |= scaled(ui, "Young's modulus E (MPa)", e, 1e6, 1e-6..=1e6);
+        changed |= number(ui, "Poisson's ratio ν", nu, 0.002, 0.0..=0.499);
+    } else if let (Some(k), Some(g)) = (&mut spec.bulk_modulus, &mut spec.shear_modulus) {
+        changed |= scaled(ui, "Bulk modulus K (MPa)", k, 1e6, 1e-6..=1e6);
+        changed |= scaled(ui, "Shear modulus G (MPa)", g, 1e6, 1e-6..=1e6);
+    }
+    if kind == MaterialType::Soil {
+        let mut c = spec.cohesion.unwrap_or(0.0);
+        if scaled(ui, "Cohesion c (kPa)", &mut c, 1e3, 0.0..=1e5) {
+            spec.cohesion = Some(c);
+            changed = true;
+        }
+        let mut phi = spec.friction_angle.unwrap_or(0.0);
+        if number(ui, "Friction angle φ (°)", &mut phi, 0.1, 0.0..=89.0) {
+            spec.friction_angle = Some(phi);
+            changed = true;
+        }
+        let mut psi = spec.dilatancy_angle.unwrap_or(0.0);
+        if number(ui, "Dilatancy angle ψ (°)", &mut psi, 0.1, 0.0..=89.0) {
+            spec.dilatancy_angle = Some(psi);
+            changed = true;
+        }
+        ui.label("Flow rule");
+        let mut rule = spec.flow_rule.unwrap_or_default();
+        let before = rule;
+        egui::ComboBox::from_id_salt(("flow", name)).selected_text(format!("{rule:?}")).show_ui(
+            ui,
+            |ui| {
+                ui.selectable_value(&mut rule, FlowRule::Associated, "Associated");
+                ui.selectable_value(&mut rule, FlowRule::NonAssociated, "NonAssociated");
+            },
+        );
+        ui.end_row();
+        if rule != before {
+            spec.flow_rule = Some(rule);
+            changed = true;
+        }
+    }
+    changed
+}

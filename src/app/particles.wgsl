@@ -1,0 +1,60 @@
+// Instanced round sprites: one instance per particle, six vertices (two triangles) each.
+// The colour comes from a 256-entry table indexed by the particle's value.
+
+struct Uniforms {
+    view: mat4x4<f32>,
+    // vmin, 1/(vmax - vmin), half sprite width and height in NDC
+    range: vec4<f32>,
+    // clip plane: particles with dot(n, x) > w are not drawn
+    clip: vec4<f32>,
+    // x: clip on, y: shade as spheres (3D)
+    flags: vec4<f32>,
+    lut: array<vec4<f32>, 256>,
+};
+
+@group(0) @binding(0) var<uniform> u: Uniforms;
+
+struct VOut {
+    @builtin(position) pos: vec4<f32>,
+    @location(0) uv: vec2<f32>,
+    @location(1) color: vec4<f32>,
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) vi: u32, @location(0) p: vec3<f32>, @location(1) value: f32) -> VOut {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    let c = corners[vi];
+    var out: VOut;
+    out.uv = c;
+    if (u.flags.x > 0.5 && dot(u.clip.xyz, p) > u.clip.w) {
+        out.pos = vec4<f32>(4.0, 4.0, 0.5, 1.0); // outside the view: clipped
+        out.color = vec4<f32>(0.0);
+        return out;
+    }
+    let centre = u.view * vec4<f32>(p, 1.0);
+    out.pos = vec4<f32>(centre.xy + c * u.range.zw, 0.5, 1.0);
+    if (value > 1.0e38) {
+        out.color = vec4<f32>(0.55, 0.55, 0.58, 1.0); // no value here
+    } else {
+        let t = clamp((value - u.range.x) * u.range.y, 0.0, 1.0);
+        let k = min(u32(t * 256.0), 255u);
+        out.color = u.lut[k];
+    }
+    return out;
+}
+
+@fragment
+fn fs_main(in: VOut) -> @location(0) vec4<f32> {
+    let r2 = dot(in.uv, in.uv);
+    if (r2 > 1.0) {
+        discard;
+    }
+    var shade = 1.0;
+    if (u.flags.y > 0.5) {
+        shade = 0.55 + 0.45 * sqrt(1.0 - r2);
+    }
+    return vec4<f32>(in.color.rgb * shade, 1.0);
+}

@@ -1,0 +1,183 @@
+//! The desktop app in egui_kittest's harness, rendered with wgpu (lavapipe on CI): it starts
+//! on the demo case and draws particles; panel edits reach the running simulation; pause,
+//! step and reset do what they say; the legend follows the field; snapshots are written.
+#![cfg(feature = "app")]
+
+use eframe::egui;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use std::time::{Duration, Instant};
+use tanah::app::fields::Field;
+use tanah::app::solver_thread::RunState;
+use tanah::app::{AppOptions, TanahApp};
+use tanah::case::load;
+
+fn harness(case: &str, out: &std::path::Path, set: &[&str]) -> Harness<'static, TanahApp> {
+    let overrides: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    let scene = load(case, &overrides).expect("the case loads");
+    let opts = AppOptions {
+        case: case.into(),
+        overrides,
+        out: Some(out.to_path_buf()),
+        threads: Some(1),
+        dialogs: false,
+        ..AppOptions::default()
+    };
+    Harness::builder()
+        .with_size(egui::Vec2::new(1100.0, 700.0))
+        .wgpu()
+        .build_eframe(move |cc| TanahApp::new(cc, opts, scene, format!("cases/{case}.toml")))
+}
+
+/// Steps the UI (the solver runs on its own thread) until `done` holds; panics after 60 s.
+fn until(h: &mut Harness<'static, TanahApp>, what: &str, done: impl Fn(&TanahApp) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(start.elapsed() < Duration::from_secs(60), "timed out waiting for: {what}");
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+}
+
+/// Pixels of clearly coloured (not grey) particles inside the view's rectangle.
+fn coloured_pixels(img: &image::RgbaImage, rect: egui::Rect) -> usize {
+    let mut n = 0;
+    for y in rect.min.y as u32..(rect.max.y as u32).min(img.height()) {
+        for x in rect.min.x as u32..(rect.max.x as u32).min(img.width()) {
+            let p = img.get_pixel(x, y).0;
+            let (mx, mn) = (p[..3].iter().max().unwrap(), p[..3].iter().min().unwrap());
+            if mx - mn > 60 {
+                n += 1;
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn the_app_starts_on_the_demo_case_and_draws_particles() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tanah::app::default_case();
+    let mut h = harness(case, tmp.path(), &[]);
+    assert!(h.state().has_renderer(), "the wgpu renderer is set up");
+    until(&mut h, "a first frame", |a| a.frame().is_some_and(|f| !f.points.is_empty()));
+    let status = h.state().solver().status();
+    assert_eq!(status.state, RunState::Paused);
+    let n = h.state().frame().unwrap().points.len();
+    assert_eq!(n, status.particles, "walls are shown by default: every particle is drawn");
+    h.run_steps(2);
+    let img = h.render().expect("renders");
+    let rect = h.state().view_rect().expect("the view was laid out");
+    // the legend's colour bar is coloured too: leave its corner out
+    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, rect.min.y + 110.0), rect.max);
+    let drawn = coloured_pixels(&img, below_legend);
+    assert!(drawn > 2000, "only {drawn} coloured pixels in the view: particles not drawn");
+    // keep one small picture of the test for people to look at
+    let small = image::imageops::resize(&img, 550, 350, image::imageops::FilterType::Triangle);
+    small.save(tmp.path().join("app.png")).unwrap();
+}
+
+#[test]
+fn pause_step_and_reset_do_what_they_say() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("column_collapse", tmp.path(), &[]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    assert_eq!(h.state().solver().status().step, 0);
+
+    h.get_by_label("Step").click();
+    until(&mut h, "one step", |a| a.solver().status().step == 1);
+    std::thread::sleep(Duration::from_millis(200));
+    h.step();
+    assert_eq!(h.state().solver().status().step, 1, "Step takes exactly one step");
+
+    h.get_by_label("▶ Run").click();
+    until(&mut h, "running", |a| a.solver().status().step > 20);
+    h.get_by_label("⏸ Pause").click();
+    until(&mut h, "paused", |a| a.solver().status().state == RunState::Paused);
+    let paused_at = h.state().solver().status().step;
+    std::thread::sleep(Duration::from_millis(300));
+    h.step();
+    assert_eq!(h.state().solver().status().step, paused_at, "no steps while paused");
+
+    h.key_press(egui::Key::S);
+    until(&mut h, "S steps once", |a| a.solver().status().step == paused_at + 1);
+
+    h.get_by_label("Reset").click();
+    until(&mut h, "reset to step 0", |a| {
+        let s = a.solver().status();
+        s.step == 0 && s.time == 0.0 && s.state == RunState::Paused
+    });
+    // the frame shows the rebuilt scene: every particle back at its start
+    until(&mut h, "a frame of the new scene", |a| a.frame().is_some_and(|f| f.step == 0 && f.generation >= 2));
+}
+
+#[test]
+fn a_cohesion_typed_into_the_panel_reaches_the_running_simulation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("column_collapse", tmp.path(), &[]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    let k_c = |a: &TanahApp| {
+        a.solver().status().materials[0].solid().and_then(|s| s.yield_surface.as_ref()).map(|y| y.k_c).unwrap()
+    };
+    assert_eq!(k_c(h.state()), 0.0, "column_collapse starts cohesionless");
+    h.get_by_label("▶ Run").click();
+    until(&mut h, "running", |a| a.solver().status().step > 5);
+
+    h.get_by_label("Cohesion c (kPa)").set_value_accesskit(2.5);
+    until(&mut h, "the change is applied", |a| k_c(a) > 0.0);
+    let phi = 19.8f64.to_radians();
+    let (_, expected) = tanah::solver::soil::drucker_prager_constants(phi, 2500.0, 2);
+    assert!((k_c(h.state()) - expected).abs() < 1e-9 * expected, "k_c {} vs {expected}", k_c(h.state()));
+    assert_eq!(h.state().scene().materials["bars"].cohesion, Some(2500.0));
+    assert_eq!(h.state().solver().status().state, RunState::Running, "applied without stopping the run");
+
+    // an out-of-range value is refused with the key and the range, and not applied
+    h.get_by_label("Friction angle φ (°)").set_value_accesskit(0.0);
+    h.get_by_label("Cohesion c (kPa)").set_value_accesskit(0.0);
+    until(&mut h, "the refusal", h_has_error);
+    assert!(k_c(h.state()) > 0.0, "a soil without strength was not sent");
+}
+
+fn h_has_error(a: &TanahApp) -> bool {
+    a.material_error("bars").is_some_and(|e| e.contains("materials.bars.cohesion") && e.contains("no strength"))
+}
+
+#[test]
+fn switching_the_colour_field_changes_the_legend_and_the_frame() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("column_collapse", tmp.path(), &[]);
+    until(&mut h, "a first frame", |a| a.frame().is_some());
+    assert!(h.query_by_label(&Field::Pressure.title()).is_some(), "legend shows the pressure");
+    h.state_mut().set_field(Field::SigmaXx);
+    until(&mut h, "a frame of σxx", |a| a.frame().is_some_and(|f| f.field == Some(Field::SigmaXx)));
+    assert!(h.query_by_label("σxx (Pa)").is_some(), "legend shows σxx");
+    assert!(h.query_by_label(&Field::Pressure.title()).is_none(), "and no longer the pressure");
+    let (lo, hi) = h.state().range();
+    assert!(lo < 0.0 && hi > 0.0 && (lo + hi).abs() < 1e-3 * hi, "diverging range centred on zero: {lo} {hi}");
+
+    // the same through the menu, as a user does it
+    h.get_by_label("Colour by").click();
+    h.run_steps(2);
+    h.get_by_label(Field::Density.name()).click();
+    until(&mut h, "a frame of the density", |a| a.frame().is_some_and(|f| f.field == Some(Field::Density)));
+    assert!(h.query_by_label(&Field::Density.title()).is_some(), "legend shows the density");
+}
+
+#[test]
+fn save_snapshot_writes_a_readable_vtu_into_the_output_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("column_collapse", tmp.path(), &[]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    h.get_by_label("Step").click();
+    until(&mut h, "one step", |a| a.solver().status().step == 1);
+    h.get_by_label("Save VTK snapshot…").click();
+    until(&mut h, "the saved message", |a| a.messages().iter().any(|m| m.starts_with("saved ")));
+    let path = tmp.path().join("column_collapse_0000.vtu");
+    let snap = tanah::output::read_vtu(&path).expect("a readable .vtu");
+    assert_eq!(snap.positions.len(), h.state().solver().status().particles);
+    assert!(snap.time > 0.0, "the state after the step");
+    assert!(snap.fields.iter().any(|f| f.name == "stress"));
+    let msg = h.state().messages().iter().find(|m| m.contains("output folder")).cloned();
+    assert!(msg.is_some_and(|m| m.contains(&tmp.path().display().to_string())), "says where it saved");
+}
