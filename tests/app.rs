@@ -73,9 +73,10 @@ fn the_app_starts_on_the_demo_case_and_draws_particles() {
     let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, rect.min.y + 110.0), rect.max);
     let drawn = coloured_pixels(&img, below_legend);
     assert!(drawn > 2000, "only {drawn} coloured pixels in the view: particles not drawn");
-    // keep one small picture of the test for people to look at
-    let small = image::imageops::resize(&img, 550, 350, image::imageops::FilterType::Triangle);
-    small.save(tmp.path().join("app.png")).unwrap();
+    // TANAH_SCREENSHOT_DIR keeps the rendered picture for people to look at
+    if let Ok(dir) = std::env::var("TANAH_SCREENSHOT_DIR") {
+        img.save(std::path::Path::new(&dir).join("app_harness.png")).unwrap();
+    }
 }
 
 #[test]
@@ -91,9 +92,9 @@ fn pause_step_and_reset_do_what_they_say() {
     h.step();
     assert_eq!(h.state().solver().status().step, 1, "Step takes exactly one step");
 
-    h.get_by_label("▶ Run").click();
+    h.get_by_label("Run").click();
     until(&mut h, "running", |a| a.solver().status().step > 20);
-    h.get_by_label("⏸ Pause").click();
+    h.get_by_label("Pause").click();
     until(&mut h, "paused", |a| a.solver().status().state == RunState::Paused);
     let paused_at = h.state().solver().status().step;
     std::thread::sleep(Duration::from_millis(300));
@@ -103,7 +104,8 @@ fn pause_step_and_reset_do_what_they_say() {
     h.key_press(egui::Key::S);
     until(&mut h, "S steps once", |a| a.solver().status().step == paused_at + 1);
 
-    h.get_by_label("Reset").click();
+    // the toolbar's Reset (the Case panel has one too)
+    h.get_all_by_label("Reset").next().expect("a Reset button").click();
     until(&mut h, "reset to step 0", |a| {
         let s = a.solver().status();
         s.step == 0 && s.time == 0.0 && s.state == RunState::Paused
@@ -121,7 +123,7 @@ fn a_cohesion_typed_into_the_panel_reaches_the_running_simulation() {
         a.solver().status().materials[0].solid().and_then(|s| s.yield_surface.as_ref()).map(|y| y.k_c).unwrap()
     };
     assert_eq!(k_c(h.state()), 0.0, "column_collapse starts cohesionless");
-    h.get_by_label("▶ Run").click();
+    h.get_by_label("Run").click();
     until(&mut h, "running", |a| a.solver().status().step > 5);
 
     h.get_by_label("Cohesion c (kPa)").set_value_accesskit(2.5);
@@ -157,11 +159,11 @@ fn switching_the_colour_field_changes_the_legend_and_the_frame() {
     assert!(lo < 0.0 && hi > 0.0 && (lo + hi).abs() < 1e-3 * hi, "diverging range centred on zero: {lo} {hi}");
 
     // the same through the menu, as a user does it
-    h.get_by_label("Colour by").click();
+    h.get_all_by_role_and_label(egui::accesskit::Role::ComboBox, "Colour by").next().expect("the field menu").click();
     h.run_steps(2);
-    h.get_by_label(Field::Density.name()).click();
-    until(&mut h, "a frame of the density", |a| a.frame().is_some_and(|f| f.field == Some(Field::Density)));
-    assert!(h.query_by_label(&Field::Density.title()).is_some(), "legend shows the density");
+    h.get_by_label(Field::SigmaYy.name()).click();
+    until(&mut h, "a frame of σyy", |a| a.frame().is_some_and(|f| f.field == Some(Field::SigmaYy)));
+    assert!(h.query_by_label("σyy (Pa)").is_some(), "legend shows σyy");
 }
 
 #[test]

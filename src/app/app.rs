@@ -201,6 +201,11 @@ impl TanahApp {
         self.material_errors.get(name).map(|s| s.as_str())
     }
 
+    /// The field coloured by.
+    pub fn display_field(&self) -> Field {
+        self.display.field
+    }
+
     /// Colours by another field (what the Display panel's menu does).
     pub fn set_field(&mut self, field: Field) {
         self.display.field = field;
@@ -491,7 +496,7 @@ impl TanahApp {
             ui.label(RichText::new(s.state.label()).color(colour).strong());
             if let Some(dir) = &s.recording {
                 ui.separator();
-                ui.label(RichText::new(format!("● recording into {}", dir.display())).color(Color32::LIGHT_RED));
+                ui.label(RichText::new(format!("recording into {}", dir.display())).color(Color32::LIGHT_RED));
             }
             ui.separator();
             let n = self.timing.ui.len().min(60);

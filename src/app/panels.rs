@@ -41,10 +41,10 @@ impl TanahApp {
     pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
         ui.horizontal_wrapped(|ui| {
             let running = self.running();
-            if ui.add_enabled(!running, egui::Button::new("▶ Run")).on_hover_text("Space").clicked() {
+            if ui.add_enabled(!running, egui::Button::new("Run")).on_hover_text("Space").clicked() {
                 self.solver.send(Command::Run);
             }
-            if ui.add_enabled(running, egui::Button::new("⏸ Pause")).on_hover_text("Space").clicked() {
+            if ui.add_enabled(running, egui::Button::new("Pause")).on_hover_text("Space").clicked() {
                 self.solver.send(Command::Pause);
             }
             if ui.button("Step").on_hover_text("S: one time step").clicked() {
@@ -230,19 +230,23 @@ impl TanahApp {
         let sv = &mut self.scene.solver;
         let mut pending = false;
         egui::Grid::new("solver").num_columns(2).show(ui, |ui| {
-            ui.label("Kernel");
+            let l = ui.label("Kernel");
             egui::ComboBox::from_id_salt("kernel").selected_text(format!("{:?}", sv.kernel)).show_ui(ui, |ui| {
                 for k in KernelKind::ALL {
                     pending |= ui.selectable_value(&mut sv.kernel, k, format!("{k:?}")).changed();
                 }
-            });
+            })
+            .response
+            .labelled_by(l.id);
             ui.end_row();
-            ui.label("Scheme");
+            let l = ui.label("Scheme");
             egui::ComboBox::from_id_salt("scheme").selected_text(format!("{:?}", sv.scheme)).show_ui(ui, |ui| {
                 for s in [Scheme::Verlet, Scheme::Leapfrog] {
                     pending |= ui.selectable_value(&mut sv.scheme, s, format!("{s:?}")).changed();
                 }
-            });
+            })
+            .response
+            .labelled_by(l.id);
             ui.end_row();
             let speed = sv.dx * 0.01;
             pending |= number(ui, "Resolution dx (m)", &mut sv.dx, speed, 1e-5..=10.0);
@@ -276,12 +280,14 @@ impl TanahApp {
         let fields = Field::available_in(self.status.kinds);
         let mut changed = false;
         egui::Grid::new("display").num_columns(2).show(ui, |ui| {
-            ui.label("Colour by");
+            let l = ui.label("Colour by");
             egui::ComboBox::from_id_salt("field").selected_text(self.display.field.name()).show_ui(ui, |ui| {
                 for f in &fields {
                     changed |= ui.selectable_value(&mut self.display.field, *f, f.name()).changed();
                 }
-            });
+            })
+            .response
+            .labelled_by(l.id);
             ui.end_row();
             ui.label("Colour map");
             let current = self.display.map.map_or("by field", |m| m.name());
@@ -290,7 +296,9 @@ impl TanahApp {
                 for m in ColorMap::ALL {
                     ui.selectable_value(&mut self.display.map, Some(m), m.name());
                 }
-            });
+            })
+            .response
+            .labelled_by(l.id);
             ui.end_row();
             ui.label("Range");
             ui.horizontal(|ui| {
@@ -309,23 +317,25 @@ impl TanahApp {
             ui.end_row();
             match &mut self.display.range {
                 RangeMode::Percentile(p) => {
-                    ui.label("clip each end (%)");
-                    ui.add(egui::Slider::new(p, 0.1..=20.0));
+                    let l = ui.label("Clip each end (%)");
+                    ui.add(DragValue::new(p).range(0.1..=20.0).speed(0.05)).labelled_by(l.id);
                     ui.end_row();
                 }
                 RangeMode::Fixed(a, b) => {
                     let speed = ((*b - *a).abs() * 0.005).max(1e-6);
-                    ui.label("min … max");
+                    ui.label("Range min, max");
                     ui.horizontal(|ui| {
-                        ui.add(DragValue::new(a).speed(speed));
-                        ui.add(DragValue::new(b).speed(speed));
+                        let l = ui.label("min");
+                        ui.add(DragValue::new(a).speed(speed)).labelled_by(l.id);
+                        let l = ui.label("max");
+                        ui.add(DragValue::new(b).speed(speed)).labelled_by(l.id);
                     });
                     ui.end_row();
                 }
                 RangeMode::Auto => {}
             }
-            ui.label("Point size (× dx)");
-            ui.add(egui::Slider::new(&mut self.display.point_size, 0.2..=4.0));
+            let l = ui.label("Point size (× dx)");
+            ui.add(DragValue::new(&mut self.display.point_size).range(0.2..=4.0).speed(0.01)).labelled_by(l.id);
             ui.end_row();
             ui.label("Boundary particles");
             changed |= ui.checkbox(&mut self.display.walls, "show").changed();
@@ -340,8 +350,8 @@ impl TanahApp {
                     }
                 });
                 ui.end_row();
-                ui.label("plane at");
-                ui.add(egui::Slider::new(&mut c.fraction, 0.0..=1.0).text("of extent"));
+                let l = ui.label("Plane at (fraction of extent)");
+                ui.add(DragValue::new(&mut c.fraction).range(0.0..=1.0).speed(0.005)).labelled_by(l.id);
                 ui.end_row();
             }
         });
@@ -402,16 +412,17 @@ fn solid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec, kind: MaterialType, na
             spec.dilatancy_angle = Some(psi);
             changed = true;
         }
-        ui.label("Flow rule");
+        let l = ui.label("Flow rule");
         let mut rule = spec.flow_rule.unwrap_or_default();
         let before = rule;
-        egui::ComboBox::from_id_salt(("flow", name)).selected_text(format!("{rule:?}")).show_ui(
-            ui,
-            |ui| {
+        egui::ComboBox::from_id_salt(("flow", name))
+            .selected_text(format!("{rule:?}"))
+            .show_ui(ui, |ui| {
                 ui.selectable_value(&mut rule, FlowRule::Associated, "Associated");
                 ui.selectable_value(&mut rule, FlowRule::NonAssociated, "NonAssociated");
-            },
-        );
+            })
+            .response
+            .labelled_by(l.id);
         ui.end_row();
         if rule != before {
             spec.flow_rule = Some(rule);
