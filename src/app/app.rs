@@ -127,7 +127,7 @@ impl TanahApp {
             field: Field::Pressure,
             map: None,
             range: RangeMode::Auto,
-            point_size: 1.0,
+            point_size: 1.15,
             walls: true,
             clip: Clip::default(),
         };
@@ -397,16 +397,18 @@ impl TanahApp {
             })
             .flatten();
         if self.gpu {
+            let point_size = (self.display.point_size * dx * self.view.scale).max(1.5);
             let cb = ParticleCallback {
                 points: self.draw.clone(),
                 version: self.draw_version,
                 view: self.view.matrix(size),
                 range: self.range,
                 map: self.display.colormap(),
-                point_size: (self.display.point_size * dx * self.view.scale).max(1.5),
+                point_size,
                 size: [size.x, size.y],
                 clip,
                 shade: self.view.dim == 3,
+                round: self.view.dim == 3 || point_size > 8.0,
             };
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, cb));
         } else {
@@ -469,7 +471,8 @@ impl TanahApp {
                         RangeMode::Percentile(p) => format!("{p}-{}% percentiles", 100.0 - p),
                         RangeMode::Fixed(..) => "fixed".to_string(),
                     };
-                    ui.label(format!("{} … {}  ({mode})", fmt_value(lo), fmt_value(hi)));
+                    let span = hi - lo;
+                    ui.label(format!("{} … {}  ({mode})", fmt_value(lo, span), fmt_value(hi, span)));
                 }
             });
         });
@@ -578,7 +581,7 @@ impl eframe::App for TanahApp {
         egui::Panel::left("controls").resizable(true).default_size(330.0).show(ui, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| self.side_panels(ui));
         });
-        egui::Panel::right("plots").resizable(true).default_size(320.0).show(ui, |ui| self.plots(ui));
+        egui::Panel::right("plots").resizable(true).default_size(290.0).show(ui, |ui| self.plots(ui));
         egui::CentralPanel::default().show(ui, |ui| self.particle_view(ui));
         self.scripted(&ctx);
         self.solver.request_frame();
@@ -636,10 +639,18 @@ pub fn data_range(points: &[[f32; 4]], percent: f32, signed: bool) -> (f32, f32)
     }
 }
 
-/// A number for the legend: 4 significant digits, exponent form for large or small.
-pub fn fmt_value(v: f32) -> String {
+/// A legend number: about 4 significant digits, exponent form for large or small values,
+/// 0 for values below 1e-6 of the range's `span` (round-off around zero).
+pub fn fmt_value(v: f32, span: f32) -> String {
     let a = v.abs();
-    if a != 0.0 && !(1e-2..1e5).contains(&a) { format!("{v:.3e}") } else { format!("{v:.4}") }
+    if a <= 1e-6 * span.abs() {
+        return "0".into();
+    }
+    if !(1e-2..1e5).contains(&a) {
+        return format!("{v:.3e}");
+    }
+    let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+    format!("{v:.decimals$}")
 }
 
 #[cfg(test)]
@@ -660,6 +671,14 @@ mod tests {
         let (lo, hi) = data_range(&pts, 1.0, false);
         assert!(lo > 0.005 && lo < 0.015, "{lo}");
         assert!(hi > 0.98 && hi < 1.0, "{hi}");
+    }
+
+    #[test]
+    fn legend_numbers_have_four_significant_digits() {
+        assert_eq!(fmt_value(1866.8324, 1866.8), "1867");
+        assert_eq!(fmt_value(0.012345, 1.0), "0.01235");
+        assert_eq!(fmt_value(-1.48e-15, 1866.8), "0");
+        assert_eq!(fmt_value(2.5e6, 1e6), "2.500e6");
     }
 
     #[test]

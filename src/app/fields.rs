@@ -190,6 +190,8 @@ fn value<V: Vector>(sim: &Simulation<V>, field: Field, i: usize) -> f32 {
     let s = &p.stress[i];
     let stress = |c: usize| if fluid { if c < 3 { -p.pressure[i] } else { 0.0 } } else { s[c] };
     let v = match field {
+        // the mean stress of solids from the stress itself (the pressure array is filled in the step)
+        Field::Pressure if kind == Kind::Solid => -trace(s) / 3.0,
         Field::Pressure => p.pressure[i],
         Field::SigmaXx => stress(0),
         Field::SigmaYy => stress(1),

@@ -7,7 +7,7 @@ struct Uniforms {
     range: vec4<f32>,
     // clip plane: particles with dot(n, x) > w are not drawn
     clip: vec4<f32>,
-    // x: clip on, y: shade as spheres (3D)
+    // x: clip on, y: shade as spheres (3D), z: round sprites (else squares that tile in 2D)
     flags: vec4<f32>,
     lut: array<vec4<f32>, 256>,
 };
@@ -49,12 +49,12 @@ fn vs_main(@builtin(vertex_index) vi: u32, @location(0) p: vec3<f32>, @location(
 @fragment
 fn fs_main(in: VOut) -> @location(0) vec4<f32> {
     let r2 = dot(in.uv, in.uv);
-    if (r2 > 1.0) {
+    if (u.flags.z > 0.5 && r2 > 1.0) {
         discard;
     }
     var shade = 1.0;
     if (u.flags.y > 0.5) {
-        shade = 0.55 + 0.45 * sqrt(1.0 - r2);
+        shade = 0.55 + 0.45 * sqrt(max(1.0 - r2, 0.0));
     }
     return vec4<f32>(in.color.rgb * shade, 1.0);
 }

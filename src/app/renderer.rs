@@ -141,6 +141,8 @@ pub struct ParticleCallback {
     pub clip: Option<[f32; 4]>,
     /// Shade sprites as spheres.
     pub shade: bool,
+    /// Round sprites; squares otherwise (small 2D sprites, which then tile without moiré).
+    pub round: bool,
 }
 
 impl CallbackTrait for ParticleCallback {
@@ -179,7 +181,12 @@ impl CallbackTrait for ParticleCallback {
             view: self.view,
             range: [lo, 1.0 / span, self.point_size / self.size[0].max(1.0), self.point_size / self.size[1].max(1.0)],
             clip: self.clip.unwrap_or([0.0; 4]),
-            flags: [f32::from(self.clip.is_some() as u8), f32::from(self.shade as u8), 0.0, 0.0],
+            flags: [
+                f32::from(self.clip.is_some() as u8),
+                f32::from(self.shade as u8),
+                f32::from(self.round as u8),
+                0.0,
+            ],
             lut,
         };
         queue.write_buffer(&gpu.uniforms, 0, bytemuck::bytes_of(&u));
