@@ -4,7 +4,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tanah::case::{builtin, load};
+use tanah::case::{builtin, load, presets};
 use tanah::runner::{RunOptions, run_scene, with_threads};
 
 #[derive(Parser)]
@@ -37,6 +37,8 @@ enum Command {
     },
     /// List the built-in cases.
     Cases,
+    /// List the soil presets (use one with `preset = "NAME"` in a soil material).
+    Presets,
     /// Run validation cases against their references.
     Validate {
         /// Cases to validate [default: all].
@@ -164,10 +166,42 @@ fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usi
         summary.snapshots,
         out.display()
     );
+    if let Some(p) = &summary.plate {
+        println!(
+            "plate: settlement {:.4} m (largest {:.4} m, rebound {:.4} m), force {:.4e}, pressure {:.4e} Pa \
+             (peak {:.4e} Pa); {} rows in {}",
+            p.settlement,
+            p.max_settlement,
+            p.rebound,
+            p.force,
+            p.pressure,
+            p.peak_pressure,
+            p.rows,
+            out.join("plate.csv").display()
+        );
+    }
     if let Some(m) = &summary.message {
         eprintln!("error: {m}");
         eprintln!("the snapshots written before it are kept in {}", out.display());
         return Ok(false);
+    }
+    Ok(true)
+}
+
+/// One line per soil preset: name, region / soil type, E, ν, c, φ, ψ, density.
+fn list_presets() -> Result<bool> {
+    for p in presets::presets()? {
+        println!(
+            "{:<28} {:<42} E {:>5.1} MPa  nu {:.2}  c {:>4.1} kPa  phi {:>2.0} deg  psi {:.0} deg  density {:.0} kg/m3",
+            p.name,
+            format!("{} / {}", p.region, p.soil_type),
+            p.young_modulus / 1e6,
+            p.poisson_ratio,
+            p.cohesion / 1e3,
+            p.friction_angle,
+            p.dilatancy_angle,
+            p.density
+        );
     }
     Ok(true)
 }
@@ -180,10 +214,11 @@ fn main() -> ExitCode {
         Some(Command::Run { case, out, until, threads, set }) => run(&case, out, until, threads, &set),
         Some(Command::Cases) => {
             for b in builtin::all() {
-                println!("{:<14} {}", b.name, builtin::description(b));
+                println!("{:<20} {}", b.name, builtin::description(b));
             }
             Ok(true)
         }
+        Some(Command::Presets) => list_presets(),
         Some(Command::Validate { names, out, threads, set }) => {
             with_threads(threads, || tanah::validate::run_validation(&names, &out, &set)).and_then(|r| r)
         }

@@ -27,6 +27,11 @@ static ALL: &[Builtin] = cases![
     "column_collapse",
     "column_collapse_3d",
     "cohesive_block",
+    "footing_prandtl",
+    "footing_frictional",
+    "plate_load",
+    "impact",
+    "footing_3d",
 ];
 
 /// Every built-in case.

@@ -2,7 +2,8 @@
 //! that name the file, the key path, the line and what is allowed.
 
 use super::builtin;
-use super::scene::{MaterialSpec, MaterialType, Scene, Shape, VelocityProfile};
+use super::presets;
+use super::scene::{MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, Scene, Shape, VelocityProfile};
 use std::fmt;
 use std::path::Path;
 use toml_edit::{DocumentMut, Item, TableLike, Value};
@@ -85,17 +86,22 @@ pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseE
     for o in overrides {
         apply_override(&mut doc, o).map_err(|m| err(o.split('=').next().unwrap_or(""), None, m))?;
     }
+    let before = doc.to_string();
+    resolve_presets(&mut doc).map_err(|(path, message)| err(&path, line_of_path(&before, &path), message))?;
     let text = doc.to_string();
+    // Lines in messages are those of the case as written, without the lines of preset values.
+    let lines = line_map(&before, &text);
+    let original = |l: usize| lines.get(l - 1).copied().unwrap_or(l);
     let de = toml::Deserializer::new(&text);
     let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        let line = inner.span().map(|s| line_of(&text, s.start));
+        let line = inner.span().map(|s| original(line_of(&text, s.start)));
         let path = if path == "." { String::new() } else { path };
         err(&path, line, inner.message().to_string())
     })?;
     check(&scene).map_err(|(path, message)| {
-        let line = line_of_path(&text, &path);
+        let line = line_of_path(&before, &path);
         err(&path, line, message)
     })?;
     Ok(scene)
@@ -145,6 +151,55 @@ fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
     }
     table.insert(parts[k], Item::Value(value));
     Ok(())
+}
+
+/// Fills each soil or elastic material that names a `preset` with the preset's values of
+/// the keys it does not set itself; E and ν only if it sets neither K nor G, and ψ at most
+/// the material's own φ (ψ ≤ φ is required). A `preset` that
+/// is not a string, or a material without a valid `type`, is left for serde to report.
+fn resolve_presets(doc: &mut DocumentMut) -> Result<(), (String, String)> {
+    let Some(materials) = doc.get_mut("materials").and_then(Item::as_table_like_mut) else {
+        return Ok(());
+    };
+    for (name, item) in materials.iter_mut() {
+        let Some(m) = item.as_table_like_mut() else { continue };
+        let Some(preset) = m.get("preset").and_then(Item::as_str).map(str::to_string) else { continue };
+        let path = format!("materials.{}.preset", name.get());
+        let kind = match m.get("type").and_then(Item::as_str) {
+            Some("soil") => MaterialType::Soil,
+            Some("elastic") => MaterialType::Elastic,
+            Some("fluid") => return Err((path, "applies to soil and elastic materials only".into())),
+            _ => continue,
+        };
+        let p = presets::find(&preset).map_err(|e| (path, e.to_string()))?;
+        let sets_k_or_g = m.contains_key("bulk_modulus") || m.contains_key("shear_modulus");
+        let own_phi = m.get("friction_angle").and_then(|i| i.as_float().or(i.as_integer().map(|v| v as f64)));
+        for (key, v) in p.values(kind) {
+            let skip = m.contains_key(key) || (sets_k_or_g && (key == "young_modulus" || key == "poisson_ratio"));
+            let v = if key == "dilatancy_angle" { own_phi.map_or(v, |phi| v.min(phi.max(0.0))) } else { v };
+            if !skip {
+                m.insert(key, Item::Value(Value::from(v)));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// For each line of `after` (`before` with lines inserted or changed in place), its 1-based
+/// line in `before`; an inserted line maps to the line above it.
+fn line_map(before: &str, after: &str) -> Vec<usize> {
+    let old: Vec<&str> = before.lines().collect();
+    let new: Vec<&str> = after.lines().collect();
+    let mut j = 0;
+    (0..new.len())
+        .map(|i| {
+            // Same line, or a changed one once no insertion is left.
+            if old.get(j) == Some(&new[i]) || new.len() - i <= old.len().saturating_sub(j) {
+                j += 1;
+            }
+            j.clamp(1, old.len().max(1))
+        })
+        .collect()
 }
 
 /// 1-based line of a byte offset.
@@ -246,6 +301,7 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
         ("shear_modulus", m.shear_modulus.is_some()),
         ("artificial_stress", m.artificial_stress.is_some()),
         ("artificial_stress_n", m.artificial_stress_n.is_some()),
+        ("preset", m.preset.is_some()),
     ];
     let soil_keys = [
         ("cohesion", m.cohesion.is_some()),
@@ -260,6 +316,9 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
     };
     if let Some((key, _)) = foreign.iter().find(|(_, set)| *set) {
         return Err((format!("{p}.{key}"), format!("does not apply to type = \"{kind}\"")));
+    }
+    if let Some(name) = &m.preset {
+        presets::find(name).map_err(|e| (format!("{p}.preset"), e.to_string()))?;
     }
     positive(&format!("{p}.density"), m.density)?;
     non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
@@ -446,6 +505,84 @@ fn check(s: &Scene) -> Check {
             && !(1..=20).contains(&l)
         {
             return Err((format!("{p}.layers"), format!("is {l}; must be in 1..=20")));
+        }
+    }
+    if let Some(plate) = &s.plate {
+        check_plate(plate, s)?;
+    }
+    Ok(())
+}
+
+/// The `[plate]` section: shape, mode-specific keys and their ranges.
+fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
+    if matches!(pl.shape, Shape::Container { .. }) {
+        return Err(("plate.shape.type".into(), "a plate must be a \"box\"".into()));
+    }
+    check_shape("plate.shape", &pl.shape, s.dimension)?;
+    non_negative("plate.start", pl.start)?;
+    if let Some(dt) = pl.log_interval {
+        positive("plate.log_interval", dt)?;
+    }
+    if s.materials.values().any(|m| m.kind == MaterialType::Fluid) {
+        return Err((
+            "plate".into(),
+            "a plate in a scene with water is not supported yet (the water's pressure on it is not summed)".into(),
+        ));
+    }
+    let (mode, foreign) = match pl.mode {
+        PlateModeSpec::Velocity => {
+            ("velocity", [("mass", pl.mass.is_some()), ("initial_speed", pl.initial_speed.is_some())].to_vec())
+        }
+        PlateModeSpec::Impact => (
+            "impact",
+            [
+                ("speed", pl.speed.is_some()),
+                ("schedule", pl.schedule.is_some()),
+                ("max_settlement", pl.max_settlement.is_some()),
+            ]
+            .to_vec(),
+        ),
+    };
+    if let Some((key, _)) = foreign.iter().find(|(_, set)| *set) {
+        return Err((format!("plate.{key}"), format!("does not apply to mode = \"{mode}\"")));
+    }
+    match pl.mode {
+        PlateModeSpec::Velocity => {
+            match (&pl.speed, &pl.schedule) {
+                (Some(v), None) => non_negative("plate.speed", *v)?,
+                (None, Some(sch)) => {
+                    if sch.is_empty() {
+                        return Err(("plate.schedule".into(), "needs at least one [time, speed] pair".into()));
+                    }
+                    for (k, [t, v]) in sch.iter().enumerate() {
+                        non_negative(&format!("plate.schedule[{k}]"), *t)?;
+                        non_negative(&format!("plate.schedule[{k}]"), *v)?;
+                        if k > 0 && *t <= sch[k - 1][0] {
+                            return Err((format!("plate.schedule[{k}]"), "times must increase".into()));
+                        }
+                    }
+                }
+                (Some(_), Some(_)) => return Err(("plate.schedule".into(), "give speed or schedule, not both".into())),
+                (None, None) => {
+                    return Err((
+                        "plate.speed".into(),
+                        "is required for mode = \"velocity\" (m/s, >= 0; or a schedule)".into(),
+                    ));
+                }
+            }
+            if let Some(m) = pl.max_settlement {
+                positive("plate.max_settlement", m)?;
+            }
+        }
+        PlateModeSpec::Impact => {
+            let m = pl.mass.ok_or_else(|| {
+                ("plate.mass".to_string(), "is required for mode = \"impact\" (kg/m in 2D, kg in 3D, > 0)".into())
+            })?;
+            positive("plate.mass", m)?;
+            let v = pl.initial_speed.unwrap_or(0.0);
+            if !v.is_finite() {
+                return Err(("plate.initial_speed".into(), format!("is {v}; must be a finite speed in m/s")));
+            }
         }
     }
     Ok(())
