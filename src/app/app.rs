@@ -115,6 +115,8 @@ pub struct TanahApp {
     screenshot_requested: bool,
     pub(super) threads: usize,
     view_rect: Option<egui::Rect>,
+    /// The soil presets (empty if the embedded file were broken; the message says so).
+    pub(super) presets: Vec<crate::case::presets::Preset>,
 }
 
 impl TanahApp {
@@ -136,8 +138,12 @@ impl TanahApp {
             solver.send(Command::Run);
         }
         let (events_tx, events) = channel();
+        let (presets, preset_error) = match crate::case::presets::presets() {
+            Ok(p) => (p, None),
+            Err(e) => (Vec::new(), Some(e.to_string())),
+        };
         let threads = opts.threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-        TanahApp {
+        let mut app = TanahApp {
             status: solver.status(),
             solver,
             scene,
@@ -163,7 +169,12 @@ impl TanahApp {
             screenshot_requested: false,
             threads,
             view_rect: None,
+            presets,
+        };
+        if let Some(e) = preset_error {
+            app.say(e);
         }
+        app
     }
 
     /// The solver thread (tests read its status).

@@ -10,7 +10,8 @@ use super::solver_thread::{Command, RunState};
 use crate::case::builtin;
 use crate::case::load::check_material_spec;
 use crate::case::material_model;
-use crate::case::scene::{DampingEntry, MaterialSpec, MaterialType};
+use crate::case::presets::Preset;
+use crate::case::scene::{DampingEntry, MaterialSpec, MaterialType, PlateModeSpec};
 use crate::solver::integrate::Scheme;
 use crate::solver::kernel::KernelKind;
 use crate::solver::soil::FlowRule;
@@ -110,7 +111,10 @@ impl TanahApp {
     pub(super) fn side_panels(&mut self, ui: &mut egui::Ui) {
         egui::CollapsingHeader::new("Case").default_open(true).show(ui, |ui| self.case_panel(ui));
         egui::CollapsingHeader::new("Materials").default_open(true).show(ui, |ui| self.materials_panel(ui));
-        egui::CollapsingHeader::new("Damping").default_open(false).show(ui, |ui| self.damping_panel(ui));
+        if self.scene.plate.is_some() {
+            egui::CollapsingHeader::new("Plate").default_open(true).show(ui, |ui| self.plate_panel(ui));
+        }
+        egui::CollapsingHeader::new("Damping").default_open(self.scene.plate.is_some()).show(ui, |ui| self.damping_panel(ui));
         egui::CollapsingHeader::new("Solver").default_open(false).show(ui, |ui| self.solver_panel(ui));
         egui::CollapsingHeader::new("Display").default_open(true).show(ui, |ui| self.display_panel(ui));
         egui::CollapsingHeader::new("Messages").default_open(false).show(ui, |ui| {
@@ -172,6 +176,13 @@ impl TanahApp {
             let mut live = false;
             let mut reset_only = false;
             ui.label(RichText::new(title).strong());
+            if kind != MaterialType::Fluid
+                && let Some(p) = preset_menu(ui, name, spec, &self.presets)
+            {
+                apply_preset(spec, &p);
+                live = true;
+                reset_only = true;
+            }
             egui::Grid::new(("material", name)).num_columns(2).show(ui, |ui| {
                 reset_only |= number(ui, "Density ρ (kg/m³)", &mut spec.density, 10.0, 1.0..=30_000.0);
                 match kind {
@@ -201,6 +212,78 @@ impl TanahApp {
             ui.add_space(6.0);
         }
         ui.label(RichText::new("Changes apply to the running simulation at the next step; density at Reset.").small());
+    }
+
+    fn plate_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(pl) = &mut self.scene.plate else { return };
+        let mut pending = false;
+        let mut live_speed = None;
+        ui.horizontal(|ui| {
+            let l = ui.label("Mode");
+            let before = pl.mode;
+            ui.radio_value(&mut pl.mode, PlateModeSpec::Velocity, "velocity").labelled_by(l.id);
+            ui.radio_value(&mut pl.mode, PlateModeSpec::Impact, "impact").labelled_by(l.id);
+            if pl.mode != before {
+                pending = true;
+                match pl.mode {
+                    PlateModeSpec::Velocity => {
+                        pl.speed = Some(0.1);
+                        (pl.mass, pl.initial_speed) = (None, None);
+                    }
+                    PlateModeSpec::Impact => {
+                        (pl.mass, pl.initial_speed) = (Some(1000.0), Some(1.0));
+                        (pl.speed, pl.schedule, pl.max_settlement) = (None, None, None);
+                    }
+                }
+            }
+        });
+        egui::Grid::new("plate").num_columns(2).show(ui, |ui| {
+            match pl.mode {
+                PlateModeSpec::Velocity => {
+                    let mut v = pl.speed.unwrap_or(0.0);
+                    if number(ui, "Speed (m/s, live)", &mut v, 0.001, 0.0..=100.0) {
+                        pl.speed = Some(v);
+                        pl.schedule = None;
+                        live_speed = Some(v);
+                    }
+                    let mut m = pl.max_settlement.unwrap_or(0.0);
+                    if number(ui, "Max settlement (m, 0 = none)", &mut m, 0.001, 0.0..=1e3) {
+                        pl.max_settlement = (m > 0.0).then_some(m);
+                        pending = true;
+                    }
+                }
+                PlateModeSpec::Impact => {
+                    let mut m = pl.mass.unwrap_or(0.0);
+                    pending |= number(ui, "Mass (kg/m in 2D, kg in 3D)", &mut m, 1.0, 1e-6..=1e9);
+                    pl.mass = Some(m);
+                    let mut v = pl.initial_speed.unwrap_or(0.0);
+                    pending |= number(ui, "Initial speed (m/s)", &mut v, 0.01, -1e3..=1e3);
+                    pl.initial_speed = Some(v);
+                }
+            }
+            pending |= number(ui, "Start time (s)", &mut pl.start, 0.01, 0.0..=1e6);
+        });
+        if pl.schedule.is_some() {
+            ui.label(RichText::new("The case gives a speed schedule; a new speed replaces it.").small());
+        }
+        if let Some(v) = live_speed {
+            self.solver.send(Command::Change(Change::PlateSpeed(v)));
+        }
+        if pending {
+            self.reset_pending = true;
+        }
+        if let Some(s) = self.solver.with_history(|h| h.plate.last().copied()) {
+            let unit = if self.scene.dimension == 2 { "N/m" } else { "N" };
+            ui.label(format!(
+                "settlement {:.4} m, force {:.4e} {unit}, pressure {:.4e} Pa, speed {:.3} m/s",
+                s.settlement, s.force, s.pressure, s.speed
+            ));
+        }
+        if ui.button("Export plate.csv").clicked() {
+            let path = dialogs::numbered(&self.out_dir(), "plate", "csv");
+            self.solver.send(Command::ExportPlate(path));
+        }
+        ui.label(RichText::new("Mode, start, max settlement and mass apply at Reset.").small());
     }
 
     fn damping_panel(&mut self, ui: &mut egui::Ui) {
@@ -430,4 +513,64 @@ fn solid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec, kind: MaterialType, na
         }
     }
     changed
+}
+
+/// The preset drop-down of a soil or elastic material; returns the preset picked this frame.
+fn preset_menu(ui: &mut egui::Ui, name: &str, spec: &MaterialSpec, all: &[Preset]) -> Option<Preset> {
+    if all.is_empty() {
+        return None;
+    }
+    let mut picked = None;
+    ui.horizontal(|ui| {
+        let l = ui.label("Preset");
+        let current = spec.preset.clone().unwrap_or_else(|| "(case values)".into());
+        egui::ComboBox::from_id_salt(("preset", name))
+            .selected_text(current)
+            .width(200.0)
+            .show_ui(ui, |ui| {
+                for p in all {
+                    let hover = format!(
+                        "{}, {}: E = {:.1} MPa, ν = {}, ρ = {:.0} kg/m³, c = {:.1} kPa, φ = {}°, ψ = {}° ({})",
+                        p.region,
+                        p.soil_type,
+                        p.young_modulus / 1e6,
+                        p.poisson_ratio,
+                        p.density,
+                        p.cohesion / 1e3,
+                        p.friction_angle,
+                        p.dilatancy_angle,
+                        p.typical_source
+                    );
+                    let selected = spec.preset.as_deref() == Some(p.name.as_str());
+                    if ui.selectable_label(selected, &p.name).on_hover_text(hover).clicked() {
+                        picked = Some(p.clone());
+                    }
+                }
+            })
+            .response
+            .labelled_by(l.id);
+    });
+    picked
+}
+
+/// Sets a material's values from a preset (E and ν replace K and G).
+fn apply_preset(spec: &mut MaterialSpec, p: &Preset) {
+    spec.preset = Some(p.name.clone());
+    spec.bulk_modulus = None;
+    spec.shear_modulus = None;
+    for (key, v) in p.values(spec.kind) {
+        let slot = match key {
+            "density" => {
+                spec.density = v;
+                continue;
+            }
+            "young_modulus" => &mut spec.young_modulus,
+            "poisson_ratio" => &mut spec.poisson_ratio,
+            "cohesion" => &mut spec.cohesion,
+            "friction_angle" => &mut spec.friction_angle,
+            "dilatancy_angle" => &mut spec.dilatancy_angle,
+            _ => continue,
+        };
+        *slot = Some(v);
+    }
 }

@@ -11,6 +11,9 @@ use super::fields::{Field, SceneKinds, fill_points};
 use crate::case::{AnySimulation, Scene, build};
 use crate::output::{snapshot, write_vtu};
 use crate::runner::SeriesWriter;
+use crate::output::plate_log::HEADER as PLATE_CSV_HEADER;
+use crate::output::write_atomic;
+use crate::solver::plate::PlateState;
 use crate::solver::{Change, Material, Simulation, Vector};
 use crate::with_sim;
 use std::path::PathBuf;
@@ -35,6 +38,8 @@ pub enum Command {
     Change(Change),
     /// Write the current state as one `.vtu` file.
     SaveSnapshot(PathBuf),
+    /// Write the plate's load-settlement history as plate.csv.
+    ExportPlate(PathBuf),
     /// Start writing a `.vtu` + `.pvd` series at the case's interval into this folder, or stop.
     Record(Option<PathBuf>),
     /// Step on a pool of this many threads.
@@ -129,6 +134,8 @@ pub struct Status {
     pub threads: usize,
     /// Recording a series into this folder.
     pub recording: Option<PathBuf>,
+    /// The scene has a plate.
+    pub plate: bool,
     /// Latest message for the user (saved files, refused changes, errors).
     pub message: Option<String>,
     /// Counts messages so the UI can tell a new one from an old one.
@@ -140,6 +147,8 @@ pub struct Status {
 pub struct History {
     /// (t, kinetic energy of the free particles).
     pub kinetic_energy: Vec<[f64; 2]>,
+    /// The plate's state after every step (thinned to every second one when long).
+    pub plate: Vec<PlateState>,
     /// Changes with every rebuilt simulation.
     pub generation: u64,
 }
@@ -147,7 +156,7 @@ pub struct History {
 /// Most samples kept per series; beyond it every second one is dropped.
 const HISTORY_MAX: usize = 20_000;
 
-fn push_sample(v: &mut Vec<[f64; 2]>, s: [f64; 2]) {
+fn push_sample<T>(v: &mut Vec<T>, s: T) {
     if v.len() >= HISTORY_MAX {
         let mut k = 0;
         v.retain(|_| {
@@ -196,6 +205,7 @@ impl SolverHandle {
                 generation: 0,
                 threads: 0,
                 recording: None,
+                plate: false,
                 message: None,
                 message_id: 0,
             }),
@@ -283,6 +293,7 @@ struct Worker {
     last_sample: Instant,
     message: Option<String>,
     message_id: u64,
+    plate_done: bool,
 }
 
 impl Worker {
@@ -303,6 +314,7 @@ impl Worker {
             last_sample: Instant::now(),
             message: None,
             message_id: 0,
+            plate_done: false,
         }
     }
 
@@ -405,6 +417,13 @@ impl Worker {
                     Err(e) => self.say(format!("snapshot not saved: {e}")),
                 }
             }
+            Command::ExportPlate(path) => {
+                let rows = lock(&self.shared.history).plate.clone();
+                match write_plate_csv(&path, &rows) {
+                    Ok(()) => self.say(format!("wrote {} plate rows to {}", rows.len(), path.display())),
+                    Err(e) => self.say(format!("plate.csv not written: {e}")),
+                }
+            }
             Command::Record(Some(dir)) => self.start_series(dir),
             Command::Record(None) => {
                 if let Some((dir, s)) = self.series.take() {
@@ -454,6 +473,9 @@ impl Worker {
         *lock(&self.shared.history) = History { generation: self.generation, ..Default::default() };
         match built {
             Ok(sim) => {
+                if let Some(state) = with_sim!(&sim, s => s.plate_state()) {
+                    lock(&self.shared.history).plate.push(state);
+                }
                 self.sim = Some(sim);
                 lock(&self.shared.status).state = RunState::Paused;
                 self.sample(true);
@@ -464,6 +486,7 @@ impl Worker {
             }
         }
         self.scene = Some(scene);
+        self.plate_done = false;
         self.published = None;
         self.steps_per_second = 0.0;
         self.update_status();
@@ -473,27 +496,34 @@ impl Worker {
     fn step_once(&mut self) {
         let Some(sim) = &mut self.sim else { return };
         let r = with_sim!(sim, s => s.step());
-        match r {
-            Ok(()) => {
-                if let Some((_, series)) = &mut self.series {
-                    let w = with_sim!(sim, s => series.observe(s, false));
-                    if let Err(e) = w {
-                        self.series = None;
-                        self.say(format!("recording stopped: {e:#}"));
-                    }
-                }
-                let end = self.scene.as_ref().map_or(f64::INFINITY, |s| s.solver.end_time);
-                let (t, dt) = with_sim!(&self.sim.as_ref().unwrap(), s => (s.time, s.dt));
-                if self.running && t >= end && t - dt < end {
-                    self.running = false;
-                    self.say(format!("reached the case's end time {end} s: Run continues past it"));
-                }
-            }
-            Err(d) => {
-                self.running = false;
-                lock(&self.shared.status).state = RunState::Diverged(d.to_string());
-                self.say(format!("stopped: {d}"));
-            }
+        if let Err(d) = r {
+            self.running = false;
+            lock(&self.shared.status).state = RunState::Diverged(d.to_string());
+            self.say(format!("stopped: {d}"));
+            self.update_status_with(false);
+            return;
+        }
+        let written = match &mut self.series {
+            Some((_, series)) => with_sim!(&*sim, s => series.observe(s, false)),
+            None => Ok(()),
+        };
+        let (t, dt, plate, finished) = with_sim!(&*sim, s => (s.time, s.dt, s.plate_state(), s.finished()));
+        if let Err(e) = written {
+            self.series = None;
+            self.say(format!("recording stopped: {e:#}"));
+        }
+        if let Some(state) = plate {
+            push_sample(&mut lock(&self.shared.history).plate, state);
+        }
+        let end = self.scene.as_ref().map_or(f64::INFINITY, |s| s.solver.end_time);
+        if self.running && t >= end && t - dt < end {
+            self.running = false;
+            self.say(format!("reached the case's end time {end} s: Run continues past it"));
+        }
+        if self.running && finished && !self.plate_done {
+            self.plate_done = true;
+            self.running = false;
+            self.say("the plate reached its maximum settlement: Run goes on with it at rest".into());
         }
         let now = Instant::now();
         let el = now.duration_since(self.rate.0).as_secs_f64();
@@ -535,6 +565,7 @@ impl Worker {
         } else {
             st.particles = 0;
             st.free_particles = 0;
+            st.plate = false;
             st.materials.clear();
         }
         st.steps_per_second = if self.running { self.steps_per_second } else { 0.0 };
@@ -590,6 +621,7 @@ fn fill_status<V: Vector>(st: &mut Status, s: &Simulation<V>, full: bool) {
     if full {
         st.particles = s.particles.len();
         st.free_particles = s.free_particles();
+        st.plate = s.plate.is_some();
         st.kinds = SceneKinds::of(s);
         st.materials = s.materials.clone();
     }
@@ -602,4 +634,19 @@ fn save_snapshot<V: Vector>(s: &Simulation<V>, path: &std::path::Path) -> Result
     let snap = snapshot(s);
     write_vtu(path, &snap).map_err(|e| e.to_string())?;
     Ok(snap.positions.len())
+}
+
+/// plate.csv of the history samples, in the format of the headless runs' log.
+fn write_plate_csv(path: &std::path::Path, rows: &[PlateState]) -> Result<(), String> {
+    if rows.is_empty() {
+        return Err("this scene has no plate".into());
+    }
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    }
+    let mut text = format!("{PLATE_CSV_HEADER}\n");
+    for s in rows {
+        text += &format!("{:.6e},{:.9e},{:.9e},{:.9e}\n", s.time, s.settlement, s.force, s.pressure);
+    }
+    write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
 }
