@@ -183,3 +183,30 @@ fn save_snapshot_writes_a_readable_vtu_into_the_output_folder() {
     let msg = h.state().messages().iter().find(|m| m.contains("output folder")).cloned();
     assert!(msg.is_some_and(|m| m.contains(&tmp.path().display().to_string())), "says where it saved");
 }
+
+#[test]
+fn plate_speed_and_a_soil_preset_set_in_the_panels_reach_the_simulation() {
+    let tmp = tempfile::tempdir().unwrap();
+    // loading from t = 0 so that the plate's speed shows at once; coarse to stay quick
+    let mut h = harness("plate_load", tmp.path(), &["plate.start=0.0", "solver.dx=0.125"]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    assert!(h.state().solver().status().plate, "plate_load has a plate");
+    let speed = |a: &TanahApp| a.solver().with_history(|hist| hist.plate.last().map(|s| s.speed));
+    h.get_by_label("Run").click();
+    until(&mut h, "the plate moves at the case's speed", |a| speed(a).is_some_and(|v| (v - 0.25).abs() < 1e-9));
+    h.get_by_label("Speed (m/s, live)").set_value_accesskit(0.5);
+    until(&mut h, "the new speed", |a| speed(a).is_some_and(|v| (v - 0.5).abs() < 1e-9));
+
+    let preset = tanah::case::presets::presets().unwrap().remove(0);
+    h.get_all_by_role_and_label(egui::accesskit::Role::ComboBox, "Preset").next().expect("a preset menu").click();
+    h.run_steps(2);
+    h.get_by_label(&preset.name).click();
+    // materials are in name order: `lower` is material 0
+    until(&mut h, "the preset's modulus in the simulation", |a| {
+        a.solver().status().materials[0].solid().is_some_and(|s| (s.e - preset.young_modulus).abs() < 1e-6 * s.e)
+    });
+    let spec = &h.state().scene().materials["lower"];
+    assert_eq!(spec.preset.as_deref(), Some(preset.name.as_str()));
+    assert_eq!(spec.cohesion, Some(preset.cohesion));
+    assert_eq!(spec.density, preset.density, "density taken too (applies at Reset)");
+}

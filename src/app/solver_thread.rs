@@ -435,6 +435,8 @@ impl Worker {
             Command::Quit => {}
         }
         self.update_status();
+        // the UI shows the new state (e.g. starts its display-rate polling after Run)
+        (self.wake)();
     }
 
     fn diverged(&self) -> bool {
@@ -605,7 +607,11 @@ impl Worker {
             *lock(&self.shared.spare) = Some(old);
         }
         self.published = Some(key);
-        (self.wake)();
+        // While running the UI polls at display rate; waking it for every frame would let it
+        // redraw as fast as the solver steps.
+        if !self.running {
+            (self.wake)();
+        }
     }
 }
 
