@@ -210,3 +210,75 @@ fn plate_speed_and_a_soil_preset_set_in_the_panels_reach_the_simulation() {
     assert_eq!(spec.cohesion, Some(preset.cohesion));
     assert_eq!(spec.density, preset.density, "density taken too (applies at Reset)");
 }
+
+/// The app's own frame cost with 132k particles, the GPU rasteriser left out (the harness
+/// does not render): ui() time per frame and solver steps per second with the app open,
+/// against the same scene stepped headless, alternating to even out machine drift. Two ways
+/// of driving the UI: at a steady 60 Hz (the worst case, e.g. while the view is dragged),
+/// and as eframe does (a frame when the solver publishes one or the app's repaint timer
+/// fires, at most 60 Hz). A measurement, not a check:
+/// `cargo test --release --test app measure -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn measure_frame_cost_with_132k_particles() {
+    let tmp = tempfile::tempdir().unwrap();
+    let set = ["solver.dx=0.0004"];
+    let scene = load("column_collapse", &set.map(String::from)).unwrap();
+    let secs = 15.0;
+    let frame = Duration::from_secs_f64(1.0 / 60.0);
+    let mut headless = Vec::new();
+    let mut open = [Vec::new(), Vec::new()];
+    for round in 0..4 {
+        let steady = round % 2 == 0;
+        let mut sim = tanah::case::build(&scene).unwrap();
+        let (rate, n) = tanah::with_sim!(&mut sim, s => {
+            let t0 = Instant::now();
+            let mut k = 0;
+            while t0.elapsed().as_secs_f64() < secs {
+                s.step().unwrap();
+                k += 1;
+            }
+            (k as f64 / t0.elapsed().as_secs_f64(), s.particles.len())
+        });
+        headless.push(rate);
+        drop(sim);
+
+        let mut h = harness("column_collapse", tmp.path(), &set);
+        until(&mut h, "built", |a| a.solver().status().state == RunState::Paused);
+        h.state().solver().send(tanah::app::solver_thread::Command::Run);
+        until(&mut h, "running", |a| a.solver().status().step > 2);
+        let (t0, s0) = (Instant::now(), h.state().solver().status().step);
+        let mut frames = Vec::new();
+        let mut last = Instant::now();
+        while t0.elapsed().as_secs_f64() < secs {
+            let delay = h.output().viewport_output.get(&egui::ViewportId::ROOT).map_or(frame, |o| o.repaint_delay);
+            let due = steady || h.state().solver().has_frame() || last.elapsed() >= delay;
+            if last.elapsed() >= frame && due {
+                last = Instant::now();
+                h.step();
+                frames.push(last.elapsed().as_secs_f64());
+            } else {
+                std::thread::sleep(Duration::from_millis(1));
+            }
+        }
+        let steps = h.state().solver().status().step - s0;
+        let with_app = steps as f64 / t0.elapsed().as_secs_f64();
+        open[round % 2].push(with_app);
+        frames.sort_by(f64::total_cmp);
+        let mean = frames.iter().sum::<f64>() / frames.len() as f64 * 1e3;
+        println!(
+            "{n} particles, UI {}: headless {rate:.2} steps/s, app open {with_app:.2} steps/s ({:+.1} %); \
+             {} UI frames in {secs} s, {mean:.2} ms mean, {:.2} ms p95",
+            if steady { "at a steady 60 Hz" } else { "driven as eframe does" },
+            100.0 * (with_app / rate - 1.0),
+            frames.len(),
+            frames[frames.len() * 95 / 100] * 1e3
+        );
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let hm = mean(&headless);
+    for (k, what) in ["steady 60 Hz", "as eframe drives it"].iter().enumerate() {
+        println!("mean, UI {what}: app open {:+.1} % against headless", 100.0 * (mean(&open[k]) / hm - 1.0));
+    }
+    assert!(hm > 0.0 && open.iter().all(|v| mean(v) > 0.0));
+}

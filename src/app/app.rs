@@ -115,6 +115,7 @@ pub struct TanahApp {
     screenshot_requested: bool,
     pub(super) threads: usize,
     view_rect: Option<egui::Rect>,
+    last_request: Instant,
     /// The soil presets (empty if the embedded file were broken; the message says so).
     pub(super) presets: Vec<crate::case::presets::Preset>,
 }
@@ -169,6 +170,7 @@ impl TanahApp {
             screenshot_requested: false,
             threads,
             view_rect: None,
+            last_request: Instant::now() - FRAME_INTERVAL,
             presets,
         };
         if let Some(e) = preset_error {
@@ -595,10 +597,19 @@ impl eframe::App for TanahApp {
         egui::Panel::right("plots").resizable(true).default_size(290.0).show(ui, |ui| self.plots(ui));
         egui::CentralPanel::default().show(ui, |ui| self.particle_view(ui));
         self.scripted(&ctx);
-        self.solver.request_frame();
+        // Ask for a new frame at most every 1/60 s: the solver wakes the UI when it has one, so
+        // the view redraws at display rate or at the solver's step rate, whichever is lower
+        // (a big scene at 4 steps/s costs 4 UI frames per second, not 60).
+        let since = self.last_request.elapsed();
+        if since >= FRAME_INTERVAL {
+            self.solver.request_frame();
+            self.last_request = Instant::now();
+        } else {
+            ctx.request_repaint_after(FRAME_INTERVAL - since);
+        }
         if self.running() || self.opts.screenshot.is_some() || self.opts.exit_after.is_some() {
-            // display rate, capped at 60 Hz so that a display without vsync does not spin
-            ctx.request_repaint_after(Duration::from_millis(16));
+            // the status bar and plots move on even while a long step runs
+            ctx.request_repaint_after(Duration::from_millis(250));
         }
         self.timing.frames += 1;
         Timing::push(&mut self.timing.ui, t0.elapsed().as_secs_f64());
@@ -610,6 +621,9 @@ impl eframe::App for TanahApp {
         }
     }
 }
+
+/// Shortest time between two frames asked of the solver (60 Hz).
+const FRAME_INTERVAL: Duration = Duration::from_micros(16_667);
 
 /// Value range of the points (NO_VALUE skipped), clipping `percent` at each end;
 /// symmetric about zero when `signed`.

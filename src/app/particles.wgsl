@@ -1,4 +1,4 @@
-// Instanced round sprites: one instance per particle, six vertices (two triangles) each.
+// Instanced sprites: one instance per particle, a four-vertex triangle strip each.
 // The colour comes from a 256-entry table indexed by the particle's value.
 
 struct Uniforms {
@@ -22,11 +22,8 @@ struct VOut {
 
 @vertex
 fn vs_main(@builtin(vertex_index) vi: u32, @location(0) p: vec3<f32>, @location(1) value: f32) -> VOut {
-    var corners = array<vec2<f32>, 6>(
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
-        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
-    );
-    let c = corners[vi];
+    // strip order (-1,-1), (1,-1), (-1,1), (1,1)
+    let c = vec2<f32>(f32(vi & 1u), f32(vi >> 1u)) * 2.0 - 1.0;
     var out: VOut;
     out.uv = c;
     if (u.flags.x > 0.5 && dot(u.clip.xyz, p) > u.clip.w) {

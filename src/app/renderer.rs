@@ -70,7 +70,7 @@ pub fn init(render_state: Option<&egui_wgpu::RenderState>) -> bool {
                 attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32],
             })],
         },
-        primitive: wgpu::PrimitiveState::default(),
+        primitive: wgpu::PrimitiveState { topology: wgpu::PrimitiveTopology::TriangleStrip, ..Default::default() },
         depth_stencil: None,
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
@@ -201,7 +201,7 @@ impl CallbackTrait for ParticleCallback {
         pass.set_pipeline(&gpu.pipeline);
         pass.set_bind_group(0, &gpu.bind_group, &[]);
         pass.set_vertex_buffer(0, gpu.instances.slice(..gpu.count as u64 * 16));
-        pass.draw(0..6, 0..gpu.count);
+        pass.draw(0..4, 0..gpu.count);
     }
 }
 

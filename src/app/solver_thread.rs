@@ -257,6 +257,11 @@ impl SolverHandle {
         lock(&self.shared.mailbox).take()
     }
 
+    /// True when a published frame waits to be taken.
+    pub fn has_frame(&self) -> bool {
+        lock(&self.shared.mailbox).is_some()
+    }
+
     /// Hands a frame's buffers back for reuse.
     pub fn recycle(&self, frame: Frame) {
         *lock(&self.shared.spare) = Some(frame);
@@ -607,11 +612,8 @@ impl Worker {
             *lock(&self.shared.spare) = Some(old);
         }
         self.published = Some(key);
-        // While running the UI polls at display rate; waking it for every frame would let it
-        // redraw as fast as the solver steps.
-        if !self.running {
-            (self.wake)();
-        }
+        // The UI asks for frames at most at display rate, so this wakes it at most that often.
+        (self.wake)();
     }
 }
 
