@@ -93,6 +93,10 @@ struct AppArgs {
     /// of both and the UI's frame cost.
     #[arg(long, value_name = "SECONDS")]
     measure: Option<f64>,
+    /// Field to colour by at the start: pressure, sxx, syy, szz, sxy, sqrt_j2, yield_ratio,
+    /// plastic_strain, displacement, ux, uy, uz, speed, density, material, pore_pressure.
+    #[arg(long, default_value = "pressure")]
+    field: String,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1400x850", value_parser = parse_size)]
     size: [f32; 2],
@@ -119,6 +123,7 @@ fn app(a: AppArgs) -> Result<bool> {
             anyhow::bail!("{name} {v}: must be a number of seconds >= 0");
         }
     }
+    let field = tanah::app::fields::Field::from_key(&a.field).map_err(anyhow::Error::msg)?;
     let defaults = tanah::app::AppOptions::default();
     tanah::app::run(tanah::app::AppOptions {
         case: a.case.unwrap_or(defaults.case),
@@ -132,6 +137,7 @@ fn app(a: AppArgs) -> Result<bool> {
         measure: a.measure,
         dialogs: true,
         size: a.size,
+        field,
     })?;
     Ok(true)
 }
@@ -209,7 +215,12 @@ fn list_presets() -> Result<bool> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        None => app(AppArgs { size: [1400.0, 850.0], screenshot_delay: 2.0, ..AppArgs::default() }),
+        None => app(AppArgs {
+            size: [1400.0, 850.0],
+            screenshot_delay: 2.0,
+            field: "pressure".into(),
+            ..AppArgs::default()
+        }),
         Some(Command::App(a)) => app(a),
         Some(Command::Run { case, out, until, threads, set }) => run(&case, out, until, threads, &set),
         Some(Command::Cases) => {

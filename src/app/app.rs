@@ -127,7 +127,7 @@ impl TanahApp {
         let ctx = cc.egui_ctx.clone();
         let solver = SolverHandle::start(scene.clone(), opts.threads, move || ctx.request_repaint());
         let display = Display {
-            field: Field::Pressure,
+            field: opts.field,
             map: None,
             range: RangeMode::Auto,
             point_size: 1.15,

@@ -105,6 +105,35 @@ impl Field {
         Field::PorePressure,
     ];
 
+    /// Short name for the command line (`--field`).
+    pub fn key(self) -> &'static str {
+        match self {
+            Field::Pressure => "pressure",
+            Field::SigmaXx => "sxx",
+            Field::SigmaYy => "syy",
+            Field::SigmaZz => "szz",
+            Field::SigmaXy => "sxy",
+            Field::SqrtJ2 => "sqrt_j2",
+            Field::YieldRatio => "yield_ratio",
+            Field::PlasticStrain => "plastic_strain",
+            Field::Displacement => "displacement",
+            Field::DisplacementX => "ux",
+            Field::DisplacementY => "uy",
+            Field::DisplacementZ => "uz",
+            Field::Speed => "speed",
+            Field::Density => "density",
+            Field::Material => "material",
+            Field::PorePressure => "pore_pressure",
+        }
+    }
+
+    /// The field of a `--field` key; the error lists the keys.
+    pub fn from_key(key: &str) -> Result<Field, String> {
+        Field::ALL.into_iter().find(|f| f.key() == key).ok_or_else(|| {
+            format!("--field {key}: unknown field; fields: {}", Field::ALL.map(|f| f.key()).join(", "))
+        })
+    }
+
     /// Name shown in the menu and the legend.
     pub fn name(self) -> &'static str {
         match self {

@@ -57,6 +57,8 @@ pub struct AppOptions {
     pub dialogs: bool,
     /// Window size in points.
     pub size: [f32; 2],
+    /// Field to colour by at the start.
+    pub field: fields::Field,
 }
 
 impl Default for AppOptions {
@@ -73,6 +75,7 @@ impl Default for AppOptions {
             measure: None,
             dialogs: true,
             size: [1400.0, 850.0],
+            field: fields::Field::Pressure,
         }
     }
 }
