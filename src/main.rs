@@ -116,7 +116,9 @@ fn app(a: AppArgs) -> Result<bool> {
     if a.threads == Some(0) {
         anyhow::bail!("--threads 0: must be at least 1");
     }
-    for (name, v) in [("--exit-after", a.exit_after), ("--measure", a.measure), ("--screenshot-delay", Some(a.screenshot_delay))] {
+    for (name, v) in
+        [("--exit-after", a.exit_after), ("--measure", a.measure), ("--screenshot-delay", Some(a.screenshot_delay))]
+    {
         if let Some(v) = v
             && !(v.is_finite() && v >= 0.0)
         {

@@ -353,8 +353,12 @@ impl TanahApp {
             return;
         }
         let r = self.view.rotation();
-        let mut keyed: Vec<(f32, u32)> =
-            f.points.iter().enumerate().map(|(i, p)| (self.view.to_view(&r, [p[0], p[1], p[2]])[2], i as u32)).collect();
+        let mut keyed: Vec<(f32, u32)> = f
+            .points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (self.view.to_view(&r, [p[0], p[1], p[2]])[2], i as u32))
+            .collect();
         keyed.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         self.draw = Arc::new(keyed.iter().map(|&(_, i)| f.points[i as usize]).collect());
     }

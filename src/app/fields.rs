@@ -129,9 +129,10 @@ impl Field {
 
     /// The field of a `--field` key; the error lists the keys.
     pub fn from_key(key: &str) -> Result<Field, String> {
-        Field::ALL.into_iter().find(|f| f.key() == key).ok_or_else(|| {
-            format!("--field {key}: unknown field; fields: {}", Field::ALL.map(|f| f.key()).join(", "))
-        })
+        Field::ALL
+            .into_iter()
+            .find(|f| f.key() == key)
+            .ok_or_else(|| format!("--field {key}: unknown field; fields: {}", Field::ALL.map(|f| f.key()).join(", ")))
     }
 
     /// Name shown in the menu and the legend.

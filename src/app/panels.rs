@@ -114,7 +114,9 @@ impl TanahApp {
         if self.scene.plate.is_some() {
             egui::CollapsingHeader::new("Plate").default_open(true).show(ui, |ui| self.plate_panel(ui));
         }
-        egui::CollapsingHeader::new("Damping").default_open(self.scene.plate.is_some()).show(ui, |ui| self.damping_panel(ui));
+        egui::CollapsingHeader::new("Damping")
+            .default_open(self.scene.plate.is_some())
+            .show(ui, |ui| self.damping_panel(ui));
         egui::CollapsingHeader::new("Solver").default_open(false).show(ui, |ui| self.solver_panel(ui));
         egui::CollapsingHeader::new("Display").default_open(true).show(ui, |ui| self.display_panel(ui));
         egui::CollapsingHeader::new("Messages").default_open(false).show(ui, |ui| {
@@ -314,22 +316,26 @@ impl TanahApp {
         let mut pending = false;
         egui::Grid::new("solver").num_columns(2).show(ui, |ui| {
             let l = ui.label("Kernel");
-            egui::ComboBox::from_id_salt("kernel").selected_text(format!("{:?}", sv.kernel)).show_ui(ui, |ui| {
-                for k in KernelKind::ALL {
-                    pending |= ui.selectable_value(&mut sv.kernel, k, format!("{k:?}")).changed();
-                }
-            })
-            .response
-            .labelled_by(l.id);
+            egui::ComboBox::from_id_salt("kernel")
+                .selected_text(format!("{:?}", sv.kernel))
+                .show_ui(ui, |ui| {
+                    for k in KernelKind::ALL {
+                        pending |= ui.selectable_value(&mut sv.kernel, k, format!("{k:?}")).changed();
+                    }
+                })
+                .response
+                .labelled_by(l.id);
             ui.end_row();
             let l = ui.label("Scheme");
-            egui::ComboBox::from_id_salt("scheme").selected_text(format!("{:?}", sv.scheme)).show_ui(ui, |ui| {
-                for s in [Scheme::Verlet, Scheme::Leapfrog] {
-                    pending |= ui.selectable_value(&mut sv.scheme, s, format!("{s:?}")).changed();
-                }
-            })
-            .response
-            .labelled_by(l.id);
+            egui::ComboBox::from_id_salt("scheme")
+                .selected_text(format!("{:?}", sv.scheme))
+                .show_ui(ui, |ui| {
+                    for s in [Scheme::Verlet, Scheme::Leapfrog] {
+                        pending |= ui.selectable_value(&mut sv.scheme, s, format!("{s:?}")).changed();
+                    }
+                })
+                .response
+                .labelled_by(l.id);
             ui.end_row();
             let speed = sv.dx * 0.01;
             pending |= number(ui, "Resolution dx (m)", &mut sv.dx, speed, 1e-5..=10.0);
@@ -364,24 +370,28 @@ impl TanahApp {
         let mut changed = false;
         egui::Grid::new("display").num_columns(2).show(ui, |ui| {
             let l = ui.label("Colour by");
-            egui::ComboBox::from_id_salt("field").selected_text(self.display.field.name()).show_ui(ui, |ui| {
-                for f in &fields {
-                    changed |= ui.selectable_value(&mut self.display.field, *f, f.name()).changed();
-                }
-            })
-            .response
-            .labelled_by(l.id);
+            egui::ComboBox::from_id_salt("field")
+                .selected_text(self.display.field.name())
+                .show_ui(ui, |ui| {
+                    for f in &fields {
+                        changed |= ui.selectable_value(&mut self.display.field, *f, f.name()).changed();
+                    }
+                })
+                .response
+                .labelled_by(l.id);
             ui.end_row();
             ui.label("Colour map");
             let current = self.display.map.map_or("by field", |m| m.name());
-            egui::ComboBox::from_id_salt("map").selected_text(current).show_ui(ui, |ui| {
-                ui.selectable_value(&mut self.display.map, None, "by field");
-                for m in ColorMap::ALL {
-                    ui.selectable_value(&mut self.display.map, Some(m), m.name());
-                }
-            })
-            .response
-            .labelled_by(l.id);
+            egui::ComboBox::from_id_salt("map")
+                .selected_text(current)
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.display.map, None, "by field");
+                    for m in ColorMap::ALL {
+                        ui.selectable_value(&mut self.display.map, Some(m), m.name());
+                    }
+                })
+                .response
+                .labelled_by(l.id);
             ui.end_row();
             ui.label("Range");
             ui.horizontal(|ui| {

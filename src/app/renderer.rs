@@ -5,8 +5,8 @@
 
 use super::colormap::{ColorMap, LUT_SIZE};
 use super::view::Mat4;
-use eframe::egui_wgpu::{self, CallbackResources, CallbackTrait, ScreenDescriptor, wgpu};
 use eframe::egui::PaintCallbackInfo;
+use eframe::egui_wgpu::{self, CallbackResources, CallbackTrait, ScreenDescriptor, wgpu};
 use std::sync::Arc;
 
 #[repr(C)]

@@ -9,10 +9,10 @@
 
 use super::fields::{Field, SceneKinds, fill_points};
 use crate::case::{AnySimulation, Scene, build};
-use crate::output::{snapshot, write_vtu};
-use crate::runner::SeriesWriter;
 use crate::output::plate_log::HEADER as PLATE_CSV_HEADER;
 use crate::output::write_atomic;
+use crate::output::{snapshot, write_vtu};
+use crate::runner::SeriesWriter;
 use crate::solver::plate::PlateState;
 use crate::solver::{Change, Material, Simulation, Vector};
 use crate::with_sim;
