@@ -2,8 +2,8 @@
 //! Without a dialog service (no desktop portal, no zenity) files go to the output folder and
 //! the message says where.
 
-use super::app::UiEvent;
 use super::solver_thread::Command;
+use super::tanah_app::UiEvent;
 use eframe::egui;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::Sender;

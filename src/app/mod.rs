@@ -5,7 +5,6 @@
 //! drives the same `Simulation` through `Simulation::apply(Change)` and rebuilds it from the
 //! edited `Scene` on reset.
 
-mod app;
 pub mod colormap;
 mod dialogs;
 pub mod fields;
@@ -13,10 +12,11 @@ mod panels;
 mod plots;
 pub mod renderer;
 pub mod solver_thread;
+mod tanah_app;
 pub mod view;
 
-pub use app::{Display, RangeMode, TanahApp, data_range};
 pub use dialogs::write_png;
+pub use tanah_app::{Display, RangeMode, TanahApp, data_range};
 
 use crate::case::load::{CaseSource, load_scene};
 use crate::case::{Scene, build, builtin, load};

@@ -2,11 +2,11 @@
 //! sections (case, materials, damping, solver, display, output). Materials, cases and
 //! fields are listed from the scene and the solver, so new ones appear without changes here.
 
-use super::app::{RangeMode, TanahApp};
 use super::colormap::ColorMap;
 use super::dialogs;
 use super::fields::Field;
 use super::solver_thread::{Command, RunState};
+use super::tanah_app::{RangeMode, TanahApp};
 use crate::case::builtin;
 use crate::case::load::check_material_spec;
 use crate::case::material_model;
@@ -460,23 +460,27 @@ impl TanahApp {
     }
 }
 
+/// An optional value (`None` shown as 0), in `unit` = value / `factor`; true when changed.
+fn optional(
+    ui: &mut egui::Ui,
+    label: &str,
+    slot: &mut Option<f64>,
+    factor: f64,
+    speed: f64,
+    range: std::ops::RangeInclusive<f64>,
+) -> bool {
+    let mut shown = slot.unwrap_or(0.0) / factor;
+    let changed = number(ui, label, &mut shown, speed, range);
+    if changed {
+        *slot = Some(shown * factor);
+    }
+    changed
+}
+
 fn fluid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec) -> bool {
-    let mut changed = false;
-    let mut c = spec.sound_speed.unwrap_or(0.0);
-    if number(ui, "Sound speed c0 (m/s)", &mut c, 0.1, 0.01..=1e4) {
-        spec.sound_speed = Some(c);
-        changed = true;
-    }
-    let mut mu = spec.viscosity.unwrap_or(0.0);
-    if number(ui, "Viscosity μ (Pa s)", &mut mu, 1e-4, 0.0..=1e3) {
-        spec.viscosity = Some(mu);
-        changed = true;
-    }
-    let mut a = spec.alpha.unwrap_or(0.0);
-    if number(ui, "Artificial viscosity α", &mut a, 0.001, 0.0..=5.0) {
-        spec.alpha = Some(a);
-        changed = true;
-    }
+    let mut changed = optional(ui, "Sound speed c0 (m/s)", &mut spec.sound_speed, 1.0, 0.1, 0.01..=1e4);
+    changed |= optional(ui, "Viscosity μ (Pa s)", &mut spec.viscosity, 1.0, 1e-4, 0.0..=1e3);
+    changed |= optional(ui, "Artificial viscosity α", &mut spec.alpha, 1.0, 0.001, 0.0..=5.0);
     changed
 }
 
@@ -490,21 +494,10 @@ fn solid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec, kind: MaterialType, na
         changed |= scaled(ui, "Shear modulus G (MPa)", g, 1e6, 1e-6..=1e6);
     }
     if kind == MaterialType::Soil {
-        let mut c = spec.cohesion.unwrap_or(0.0);
-        if scaled(ui, "Cohesion c (kPa)", &mut c, 1e3, 0.0..=1e5) {
-            spec.cohesion = Some(c);
-            changed = true;
-        }
-        let mut phi = spec.friction_angle.unwrap_or(0.0);
-        if number(ui, "Friction angle φ (°)", &mut phi, 0.1, 0.0..=89.0) {
-            spec.friction_angle = Some(phi);
-            changed = true;
-        }
-        let mut psi = spec.dilatancy_angle.unwrap_or(0.0);
-        if number(ui, "Dilatancy angle ψ (°)", &mut psi, 0.1, 0.0..=89.0) {
-            spec.dilatancy_angle = Some(psi);
-            changed = true;
-        }
+        let speed = (spec.cohesion.unwrap_or(0.0) / 1e3 * 0.005).max(1e-3);
+        changed |= optional(ui, "Cohesion c (kPa)", &mut spec.cohesion, 1e3, speed, 0.0..=1e5);
+        changed |= optional(ui, "Friction angle φ (°)", &mut spec.friction_angle, 1.0, 0.1, 0.0..=89.0);
+        changed |= optional(ui, "Dilatancy angle ψ (°)", &mut spec.dilatancy_angle, 1.0, 0.1, 0.0..=89.0);
         let l = ui.label("Flow rule");
         let mut rule = spec.flow_rule.unwrap_or_default();
         let before = rule;

@@ -1,7 +1,7 @@
 //! Live plots (egui_plot) of the solver's history: the plate's load against its settlement
 //! (when the scene has a plate) and the kinetic energy against time.
 
-use super::app::TanahApp;
+use super::tanah_app::TanahApp;
 use eframe::egui::{self, RichText};
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 

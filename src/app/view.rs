@@ -147,9 +147,9 @@ impl View {
     fn pan(&mut self, delta: Vec2) {
         let r = self.rotation();
         let (dx, dy) = (-delta.x / self.scale, delta.y / self.scale);
-        for k in 0..3 {
+        for (k, t) in self.target.iter_mut().enumerate() {
             // inverse rotation = transpose
-            self.target[k] += r[0][k] * dx + r[1][k] * dy;
+            *t += r[0][k] * dx + r[1][k] * dy;
         }
     }
 }

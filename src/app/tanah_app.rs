@@ -131,7 +131,8 @@ impl TanahApp {
             map: None,
             range: RangeMode::Auto,
             point_size: 1.15,
-            walls: true,
+            // in 3D the walls enclose the soil and would hide it
+            walls: scene.dimension == 2,
             clip: Clip::default(),
         };
         solver.send(Command::Display(DisplaySpec { field: display.field, walls: display.walls }));
