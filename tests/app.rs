@@ -33,7 +33,12 @@ fn harness(case: &str, out: &std::path::Path, set: &[&str]) -> Harness<'static, 
 fn until(h: &mut Harness<'static, TanahApp>, what: &str, done: impl Fn(&TanahApp) -> bool) {
     let start = Instant::now();
     while !done(h.state()) {
-        assert!(start.elapsed() < Duration::from_secs(60), "timed out waiting for: {what}");
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "timed out waiting for: {what}; solver: {:?}; messages: {:?}",
+            h.state().solver().status().state,
+            h.state().messages()
+        );
         h.step();
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -187,8 +192,8 @@ fn save_snapshot_writes_a_readable_vtu_into_the_output_folder() {
 #[test]
 fn plate_speed_and_a_soil_preset_set_in_the_panels_reach_the_simulation() {
     let tmp = tempfile::tempdir().unwrap();
-    // loading from t = 0 so that the plate's speed shows at once; coarse to stay quick
-    let mut h = harness("plate_load", tmp.path(), &["plate.start=0.0", "solver.dx=0.125"]);
+    // loading from t = 0 so that the plate's speed shows at once
+    let mut h = harness("plate_load", tmp.path(), &["plate.start=0.0"]);
     until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
     assert!(h.state().solver().status().plate, "plate_load has a plate");
     let speed = |a: &TanahApp| a.solver().with_history(|hist| hist.plate.last().map(|s| s.speed));
@@ -281,4 +286,24 @@ fn measure_frame_cost_with_132k_particles() {
         println!("mean, UI {what}: app open {:+.1} % against headless", 100.0 * (mean(&open[k]) / hm - 1.0));
     }
     assert!(hm > 0.0 && open.iter().all(|v| mean(v) > 0.0));
+}
+
+#[test]
+fn a_diverging_run_stops_with_a_message_and_reset_recovers() {
+    let tmp = tempfile::tempdir().unwrap();
+    // a fixed time step far above the stability limit
+    let mut h = harness("dam_break", tmp.path(), &["solver.dx=0.05", "solver.dt=0.02"]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    h.get_by_label("Run").click();
+    until(&mut h, "the divergence", |a| matches!(a.solver().status().state, RunState::Diverged(_)));
+    let RunState::Diverged(m) = h.state().solver().status().state else { unreachable!() };
+    assert!(m.contains("run diverged at step") && m.contains("particle"), "{m}");
+    h.run_steps(2);
+    assert!(h.query_all_by_label(&m).next().is_some(), "the banner shows the divergence message");
+    assert!(h.query_by_label_contains("Press Reset").is_some());
+    // Run is refused until Reset
+    h.key_press(egui::Key::Space);
+    until(&mut h, "the refusal", |a| a.messages().iter().any(|m| m.contains("Reset to start again")));
+    h.key_press(egui::Key::R);
+    until(&mut h, "reset", |a| a.solver().status().state == RunState::Paused && a.solver().status().step == 0);
 }

@@ -307,6 +307,10 @@ impl TanahApp {
             if self.frame.as_ref().is_none_or(|old| old.generation != f.generation) {
                 self.need_fit = true;
                 self.view.dim = f.dim;
+                // a new case may not have the field shown (plastic strain of water, ...)
+                if !self.display.field.available(self.status.kinds) && self.status.generation == f.generation {
+                    self.set_field(Field::Pressure);
+                }
             }
             if let Some(old) = self.frame.replace(f) {
                 self.solver.recycle(old);
