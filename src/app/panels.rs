@@ -1,0 +1,579 @@
+//! The controls: toolbar (run, pause, step, reset, fit, output) and the side panel's
+//! sections (case, materials, damping, solver, display, output). Materials, cases and
+//! fields are listed from the scene and the solver, so new ones appear without changes here.
+
+use super::colormap::ColorMap;
+use super::dialogs;
+use super::fields::Field;
+use super::solver_thread::{Command, RunState};
+use super::tanah_app::{RangeMode, TanahApp};
+use crate::case::builtin;
+use crate::case::load::check_material_spec;
+use crate::case::material_model;
+use crate::case::presets::Preset;
+use crate::case::scene::{DampingEntry, MaterialSpec, MaterialType, PlateModeSpec};
+use crate::solver::integrate::Scheme;
+use crate::solver::kernel::KernelKind;
+use crate::solver::soil::FlowRule;
+use crate::solver::{Change, Damping};
+use eframe::egui::{self, Color32, DragValue, RichText};
+
+/// A labelled number in a two-column grid; true when the user changed it.
+fn number(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64, range: std::ops::RangeInclusive<f64>) -> bool {
+    let l = ui.label(label);
+    let changed = ui.add(DragValue::new(value).speed(speed).range(range).max_decimals(6)).labelled_by(l.id).changed();
+    ui.end_row();
+    changed
+}
+
+/// A number shown in `unit` (value = shown × factor), e.g. E in MPa.
+fn scaled(ui: &mut egui::Ui, label: &str, value: &mut f64, factor: f64, range: std::ops::RangeInclusive<f64>) -> bool {
+    let mut shown = *value / factor;
+    let speed = (shown.abs() * 0.005).max(1e-3);
+    if number(ui, label, &mut shown, speed, range) {
+        *value = shown * factor;
+        true
+    } else {
+        false
+    }
+}
+
+impl TanahApp {
+    pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal_wrapped(|ui| {
+            let running = self.running();
+            if ui.add_enabled(!running, egui::Button::new("Run")).on_hover_text("Space").clicked() {
+                self.solver.send(Command::Run);
+            }
+            if ui.add_enabled(running, egui::Button::new("Pause")).on_hover_text("Space").clicked() {
+                self.solver.send(Command::Pause);
+            }
+            if ui.button("Step").on_hover_text("S: one time step").clicked() {
+                self.solver.send(Command::Step);
+            }
+            let reset = if self.reset_pending {
+                egui::Button::new(RichText::new("Reset (apply changes)").color(Color32::YELLOW))
+            } else {
+                egui::Button::new("Reset")
+            };
+            if ui.add(reset).on_hover_text("R: rebuild the scene from the panel values").clicked() {
+                self.reset();
+            }
+            if ui.button("Fit view").on_hover_text("F").clicked() {
+                self.request_fit();
+            }
+            ui.separator();
+            self.output_buttons(ui);
+        });
+    }
+
+    fn output_buttons(&mut self, ui: &mut egui::Ui) {
+        if ui.button("Save VTK snapshot…").clicked() {
+            self.save_snapshot();
+        }
+        let mut rec = self.status.recording.is_some();
+        let interval = self.scene.output.interval;
+        if ui
+            .checkbox(&mut rec, "Record series")
+            .on_hover_text(format!(".vtu + .pvd every {interval} s of simulated time"))
+            .changed()
+        {
+            if rec {
+                let dir = self.out_dir();
+                if self.opts.dialogs && dialogs::available() {
+                    dialogs::record_series(self.solver.sender(), dir);
+                } else {
+                    self.solver.send(Command::Record(Some(dir)));
+                }
+            } else {
+                self.solver.send(Command::Record(None));
+            }
+        }
+        if ui.button("Save screenshot").clicked() {
+            let path = dialogs::numbered(&self.out_dir(), "screenshot", "png");
+            dialogs::screenshot(ui.ctx(), path, self.events_tx.clone(), false);
+        }
+    }
+
+    /// Save VTK snapshot: a dialog where there is one, else straight into the output folder.
+    pub(super) fn save_snapshot(&mut self) {
+        let dir = self.out_dir();
+        let name = format!("{}_step{:07}.vtu", self.scene.name, self.status.step);
+        if self.opts.dialogs && dialogs::available() {
+            dialogs::save_snapshot(self.solver.sender(), dir, name);
+        } else {
+            let path = dialogs::numbered(&dir, &self.scene.name, "vtu");
+            self.say(format!("no file dialog here: saving into the output folder {}", dir.display()));
+            self.solver.send(Command::SaveSnapshot(path));
+        }
+    }
+
+    pub(super) fn side_panels(&mut self, ui: &mut egui::Ui) {
+        egui::CollapsingHeader::new("Case").default_open(true).show(ui, |ui| self.case_panel(ui));
+        egui::CollapsingHeader::new("Materials").default_open(true).show(ui, |ui| self.materials_panel(ui));
+        if self.scene.plate.is_some() {
+            egui::CollapsingHeader::new("Plate").default_open(true).show(ui, |ui| self.plate_panel(ui));
+        }
+        egui::CollapsingHeader::new("Damping")
+            .default_open(self.scene.plate.is_some())
+            .show(ui, |ui| self.damping_panel(ui));
+        egui::CollapsingHeader::new("Solver").default_open(false).show(ui, |ui| self.solver_panel(ui));
+        egui::CollapsingHeader::new("Display").default_open(true).show(ui, |ui| self.display_panel(ui));
+        egui::CollapsingHeader::new("Messages").default_open(false).show(ui, |ui| {
+            for m in self.log.iter().rev().take(30) {
+                ui.label(RichText::new(m).small());
+            }
+        });
+    }
+
+    fn case_panel(&mut self, ui: &mut egui::Ui) {
+        ui.label(RichText::new(&self.scene.name).strong());
+        if !self.scene.description.is_empty() {
+            ui.label(RichText::new(&self.scene.description).small());
+        }
+        ui.label(RichText::new(format!("from {}", self.source)).small().weak());
+        let mut picked = None;
+        egui::ComboBox::from_label("Built-in case").selected_text(self.scene.name.clone()).show_ui(ui, |ui| {
+            for b in builtin::all() {
+                let r = ui.selectable_label(b.name == self.scene.name, b.name).on_hover_text(builtin::description(b));
+                if r.clicked() {
+                    picked = Some(b.name);
+                }
+            }
+        });
+        if let Some(name) = picked {
+            match crate::case::load(name, &[]) {
+                Ok(scene) => self.load_scene(scene, format!("cases/{name}.toml")),
+                Err(e) => self.say(format!("cannot load {name}: {e}")),
+            }
+        }
+        ui.horizontal(|ui| {
+            if ui.button("Open…").on_hover_text("a case file (.toml)").clicked() {
+                if dialogs::available() && self.opts.dialogs {
+                    dialogs::open_case(self.events_tx.clone(), ui.ctx().clone());
+                } else {
+                    self.say("no file dialog here: give the case on the command line, `tanah app FILE.toml`");
+                }
+            }
+            if ui.button("Reset").clicked() {
+                self.reset();
+            }
+        });
+    }
+
+    fn materials_panel(&mut self, ui: &mut egui::Ui) {
+        let dim = self.scene.dimension;
+        let names: Vec<String> = self.scene.materials.keys().cloned().collect();
+        for (index, name) in names.iter().enumerate() {
+            let Some(spec) = self.scene.materials.get_mut(name) else { continue };
+            let kind = spec.kind;
+            let title = format!(
+                "{name} ({})",
+                match kind {
+                    MaterialType::Fluid => "water",
+                    MaterialType::Soil => "soil",
+                    MaterialType::Elastic => "elastic",
+                }
+            );
+            let mut live = false;
+            let mut reset_only = false;
+            ui.label(RichText::new(title).strong());
+            if kind != MaterialType::Fluid
+                && let Some(p) = preset_menu(ui, name, spec, &self.presets)
+            {
+                apply_preset(spec, &p);
+                live = true;
+                reset_only = true;
+            }
+            egui::Grid::new(("material", name)).num_columns(2).show(ui, |ui| {
+                reset_only |= number(ui, "Density ρ (kg/m³)", &mut spec.density, 10.0, 1.0..=30_000.0);
+                match kind {
+                    MaterialType::Fluid => live |= fluid_rows(ui, spec),
+                    MaterialType::Soil | MaterialType::Elastic => live |= solid_rows(ui, spec, kind, name),
+                }
+            });
+            if reset_only {
+                self.reset_pending = true;
+            }
+            if live {
+                let path = format!("materials.{name}");
+                match check_material_spec(&path, spec) {
+                    Ok(()) => {
+                        let model = material_model(spec, dim);
+                        self.solver.send(Command::Change(Change::Material { index, model }));
+                        self.material_errors.remove(name);
+                    }
+                    Err(e) => {
+                        self.material_errors.insert(name.clone(), e);
+                    }
+                }
+            }
+            if let Some(e) = self.material_errors.get(name) {
+                ui.label(RichText::new(format!("not applied: {e}")).color(Color32::LIGHT_RED));
+            }
+            ui.add_space(6.0);
+        }
+        ui.label(RichText::new("Changes apply to the running simulation at the next step; density at Reset.").small());
+    }
+
+    fn plate_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(pl) = &mut self.scene.plate else { return };
+        let mut pending = false;
+        let mut live_speed = None;
+        ui.horizontal(|ui| {
+            let l = ui.label("Mode");
+            let before = pl.mode;
+            ui.radio_value(&mut pl.mode, PlateModeSpec::Velocity, "velocity").labelled_by(l.id);
+            ui.radio_value(&mut pl.mode, PlateModeSpec::Impact, "impact").labelled_by(l.id);
+            if pl.mode != before {
+                pending = true;
+                match pl.mode {
+                    PlateModeSpec::Velocity => {
+                        pl.speed = Some(0.1);
+                        (pl.mass, pl.initial_speed) = (None, None);
+                    }
+                    PlateModeSpec::Impact => {
+                        (pl.mass, pl.initial_speed) = (Some(1000.0), Some(1.0));
+                        (pl.speed, pl.schedule, pl.max_settlement) = (None, None, None);
+                    }
+                }
+            }
+        });
+        egui::Grid::new("plate").num_columns(2).show(ui, |ui| {
+            match pl.mode {
+                PlateModeSpec::Velocity => {
+                    let mut v = pl.speed.unwrap_or(0.0);
+                    if number(ui, "Speed (m/s, live)", &mut v, 0.001, 0.0..=100.0) {
+                        pl.speed = Some(v);
+                        pl.schedule = None;
+                        live_speed = Some(v);
+                    }
+                    let mut m = pl.max_settlement.unwrap_or(0.0);
+                    if number(ui, "Max settlement (m, 0 = none)", &mut m, 0.001, 0.0..=1e3) {
+                        pl.max_settlement = (m > 0.0).then_some(m);
+                        pending = true;
+                    }
+                }
+                PlateModeSpec::Impact => {
+                    let mut m = pl.mass.unwrap_or(0.0);
+                    pending |= number(ui, "Mass (kg/m in 2D, kg in 3D)", &mut m, 1.0, 1e-6..=1e9);
+                    pl.mass = Some(m);
+                    let mut v = pl.initial_speed.unwrap_or(0.0);
+                    pending |= number(ui, "Initial speed (m/s)", &mut v, 0.01, -1e3..=1e3);
+                    pl.initial_speed = Some(v);
+                }
+            }
+            pending |= number(ui, "Start time (s)", &mut pl.start, 0.01, 0.0..=1e6);
+        });
+        if pl.schedule.is_some() {
+            ui.label(RichText::new("The case gives a speed schedule; a new speed replaces it.").small());
+        }
+        if let Some(v) = live_speed {
+            self.solver.send(Command::Change(Change::PlateSpeed(v)));
+        }
+        if pending {
+            self.reset_pending = true;
+        }
+        if let Some(s) = self.solver.with_history(|h| h.plate.last().copied()) {
+            let unit = if self.scene.dimension == 2 { "N/m" } else { "N" };
+            ui.label(format!(
+                "settlement {:.4} m, force {:.4e} {unit}, pressure {:.4e} Pa, speed {:.3} m/s",
+                s.settlement, s.force, s.pressure, s.speed
+            ));
+        }
+        if ui.button("Export plate.csv").clicked() {
+            let path = dialogs::numbered(&self.out_dir(), "plate", "csv");
+            self.solver.send(Command::ExportPlate(path));
+        }
+        ui.label(RichText::new("Mode, start, max settlement and mass apply at Reset.").small());
+    }
+
+    fn damping_panel(&mut self, ui: &mut egui::Ui) {
+        let has = self.status.kinds;
+        let rows: [(&str, bool); 2] = [("soil", has.solid), ("water", has.fluid)];
+        egui::Grid::new("damping").num_columns(2).show(ui, |ui| {
+            for (what, present) in rows {
+                if !present {
+                    continue;
+                }
+                let entry = if what == "soil" { &mut self.scene.damping.soil } else { &mut self.scene.damping.water };
+                let mut d = entry.unwrap_or(DampingEntry { coefficient: 0.0, until: 0.0 });
+                let mut changed = number(ui, &format!("{what}: coefficient ξ"), &mut d.coefficient, 0.001, 0.0..=10.0);
+                changed |= number(ui, &format!("{what}: until t (s)"), &mut d.until, 0.01, 0.0..=1e6);
+                if changed {
+                    *entry = Some(d);
+                    let damping = Damping { coefficient: d.coefficient, until: d.until };
+                    let c = if what == "soil" { Change::DampingSoil(damping) } else { Change::DampingWater(damping) };
+                    self.solver.send(Command::Change(c));
+                }
+            }
+        });
+        ui.label(RichText::new("a -= ξ √(E/(ρh²)) v for soil, ξ c0/h v for water, while t < until.").small());
+    }
+
+    fn solver_panel(&mut self, ui: &mut egui::Ui) {
+        let sv = &mut self.scene.solver;
+        let mut pending = false;
+        egui::Grid::new("solver").num_columns(2).show(ui, |ui| {
+            let l = ui.label("Kernel");
+            egui::ComboBox::from_id_salt("kernel")
+                .selected_text(format!("{:?}", sv.kernel))
+                .show_ui(ui, |ui| {
+                    for k in KernelKind::ALL {
+                        pending |= ui.selectable_value(&mut sv.kernel, k, format!("{k:?}")).changed();
+                    }
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            let l = ui.label("Scheme");
+            egui::ComboBox::from_id_salt("scheme")
+                .selected_text(format!("{:?}", sv.scheme))
+                .show_ui(ui, |ui| {
+                    for s in [Scheme::Verlet, Scheme::Leapfrog] {
+                        pending |= ui.selectable_value(&mut sv.scheme, s, format!("{s:?}")).changed();
+                    }
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            let speed = sv.dx * 0.01;
+            pending |= number(ui, "Resolution dx (m)", &mut sv.dx, speed, 1e-5..=10.0);
+            if number(ui, "CFL factor (live)", &mut sv.cfl, 0.005, 0.01..=1.0) {
+                self.solver.send(Command::Change(Change::Cfl(sv.cfl)));
+            }
+            let max = std::thread::available_parallelism().map_or(64, |n| n.get().max(64));
+            let l = ui.label("Threads");
+            let mut t = self.threads as f64;
+            if ui.add(DragValue::new(&mut t).range(1.0..=max as f64).speed(0.05)).labelled_by(l.id).changed() {
+                self.threads = t as usize;
+                self.solver.send(Command::Threads(self.threads));
+            }
+            ui.end_row();
+        });
+        if pending {
+            self.reset_pending = true;
+        }
+        ui.label(
+            RichText::new(format!(
+                "Kernel, scheme and dx rebuild the scene at Reset (box lengths must be whole multiples of dx). \
+                 {} threads stepping.",
+                self.status.threads
+            ))
+            .small(),
+        );
+    }
+
+    fn display_panel(&mut self, ui: &mut egui::Ui) {
+        let before = self.display.clone();
+        let fields = Field::available_in(self.status.kinds);
+        let mut changed = false;
+        egui::Grid::new("display").num_columns(2).show(ui, |ui| {
+            let l = ui.label("Colour by");
+            egui::ComboBox::from_id_salt("field")
+                .selected_text(self.display.field.name())
+                .show_ui(ui, |ui| {
+                    for f in &fields {
+                        changed |= ui.selectable_value(&mut self.display.field, *f, f.name()).changed();
+                    }
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            ui.label("Colour map");
+            let current = self.display.map.map_or("by field", |m| m.name());
+            egui::ComboBox::from_id_salt("map")
+                .selected_text(current)
+                .show_ui(ui, |ui| {
+                    ui.selectable_value(&mut self.display.map, None, "by field");
+                    for m in ColorMap::ALL {
+                        ui.selectable_value(&mut self.display.map, Some(m), m.name());
+                    }
+                })
+                .response
+                .labelled_by(l.id);
+            ui.end_row();
+            ui.label("Range");
+            ui.horizontal(|ui| {
+                let r = &mut self.display.range;
+                let (lo, hi) = self.range;
+                if ui.radio(matches!(r, RangeMode::Auto), "auto").clicked() {
+                    *r = RangeMode::Auto;
+                }
+                if ui.radio(matches!(r, RangeMode::Percentile(_)), "percentile").clicked() {
+                    *r = RangeMode::Percentile(2.0);
+                }
+                if ui.radio(matches!(r, RangeMode::Fixed(..)), "fixed").clicked() {
+                    *r = RangeMode::Fixed(lo, hi);
+                }
+            });
+            ui.end_row();
+            match &mut self.display.range {
+                RangeMode::Percentile(p) => {
+                    let l = ui.label("Clip each end (%)");
+                    ui.add(DragValue::new(p).range(0.1..=20.0).speed(0.05)).labelled_by(l.id);
+                    ui.end_row();
+                }
+                RangeMode::Fixed(a, b) => {
+                    let speed = ((*b - *a).abs() * 0.005).max(1e-6);
+                    ui.label("Range min, max");
+                    ui.horizontal(|ui| {
+                        let l = ui.label("min");
+                        ui.add(DragValue::new(a).speed(speed)).labelled_by(l.id);
+                        let l = ui.label("max");
+                        ui.add(DragValue::new(b).speed(speed)).labelled_by(l.id);
+                    });
+                    ui.end_row();
+                }
+                RangeMode::Auto => {}
+            }
+            let l = ui.label("Point size (× dx)");
+            ui.add(DragValue::new(&mut self.display.point_size).range(0.2..=4.0).speed(0.01)).labelled_by(l.id);
+            ui.end_row();
+            ui.label("Boundary particles");
+            changed |= ui.checkbox(&mut self.display.walls, "show").changed();
+            ui.end_row();
+            if self.view.dim == 3 {
+                let c = &mut self.display.clip;
+                ui.label("Clipping plane");
+                ui.horizontal(|ui| {
+                    ui.checkbox(&mut c.enabled, "on");
+                    for (k, n) in ["x", "y", "z"].iter().enumerate() {
+                        ui.radio_value(&mut c.axis, k, *n);
+                    }
+                });
+                ui.end_row();
+                let l = ui.label("Plane at (fraction of extent)");
+                ui.add(DragValue::new(&mut c.fraction).range(0.0..=1.0).speed(0.005)).labelled_by(l.id);
+                ui.end_row();
+            }
+        });
+        if changed {
+            self.send_display();
+        }
+        if self.display != before {
+            self.refresh_range();
+        }
+        if let RunState::Diverged(m) = &self.status.state {
+            ui.label(RichText::new(m).color(Color32::LIGHT_RED));
+        }
+    }
+}
+
+/// An optional value (`None` shown as 0), in `unit` = value / `factor`; true when changed.
+fn optional(
+    ui: &mut egui::Ui,
+    label: &str,
+    slot: &mut Option<f64>,
+    factor: f64,
+    speed: f64,
+    range: std::ops::RangeInclusive<f64>,
+) -> bool {
+    let mut shown = slot.unwrap_or(0.0) / factor;
+    let changed = number(ui, label, &mut shown, speed, range);
+    if changed {
+        *slot = Some(shown * factor);
+    }
+    changed
+}
+
+fn fluid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec) -> bool {
+    let mut changed = optional(ui, "Sound speed c0 (m/s)", &mut spec.sound_speed, 1.0, 0.1, 0.01..=1e4);
+    changed |= optional(ui, "Viscosity μ (Pa s)", &mut spec.viscosity, 1.0, 1e-4, 0.0..=1e3);
+    changed |= optional(ui, "Artificial viscosity α", &mut spec.alpha, 1.0, 0.001, 0.0..=5.0);
+    changed
+}
+
+fn solid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec, kind: MaterialType, name: &str) -> bool {
+    let mut changed = false;
+    if let (Some(e), Some(nu)) = (&mut spec.young_modulus, &mut spec.poisson_ratio) {
+        changed |= scaled(ui, "Young's modulus E (MPa)", e, 1e6, 1e-6..=1e6);
+        changed |= number(ui, "Poisson's ratio ν", nu, 0.002, 0.0..=0.499);
+    } else if let (Some(k), Some(g)) = (&mut spec.bulk_modulus, &mut spec.shear_modulus) {
+        changed |= scaled(ui, "Bulk modulus K (MPa)", k, 1e6, 1e-6..=1e6);
+        changed |= scaled(ui, "Shear modulus G (MPa)", g, 1e6, 1e-6..=1e6);
+    }
+    if kind == MaterialType::Soil {
+        let speed = (spec.cohesion.unwrap_or(0.0) / 1e3 * 0.005).max(1e-3);
+        changed |= optional(ui, "Cohesion c (kPa)", &mut spec.cohesion, 1e3, speed, 0.0..=1e5);
+        changed |= optional(ui, "Friction angle φ (°)", &mut spec.friction_angle, 1.0, 0.1, 0.0..=89.0);
+        changed |= optional(ui, "Dilatancy angle ψ (°)", &mut spec.dilatancy_angle, 1.0, 0.1, 0.0..=89.0);
+        let l = ui.label("Flow rule");
+        let mut rule = spec.flow_rule.unwrap_or_default();
+        let before = rule;
+        egui::ComboBox::from_id_salt(("flow", name))
+            .selected_text(format!("{rule:?}"))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut rule, FlowRule::Associated, "Associated");
+                ui.selectable_value(&mut rule, FlowRule::NonAssociated, "NonAssociated");
+            })
+            .response
+            .labelled_by(l.id);
+        ui.end_row();
+        if rule != before {
+            spec.flow_rule = Some(rule);
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// The preset drop-down of a soil or elastic material; returns the preset picked this frame.
+fn preset_menu(ui: &mut egui::Ui, name: &str, spec: &MaterialSpec, all: &[Preset]) -> Option<Preset> {
+    if all.is_empty() {
+        return None;
+    }
+    let mut picked = None;
+    ui.horizontal(|ui| {
+        let l = ui.label("Preset");
+        let current = spec.preset.clone().unwrap_or_else(|| "(case values)".into());
+        egui::ComboBox::from_id_salt(("preset", name))
+            .selected_text(current)
+            .width(200.0)
+            .show_ui(ui, |ui| {
+                for p in all {
+                    let hover = format!(
+                        "{}, {}: E = {:.1} MPa, ν = {}, ρ = {:.0} kg/m³, c = {:.1} kPa, φ = {}°, ψ = {}° ({})",
+                        p.region,
+                        p.soil_type,
+                        p.young_modulus / 1e6,
+                        p.poisson_ratio,
+                        p.density,
+                        p.cohesion / 1e3,
+                        p.friction_angle,
+                        p.dilatancy_angle,
+                        p.typical_source
+                    );
+                    let selected = spec.preset.as_deref() == Some(p.name.as_str());
+                    if ui.selectable_label(selected, &p.name).on_hover_text(hover).clicked() {
+                        picked = Some(p.clone());
+                    }
+                }
+            })
+            .response
+            .labelled_by(l.id);
+    });
+    picked
+}
+
+/// Sets a material's values from a preset (E and ν replace K and G).
+fn apply_preset(spec: &mut MaterialSpec, p: &Preset) {
+    spec.preset = Some(p.name.clone());
+    spec.bulk_modulus = None;
+    spec.shear_modulus = None;
+    for (key, v) in p.values(spec.kind) {
+        let slot = match key {
+            "density" => {
+                spec.density = v;
+                continue;
+            }
+            "young_modulus" => &mut spec.young_modulus,
+            "poisson_ratio" => &mut spec.poisson_ratio,
+            "cohesion" => &mut spec.cohesion,
+            "friction_angle" => &mut spec.friction_angle,
+            "dilatancy_angle" => &mut spec.dilatancy_angle,
+            _ => continue,
+        };
+        *slot = Some(v);
+    }
+}
