@@ -203,10 +203,9 @@ impl<V: Vector> Simulation<V> {
     ) -> Self {
         let fluid_models: Vec<FluidModel> = materials.iter().map(|m| m.fluid().cloned().unwrap_or_default()).collect();
         let solid_models: Vec<SolidModel> = materials.iter().map(|m| m.solid().cloned().unwrap_or_default()).collect();
-        let has_fluid = particles.kind.contains(&Kind::Fluid);
-        let has_solid = particles.kind.contains(&Kind::Solid);
-        let has_walls = particles.kind.contains(&Kind::Wall);
-        let pipeline = Pipeline::assemble(Self::features(&particles, &walls, &settings, false));
+        let features = Self::features(&particles, &walls, &settings, false);
+        let (has_fluid, has_solid, has_walls) = (features.fluid, features.solid, features.walls);
+        let pipeline = Pipeline::assemble(features);
         let wall_fluid = if has_fluid { materials.iter().find_map(|m| m.fluid().cloned()) } else { None };
         let n = particles.len();
         let mut sim = Simulation {
