@@ -132,19 +132,48 @@ fn plate_csv_survives_kill_9() {
     assert!(rows.last().unwrap().settlement > 0.0);
 }
 
-/// Quasi-static loading: halving the plate speed below the case's own speed should leave the
-/// plateau of the load-settlement curve unchanged (coarse footing_prandtl). It does not yet:
-/// measured 45.8 kPa at 0.05 m/s and 42.4 kPa at 0.025 m/s (dx = 0.1); see the README's
-/// loading-rate study. Run with `cargo test --release -- --ignored`.
+/// Plateau of a case's load-settlement curve (mean pressure over the second half of its
+/// max_settlement) at `speed` and at half of it, with extra overrides; the run lasts until the
+/// plate reaches its max_settlement.
+fn plateaus_at_full_and_half_speed(case: &str, set: &[&str]) -> (f64, f64, f64) {
+    let scene = load(case, &[]).unwrap();
+    let plate = scene.plate.as_ref().unwrap();
+    let (v, max) = (plate.speed.unwrap(), plate.max_settlement.unwrap());
+    let plateau = |speed: f64| {
+        let mut o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        o.push(format!("plate.speed={speed}"));
+        o.push(format!("solver.end_time={}", plate.start + 1.2 * max / speed));
+        tanah::validate::footing_plateau(case, &o).unwrap().0
+    };
+    (v, plateau(v), plateau(0.5 * v))
+}
+
+/// Quasi-static loading of the classroom case: halving the plate speed below plate_load's own
+/// speed leaves the plateau of its load-settlement curve unchanged within 5 % (coarse, B/dx =
+/// 10: measured -2.6 %; at the case's B/dx = 25 the README's study measured -0.25 %, see
+/// `the_full_plate_load_curve_does_not_depend_on_the_plate_speed`).
+#[test]
+fn plate_load_plateau_does_not_depend_on_the_plate_speed_below_the_case_speed() {
+    let (v, fast, slow) = plateaus_at_full_and_half_speed("plate_load", &["solver.dx=0.2"]);
+    assert!((slow / fast - 1.0).abs() < 0.05, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
+}
+
+/// The same at the case's own resolution (18 minutes on 2 cores: run with
+/// `cargo test --release -- --ignored`): within 2 % (measured -0.25 %).
+#[test]
+#[ignore = "long: 18 minutes on 2 cores"]
+fn the_full_plate_load_curve_does_not_depend_on_the_plate_speed() {
+    let (v, fast, slow) = plateaus_at_full_and_half_speed("plate_load", &[]);
+    assert!((slow / fast - 1.0).abs() < 0.02, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
+}
+
+/// Weightless Tresca soil (coarse footing_prandtl, B/dx = 10) is NOT yet rate independent:
+/// the plateau drops 7 % at half the case speed (45.8 kPa at 0.05 m/s, 42.4 kPa at
+/// 0.025 m/s), from a numerical stress relaxation that shrinks with resolution (README,
+/// loading rate). Kept as the record of that known failure: `cargo test --release -- --ignored`.
 #[test]
 #[ignore = "known failure: the plateau drops 7 % at half the case speed (README, loading rate)"]
 fn the_plateau_does_not_depend_on_the_plate_speed_below_the_case_speed() {
-    let scene = load("footing_prandtl", &[]).unwrap();
-    let v = scene.plate.as_ref().unwrap().speed.unwrap();
-    let plateau = |speed: f64| {
-        let o = vec!["solver.dx=0.1".to_string(), format!("plate.speed={speed}"), "solver.end_time=10.0".to_string()];
-        tanah::validate::footing_plateau("footing_prandtl", &o).unwrap().0
-    };
-    let (fast, slow) = (plateau(v), plateau(0.5 * v));
-    assert!((fast / slow - 1.0).abs() < 0.02, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
+    let (v, fast, slow) = plateaus_at_full_and_half_speed("footing_prandtl", &["solver.dx=0.1"]);
+    assert!((slow / fast - 1.0).abs() < 0.02, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
 }
