@@ -177,3 +177,36 @@ fn the_plateau_does_not_depend_on_the_plate_speed_below_the_case_speed() {
     let (v, fast, slow) = plateaus_at_full_and_half_speed("footing_prandtl", &["solver.dx=0.1"]);
     assert!((slow / fast - 1.0).abs() < 0.02, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
 }
+
+/// A smooth plate (free-slip contact) on weightless Tresca soil (coarse footing_prandtl,
+/// B/dx = 10): it runs to its max settlement, no soil particle gets into the plate, and it
+/// carries most of Prandtl's (2 + π) c (measured 4.18 c; 4.87 c at B/dx = 20). Before the fix
+/// soil particles entered the plate and the load fell to zero (or the run diverged).
+#[test]
+fn a_smooth_plate_keeps_the_soil_out_and_carries_load() {
+    let mut s = sim2("footing_prandtl", &["plate.contact=smooth", "solver.dx=0.1"]);
+    let (c, max) = (1.0e4, 0.1);
+    let mut plateau = Vec::new();
+    while !s.finished() {
+        assert!(s.time < 5.0, "the plate did not reach its max settlement");
+        s.step().unwrap();
+        let st = s.plate_state().unwrap();
+        if st.settlement >= 0.5 * max {
+            plateau.push(st.pressure);
+        }
+    }
+    let q = plateau.iter().sum::<f64>() / plateau.len() as f64;
+    assert!(q > 0.75 * 5.142 * c, "plateau {} c", q / c);
+    let p = &s.particles;
+    let wall = s.plate.as_ref().unwrap().wall as u16;
+    let plate: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Wall && p.group[i] == wall).collect();
+    let (mut lo, mut hi) = (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN));
+    for &i in &plate {
+        (lo, hi) = (lo.min(p.pos[i]), hi.max(p.pos[i]));
+    }
+    let inside = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Solid)
+        .filter(|&i| p.pos[i].cmpgt(lo).all() && p.pos[i].cmplt(hi).all())
+        .count();
+    assert_eq!(inside, 0, "soil particles inside the plate");
+}
