@@ -64,7 +64,7 @@ enum Command {
     },
 }
 
-#[derive(clap::Args, Default)]
+#[derive(clap::Args)]
 struct AppArgs {
     /// A case file, or the name of a built-in case [default: plate_load if built in, else column_collapse].
     case: Option<String>,
@@ -215,14 +215,10 @@ fn list_presets() -> Result<bool> {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    let result = match cli.command {
-        None => app(AppArgs {
-            size: [1400.0, 850.0],
-            screenshot_delay: 2.0,
-            field: "pressure".into(),
-            ..AppArgs::default()
-        }),
+    // no subcommand: the app with its defaults, as `tanah app` parses them
+    let command = Cli::parse().command.or_else(|| Cli::parse_from(["tanah", "app"]).command);
+    let result = match command {
+        None => unreachable!("`tanah app` parses to the app command"),
         Some(Command::App(a)) => app(a),
         Some(Command::Run { case, out, until, threads, set }) => run(&case, out, until, threads, &set),
         Some(Command::Cases) => {

@@ -205,6 +205,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
             name: if w.name.is_empty() { format!("wall{k}") } else { w.name.clone() },
             velocity: vel,
             slip: w.slip,
+            rigid_body: false,
         });
         if particles.len() > MAX_PARTICLES {
             return Err(format!("more than {MAX_PARTICLES} particles: increase solver.dx"));
@@ -224,6 +225,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
                 Contact::Rough => Slip::NoSlip,
                 Contact::Smooth => Slip::FreeSlip,
             },
+            rigid_body: false,
         });
     }
     for (k, r) in scene.regions.iter().enumerate() {

@@ -42,6 +42,11 @@ pub struct WallModel<V: Vector> {
     pub velocity: V,
     /// Tangential condition.
     pub slip: Slip,
+    /// The rigid plate (set by `Simulation::with_plate`). A free-slip plate is smooth through
+    /// its mirrored stress only: in the solids' strain rate its particles keep their own
+    /// velocity (with the soil's tangential velocity, as for free-slip container walls, soil
+    /// particles ran into the moving plate: footing_prandtl diverged at 0.04 m settlement).
+    pub rigid_body: bool,
 }
 
 impl<V: Vector> WallModel<V> {
@@ -144,9 +149,9 @@ pub fn interpolate_walls<V: Vector>(
             let r2 = rho[w] * rho[w];
             solid_inputs.sig_rho2[w] = s.map(|c| c / r2);
             let n = normal[w];
-            solid_inputs.wall_vel[w] = match wall.slip {
-                Slip::NoSlip => vel[w],
-                Slip::FreeSlip => g.v + n * (vel[w].dot(n) - g.v.dot(n)),
+            solid_inputs.wall_vel[w] = match (wall.slip, wall.rigid_body) {
+                (Slip::FreeSlip, false) => g.v + n * (vel[w].dot(n) - g.v.dot(n)),
+                _ => vel[w],
             };
         }
     }

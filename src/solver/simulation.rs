@@ -261,6 +261,7 @@ impl<V: Vector> Simulation<V> {
     pub fn with_plate(mut self, plate: Plate<V>) -> Self {
         let w = plate.wall as u16;
         self.walls[plate.wall].velocity = V::ZERO;
+        self.walls[plate.wall].rigid_body = true;
         self.pipeline = Pipeline::assemble(Self::features(&self.particles, &self.walls, &self.settings, true));
         if self.walls[plate.wall].slip == Slip::FreeSlip && self.sort().is_ok() {
             let p = &self.particles;
@@ -283,24 +284,6 @@ impl<V: Vector> Simulation<V> {
         }
         self.plate = Some(plate);
         self
-    }
-
-    /// A smooth plate is smooth through its stress only (`interpolate_walls` mirrors the shear
-    /// traction away); in the soil's strain rate its particles keep the plate's own velocity.
-    /// Giving them the soil's tangential velocity, as free-slip container walls do, lets soil
-    /// particles run into the moving plate (footing_prandtl diverged at 0.04 m settlement).
-    fn smooth_plate_velocity(&mut self) {
-        let Some(plate) = &self.plate else { return };
-        if self.walls[plate.wall].slip != Slip::FreeSlip || self.solid_inputs.wall_vel.is_empty() {
-            return;
-        }
-        let w = plate.wall as u16;
-        let p = &self.particles;
-        for (i, wv) in self.solid_inputs.wall_vel.iter_mut().enumerate() {
-            if p.kind[i] == Kind::Wall && p.group[i] == w {
-                *wv = p.vel[i];
-            }
-        }
     }
 
     /// The plate's current state, if there is a plate.
@@ -599,19 +582,16 @@ impl<V: Vector> Simulation<V> {
                 Pass::TimeStep => self.choose_dt()?,
                 Pass::EquationOfState => self.equation_of_state(),
                 Pass::SolidPrep => self.solid_prep(),
-                Pass::WallInterpolation => {
-                    interpolate_walls(
-                        &mut self.particles,
-                        &self.grid,
-                        &self.kernel,
-                        &self.walls,
-                        self.wall_fluid.as_ref(),
-                        gravity,
-                        &mut self.inputs,
-                        &mut self.solid_inputs,
-                    );
-                    self.smooth_plate_velocity();
-                }
+                Pass::WallInterpolation => interpolate_walls(
+                    &mut self.particles,
+                    &self.grid,
+                    &self.kernel,
+                    &self.walls,
+                    self.wall_fluid.as_ref(),
+                    gravity,
+                    &mut self.inputs,
+                    &mut self.solid_inputs,
+                ),
                 Pass::FluidForces => {
                     let pass = FluidPass {
                         kernel: self.kernel,
