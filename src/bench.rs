@@ -78,8 +78,9 @@ fn snap(case: &str, dx: f64) -> Result<f64> {
         .iter()
         .map(|r| &r.shape)
         .chain(scene.walls.iter().map(|w| &w.shape))
+        .filter(|s| !matches!(s, Shape::Polygon { .. }))
         .flat_map(|s| {
-            let (Shape::Box { min, max } | Shape::Container { min, max, .. }) = s;
+            let (min, max) = s.bounds();
             (0..scene.dimension).map(|a| max[a] - min[a]).collect::<Vec<_>>()
         })
         .fold(f64::MAX, f64::min);

@@ -211,3 +211,94 @@ fn total_lagrangian_keys_are_checked() {
     let e = load("oscillating_plate", &["domain.periodic=[true, false]"]);
     assert!(e.contains("materials.plate.formulation") && e.contains("periodic"), "{e}");
 }
+
+/// Water soaking a porous soil (seepage).
+const WET: &str = r#"
+name = "wet"
+dimension = 2
+
+[solver]
+dx = 0.1
+end_time = 1.0
+gravity = [0.0, -9.81]
+
+[materials.water]
+type = "fluid"
+density = 1000.0
+sound_speed = 20.0
+viscosity = 1.0e-3
+
+[materials.sand]
+type = "soil"
+density = 1600.0
+young_modulus = 1.0e7
+poisson_ratio = 0.3
+cohesion = 1.0e3
+friction_angle = 30.0
+porosity = 0.4
+permeability = 1.0e-10
+
+[[regions]]
+material = "sand"
+shape = { type = "polygon", points = [[0.0, 0.0], [1.0, 0.0], [0.5, 0.6]] }
+
+[[regions]]
+material = "water"
+shape = { type = "box", min = [0.0, 0.0], max = [1.0, 0.8] }
+
+[[walls]]
+shape = { type = "container", min = [0.0, 0.0], max = [1.0, 1.5], open_top = true }
+"#;
+
+#[test]
+fn a_porous_soil_and_its_water_overlap() {
+    let src = CaseSource { file: "wet.toml".into(), text: WET.into() };
+    let scene = load_scene(&src, &[]).unwrap();
+    let tanah::case::AnySimulation::D2(sim) = build(&scene).unwrap() else { panic!("2D") };
+    let p = &sim.particles;
+    let water = p.kind.iter().filter(|k| **k == tanah::solver::particles::Kind::Fluid).count();
+    // the water fills its whole box (80 lattice points), the soil's triangle too
+    assert_eq!(water, 80, "water overlaps the porous soil");
+    let soil = p.kind.iter().filter(|k| **k == tanah::solver::particles::Kind::Solid).count();
+    assert!((soil as f64 - 0.3 / 0.01).abs() < 4.0, "triangle of 0.3 m² holds {soil} particles");
+    // ... and dry soil does not share its space
+    let dry = WET.replace("porosity = 0.4\npermeability = 1.0e-10\n", "");
+    let src = CaseSource { file: "dry.toml".into(), text: dry };
+    let tanah::case::AnySimulation::D2(sim) = build(&load_scene(&src, &[]).unwrap()).unwrap() else { panic!() };
+    let water_dry = sim.particles.kind.iter().filter(|k| **k == tanah::solver::particles::Kind::Fluid).count();
+    assert_eq!(water_dry + soil, 80, "dry soil excludes the water");
+}
+
+#[test]
+fn seepage_keys_are_checked() {
+    let m = err(&WET.replace("porosity = 0.4", "porosity = 1.0"), &[]);
+    assert!(m.contains("materials.sand.porosity") && m.contains("(0, 1)"), "{m}");
+    let m = err(WET, &["materials.sand.porosity=0"]);
+    assert!(m.contains("materials.sand.porosity") && m.contains("(0, 1)"), "{m}");
+    let m = err(WET, &["materials.sand.permeability=0"]);
+    assert!(m.contains("materials.sand.permeability") && m.contains("> 0"), "{m}");
+    let m = err(WET, &["materials.sand.permeability=nan"]);
+    assert!(m.contains("materials.sand.permeability") && m.contains("> 0"), "{m}");
+    let m = err(&WET.replace("permeability = 1.0e-10", ""), &[]);
+    assert!(m.contains("materials.sand.permeability") && m.contains("darcy"), "{m}");
+    let m = err(&WET.replace("permeability = 1.0e-10", "seepage_law = \"ergun\""), &[]);
+    assert!(m.contains("materials.sand.grain_size") && m.contains("ergun"), "{m}");
+    let m = err(&WET.replace("permeability = 1.0e-10", "seepage_law = \"ergun\"\ngrain_size = -1.0"), &[]);
+    assert!(m.contains("materials.sand.grain_size") && m.contains("> 0"), "{m}");
+    let m = err(&WET.replace("porosity = 0.4\n", ""), &[]);
+    assert!(m.contains("materials.sand.permeability") && m.contains("porosity"), "{m}");
+    let m = err(&WET.replace("viscosity = 1.0e-3", "viscosity = 1.0e-3\nseepage_law = \"darcy\""), &[]);
+    assert!(m.contains("materials.water.seepage_law") && m.contains("does not apply"), "{m}");
+    let m = err(&WET.replace("viscosity = 1.0e-3", "viscosity = 1.0e-3\nporosity = 0.3"), &[]);
+    assert!(m.contains("materials.water.porosity") && m.contains("does not apply"), "{m}");
+    let m = err(&WET.replace("viscosity = 1.0e-3\n", ""), &[]);
+    assert!(m.contains("materials.water.viscosity") && m.contains("> 0"), "{m}");
+    // porous soil without water
+    let dry = WET.replace("[[regions]]\nmaterial = \"water\"\nshape = { type = \"box\", min = [0.0, 0.0], max = [1.0, 0.8] }\n", "");
+    let m = err(&dry, &[]);
+    assert!(m.contains("materials.sand.porosity") && m.contains("water"), "{m}");
+    let m = err(WET, &["solver.density_diffusion=0.1"]);
+    assert!(m.contains("solver.density_diffusion") && m.contains("porous"), "{m}");
+    let m = err(&WET.replace("points = [[0.0, 0.0], [1.0, 0.0], [0.5, 0.6]]", "points = [[0.0, 0.0], [1.0, 0.0]]"), &[]);
+    assert!(m.contains("regions[0].shape.points") && m.contains("at least 3"), "{m}");
+}

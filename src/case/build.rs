@@ -2,8 +2,9 @@
 
 use super::scene::{
     Contact, DampingEntry, Formulation, Lattice, MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, Scene, Shape,
-    VelocityProfile,
+    VelocityProfile, inside_polygon,
 };
+use crate::solver::seepage::Porous;
 use crate::solver::boundary::{Slip, WallModel};
 use crate::solver::fluid::{EosKind, FluidModel};
 use crate::solver::integrate::Scheme;
@@ -100,7 +101,7 @@ fn lattice(
 /// all hexagonal regions share (None without any).
 fn hexagonal_anchor(scene: &Scene) -> Option<[f64; 3]> {
     scene.regions.iter().find(|r| r.lattice == Lattice::Hexagonal).map(|r| {
-        let (Shape::Box { min, .. } | Shape::Container { min, .. }) = &r.shape;
+        let (min, _) = r.shape.bounds();
         [min[0], min[1], 0.0]
     })
 }
@@ -135,6 +136,21 @@ fn shape_points(dim: usize, shape: &Shape, dx: f64, layers: usize) -> Vec<[f64; 
     let mut out = Vec::new();
     match shape {
         Shape::Box { min, max } => lattice(dim, min, max, dx, 0, 0, |p, _| out.push(p)),
+        Shape::Polygon { points } => {
+            // the global square lattice ((i + 1/2) dx, (j + 1/2) dx), which boxes with corners
+            // on multiples of dx share
+            let (min, max) = shape.bounds();
+            let (i0, i1) = ((min[0] / dx).floor() as i64, (max[0] / dx).ceil() as i64);
+            let (j0, j1) = ((min[1] / dx).floor() as i64, (max[1] / dx).ceil() as i64);
+            for j in j0..j1 {
+                for i in i0..i1 {
+                    let (x, y) = ((i as f64 + 0.5) * dx, (j as f64 + 0.5) * dx);
+                    if inside_polygon(points, x, y) {
+                        out.push([x, y, 0.0]);
+                    }
+                }
+            }
+        }
         Shape::Container { min, max, open_top } => {
             let l = layers as i64;
             lattice(dim, min, max, dx, l, if *open_top { 0 } else { l }, |p, inside| {
@@ -165,6 +181,7 @@ fn container_normal(dim: usize, shape: &Shape, p: &[f64; 3]) -> Option<[f64; 3]>
 fn contains(dim: usize, shape: &Shape, p: &[f64; 3], dx: f64, layers: usize) -> bool {
     match shape {
         Shape::Box { min, max } => (0..dim).all(|a| p[a] > min[a] && p[a] < max[a]),
+        Shape::Polygon { points } => inside_polygon(points, p[0], p[1]),
         Shape::Container { min, max, open_top } => {
             let t = layers as f64 * dx;
             let inner = (0..dim).all(|a| p[a] > min[a] && p[a] < max[a]);
@@ -189,7 +206,10 @@ pub fn check_spacing(scene: &Scene) -> Result<(), String> {
         .chain(scene.walls.iter().enumerate().map(|(k, w)| (format!("walls[{k}].shape"), &w.shape)))
         .chain(scene.plate.iter().map(|p| ("plate.shape".to_string(), &p.shape)));
     for (path, shape) in shapes {
-        let (Shape::Box { min, max } | Shape::Container { min, max, .. }) = shape;
+        if matches!(shape, Shape::Polygon { .. }) {
+            continue; // on the global lattice whatever its corners
+        }
+        let (min, max) = shape.bounds();
         for a in 0..scene.dimension {
             let n = (max[a] - min[a]) / dx;
             if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
@@ -234,7 +254,9 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     let mut particles = Particles::<V>::default();
     // region index of each particle (None for walls), for the initial stress
     let mut region_of: Vec<Option<usize>> = Vec::new();
-    let mut taken: Vec<(&Shape, usize)> = Vec::new();
+    // what has filled a shape already: water and porous soil overlap each other (seepage),
+    // everything else excludes
+    let mut taken: Vec<(&Shape, usize, Occupant)> = Vec::new();
     let mut walls = Vec::new();
     for (k, w) in scene.walls.iter().enumerate() {
         let layers = w.layers.unwrap_or(default_layers);
@@ -244,7 +266,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
             return Err(format!("walls[{k}] holds no particles at dx = {dx}"));
         }
         for p in pts {
-            if taken.iter().any(|(s, l)| contains(dim, s, &p, dx, *l)) {
+            if taken.iter().any(|(s, l, _)| contains(dim, s, &p, dx, *l)) {
                 continue;
             }
             particles.push(Kind::Wall, k as u16, V::from_slice(&p), vel, wall_density, wall_density * volume);
@@ -255,7 +277,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
             }
             region_of.push(None);
         }
-        taken.push((&w.shape, layers));
+        taken.push((&w.shape, layers, Occupant::Wall));
         walls.push(WallModel {
             name: if w.name.is_empty() { format!("wall{k}") } else { w.name.clone() },
             velocity: vel,
@@ -272,7 +294,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     };
     if let (Some(_), Some(spec)) = (&plate, &scene.plate) {
         region_of.resize(particles.len(), None);
-        taken.push((&spec.shape, 0));
+        taken.push((&spec.shape, 0, Occupant::Wall));
         walls.push(WallModel {
             name: "plate".into(),
             velocity: V::ZERO,
@@ -287,16 +309,19 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     for (k, r) in scene.regions.iter().enumerate() {
         let mat = names.iter().position(|n| **n == r.material).expect("checked by the loader");
         let vel: V = vec_or_zero(&r.velocity);
-        let top = match &r.shape {
-            Shape::Box { max, .. } | Shape::Container { max, .. } => max[dim - 1],
-        };
+        let top = r.shape.bounds().1[dim - 1];
         let before = particles.len();
+        let occupant = match &materials[mat].model {
+            MaterialModel::Fluid(_) => Occupant::Water,
+            MaterialModel::Solid(s) if s.porous.is_some() => Occupant::PorousSoil,
+            MaterialModel::Solid(_) => Occupant::Solid,
+        };
         let points = match (r.lattice, &r.shape, hex_anchor) {
             (Lattice::Hexagonal, Shape::Box { min, max }, Some(anchor)) => hexagonal_points(min, max, anchor, dx),
             _ => shape_points(dim, &r.shape, dx, 0),
         };
         for p in points {
-            if taken.iter().any(|(s, l)| contains(dim, s, &p, dx, *l)) {
+            if taken.iter().any(|(s, l, o)| !occupant.overlaps(*o) && contains(dim, s, &p, dx, *l)) {
                 continue;
             }
             let (kind, rho) = match &materials[mat].model {
@@ -323,7 +348,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
                 "regions[{k}] holds no particles (inside walls or earlier regions, or smaller than dx = {dx})"
             ));
         }
-        taken.push((&r.shape, 0));
+        taken.push((&r.shape, 0, occupant));
         if particles.len() > MAX_PARTICLES {
             return Err(format!("more than {MAX_PARTICLES} particles: increase solver.dx"));
         }
@@ -404,9 +429,31 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     };
     let sim = Simulation::new(particles, grid, kernel, materials, walls, settings);
     Ok(match plate {
-        Some(p) => sim.with_plate(p),
+        Some(p) => {
+            let mut sim = sim.with_plate(p);
+            if scene.plate.as_ref().is_some_and(|p| p.permeable) {
+                sim.set_permeable_plate();
+            }
+            sim
+        }
         None => sim,
     })
+}
+
+/// What fills a shape, for the region-overlap rule.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Occupant {
+    Wall,
+    Water,
+    PorousSoil,
+    Solid,
+}
+
+impl Occupant {
+    /// Water and porous soil share their space (two overlapping particle sets).
+    fn overlaps(self, other: Occupant) -> bool {
+        matches!((self, other), (Occupant::Water, Occupant::PorousSoil) | (Occupant::PorousSoil, Occupant::Water))
+    }
 }
 
 /// Fills the plate's box with wall particles of wall entry `wall` and returns the plate.
@@ -419,9 +466,7 @@ fn plate_particles<V: Vector>(
     density: f64,
 ) -> Result<Plate<V>, String> {
     let dim = V::DIM;
-    let (min, max) = match &spec.shape {
-        Shape::Box { min, max } | Shape::Container { min, max, .. } => (min, max),
-    };
+    let (min, max) = spec.shape.bounds();
     let thickness = max[dim - 1] - min[dim - 1];
     if thickness < kernel.support - 1e-9 * dx {
         return Err(format!(
@@ -502,6 +547,16 @@ fn solid_model(m: &MaterialSpec, dim: usize) -> SolidModel {
         art_n: m.artificial_stress_n.unwrap_or(2.55),
         total_lagrangian: m.formulation == Some(Formulation::TotalLagrangian),
         hourglass: m.hourglass.unwrap_or(1.0),
+        porous: m.porosity.map(|n| {
+            let law = m.seepage_law.unwrap_or_default();
+            let d = m.grain_size.unwrap_or(0.0);
+            Porous {
+                porosity: n,
+                permeability: m.permeability.unwrap_or_else(|| law.permeability(n, d)),
+                forchheimer: law.forchheimer_per_rho(n, d),
+                grain_density: m.density / (1.0 - n),
+            }
+        }),
     }
 }
 

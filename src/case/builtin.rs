@@ -32,6 +32,9 @@ static ALL: &[Builtin] = cases![
     "plate_load",
     "impact",
     "footing_3d",
+    "darcy_column",
+    "submerged_column",
+    "embankment",
 ];
 
 /// Every built-in case.

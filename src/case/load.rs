@@ -3,6 +3,7 @@
 
 use super::builtin;
 use super::presets;
+use crate::solver::seepage::SeepageLaw;
 use super::scene::{
     Formulation, Lattice, MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, RegionSpec, Scene, Shape,
     VelocityProfile,
@@ -269,9 +270,22 @@ fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
 }
 
 fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
-    let (min, max) = match s {
-        Shape::Box { min, max } | Shape::Container { min, max, .. } => (min, max),
-    };
+    if let Shape::Polygon { points } = s {
+        if dim != 2 {
+            return Err((format!("{path}.type"), "\"polygon\" is for 2D cases".into()));
+        }
+        if points.len() < 3 || points.iter().flatten().any(|c| !c.is_finite()) {
+            return Err((format!("{path}.points"), format!("has {} corners; needs at least 3 [x, y] pairs of finite numbers", points.len())));
+        }
+        let n = points.len();
+        let area: f64 = (0..n).map(|k| points[k][0] * points[(k + 1) % n][1] - points[(k + 1) % n][0] * points[k][1]).sum();
+        if area.abs() < 1e-12 {
+            return Err((format!("{path}.points"), "enclose no area".into()));
+        }
+        return Ok(());
+    }
+    let (min, max) = s.bounds();
+    let (min, max) = (&min, &max);
     vector(&format!("{path}.min"), min, dim, false)?;
     vector(&format!("{path}.max"), max, dim, false)?;
     for a in 0..dim {
@@ -313,6 +327,12 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
         ("preset", m.preset.is_some()),
     ];
     let elastic_keys = [("formulation", m.formulation.is_some()), ("hourglass", m.hourglass.is_some())];
+    let porous_keys = [
+        ("porosity", m.porosity.is_some()),
+        ("grain_size", m.grain_size.is_some()),
+        ("permeability", m.permeability.is_some()),
+        ("seepage_law", m.seepage_law.is_some()),
+    ];
     let soil_keys = [
         ("cohesion", m.cohesion.is_some()),
         ("friction_angle", m.friction_angle.is_some()),
@@ -320,7 +340,9 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
         ("flow_rule", m.flow_rule.is_some()),
     ];
     let foreign: Vec<&(&str, bool)> = match m.kind {
-        MaterialType::Fluid => solid_keys.iter().chain(soil_keys.iter()).chain(elastic_keys.iter()).collect(),
+        MaterialType::Fluid => {
+            solid_keys.iter().chain(soil_keys.iter()).chain(elastic_keys.iter()).chain(porous_keys.iter()).collect()
+        }
         MaterialType::Soil => fluid_keys.iter().chain(elastic_keys.iter()).collect(),
         MaterialType::Elastic => fluid_keys.iter().chain(soil_keys.iter()).collect(),
     };
@@ -332,6 +354,7 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
     }
     positive(&format!("{p}.density"), m.density)?;
     non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
+    check_porous(p, m)?;
     non_negative(&format!("{p}.beta"), m.beta.unwrap_or(0.0))?;
     match m.kind {
         MaterialType::Fluid => {
@@ -386,6 +409,101 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
                 }
             }
         }
+    }
+    Ok(())
+}
+
+/// The pore structure of a soil or elastic material: porosity in (0, 1), what the seepage law
+/// needs, and no seepage key without a porosity.
+fn check_porous(p: &str, m: &MaterialSpec) -> Check {
+    let Some(n) = m.porosity else {
+        let stray = [("grain_size", m.grain_size.is_some()), ("permeability", m.permeability.is_some()), ("seepage_law", m.seepage_law.is_some())];
+        if let Some((key, _)) = stray.iter().find(|(_, set)| *set) {
+            return Err((format!("{p}.{key}"), "applies to porous materials only: give porosity (0 < n < 1) too".into()));
+        }
+        return Ok(());
+    };
+    if !(n.is_finite() && n > 0.0 && n < 1.0) {
+        return Err((format!("{p}.porosity"), format!("is {n}; must be in (0, 1), exclusive")));
+    }
+    if m.formulation == Some(Formulation::TotalLagrangian) {
+        return Err((format!("{p}.porosity"), "a total-Lagrangian body cannot be porous (use updated_lagrangian)".into()));
+    }
+    if let Some(d) = m.grain_size {
+        positive(&format!("{p}.grain_size"), d).map_err(|(k, msg)| (k, format!("{msg} (m)")))?;
+    }
+    if let Some(k) = m.permeability {
+        positive(&format!("{p}.permeability"), k).map_err(|(key, msg)| (key, format!("{msg} (m², intrinsic)")))?;
+    }
+    let law = m.seepage_law.unwrap_or_default();
+    let needs_d = match law {
+        SeepageLaw::Darcy => {
+            if m.permeability.is_none() {
+                return Err((format!("{p}.permeability"), "is required with seepage_law = \"darcy\" (intrinsic permeability, m², > 0); or choose kozeny_carman, ergun or den_adel with grain_size".into()));
+            }
+            false
+        }
+        SeepageLaw::KozenyCarman => m.permeability.is_none(),
+        SeepageLaw::Ergun | SeepageLaw::DenAdel => true,
+    };
+    if needs_d && m.grain_size.is_none() {
+        return Err((format!("{p}.grain_size"), format!("is required with seepage_law = \"{}\" (m, > 0)", law_name(law))));
+    }
+    Ok(())
+}
+
+fn law_name(l: SeepageLaw) -> &'static str {
+    match l {
+        SeepageLaw::Darcy => "darcy",
+        SeepageLaw::KozenyCarman => "kozeny_carman",
+        SeepageLaw::Ergun => "ergun",
+        SeepageLaw::DenAdel => "den_adel",
+    }
+}
+
+/// A scene with porous soil: water to fill its pores (one fluid, viscous), no density
+/// diffusion, no geostatic start on it.
+fn check_seepage(s: &Scene) -> Check {
+    let region_of = |name: &String| s.regions.iter().any(|r| &r.material == name);
+    let fluids: Vec<(&String, &MaterialSpec)> =
+        s.materials.iter().filter(|(n, m)| m.kind == MaterialType::Fluid && region_of(n)).collect();
+    let porous: Vec<&String> = s.materials.iter().filter(|(n, m)| m.porosity.is_some() && region_of(n)).map(|(n, _)| n).collect();
+    if let Some(plate) = &s.plate
+        && plate.permeable
+        && (porous.is_empty() || fluids.is_empty())
+    {
+        return Err(("plate.permeable".into(), "applies to scenes of water and porous soil only".into()));
+    }
+    let Some(first) = porous.first() else { return Ok(()) };
+    let key = format!("materials.{first}.porosity");
+    match fluids.as_slice() {
+        [] => {
+            return Err((
+                key,
+                "a porous soil needs water in its pores: add a fluid region overlapping it, or remove porosity for dry soil".into(),
+            ));
+        }
+        [(name, m)] => {
+            if !(m.viscosity.unwrap_or(0.0) > 0.0) {
+                return Err((
+                    format!("materials.{name}.viscosity"),
+                    "the pore water of a porous soil needs a viscosity > 0 (Pa s; the drag is μ/k): 1e-3 for water".into(),
+                ));
+            }
+        }
+        _ => return Err((key, "seepage takes one fluid material as the pore water; this scene has several".into())),
+    }
+    if s.solver.density_diffusion > 0.0 {
+        return Err((
+            "solver.density_diffusion".into(),
+            "does not apply with porous soil (the water's apparent density jumps at the soil's surface); set it to 0".into(),
+        ));
+    }
+    if let Some(k) = s.regions.iter().position(|r| (r.geostatic || r.k0.is_some()) && porous.contains(&&r.material)) {
+        return Err((
+            format!("regions[{k}].geostatic"),
+            "a geostatic start on porous soil is not supported (its buoyant weight depends on the water): settle it with [damping] instead".into(),
+        ));
     }
     Ok(())
 }
@@ -477,7 +595,13 @@ fn check(s: &Scene) -> Check {
             ));
         }
         if matches!(r.shape, Shape::Container { .. }) {
-            return Err((format!("{p}.shape.type"), "a region must be a \"box\" (\"container\" is for walls)".into()));
+            return Err((
+                format!("{p}.shape.type"),
+                "a region must be a \"box\" or a \"polygon\" (\"container\" is for walls)".into(),
+            ));
+        }
+        if matches!(r.shape, Shape::Polygon { .. }) && r.lattice == Lattice::Hexagonal {
+            return Err((format!("{p}.lattice"), "\"hexagonal\" fills boxes only; a polygon takes the square lattice".into()));
         }
         check_shape(&format!("{p}.shape"), &r.shape, dim)?;
         vector(&format!("{p}.velocity"), &r.velocity, dim, true)?;
@@ -541,6 +665,7 @@ fn check(s: &Scene) -> Check {
         check_plate(plate, s)?;
     }
     check_total_lagrangian(s)?;
+    check_seepage(s)?;
     Ok(())
 }
 
@@ -576,19 +701,13 @@ fn check_total_lagrangian(s: &Scene) -> Check {
 
 /// The `[plate]` section: shape, mode-specific keys and their ranges.
 fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
-    if matches!(pl.shape, Shape::Container { .. }) {
+    if !matches!(pl.shape, Shape::Box { .. }) {
         return Err(("plate.shape.type".into(), "a plate must be a \"box\"".into()));
     }
     check_shape("plate.shape", &pl.shape, s.dimension)?;
     non_negative("plate.start", pl.start)?;
     if let Some(dt) = pl.log_interval {
         positive("plate.log_interval", dt)?;
-    }
-    if s.materials.values().any(|m| m.kind == MaterialType::Fluid) {
-        return Err((
-            "plate".into(),
-            "a plate in a scene with water is not supported yet (the water's pressure on it is not summed)".into(),
-        ));
     }
     let (mode, foreign) = match pl.mode {
         PlateModeSpec::Velocity => {

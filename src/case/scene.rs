@@ -7,6 +7,7 @@ use crate::solver::boundary::Slip;
 use crate::solver::fluid::{ContinuityForm, EosKind};
 use crate::solver::integrate::Scheme;
 use crate::solver::kernel::KernelKind;
+use crate::solver::seepage::SeepageLaw;
 use crate::solver::soil::FlowRule;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -93,6 +94,10 @@ pub struct PlateSpec {
     pub mass: Option<f64>,
     /// Impact mode: downward speed at `start` (m/s).
     pub initial_speed: Option<f64>,
+    /// Water passes through the plate (a porous loading plate, as an oedometer's porous
+    /// stone): the water does not see its particles; the soil does. Default false.
+    #[serde(default)]
+    pub permeable: bool,
     /// Interval of the rows of plate.csv (s) [default: output.interval / 10].
     pub log_interval: Option<f64>,
 }
@@ -267,6 +272,16 @@ pub struct MaterialSpec {
     pub formulation: Option<Formulation>,
     /// Elastic, total Lagrangian: hourglass-control coefficient (default 1; 0 = off).
     pub hourglass: Option<f64>,
+    /// Soil, elastic: porosity n, 0 < n < 1. A porous material takes part in seepage: water
+    /// regions overlap it and exchange drag with it; its `density` is then the skeleton's dry
+    /// bulk density (1 - n) ρ_grain.
+    pub porosity: Option<f64>,
+    /// Porous: grain size d (m), for the laws that derive k and F2 from it.
+    pub grain_size: Option<f64>,
+    /// Porous: intrinsic permeability k (m²); required by `darcy`, overrides the law's k.
+    pub permeability: Option<f64>,
+    /// Porous: `darcy` (default), `kozeny_carman`, `ergun` or `den_adel`.
+    pub seepage_law: Option<SeepageLaw>,
 }
 
 /// Kernel formulation of an elastic solid.
@@ -293,6 +308,12 @@ pub enum Shape {
         /// Upper corner.
         max: Vec<f64>,
     },
+    /// 2D regions: a polygon given by its corners (in order), filled with the square lattice
+    /// of its bounding box (points strictly inside).
+    Polygon {
+        /// Corners [[x, y], ...], at least three.
+        points: Vec<[f64; 2]>,
+    },
     /// Wall layers around the box [min, max] (outside it), optionally open at the top
     /// (the highest coordinate of the last axis).
     Container {
@@ -304,6 +325,38 @@ pub enum Shape {
         #[serde(default)]
         open_top: bool,
     },
+}
+
+impl Shape {
+    /// Lower and upper corner of the shape's bounding box (a polygon's, padded with zeros).
+    pub fn bounds(&self) -> (Vec<f64>, Vec<f64>) {
+        match self {
+            Shape::Box { min, max } | Shape::Container { min, max, .. } => (min.clone(), max.clone()),
+            Shape::Polygon { points } => {
+                let fold = |a: usize, f: fn(f64, f64) -> f64, init: f64| points.iter().map(|p| p[a]).fold(init, f);
+                (vec![fold(0, f64::min, f64::MAX), fold(1, f64::min, f64::MAX)], vec![
+                    fold(0, f64::max, f64::MIN),
+                    fold(1, f64::max, f64::MIN),
+                ])
+            }
+        }
+    }
+}
+
+/// Is the 2D point strictly inside the polygon (crossing number)?
+pub fn inside_polygon(points: &[[f64; 2]], x: f64, y: f64) -> bool {
+    let mut inside = false;
+    let n = points.len();
+    for k in 0..n {
+        let (a, b) = (points[k], points[(k + 1) % n]);
+        if (a[1] > y) != (b[1] > y) {
+            let xc = a[0] + (y - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+            if x < xc {
+                inside = !inside;
+            }
+        }
+    }
+    inside
 }
 
 /// A region of particles of one material.

@@ -62,6 +62,10 @@ impl<V: Vector> WallModel<V> {
 /// solid stresses with the same hydrostatic term as the pressure, applied isotropically:
 /// σ_w = Σ_s (σ_s - ρ_s (g·x_ws) I) W_ws / Σ_s W_ws, mirrored across free-slip walls
 /// (R σ_w R, R = I - 2 n nᵀ) so that they carry no shear traction.
+///
+/// With seepage, `porosity` holds each water particle's porosity n: its density is the
+/// apparent n ρ, so the hydrostatic term takes the intrinsic ρ/n. The velocities seen by the
+/// water and by the soil are averaged over each phase alone.
 #[allow(clippy::too_many_arguments)]
 pub fn interpolate_walls<V: Vector>(
     p: &mut Particles<V>,
@@ -72,13 +76,16 @@ pub fn interpolate_walls<V: Vector>(
     gravity: V,
     inputs: &mut PairInputs,
     solid_inputs: &mut SolidInputs<V>,
+    porosity: &[f64],
 ) {
     struct Gathered<V> {
         wf: f64,
         pf: f64,
         ws: f64,
         sig: Sym3,
-        v: V,
+        /// kernel-weighted velocity of the fluid neighbours, then of the solid ones
+        vf: V,
+        vs: V,
     }
     let Particles { kind, group, pos, vel, rho, pressure, visc_vel, stress, normal, .. } = p;
     let (kind, group, pos, vel, normal) = (&*kind, &*group, &*pos, &*vel, &*normal);
@@ -90,20 +97,22 @@ pub fn interpolate_walls<V: Vector>(
             if kind[w] != Kind::Wall {
                 return None;
             }
-            let (mut wf, mut pf, mut ws, mut wall_w) = (0.0, 0.0, 0.0, 0.0);
+            let (mut wf, mut pf, mut ws) = (0.0, 0.0, 0.0);
             let mut sig: Sym3 = [0.0; 6];
-            let mut v = V::ZERO;
+            let (mut vf, mut vs) = (V::ZERO, V::ZERO);
             grid.for_each_neighbour(pos, w, |f, xwf, r2| {
                 let k = kind[f];
                 if k == Kind::Wall {
                     return;
                 }
                 let wk = kernel.w(r2.sqrt());
-                let hydro = gravity.dot(xwf) * rho_in[f];
                 if k == Kind::Fluid {
+                    let rho_f = if porosity.is_empty() { rho_in[f] } else { rho_in[f] / porosity[f] };
                     wf += wk;
-                    pf += (pres_in[f] + hydro) * wk;
+                    pf += (pres_in[f] + gravity.dot(xwf) * rho_f) * wk;
+                    vf += vel[f] * wk;
                 } else {
+                    let hydro = gravity.dot(xwf) * rho_in[f];
                     ws += wk;
                     let s = &stress_in[f];
                     for c in 0..6 {
@@ -112,23 +121,25 @@ pub fn interpolate_walls<V: Vector>(
                     for c in sig.iter_mut().take(3) {
                         *c -= hydro * wk;
                     }
+                    vs += vel[f] * wk;
                 }
-                wall_w += wk;
-                v += vel[f] * wk;
             });
-            let v = if wall_w > 0.0 { v * (1.0 / wall_w) } else { vel[w] };
-            Some(Gathered { wf, pf, ws, sig, v })
+            let vf = if wf > 0.0 { vf * (1.0 / wf) } else { vel[w] };
+            let vs = if ws > 0.0 { vs * (1.0 / ws) } else { vel[w] };
+            Some(Gathered { wf, pf, ws, sig, vf, vs })
         })
         .collect();
     for (w, g) in results.into_iter().enumerate() {
         let Some(g) = g else { continue };
         let wall = &walls[group[w] as usize];
+        // the velocity the water's viscous term sees (from the solids in a scene without water)
+        let v_visc = if g.wf > 0.0 { g.vf } else { g.vs };
         visc_vel[w] = match wall.slip {
-            Slip::NoSlip => vel[w] * 2.0 - g.v,
+            Slip::NoSlip => vel[w] * 2.0 - v_visc,
             Slip::FreeSlip => {
                 // tangential velocity of the free particles, normal velocity mirrored
                 let n = normal[w];
-                g.v + n * (2.0 * vel[w].dot(n) - 2.0 * g.v.dot(n))
+                v_visc + n * (2.0 * vel[w].dot(n) - 2.0 * v_visc.dot(n))
             }
         };
         if let Some(fluid) = fluid {
@@ -148,12 +159,12 @@ pub fn interpolate_walls<V: Vector>(
                     // belongs to (two at an edge, three at a corner) and, along those faces'
                     // normals, mirror the soil's velocity (2 v_w - v): holding it at v_w
                     // only, flowing cohesionless soil at zero stress sank through the floor
-                    let mut v = g.v;
+                    let mut v = g.vs;
                     for a in (0..V::DIM).filter(|&a| n.get(a).abs() > FACE) {
                         let mut e = [0.0; 3];
                         e[a] = 1.0;
                         s = reflect(&s, e);
-                        v.set(a, 2.0 * vel[w].get(a) - g.v.get(a));
+                        v.set(a, 2.0 * vel[w].get(a) - g.vs.get(a));
                     }
                     v
                 }

@@ -4,6 +4,9 @@
 //! - Momentum: dv_i/dt = -Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇W_ij + viscous + g.
 //! - Laminar viscosity (Morris, Fox & Zhu 1997):
 //!   Σ_j m_j (μ_i + μ_j) (x_ij·∇W_ij) / (ρ_i ρ_j (r² + 0.01h²)) v_ij.
+//! - With seepage (volume form, see [`FluidPass::volume_form`]): m_i a_i = -Σ_j (V_i² + V_j²)
+//!   (p_i + p_j)/2 ∇W_ij (Hu & Adams 2006), insensitive to the jump of the water particles'
+//!   masses at the soil's surface.
 //! - Artificial viscosity (Monaghan 1992): for v_ij·x_ij < 0, μ_ij = h v_ij·x_ij/(r² + 0.01h²),
 //!   Π_ij = (-α c̄ μ_ij + β μ_ij²)/ρ̄.
 //! - XSPH (Monaghan 1989): v̂_i = v_i + ε Σ_j (m_j/ρ̄_ij) v_ji W_ij.
@@ -128,6 +131,12 @@ pub struct FluidPass<V: Vector> {
     pub xsph: f64,
     /// δ of the density diffusion term (0 = off).
     pub delta: f64,
+    /// Wall group the fluid passes through (a permeable plate), if any.
+    pub permeable_wall: Option<u16>,
+    /// Pressure force and continuity in volume form (with seepage, where the water particles'
+    /// masses and apparent densities jump at the soil's surface but their volumes do not):
+    /// m_i a_i = -Σ_j (V_i² + V_j²) (p_i + p_j)/2 ∇W_ij (Hu & Adams 2006), dρ_i/dt = ρ_i Σ_j V_j v_ij·∇W_ij.
+    pub volume_form: bool,
 }
 
 /// Evaluates the fluid rates dv/dt and dρ/dt of every fluid particle (gather: each particle
@@ -141,8 +150,9 @@ pub fn fluid_rates<V: Vector>(
     pass: &FluidPass<V>,
     damping: &[f64],
 ) {
-    let Particles { kind, group, pos, vel, rho, mass, acc, drho, visc_vel, xsph, .. } = p;
+    let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, .. } = p;
     let (kind, group, pos, vel, rho, mass, visc_vel) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel);
+    let pressure = &*pressure;
     let h = pass.kernel.h;
     let eta2 = 0.01 * h * h;
     acc.par_iter_mut().zip(drho.par_iter_mut()).zip(xsph.par_iter_mut()).enumerate().with_min_len(128).for_each(
@@ -158,21 +168,31 @@ pub fn fluid_rates<V: Vector>(
             let mut xs = V::ZERO;
             let mut diffusion = 0.0;
             let inv_c2 = 1.0 / (ci * ci);
+            let (mi, voli, pi) = (mass[i], mass[i] / rhoi, pressure[i]);
             grid.for_each_neighbour(pos, i, |j, xij, r2| {
-                if kind[j] == Kind::Solid {
+                let wall = kind[j] == Kind::Wall;
+                if kind[j] == Kind::Solid || (wall && Some(group[j]) == pass.permeable_wall) {
                     return;
                 }
                 let r = r2.sqrt();
                 let grad = xij * pass.kernel.grad_factor(r);
                 let vij = vi - vel[j];
-                let mj = mass[j];
-                let rhoj = rho[j];
+                // a wall particle keeps its nominal volume m/ρ0 in the volume form
+                let volj = if wall && pass.volume_form { mass[j] / m.rho0 } else { mass[j] / rho[j] };
+                // volume form: a wall particle stands for its volume of water at i's density
+                let (mj, rhoj) = if wall && pass.volume_form { (volj * rhoi, rhoi) } else { (mass[j], rho[j]) };
                 let vg = vij.dot(grad);
-                d += match pass.continuity {
-                    ContinuityForm::Standard => mj * vg,
-                    ContinuityForm::DensityRatio => rhoi * mj / rhoj * vg,
+                d += match (pass.continuity, pass.volume_form) {
+                    (_, true) => rhoi * volj * vg,
+                    (ContinuityForm::Standard, false) => mj * vg,
+                    (ContinuityForm::DensityRatio, false) => rhoi * mj / rhoj * vg,
                 };
-                let mut coef = pri + inputs.p_rho2[j];
+                let mut coef = if pass.volume_form {
+                    // Hu & Adams (2006): m_i a_i = -Σ (V_i² + V_j²) p̄_ij ∇W, p̄_ij = (p_i + p_j)/2
+                    (voli * voli + volj * volj) * 0.5 * (pi + pressure[j]) / (mi * mj)
+                } else {
+                    pri + inputs.p_rho2[j]
+                };
                 let vr = vij.dot(xij);
                 if vr < 0.0 && (m.alpha > 0.0 || m.beta > 0.0) {
                     let mu_ij = h * vr / (r2 + eta2);

@@ -8,6 +8,7 @@ pub mod neighbours;
 pub mod particles;
 pub mod pipeline;
 pub mod plate;
+pub mod seepage;
 pub mod simulation;
 pub mod soil;
 pub mod total_lagrangian;

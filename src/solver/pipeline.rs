@@ -10,20 +10,28 @@ pub enum Pass {
     SortByCell,
     /// Choose the time step (CFL, viscous and force limits, or fixed).
     TimeStep,
+    /// Seepage: the skeleton's porosity at the water particles and the soil's own.
+    Porosity,
     /// Pressure, sound speed and p/ρ² of the fluid particles from their density.
     EquationOfState,
     /// σ/ρ², artificial stress and mean stress of the solid particles.
     SolidPrep,
     /// Pressure, density, stress and velocity of the wall particles from the free particles near them.
     WallInterpolation,
+    /// Seepage: pore pressure and seepage velocity interpolated at the soil particles.
+    PorePressure,
     /// Continuity, momentum, viscosity (and XSPH) of the fluid particles.
     FluidForces,
     /// Strain rate, spin, stress rate (Drucker-Prager), momentum of the solid particles.
     SolidForces,
+    /// Seepage: the skeleton's share of the pore-pressure gradient, moved from water to soil.
+    SeepageForces,
     /// Deformation gradient, stress and momentum of the total-Lagrangian solid particles.
     TotalLagrangian,
     /// Advance the free particles (Verlet or leapfrog), stress included.
     Integrate,
+    /// Seepage: soil-water drag as a pairwise exact-decay impulse on the new velocities.
+    SeepageDrag,
     /// Move the walls that have a prescribed velocity.
     MoveWalls,
     /// Sum the soil's reaction on the rigid plate, advance the plate and move its particles.
@@ -63,6 +71,8 @@ pub struct Features {
     pub moving_walls: bool,
     /// A rigid plate exists.
     pub plate: bool,
+    /// Water and porous soil share the scene (seepage coupling).
+    pub seepage: bool,
     /// Shepard filter interval (0 = off).
     pub shepard_every: u32,
 }
@@ -78,6 +88,10 @@ impl Pipeline {
     /// Assembles the passes a scene needs.
     pub fn assemble(f: Features) -> Self {
         let mut passes = vec![Pass::SortByCell];
+        let seepage = f.seepage && f.fluid && f.updated_solid;
+        if seepage {
+            passes.push(Pass::Porosity);
+        }
         if f.fluid {
             passes.push(Pass::EquationOfState);
         }
@@ -88,16 +102,25 @@ impl Pipeline {
         if f.walls && (f.fluid || f.updated_solid) {
             passes.push(Pass::WallInterpolation);
         }
+        if seepage {
+            passes.push(Pass::PorePressure);
+        }
         if f.fluid {
             passes.push(Pass::FluidForces);
         }
         if f.updated_solid {
             passes.push(Pass::SolidForces);
         }
+        if seepage {
+            passes.push(Pass::SeepageForces);
+        }
         if f.total_lagrangian {
             passes.push(Pass::TotalLagrangian);
         }
         passes.push(Pass::Integrate);
+        if seepage {
+            passes.push(Pass::SeepageDrag);
+        }
         if f.moving_walls {
             passes.push(Pass::MoveWalls);
         }
@@ -151,6 +174,25 @@ mod tests {
             ..Default::default()
         });
         assert!(plate.has(Pass::MovePlate) && !plate.has(Pass::MoveWalls));
+        let seepage_passes = [Pass::Porosity, Pass::PorePressure, Pass::SeepageForces, Pass::SeepageDrag];
+        let wet = Pipeline::assemble(Features {
+            fluid: true,
+            solid: true,
+            updated_solid: true,
+            walls: true,
+            seepage: true,
+            ..Default::default()
+        });
+        assert!(seepage_passes.iter().all(|&s| wet.has(s)));
+        let at = |p: Pass| wet.passes.iter().position(|&q| q == p).unwrap();
+        assert!(at(Pass::Porosity) < at(Pass::EquationOfState) && at(Pass::WallInterpolation) < at(Pass::PorePressure));
+        assert!(at(Pass::SolidForces) < at(Pass::SeepageForces) && at(Pass::Integrate) < at(Pass::SeepageDrag));
+        // water and dry soil side by side, or porous soil without water: no seepage pass
+        let dry = Pipeline::assemble(Features { fluid: true, solid: true, updated_solid: true, ..Default::default() });
+        let alone = Pipeline::assemble(Features { solid: true, updated_solid: true, seepage: true, ..Default::default() });
+        for p in [&dry, &alone, &water_only, &soil, &tl] {
+            assert!(seepage_passes.iter().all(|&s| !p.has(s)));
+        }
         let nothing = Pipeline::assemble(Features::default());
         assert!(!nothing.has(Pass::EquationOfState));
         assert!(!nothing.has(Pass::FluidForces));

@@ -8,6 +8,7 @@ use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::pipeline::{Features, Pass, Pipeline};
 use super::plate::{Plate, PlateState};
+use super::seepage::Seepage;
 use super::soil::{
     SolidInputs, SolidModel, SolidPass, Sym3, artificial_stress, gradient_correction, solid_rates, trace,
 };
@@ -192,6 +193,10 @@ pub struct Simulation<V: Vector> {
     a_max: f64,
     /// Total-Lagrangian members and their reference neighbourhoods (None without them).
     tl: Option<TotalLagrangian>,
+    /// Seepage state (None unless water and porous soil share the scene).
+    seepage: Option<Seepage<V>>,
+    /// Wall group the water passes through (a permeable plate).
+    permeable_wall: Option<u16>,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -242,7 +247,18 @@ impl<V: Vector> Simulation<V> {
             has_solids: has_solid,
             a_max: 0.0,
             tl: None,
+            seepage: None,
+            permeable_wall: None,
         };
+        if sim.pipeline.has(Pass::Porosity)
+            && let Some(water) = sim.wall_fluid.clone()
+            && sim.sort().is_ok()
+        {
+            let mut state = Seepage::new(water, n, sim.settings.dx, &sim.kernel);
+            state.porosity_pass(&sim.particles, &sim.grid, &sim.kernel, &sim.solid_models);
+            state.initialise(&mut sim.particles);
+            sim.seepage = Some(state);
+        }
         if (has_walls || features.total_lagrangian) && sim.sort().is_ok() {
             if has_walls {
                 wall_normals(&mut sim.particles, &sim.grid, &sim.kernel);
@@ -267,7 +283,10 @@ impl<V: Vector> Simulation<V> {
                 particles.kind[i] == Kind::Solid && solid_models[particles.group[i] as usize].total_lagrangian == tl
             })
         };
+        let porous = (0..particles.len())
+            .any(|i| particles.kind[i] == Kind::Solid && solid_models[particles.group[i] as usize].porous.is_some());
         Features {
+            seepage: porous && particles.kind.contains(&Kind::Fluid),
             fluid: particles.kind.contains(&Kind::Fluid),
             solid: particles.kind.contains(&Kind::Solid),
             updated_solid: solid_with(false),
@@ -325,6 +344,27 @@ impl<V: Vector> Simulation<V> {
         &self.solid_models
     }
 
+    /// The seepage state (porosity, pore pressure, seepage velocity in the current particle
+    /// order), if water and porous soil share the scene.
+    pub fn seepage(&self) -> Option<&Seepage<V>> {
+        self.seepage.as_ref()
+    }
+
+    /// Porosity of every particle (empty without seepage).
+    fn porosity(&self) -> &[f64] {
+        self.seepage.as_ref().map_or(&[], |s| &s.porosity)
+    }
+
+    /// Lets the water pass through the plate (a porous loading plate): the water and the pore
+    /// pressure no longer see its particles.
+    pub fn set_permeable_plate(&mut self) {
+        let wall = self.plate.as_ref().map(|p| p.wall as u16);
+        if let Some(s) = self.seepage.as_mut() {
+            s.permeable_wall = wall;
+        }
+        self.permeable_wall = wall;
+    }
+
     /// Applies a live parameter change between steps: the one path the app and scripts use.
     pub fn apply(&mut self, change: Change) -> Result<(), String> {
         match change {
@@ -346,6 +386,11 @@ impl<V: Vector> Simulation<V> {
                     return Err(format!(
                         "material {index}: the formulation cannot change while running (reset instead)"
                     ));
+                }
+                if let (MaterialModel::Solid(old), MaterialModel::Solid(new)) = (&self.materials[index].model, &model)
+                    && old.porous.is_some() != new.porous.is_some()
+                {
+                    return Err(format!("material {index}: porosity cannot be added or removed while running (reset instead)"));
                 }
                 match &model {
                     MaterialModel::Fluid(f) => self.fluid_models[index] = f.clone(),
@@ -402,12 +447,16 @@ impl<V: Vector> Simulation<V> {
             dt
         } else {
             let p = &self.particles;
+            let porosity = self.porosity();
             let (v2, c) = (0..p.len())
                 .into_par_iter()
                 .filter(|&i| p.kind[i].is_free())
                 .map(|i| {
                     let c = match p.kind[i] {
-                        Kind::Fluid => self.fluid_models[p.group[i] as usize].sound_speed(p.rho[i]),
+                        Kind::Fluid => {
+                            let rho = if porosity.is_empty() { p.rho[i] } else { p.rho[i] / porosity[i] };
+                            self.fluid_models[p.group[i] as usize].sound_speed(rho)
+                        }
                         _ => self.solid_models[p.group[i] as usize].p_wave_speed(),
                     };
                     (p.vel[i].length_squared(), c)
@@ -434,6 +483,7 @@ impl<V: Vector> Simulation<V> {
     }
 
     fn equation_of_state(&mut self) {
+        let porosity: &[f64] = self.seepage.as_ref().map_or(&[], |s| &s.porosity);
         let p = &mut self.particles;
         let models = &self.fluid_models;
         let (kind, group, rho, vel) = (&p.kind, &p.group, &p.rho, &p.vel);
@@ -454,9 +504,11 @@ impl<V: Vector> Simulation<V> {
             .for_each(|(i, (((pr, pr2), c), mu))| {
                 if kind[i] == Kind::Fluid {
                     let m = &models[group[i] as usize];
-                    *pr = m.pressure(rho[i]);
+                    // with seepage ρ is the apparent density n ρ_w: the law takes ρ/n
+                    let rho_w = if porosity.is_empty() { rho[i] } else { rho[i] / porosity[i] };
+                    *pr = m.pressure(rho_w);
                     *pr2 = *pr / (rho[i] * rho[i]);
-                    *c = m.sound_speed(rho[i]);
+                    *c = m.sound_speed(rho_w);
                     *mu = m.mu;
                 }
             });
@@ -577,6 +629,30 @@ impl<V: Vector> Simulation<V> {
         }
     }
 
+    /// The soil-water drag impulse on the velocities the integrator just produced (over
+    /// τ = 2 dt for Verlet's leapfrogging step, dt for its Euler step and for leapfrog).
+    fn seepage_drag(&mut self) {
+        let Some(s) = self.seepage.as_mut() else { return };
+        let p = &mut self.particles;
+        let euler = self.settings.euler_every > 0 && self.step.is_multiple_of(self.settings.euler_every as u64);
+        match self.settings.scheme {
+            Scheme::Verlet => {
+                let tau = if euler { self.dt } else { 2.0 * self.dt };
+                let dv = s.drag(p, &p.vel, &self.grid, &self.kernel, &self.solid_models, tau);
+                p.vel.par_iter_mut().zip(dv.par_iter()).with_min_len(1024).for_each(|(v, d)| *v += *d);
+            }
+            Scheme::Leapfrog => {
+                let dv = s.drag(p, &p.vel_aux, &self.grid, &self.kernel, &self.solid_models, self.dt);
+                p.vel.par_iter_mut().zip(p.vel_aux.par_iter_mut()).zip(dv.par_iter()).with_min_len(1024).for_each(
+                    |((v, va), d)| {
+                        *v += *d;
+                        *va += *d;
+                    },
+                );
+            }
+        }
+    }
+
     fn check_finite(&self) -> Result<(), Divergence> {
         let p = &self.particles;
         let (lo, hi) = (self.settings.domain_min, self.settings.domain_max);
@@ -620,6 +696,23 @@ impl<V: Vector> Simulation<V> {
                     }
                 }
                 Pass::TimeStep => self.choose_dt()?,
+                Pass::Porosity => {
+                    if let Some(s) = self.seepage.as_mut() {
+                        s.resize(self.particles.len());
+                        s.porosity_pass(&self.particles, &self.grid, &self.kernel, &self.solid_models);
+                    }
+                }
+                Pass::PorePressure => {
+                    if let Some(s) = self.seepage.as_mut() {
+                        s.pore_pressure_pass(&self.particles, &self.grid, &self.kernel, &self.solid_models);
+                    }
+                }
+                Pass::SeepageForces => {
+                    if let Some(s) = self.seepage.as_ref() {
+                        s.pore_forces(&mut self.particles, &self.grid, &self.kernel, &self.solid_models);
+                    }
+                }
+                Pass::SeepageDrag => self.seepage_drag(),
                 Pass::EquationOfState => self.equation_of_state(),
                 Pass::SolidPrep => self.solid_prep(),
                 Pass::WallInterpolation => interpolate_walls(
@@ -631,6 +724,7 @@ impl<V: Vector> Simulation<V> {
                     gravity,
                     &mut self.inputs,
                     &mut self.solid_inputs,
+                    self.seepage.as_ref().map_or(&[], |s| &s.porosity),
                 ),
                 Pass::FluidForces => {
                     let pass = FluidPass {
@@ -640,6 +734,8 @@ impl<V: Vector> Simulation<V> {
                         laminar: self.fluid_models.iter().any(|m| m.mu > 0.0),
                         xsph: self.settings.xsph,
                         delta: self.settings.density_diffusion,
+                        permeable_wall: self.permeable_wall,
+                        volume_form: self.seepage.is_some(),
                     };
                     let damping = self.damping_coefficients();
                     fluid_rates(&mut self.particles, &self.grid, &self.inputs, &self.fluid_models, &pass, &damping);
@@ -657,6 +753,7 @@ impl<V: Vector> Simulation<V> {
                             .as_ref()
                             .filter(|p| self.walls[p.wall].slip == Slip::FreeSlip)
                             .map(|p| p.wall as u16),
+                        walls_take_solid_density: self.wall_fluid.is_some(),
                     };
                     let damping = self.damping_coefficients();
                     solid_rates(

@@ -157,6 +157,8 @@ pub struct SolidModel {
     pub total_lagrangian: bool,
     /// Hourglass-control coefficient of the total-Lagrangian formulation (0 = off).
     pub hourglass: f64,
+    /// Pore structure of a porous (seepage) soil; None for a dry skeleton.
+    pub porous: Option<super::seepage::Porous>,
 }
 
 impl SolidModel {
@@ -417,6 +419,9 @@ pub struct SolidPass<V: Vector> {
     /// Wall group of a smooth (free-slip) plate: XSPH takes only the part of v_ji along the
     /// plate particle's normal, so that the drift does not drag the soil along the plate.
     pub smooth_plate_wall: Option<u16>,
+    /// Wall particles take the density of the solid particle that sees them (volume m/ρ kept):
+    /// set where the walls carry the water's density (scenes with water and soil).
+    pub walls_take_solid_density: bool,
 }
 
 /// The artificial-stress factor f(r) = (W(r)/W(Δp))^n tabulated over the kernel support
@@ -490,8 +495,8 @@ pub fn solid_rates<V: Vector>(
             }
             let r = r2.sqrt();
             let grad = xij * pass.kernel.grad_factor(r);
-            let mj = mass[j];
-            let rhoj = rho[j];
+            let own_density = pass.walls_take_solid_density && kind[j] == Kind::Wall;
+            let (mj, rhoj) = if own_density { (mass[j] / rho[j] * rhoi, rhoi) } else { (mass[j], rho[j]) };
             let vj = if kind[j] == Kind::Wall { inputs.wall_vel[j] } else { vel[j] };
             let vij = vi - vj;
             if pass.xsph > 0.0 {
@@ -529,7 +534,7 @@ pub fn solid_rates<V: Vector>(
                 om[1] += 0.5 * (uy * gz - uz * gy);
                 om[2] += 0.5 * (ux * gz - uz * gx);
             }
-            let sj = inputs.sig_rho2[j];
+            let sj = if own_density { stress[j].map(|c| c / (rhoi * rhoi)) } else { inputs.sig_rho2[j] };
             let mut sum: Sym3 =
                 [si[0] + sj[0], si[1] + sj[1], si[2] + sj[2], si[3] + sj[3], si[4] + sj[4], si[5] + sj[5]];
             let vr = vij.dot(xij);
@@ -803,6 +808,7 @@ mod tests {
             plate_wall: None,
             xsph: 0.0,
             smooth_plate_wall: None,
+            walls_take_solid_density: false,
         };
         let t = ArtTable::new(&pass, 2.55);
         for k in 0..1000 {

@@ -2,6 +2,7 @@
 //! relative errors as fractions (0.01 = 1 %).
 
 pub mod reference;
+pub mod seepage;
 
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
@@ -53,6 +54,8 @@ pub const CASES: &[Case] = &[
     Case { name: "column_collapse_3d", run: column_collapse_3d },
     Case { name: "footing_prandtl", run: footing_prandtl },
     Case { name: "footing_frictional", run: footing_frictional },
+    Case { name: "darcy_column", run: seepage::darcy_column },
+    Case { name: "submerged_column", run: seepage::submerged_column },
 ];
 
 /// Runs one case and times it.

@@ -46,6 +46,23 @@ pub fn hydrostatic_pressure(y: f64, g: f64, h: f64, rho_of_p: &dyn Fn(f64) -> f6
     p
 }
 
+/// Pressure at `depth` below the free surface of a weakly compressible liquid at rest:
+/// dp/dz = ρ(p) g from p = 0, integrated with RK4.
+pub fn pressure_at_depth(depth: f64, g: f64, rho_of_p: &dyn Fn(f64) -> f64) -> f64 {
+    let n = 400;
+    let dz = depth / n as f64;
+    let f = |p: f64| rho_of_p(p) * g;
+    let mut p = 0.0;
+    for _ in 0..n {
+        let k1 = f(p);
+        let k2 = f(p + 0.5 * dz * k1);
+        let k3 = f(p + 0.5 * dz * k2);
+        let k4 = f(p + dz * k3);
+        p += dz / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+    }
+    p
+}
+
 /// Martin & Moyce (1952), column height 2a: surge front Z/a against T = t sqrt(2g/a).
 pub const MARTIN_MOYCE: [(f64, f64); 10] = [
     (0.849, 1.245),

@@ -1,0 +1,467 @@
+//! Soil-water seepage: water and porous soil as two overlapping particle sets (mixture
+//! theory; the SPH form follows Bui, Sako & Fukagawa 2007, J. Terramechanics 44:339, and
+//! Bui & Nguyen 2017, IJSS 125:244). Why this formulation: docs/seepage.md.
+//!
+//! Per unit volume of the mixture, with n the porosity, p the pore-water pressure, ρ_s the
+//! soil particles' (partial, dry bulk) density, ρ̄_w = n ρ_w the water particles' apparent
+//! density, σ' the soil's stress (effective stress: the constitutive model sees only it):
+//! - soil:  ρ_s dv_s/dt = ∇·σ' - (1 - n) ∇p + ρ_s g + R
+//! - water: ρ̄_w dv_w/dt = -n ∇p + ρ̄_w g - R
+//! - drag (Darcy-Forchheimer in the specific discharge q = n (v_w - v_s)):
+//!   -(∇p - ρ_w g) = (μ_w/k) q + F2 |q| q, so R = n²(μ_w/k) v_ws + n³ F2 |v_ws| v_ws.
+//!
+//! SPH form:
+//! - Water particles carry a fixed mass n ρ_w V; their density by continuity is the apparent
+//!   density ρ̄ and the equation of state takes the intrinsic density ρ̄/n (so compaction of
+//!   the skeleton, which lowers n, raises the pore pressure: consolidation). The porosity at a
+//!   water particle is the skeleton's: n = 1 - Σ_s m_s W/ρ_g,s with the grain density
+//!   ρ_g = ρ_s0/(1 - n_0); a soil particle's own is n = 1 - ρ_s/ρ_g.
+//! - Water-water pressure forces are the usual symmetric pair; they give -∇p per unit
+//!   volume. The skeleton's share -(1 - n)∇p is moved pairwise from the water to the soil:
+//!   F_sw = -m_s (1 - n_s)/ρ_s V_w (p_w - p̃_s) ∇_s W_sw on soil s, -F_sw on water w, with p̃_s the
+//!   pore pressure interpolated at s (wall particles add their Adami pressure to the soil's
+//!   gradient; their reaction is the walls'). This carries the buoyancy and the seepage force
+//!   through the pore-pressure gradient, and conserves momentum pair by pair.
+//! - Drag: pair coefficient κ_sw = C_s m_s m_w W_sw/(ρ_s ρ̄_w) with C = n²μ/k + n³ F2 |v_ws|,
+//!   integrated with a pairwise exact-decay impulse after the other forces (see [`drag`]), so
+//!   that it never limits the time step.
+
+use super::fluid::FluidModel;
+use super::kernel::Kernel;
+use super::neighbours::Grid;
+use super::particles::{Kind, Particles};
+use super::soil::SolidModel;
+use super::vector::Vector;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The smallest porosity a water particle may see (a denser skeleton is clamped to it).
+pub const MIN_POROSITY: f64 = 0.02;
+
+/// How the permeability and the Forchheimer coefficient follow from porosity and grain size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum SeepageLaw {
+    /// Darcy: the given permeability k, no quadratic term.
+    #[default]
+    Darcy,
+    /// Kozeny-Carman: k = n³ d²/(180 (1 - n)²), no quadratic term.
+    KozenyCarman,
+    /// Ergun: k = n³ d²/(150 (1 - n)²), F2 = 1.75 (1 - n) ρ_w/(n³ d).
+    Ergun,
+    /// Den Adel: k as Kozeny-Carman (unless given), F2 = 0.4 ρ_w/(n² d).
+    DenAdel,
+}
+
+impl SeepageLaw {
+    /// The intrinsic permeability k (m²) of a law for porosity n and grain size d.
+    pub fn permeability(self, n: f64, d: f64) -> f64 {
+        let c = match self {
+            SeepageLaw::Ergun => 150.0,
+            _ => 180.0,
+        };
+        n * n * n * d * d / (c * (1.0 - n) * (1.0 - n))
+    }
+
+    /// The Forchheimer coefficient divided by the water density, F2/ρ_w (1/m).
+    pub fn forchheimer_per_rho(self, n: f64, d: f64) -> f64 {
+        match self {
+            SeepageLaw::Darcy | SeepageLaw::KozenyCarman => 0.0,
+            SeepageLaw::Ergun => 1.75 * (1.0 - n) / (n * n * n * d),
+            SeepageLaw::DenAdel => 0.4 / (n * n * d),
+        }
+    }
+}
+
+/// The pore structure of a porous soil.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Porous {
+    /// Initial porosity n0.
+    pub porosity: f64,
+    /// Intrinsic permeability k (m²).
+    pub permeability: f64,
+    /// Forchheimer coefficient per unit water density, F2/ρ_w (1/m); 0 = linear (Darcy).
+    pub forchheimer: f64,
+    /// Grain density ρ_g = ρ_s0/(1 - n0) (kg/m³).
+    pub grain_density: f64,
+}
+
+impl Porous {
+    /// Hydraulic conductivity K_h = k ρ_w g/μ_w (m/s) for a water and gravity.
+    pub fn conductivity(&self, water: &FluidModel, g: f64) -> f64 {
+        self.permeability * water.rho0 * g / water.mu
+    }
+}
+
+/// Per-particle seepage quantities, recomputed every step (indexed like the particles).
+#[derive(Clone, Debug, Default)]
+pub struct Seepage<V: Vector> {
+    /// The pore water's model (viscosity, density).
+    pub water: FluidModel,
+    /// Porosity: at water particles that of the skeleton around them, at soil particles their
+    /// own (1 - ρ/ρ_g), at wall particles 1 - the solid fraction they stand in for.
+    pub porosity: Vec<f64>,
+    /// Pore pressure: interpolated at soil particles, the water's own at water particles.
+    pub pore_pressure: Vec<f64>,
+    /// Specific discharge q = n (v_w - v_s) at water and soil particles (zero where the other
+    /// phase is absent).
+    pub seepage_velocity: Vec<V>,
+    /// Wall group of a plate that water passes through (a porous loading plate), if any.
+    pub permeable_wall: Option<u16>,
+    /// The volume a wall particle stands for (dx^D): walls keep it whatever their interpolated density.
+    pub wall_volume: f64,
+    /// Σ V w over a full square lattice of spacing dx (the gradient-moment weight's sum, within
+    /// a few per cent of 1): the porosity's normalisation, so that uniform soil gives its own n.
+    moment_sum: f64,
+    drag_total: Vec<f64>,
+    delta_v: Vec<V>,
+}
+
+/// Is particle i soil with a pore structure?
+#[inline(always)]
+fn porous<'a>(kind: Kind, group: u16, models: &'a [SolidModel]) -> Option<&'a Porous> {
+    if kind == Kind::Solid { models[group as usize].porous.as_ref() } else { None }
+}
+
+/// The pair force on soil particle s from water (or wall) particle w (module documentation):
+/// -m_s (1 - n_s)/ρ_s V_w (p_w - p̃_s) ∇_s W, with `grad` = ∇_s W_sw.
+#[inline(always)]
+fn pore_force<V: Vector>(m_s: f64, rho_s: f64, n_s: f64, p_s: f64, v_w: f64, p_w: f64, grad: V) -> V {
+    grad * (-m_s * (1.0 - n_s) / rho_s * v_w * (p_w - p_s))
+}
+
+/// Drag pair coefficient κ = C m_s m_w W/(ρ_s ρ̄_w), C = n²μ/k + n³ F2 |u| (u = v_w - v_s).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn kappa(por: &Porous, mu: f64, rho_w0: f64, n_s: f64, m_s: f64, rho_s: f64, m_w: f64, rho_w: f64, u: f64, w: f64) -> f64 {
+    let c = n_s * n_s * mu / por.permeability + n_s * n_s * n_s * por.forchheimer * rho_w0 * u;
+    c * m_s * m_w * w / (rho_s * rho_w)
+}
+
+/// φ(x) = (1 - e^-x)/x and θ(x) = (1 - φ)/(1 - e^-x) (both → their limits 1 and 1/2 at x → 0).
+#[inline(always)]
+pub fn decay_weights(x: f64) -> (f64, f64) {
+    if x < 1e-4 {
+        (1.0 - 0.5 * x + x * x / 6.0, 0.5 + x / 12.0)
+    } else {
+        let one_minus_e = -(-x).exp_m1();
+        let phi = one_minus_e / x;
+        (phi, (1.0 - phi) / one_minus_e)
+    }
+}
+
+impl<V: Vector> Seepage<V> {
+    /// Seepage state for `n` particles with the given pore water, spacing and kernel.
+    pub fn new(water: FluidModel, n: usize, dx: f64, kernel: &Kernel) -> Self {
+        let dim = V::DIM as i32;
+        let wall_volume = dx.powi(dim);
+        let reach = (kernel.support / dx).ceil() as i64;
+        let mut moment_sum = 0.0;
+        for k in if dim == 3 { -reach..=reach } else { 0..=0 } {
+            for j in -reach..=reach {
+                for i in -reach..=reach {
+                    let r2 = ((i * i + j * j + k * k) as f64) * dx * dx;
+                    if r2 > 0.0 && r2 < kernel.support * kernel.support {
+                        moment_sum += wall_volume * -r2 * kernel.grad_factor(r2.sqrt()) / dim as f64;
+                    }
+                }
+            }
+        }
+        let mut s = Seepage { water, wall_volume, moment_sum, ..Default::default() };
+        s.resize(n);
+        s
+    }
+
+    /// Resizes the per-particle arrays (after the particle count changed).
+    pub fn resize(&mut self, n: usize) {
+        self.porosity.resize(n, 1.0);
+        self.pore_pressure.resize(n, 0.0);
+        self.seepage_velocity.resize(n, V::ZERO);
+        self.drag_total.resize(n, 0.0);
+        self.delta_v.resize(n, V::ZERO);
+    }
+
+    /// Porosity of every water and soil particle, and the seepage velocity of the water
+    /// (from the mass-weighted skeleton velocity around it). At a water particle the solid
+    /// fraction is 1 - n = Σ_s (m_s/ρ_g,s) w(r_ws) with the gradient-moment weight
+    /// w = -r ∂W/∂r / D (it sums to 1 over a full support, as W does): the same weighting by
+    /// which the pore-pressure reaction of the soil reaches the water, so that the two agree
+    /// at the soil's surface, where the solid fraction falls to zero. Wall particles stand in for the
+    /// skeleton beyond them: each takes the solid fraction φ_w = Σ_s V_s (1 - n_s) W / max(Σ_s V_s W,
+    /// Σ_f V_f W) of the free particles near it (the soil's under soil, zero beside free water),
+    /// so that the porosity of the water next to a wall is not raised by the missing soil.
+    pub fn porosity_pass(&mut self, p: &Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel]) {
+        let (kind, group, pos, vel, rho, mass) = (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass);
+        let wall_volume = self.wall_volume;
+        let scale = -1.0 / (V::DIM as f64 * self.moment_sum);
+        let moment = |r2: f64| r2 * kernel.grad_factor(r2.sqrt()) * scale;
+        let own = |i: usize| -> f64 {
+            match porous(kind[i], group[i], models) {
+                Some(por) => (1.0 - rho[i] / por.grain_density).clamp(MIN_POROSITY, 1.0),
+                None => 1.0,
+            }
+        };
+        // walls and soil first: their solid fraction does not depend on the water's porosity
+        self.porosity.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, n_out)| match kind[i] {
+            Kind::Solid => *n_out = own(i),
+            Kind::Wall => {
+                let (mut solid, mut vs, mut vf) = (0.0, 0.0, 0.0);
+                grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    let vw = if kind[j] == Kind::Wall { 0.0 } else { mass[j] / rho[j] * kernel.w(r2.sqrt()) };
+                    match kind[j] {
+                        Kind::Solid if porous(kind[j], group[j], models).is_some() => {
+                            solid += vw * (1.0 - own(j));
+                            vs += vw;
+                        }
+                        Kind::Fluid => vf += vw,
+                        _ => {}
+                    }
+                });
+                let den = vs.max(vf);
+                *n_out = if den > 0.0 { 1.0 - solid / den } else { 1.0 };
+            }
+            Kind::Fluid => {}
+        });
+        let walls_and_soil = &self.porosity;
+        let water: Vec<(f64, V)> = (0..p.len())
+            .into_par_iter()
+            .with_min_len(256)
+            .map(|i| {
+                if kind[i] != Kind::Fluid {
+                    return (walls_and_soil[i], self.seepage_velocity[i]);
+                }
+                let (mut solid, mut msum, mut mv) = (0.0, 0.0, V::ZERO);
+                grid.for_each_neighbour(pos, i, |j, _, r2| match kind[j] {
+                    Kind::Solid => {
+                        if let Some(por) = porous(kind[j], group[j], models) {
+                            solid += mass[j] / por.grain_density * moment(r2);
+                            let mw = mass[j] * kernel.w(r2.sqrt());
+                            msum += mw;
+                            mv += vel[j] * mw;
+                        }
+                    }
+                    Kind::Wall => solid += wall_volume * moment(r2) * (1.0 - walls_and_soil[j]),
+                    Kind::Fluid => {}
+                });
+                let n = (1.0 - solid).clamp(MIN_POROSITY, 1.0);
+                (n, if msum > 0.0 { (vel[i] - mv * (1.0 / msum)) * n } else { V::ZERO })
+            })
+            .collect();
+        for (i, (n, q)) in water.into_iter().enumerate() {
+            if kind[i] == Kind::Fluid {
+                self.porosity[i] = n;
+                self.seepage_velocity[i] = q;
+            }
+        }
+    }
+
+    /// Gives the water particles their apparent density and mass at the start: ρ̄ = n ρ, m = n m
+    /// (the porosity must have been computed on the current order).
+    pub fn initialise(&self, p: &mut Particles<V>) {
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid {
+                let n = self.porosity[i];
+                p.rho[i] *= n;
+                p.rho_aux[i] *= n;
+                p.mass[i] *= n;
+            }
+        }
+    }
+
+    /// Pore pressure p̃_s = Σ V_j p_j W / Σ V_j W at soil particles (water and wall neighbours)
+    /// and their seepage velocity n_s (ṽ_w - v_s) from the volume-weighted water velocity;
+    /// water and wall particles keep their own pressure.
+    pub fn pore_pressure_pass(&mut self, p: &Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel]) {
+        let (kind, group, pos, vel, rho, mass, pressure) = (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass, &p.pressure);
+        let porosity = &self.porosity;
+        let (permeable, wall_volume) = (self.permeable_wall, self.wall_volume);
+        self.pore_pressure.par_iter_mut().zip(self.seepage_velocity.par_iter_mut()).enumerate().with_min_len(256).for_each(
+            |(i, (pp, q))| {
+                if porous(kind[i], group[i], models).is_none() {
+                    *pp = pressure[i];
+                    return;
+                }
+                let (mut wsum, mut psum, mut wwater, mut vw) = (0.0, 0.0, 0.0, V::ZERO);
+                grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    let k = kind[j];
+                    if k == Kind::Solid || (k == Kind::Wall && Some(group[j]) == permeable) {
+                        return;
+                    }
+                    let vol = if k == Kind::Wall { wall_volume } else { mass[j] / rho[j] };
+                    let vw_j = vol * kernel.w(r2.sqrt());
+                    wsum += vw_j;
+                    psum += vw_j * pressure[j];
+                    if k == Kind::Fluid {
+                        wwater += vw_j;
+                        vw += vel[j] * vw_j;
+                    }
+                });
+                *pp = if wsum > 0.0 { psum / wsum } else { 0.0 };
+                *q = if wwater > 0.0 { (vw * (1.0 / wwater) - vel[i]) * porosity[i] } else { V::ZERO };
+            },
+        );
+    }
+
+    /// Adds the skeleton's share of the pore-pressure gradient to the soil's acceleration and
+    /// its reaction to the water's (module documentation).
+    pub fn pore_forces(&self, p: &mut Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel]) {
+        let Particles { kind, group, pos, rho, mass, pressure, acc, .. } = p;
+        let (kind, group, pos, rho, mass, pressure) = (&*kind, &*group, &*pos, &*rho, &*mass, &*pressure);
+        let (porosity, pp, permeable, wall_volume) =
+            (&self.porosity, &self.pore_pressure, self.permeable_wall, self.wall_volume);
+        acc.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, a)| match kind[i] {
+            Kind::Solid => {
+                if porous(kind[i], group[i], models).is_none() {
+                    return;
+                }
+                let (mi, ri, ni, pi) = (mass[i], rho[i], porosity[i], pp[i]);
+                let mut f = V::ZERO;
+                grid.for_each_neighbour(pos, i, |j, xij, r2| {
+                    let k = kind[j];
+                    if k == Kind::Solid || (k == Kind::Wall && Some(group[j]) == permeable) {
+                        return;
+                    }
+                    let grad = xij * kernel.grad_factor(r2.sqrt());
+                    let vol = if k == Kind::Wall { wall_volume } else { mass[j] / rho[j] };
+                    f += pore_force(mi, ri, ni, pi, vol, pressure[j], grad);
+                });
+                *a += f * (1.0 / mi);
+            }
+            Kind::Fluid => {
+                let (vi, pw) = (mass[i] / rho[i], pressure[i]);
+                let mut f = V::ZERO;
+                grid.for_each_neighbour(pos, i, |j, xij, r2| {
+                    // ∇_s W_sw = -∇_w W_ws: the soil's view of the same pair
+                    let grad = -xij * kernel.grad_factor(r2.sqrt());
+                    if porous(kind[j], group[j], models).is_some() {
+                        f -= pore_force(mass[j], rho[j], porosity[j], pp[j], vi, pw, grad);
+                    } else if kind[j] == Kind::Wall && Some(group[j]) != permeable && porosity[j] < 1.0 {
+                        // a wall standing in for the skeleton beyond it (solid fraction 1 - n_w,
+                        // mass m = ρ_s V at unit density ratio): its share of the reaction
+                        f -= pore_force(wall_volume, 1.0, porosity[j], pressure[j], vi, pw, grad);
+                    }
+                });
+                *a += f * (1.0 / mass[i]);
+            }
+            Kind::Wall => {}
+        });
+    }
+
+    /// Soil-water drag as a pairwise exact-decay impulse, applied after the other forces have
+    /// advanced the velocities over τ (`v_star`: the new velocities, `acc` the accelerations
+    /// that made them, so v_base = v* - τ a). For one pair with relative velocity u, constant
+    /// other acceleration and decay rate λ, du/dt = a - λu has the exact solution
+    /// u(τ) = u0 e^{-x} + (u* - u0) φ(x), x = λτ, φ = (1 - e^{-x})/x; the impulse that gives it is
+    /// J = κ φ τ ((1 - θ) u0 + θ u*), θ = (1 - φ)/(1 - e^{-x}). Each pair takes
+    /// x = τ (K_s/m_s + K_w/m_w) from the particles' total drag K = Σ κ, which makes the update
+    /// exact for a uniform mixture and, for any arrangement, keeps each particle's total weight
+    /// Σ_j κ_ij φ_ij τ/m_i below 1 - e^{-τ K_i/m_i} < 1 (no overshoot however stiff the drag),
+    /// and conserves momentum pair by pair. Returns the velocity changes, which the
+    /// caller adds to the integrator's velocities.
+    #[allow(clippy::too_many_arguments)]
+    pub fn drag(
+        &mut self,
+        p: &Particles<V>,
+        v_star: &[V],
+        grid: &Grid,
+        kernel: &Kernel,
+        models: &[SolidModel],
+        tau: f64,
+    ) -> &[V] {
+        let (kind, group, pos, rho, mass, acc) = (&p.kind, &p.group, &p.pos, &p.rho, &p.mass, &p.acc);
+        let (mu, rho_w0) = (self.water.mu, self.water.rho0);
+        let porosity = &self.porosity;
+        let base = |i: usize| v_star[i] - acc[i] * tau;
+        // the pair coefficient, always evaluated as (soil s, water w) so that both sides agree
+        let pair = |s: usize, w: usize, r2: f64| -> Option<(f64, V, V)> {
+            let por = porous(kind[s], group[s], models)?;
+            let u0 = base(w) - base(s);
+            let us = v_star[w] - v_star[s];
+            let wk = kernel.w(r2.sqrt());
+            let k = kappa(por, mu, rho_w0, porosity[s], mass[s], rho[s], mass[w], rho[w], u0.length(), wk);
+            Some((k, u0, us))
+        };
+        self.drag_total.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, kt)| {
+            let mut sum = 0.0;
+            match kind[i] {
+                Kind::Solid if porous(kind[i], group[i], models).is_some() => {
+                    grid.for_each_neighbour(pos, i, |j, _, r2| {
+                        if kind[j] == Kind::Fluid {
+                            sum += pair(i, j, r2).map_or(0.0, |t| t.0);
+                        }
+                    });
+                }
+                Kind::Fluid => grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    if kind[j] == Kind::Solid {
+                        sum += pair(j, i, r2).map_or(0.0, |t| t.0);
+                    }
+                }),
+                _ => {}
+            }
+            *kt = sum;
+        });
+        let total = &self.drag_total;
+        // impulse on soil s from water w (J along u = v_w - v_s)
+        let impulse = |s: usize, w: usize, r2: f64| -> V {
+            let Some((k, u0, us)) = pair(s, w, r2) else { return V::ZERO };
+            if k == 0.0 {
+                return V::ZERO;
+            }
+            let x = tau * (total[s] / mass[s] + total[w] / mass[w]);
+            let (phi, theta) = decay_weights(x);
+            (u0 * (1.0 - theta) + us * theta) * (k * phi * tau)
+        };
+        self.delta_v.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, dv)| {
+            let mut j_sum = V::ZERO;
+            match kind[i] {
+                Kind::Solid if total[i] > 0.0 => grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    if kind[j] == Kind::Fluid {
+                        j_sum += impulse(i, j, r2);
+                    }
+                }),
+                Kind::Fluid if total[i] > 0.0 => grid.for_each_neighbour(pos, i, |j, _, r2| {
+                    if kind[j] == Kind::Solid {
+                        j_sum -= impulse(j, i, r2);
+                    }
+                }),
+                _ => {}
+            }
+            *dv = j_sum * (1.0 / mass[i]);
+        });
+        &self.delta_v
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn laws_against_hand_values() {
+        // n = 0.35, d = 0.02: Ergun k = 0.042875 · 4e-4/(150 · 0.4225) = 2.706e-7 m²
+        let k = SeepageLaw::Ergun.permeability(0.35, 0.02);
+        assert!((k - 0.042875 * 4e-4 / (150.0 * 0.4225)).abs() < 1e-18, "{k}");
+        assert!((SeepageLaw::KozenyCarman.permeability(0.35, 0.02) - k * 150.0 / 180.0).abs() < 1e-18);
+        let f = SeepageLaw::Ergun.forchheimer_per_rho(0.35, 0.02);
+        assert!((f - 1.75 * 0.65 / (0.042875 * 0.02)).abs() < 1e-9, "{f}");
+        assert!((SeepageLaw::DenAdel.forchheimer_per_rho(0.35, 0.02) - 0.4 / (0.1225 * 0.02)).abs() < 1e-9);
+        assert_eq!(SeepageLaw::Darcy.forchheimer_per_rho(0.35, 0.02), 0.0);
+    }
+
+    #[test]
+    fn decay_weights_are_continuous_and_exact() {
+        for x in [1e-8, 1e-5, 0.9999e-4, 1.0001e-4, 1e-2, 1.0, 10.0, 1e3] {
+            let (phi, theta) = decay_weights(x);
+            let e = (-x).exp();
+            let phi_exact = if x > 1e-3 { (1.0 - e) / x } else { phi };
+            assert!((phi - phi_exact).abs() < 1e-12, "{x}");
+            assert!((0.0..=1.0).contains(&theta) && phi > 0.0 && phi <= 1.0);
+            // one pair, a constant other acceleration a: u(τ) = u0 e^-x + (a/λ)(1 - e^-x)
+            let (lambda, tau, u0, a) = (x, 1.0, 0.3, 2.0);
+            let us = u0 + a * tau;
+            let u = us - (u0 * (1.0 - theta) + us * theta) * (1.0 - e);
+            let exact = u0 * e + a / lambda * (1.0 - e);
+            assert!((u - exact).abs() < 1e-9 * (1.0 + exact.abs()), "{x}: {u} vs {exact}");
+        }
+    }
+}

@@ -1,0 +1,264 @@
+//! Soil-water seepage: the drag against a brute-force sum, momentum conservation, a stiff
+//! permeability at the sound-speed time step, the pipeline skip, thread-count identity, and
+//! quick versions of the seepage validations.
+
+use glam::DVec2;
+use tanah::case::{AnySimulation, CaseSource, build, load, load_scene};
+use tanah::runner::with_threads;
+use tanah::solver::Simulation;
+use tanah::solver::particles::Kind;
+use tanah::solver::pipeline::Pass;
+use tanah::solver::seepage::decay_weights;
+
+fn sim2(case: &str, set: &[&str]) -> Simulation<DVec2> {
+    let o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    match build(&load(case, &o).unwrap()).unwrap() {
+        AnySimulation::D2(s) => s,
+        AnySimulation::D3(_) => panic!("2D case expected"),
+    }
+}
+
+/// A blob of porous soil soaked with water, no walls, no gravity: water and soil overlap.
+fn blob(k: f64, extra: &str) -> String {
+    format!(
+        r#"
+name = "blob"
+dimension = 2
+[domain]
+min = [-2.0, -2.0]
+max = [3.0, 3.0]
+[solver]
+dx = 0.05
+end_time = 1.0
+gravity = [0.0, 0.0]
+gradient_correction = false
+{extra}
+[materials.water]
+type = "fluid"
+density = 1000.0
+sound_speed = 30.0
+viscosity = 1.0e-3
+alpha = 0.05
+[materials.sand]
+type = "elastic"
+density = 1600.0
+young_modulus = 5.0e6
+poisson_ratio = 0.3
+alpha = 0.1
+porosity = 0.4
+permeability = {k:e}
+[[regions]]
+material = "sand"
+shape = {{ type = "box", min = [0.0, 0.0], max = [0.6, 0.4] }}
+[[regions]]
+material = "water"
+shape = {{ type = "box", min = [0.1, 0.0], max = [0.8, 0.5] }}
+"#
+    )
+}
+
+fn blob_sim(k: f64, extra: &str) -> Simulation<DVec2> {
+    let src = CaseSource { file: "blob.toml".into(), text: blob(k, extra) };
+    match build(&load_scene(&src, &[]).unwrap()).unwrap() {
+        AnySimulation::D2(s) => s,
+        AnySimulation::D3(_) => unreachable!(),
+    }
+}
+
+/// Small deterministic pseudo-random numbers (xorshift).
+fn rng(seed: &mut u64) -> f64 {
+    *seed ^= *seed << 13;
+    *seed ^= *seed >> 7;
+    *seed ^= *seed << 17;
+    (*seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+}
+
+fn stir(sim: &mut Simulation<DVec2>, amplitude: f64) {
+    let mut seed = 0x2545f4914f6cdd1d;
+    let p = &mut sim.particles;
+    for i in 0..p.len() {
+        if p.kind[i].is_free() {
+            p.vel[i] = DVec2::new(rng(&mut seed), rng(&mut seed)) * amplitude;
+            p.vel_aux[i] = p.vel[i];
+        }
+    }
+}
+
+fn momentum(sim: &Simulation<DVec2>) -> (DVec2, f64) {
+    let p = &sim.particles;
+    let mut m = DVec2::ZERO;
+    let mut scale = 0.0;
+    for i in 0..p.len() {
+        if p.kind[i].is_free() {
+            m += p.vel[i] * p.mass[i];
+            scale += p.mass[i] * p.vel[i].length();
+        }
+    }
+    (m, scale)
+}
+
+#[test]
+fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
+    let mut sim = blob_sim(1e-9, "");
+    stir(&mut sim, 0.01);
+    sim.step().unwrap(); // sorts, computes the porosity
+    let state = sim.seepage().expect("seepage state").clone();
+    let p = &sim.particles;
+    let h = sim.kernel.h;
+    let support = sim.kernel.support;
+    let water = state.water.clone();
+    let models = sim.solid_models().to_vec();
+    // brute force: a_s = Σ_w m_w C W/(ρ_s ρ_w) (v_w - v_s), C = n_s² μ/k (Darcy), over all pairs
+    let n = p.len();
+    let mut explicit = vec![DVec2::ZERO; n];
+    for s in 0..n {
+        if p.kind[s] != Kind::Solid {
+            continue;
+        }
+        let por = models[p.group[s] as usize].porous.as_ref().unwrap();
+        for w in 0..n {
+            if p.kind[w] != Kind::Fluid {
+                continue;
+            }
+            let r = (p.pos[s] - p.pos[w]).length();
+            if r >= support {
+                continue;
+            }
+            let ns = state.porosity[s];
+            let c = ns * ns * water.mu / por.permeability;
+            let f = (p.vel[w] - p.vel[s]) * (c * sim.kernel.w(r));
+            explicit[s] += f * (p.mass[w] / (p.rho[s] * p.rho[w]));
+            explicit[w] -= f * (p.mass[s] / (p.rho[s] * p.rho[w]));
+        }
+    }
+    // the impulse over a tiny τ with no other forces is the explicit force times τ
+    let mut st = state.clone();
+    let mut q = p.clone();
+    for a in q.acc.iter_mut() {
+        *a = DVec2::ZERO;
+    }
+    let tau = 1e-9;
+    let dv = st.drag(&q, &q.vel, &sim.grid, &sim.kernel, &models, tau).to_vec();
+    let mut worst: f64 = 0.0;
+    let mut largest: f64 = 0.0;
+    for i in 0..n {
+        worst = worst.max((dv[i] / tau - explicit[i]).length());
+        largest = largest.max(explicit[i].length());
+    }
+    assert!(largest > 0.0, "the stirred blob has drag");
+    assert!(worst < 1e-5 * largest, "pair sum differs from brute force: {worst} vs {largest}");
+    // a uniform relative velocity decays by e^-x in the interior, however large x is
+    for v in q.vel.iter_mut().zip(&q.kind) {
+        *v.0 = if *v.1 == Kind::Fluid { DVec2::new(0.01, 0.0) } else { DVec2::ZERO };
+    }
+    let tau = 0.05;
+    let dv = st.drag(&q, &q.vel, &sim.grid, &sim.kernel, &models, tau).to_vec();
+    let mut checked = 0;
+    for i in 0..n {
+        let x = q.pos[i];
+        let interior = x.x > 0.1 + 3.0 * h && x.x < 0.6 - 3.0 * h && x.y > 3.0 * h && x.y < 0.4 - 3.0 * h;
+        if interior && q.kind[i] == Kind::Fluid {
+            let u_new = q.vel[i] + dv[i];
+            assert!(u_new.x > 0.0 && u_new.x < 0.01, "no overshoot: {u_new}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 10);
+    // exactness of the pair update itself: a constant other acceleration over a stiff step
+    let (phi, theta) = decay_weights(30.0);
+    assert!((phi - (1.0 - (-30f64).exp()) / 30.0).abs() < 1e-15 && theta > 0.5 && theta < 1.0);
+}
+
+#[test]
+fn seepage_conserves_momentum_to_round_off() {
+    for scheme in ["verlet", "leapfrog"] {
+        let mut sim = blob_sim(1e-10, &format!("scheme = \"{scheme}\""));
+        assert!(sim.pipeline.has(Pass::SeepageDrag) && sim.pipeline.has(Pass::SeepageForces));
+        stir(&mut sim, 0.05);
+        let (m0, scale) = momentum(&sim);
+        for _ in 0..100 {
+            sim.step().unwrap();
+        }
+        let (m1, _) = momentum(&sim);
+        assert!((m1 - m0).length() < 1e-12 * scale, "{scheme}: momentum {m0} -> {m1} (scale {scale})");
+    }
+}
+
+#[test]
+fn a_stiff_permeability_runs_at_the_sound_speed_step_and_stays_stable() {
+    // k = 1e-12 m² (K_h = 1e-5 m/s): the explicit drag would need dt < 2 ρ k/(n γ_w) ≈ 5e-7 s
+    let mut sim = sim2("submerged_column", &["materials.sand.permeability=1e-12", "solver.end_time=0.3"]);
+    let soil = sim.solid_models().iter().find(|m| m.porous.is_some()).unwrap().clone();
+    let c_water = 50.0 * 1.05; // c0 (ρ/ρ0)³ at the bottom of 2.5 m of water
+    let c_max = soil.p_wave_speed().max(c_water);
+    let dt_sound = sim.settings.cfl * sim.kernel.h / c_max;
+    for _ in 0..1500 {
+        sim.step().unwrap();
+    }
+    assert!(sim.dt > 0.8 * dt_sound, "dt {} vs the sound-speed step {}", sim.dt, dt_sound);
+    assert!(sim.dt > 100.0 * 2.0 * 1000.0 * 1e-12 / (0.4 * 1000.0 * 9.81 * 1e-3 / 1e-3), "far above the explicit drag limit");
+    let p = &sim.particles;
+    let vmax = (0..p.len()).filter(|&i| p.kind[i].is_free()).map(|i| p.vel[i].length()).fold(0.0, f64::max);
+    assert!(vmax < 0.05, "settling under damping stays calm: v_max = {vmax}");
+    // water and soil move together: the relative velocity is far below either
+    let s = sim.seepage().unwrap();
+    let qmax = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).map(|i| s.seepage_velocity[i].length()).fold(0.0, f64::max);
+    assert!(qmax < 1e-3, "seepage velocity {qmax}");
+}
+
+#[test]
+fn water_beside_dry_soil_runs_no_seepage_pass() {
+    let wet = sim2("submerged_column", &[]);
+    let dry = {
+        let mut text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/submerged_column.toml")).unwrap();
+        text = text.replace("porosity = 0.4\npermeability = 1.0e-10  # m2: K_h = k rho_w g / mu = 9.8e-4 m/s\n", "");
+        // dry soil and water may not overlap: the water sits above the soil
+        text = text.replace("min = [0.0, 0.0], max = [0.5, 2.5] }\nhydrostatic", "min = [0.0, 2.0], max = [0.5, 2.5] }\nhydrostatic");
+        let src = CaseSource { file: "dry.toml".into(), text };
+        match build(&load_scene(&src, &[]).unwrap()).unwrap() {
+            AnySimulation::D2(s) => s,
+            AnySimulation::D3(_) => unreachable!(),
+        }
+    };
+    for pass in [Pass::Porosity, Pass::PorePressure, Pass::SeepageForces, Pass::SeepageDrag] {
+        assert!(wet.pipeline.has(pass), "{pass}");
+        assert!(!dry.pipeline.has(pass), "{pass}");
+    }
+    assert!(dry.seepage().is_none() && wet.seepage().is_some());
+    let soil_only = sim2("geostatic", &[]);
+    assert!(!soil_only.pipeline.has(Pass::Porosity));
+}
+
+#[test]
+fn seepage_is_bitwise_identical_on_1_and_2_threads() {
+    let run = |threads: usize| {
+        with_threads(Some(threads), || {
+            let mut s = sim2("submerged_column", &[]);
+            stir(&mut s, 0.02);
+            for _ in 0..150 {
+                s.step().unwrap();
+            }
+            let order = s.particles.output_order();
+            let st = s.seepage().unwrap();
+            let mut bits = Vec::new();
+            for &i in &order {
+                let p = &s.particles;
+                bits.extend([p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.rho[i], p.pressure[i], st.pore_pressure[i]].map(f64::to_bits));
+            }
+            bits
+        })
+        .unwrap()
+    };
+    assert!(run(1) == run(2), "results differ between 1 and 2 threads");
+}
+
+#[test]
+fn quick_seepage_validations_pass() {
+    for (case, set) in [("darcy_column", vec![]), ("submerged_column", vec![])] {
+        let o: Vec<String> = set.iter().map(|s: &&str| s.to_string()).collect();
+        let rows = tanah::validate::CASES.iter().find(|c| c.name == case).map(|c| (c.run)(&o)).unwrap().unwrap();
+        for (metric, value, bound) in rows {
+            assert!(value <= bound, "{case}: {metric}: {value} > {bound}");
+        }
+    }
+}
