@@ -94,7 +94,8 @@ struct AppArgs {
     #[arg(long, value_name = "SECONDS")]
     measure: Option<f64>,
     /// Field to colour by at the start: pressure, sxx, syy, szz, sxy, sqrt_j2, yield_ratio,
-    /// plastic_strain, displacement, ux, uy, uz, speed, density, material, pore_pressure.
+    /// plastic_strain, displacement, ux, uy, uz, speed, density, material, pore_pressure,
+    /// seepage_velocity, porosity.
     #[arg(long, default_value = "pressure")]
     field: String,
     /// Window size in points, WIDTHxHEIGHT.

@@ -7,10 +7,12 @@ use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use std::time::{Duration, Instant};
-use tanah::app::fields::Field;
+use tanah::app::fields::{Field, NO_VALUE, SceneKinds, Visible, fill_points};
 use tanah::app::solver_thread::RunState;
 use tanah::app::{AppOptions, TanahApp};
 use tanah::case::load;
+use tanah::solver::Vector;
+use tanah::solver::particles::Kind;
 
 fn harness(case: &str, out: &std::path::Path, set: &[&str]) -> Harness<'static, TanahApp> {
     let overrides: Vec<String> = set.iter().map(|s| s.to_string()).collect();
@@ -306,4 +308,169 @@ fn a_diverging_run_stops_with_a_message_and_reset_recovers() {
     until(&mut h, "the refusal", |a| a.messages().iter().any(|m| m.contains("Reset to start again")));
     h.key_press(egui::Key::R);
     until(&mut h, "reset", |a| a.solver().status().state == RunState::Paused && a.solver().status().step == 0);
+}
+
+const SEEPAGE_FIELDS: [Field; 3] = [Field::PorePressure, Field::SeepageSpeed, Field::Porosity];
+
+#[test]
+fn the_field_list_offers_the_seepage_fields_only_in_seepage_scenes() {
+    for (case, seepage) in
+        [("submerged_column", true), ("darcy_column", true), ("plate_load", false), ("geostatic", false)]
+    {
+        let sim = tanah::case::build(&load(case, &[]).unwrap()).unwrap();
+        let kinds = tanah::with_sim!(&sim, s => SceneKinds::of(s));
+        assert_eq!(kinds.seepage, seepage, "{case}");
+        let offered = Field::available_in(kinds);
+        for f in SEEPAGE_FIELDS {
+            assert_eq!(offered.contains(&f), seepage, "{case}: {} offered: {offered:?}", f.key());
+        }
+    }
+    assert_eq!(Field::from_key("seepage_velocity"), Ok(Field::SeepageSpeed));
+    assert_eq!(Field::from_key("porosity"), Ok(Field::Porosity));
+    assert_eq!(Field::from_key("pore_pressure"), Ok(Field::PorePressure));
+    assert_eq!(Field::SeepageSpeed.title(), "seepage velocity |q| (m/s)");
+    assert_eq!(Field::Porosity.title(), "porosity n");
+
+    // and in the app's menu, as a user sees it
+    let tmp = tempfile::tempdir().unwrap();
+    for (case, seepage) in [("submerged_column", true), ("plate_load", false)] {
+        let mut h = harness(case, tmp.path(), &[]);
+        until(&mut h, "a first frame", |a| a.frame().is_some() && a.solver().status().particles > 0);
+        // plate_load's panels push the Display panel below the window's edge: fold the materials
+        h.get_by_label("Materials").click();
+        h.run_steps(2);
+        field_menu(&h).click();
+        h.run_steps(2);
+        assert!(h.query_by_label(Field::Density.name()).is_some(), "{case}: the menu is open");
+        for f in SEEPAGE_FIELDS {
+            assert_eq!(h.query_by_label(f.name()).is_some(), seepage, "{case}: {} in the menu", f.name());
+        }
+        if seepage {
+            // the menu opens upwards here, where its entries' accesskit rectangles are not
+            // where they are drawn: pick by the accesskit action instead of a pointer click
+            h.get_by_label(Field::Porosity.name()).click_accesskit();
+            until(&mut h, "a frame of porosity", |a| a.frame().is_some_and(|f| f.field == Some(Field::Porosity)));
+            let f = h.state().frame().unwrap();
+            let n: Vec<f32> = f.points.iter().map(|p| p[3]).filter(|v| *v < NO_VALUE).collect();
+            // water above the soil is free water (n = 1); the sand is n = 0.4 at the start
+            assert!(n.iter().all(|v| (0.0..=1.0).contains(v)), "porosity in [0, 1]");
+            assert!(n.iter().any(|v| (v - 0.4).abs() < 0.02), "the sand's porosity is shown");
+            assert!(n.iter().any(|v| *v > 0.99), "the free water's porosity is shown");
+        }
+    }
+}
+
+/// `[x, y, z]` of particle i as a frame has it.
+fn xyz(x: [f64; 3]) -> [f32; 3] {
+    x.map(|c| c as f32)
+}
+
+#[test]
+fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
+    let mut sim = tanah::case::build(&load("submerged_column", &[]).unwrap()).unwrap();
+    tanah::with_sim!(&mut sim, s => {
+        for _ in 0..20 {
+            s.step().unwrap();
+        }
+        let p = &s.particles;
+        let kinds = |k: Kind| (0..p.len()).filter(|&i| p.kind[i] == k).count();
+        let (water, soil, walls) = (kinds(Kind::Fluid), kinds(Kind::Solid), kinds(Kind::Wall));
+        assert!(water > 0 && soil > 0 && walls > 0);
+        let seepage = s.seepage().expect("submerged_column has seepage");
+        let mut out = Vec::new();
+
+        // everything
+        fill_points(s, Field::PorePressure, Visible::ALL, &mut out);
+        assert_eq!(out.len(), p.len());
+
+        // water hidden, walls shown: the soil and wall particles, in particle order
+        fill_points(s, Field::PorePressure, Visible { water: false, ..Visible::ALL }, &mut out);
+        assert_eq!(out.len(), soil + walls);
+        let shown: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] != Kind::Fluid).collect();
+        let mut pore = Vec::new();
+        for (pt, &i) in out.iter().zip(&shown) {
+            assert_eq!(pt[..3], xyz(p.pos[i].to_array3()), "point of particle {i}");
+            match p.kind[i] {
+                Kind::Solid => {
+                    assert_eq!(pt[3], seepage.pore_pressure[i] as f32, "soil particle {i}");
+                    pore.push(pt[3]);
+                }
+                _ => assert_eq!(pt[3], NO_VALUE, "wall particle {i}: no pore pressure"),
+            }
+        }
+        // hydrostatic under 0.5 m of water: γw (z + 0.5) at the soil, ~5 kPa at its top, ~25 kPa at its base
+        let hi = pore.iter().copied().fold(f32::MIN, f32::max);
+        let lo = pore.iter().copied().fold(f32::MAX, f32::min);
+        assert!(hi > 15e3 && lo < 10e3 && lo > 0.0, "soil pore pressure from {lo} to {hi} Pa");
+
+        // soil only: no water and no walls
+        fill_points(s, Field::PorePressure, Visible { water: false, solid: true, walls: false }, &mut out);
+        assert_eq!(out.len(), soil);
+        let soil_ids: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
+        for (pt, &i) in out.iter().zip(&soil_ids) {
+            assert_eq!(pt[..3], xyz(p.pos[i].to_array3()));
+            assert_eq!(pt[3], seepage.pore_pressure[i] as f32);
+        }
+
+        // water only: the water's own pressure; the seepage fields there too
+        fill_points(s, Field::PorePressure, Visible { water: true, solid: false, walls: false }, &mut out);
+        assert_eq!(out.len(), water);
+        let water_ids: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
+        for (pt, &i) in out.iter().zip(&water_ids) {
+            assert_eq!(pt[3], p.pressure[i] as f32, "water particle {i}");
+        }
+        fill_points(s, Field::SeepageSpeed, Visible::ALL, &mut out);
+        for (i, pt) in out.iter().enumerate() {
+            let expected = if p.kind[i] == Kind::Wall { NO_VALUE } else { seepage.seepage_velocity[i].length() as f32 };
+            assert_eq!(pt[3], expected, "seepage speed of particle {i}");
+        }
+    });
+
+    // a dry scene has no pore pressure at its soil
+    let dry = tanah::case::build(&load("geostatic", &[]).unwrap()).unwrap();
+    tanah::with_sim!(&dry, s => {
+        let mut out = Vec::new();
+        fill_points(s, Field::PorePressure, Visible { walls: false, ..Visible::ALL }, &mut out);
+        assert!(!out.is_empty() && out.iter().all(|p| p[3] == NO_VALUE));
+    });
+}
+
+#[test]
+fn the_water_and_soil_boxes_hide_their_particles_in_the_frames() {
+    let tmp = tempfile::tempdir().unwrap();
+    let sim = tanah::case::build(&load("submerged_column", &[]).unwrap()).unwrap();
+    let kinds: Vec<Kind> = tanah::with_sim!(&sim, s => s.particles.kind.clone());
+    let count = |k: Kind| kinds.iter().filter(|&&x| x == k).count();
+    let (water, soil, walls) = (count(Kind::Fluid), count(Kind::Solid), count(Kind::Wall));
+    drop(sim);
+    let mut h = harness("submerged_column", tmp.path(), &[]);
+    until(&mut h, "a first frame", |a| a.frame().is_some_and(|f| !f.points.is_empty()));
+    assert_eq!(h.state().visible(), Visible::ALL, "2D: everything shown at the start");
+    assert_eq!(h.state().frame().unwrap().points.len(), water + soil + walls);
+
+    checkbox(&h, "water").click();
+    until(&mut h, "a frame without water", |a| a.frame().is_some_and(|f| !f.visible.water));
+    assert_eq!(h.state().visible(), Visible { water: false, ..Visible::ALL });
+    assert_eq!(h.state().frame().unwrap().points.len(), soil + walls);
+
+    checkbox(&h, "boundary").click();
+    until(&mut h, "a frame of the soil only", |a| a.frame().is_some_and(|f| !f.visible.walls));
+    assert_eq!(h.state().frame().unwrap().points.len(), soil);
+
+    checkbox(&h, "water").click();
+    checkbox(&h, "soil").click();
+    until(&mut h, "a frame of the water only", |a| a.frame().is_some_and(|f| f.visible.water && !f.visible.solid));
+    assert_eq!(h.state().frame().unwrap().points.len(), water);
+}
+
+/// The Display panel's checkbox of that label.
+fn checkbox<'a>(h: &'a Harness<'static, TanahApp>, name: &'a str) -> egui_kittest::Node<'a> {
+    h.get_all_by_role_and_label(egui::accesskit::Role::CheckBox, name)
+        .next()
+        .unwrap_or_else(|| panic!("a `{name}` box"))
+}
+
+/// The Display panel's field menu.
+fn field_menu<'a>(h: &'a Harness<'static, TanahApp>) -> egui_kittest::Node<'a> {
+    h.get_all_by_role_and_label(egui::accesskit::Role::ComboBox, "Colour by").next().expect("the field menu")
 }

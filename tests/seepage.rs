@@ -138,7 +138,7 @@ fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
         *a = DVec2::ZERO;
     }
     let tau = 1e-9;
-    let dv = st.drag(&q, &q.vel, &sim.grid, &sim.kernel, &models, tau).to_vec();
+    let dv = st.drag(&q, &q.vel, &sim.kernel, &models, tau).to_vec();
     let mut worst: f64 = 0.0;
     let mut largest: f64 = 0.0;
     for i in 0..n {
@@ -152,7 +152,7 @@ fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
         *v.0 = if *v.1 == Kind::Fluid { DVec2::new(0.01, 0.0) } else { DVec2::ZERO };
     }
     let tau = 0.05;
-    let dv = st.drag(&q, &q.vel, &sim.grid, &sim.kernel, &models, tau).to_vec();
+    let dv = st.drag(&q, &q.vel, &sim.kernel, &models, tau).to_vec();
     let mut checked = 0;
     for i in 0..n {
         let x = q.pos[i];

@@ -21,6 +21,8 @@ pub struct SceneKinds {
     pub solid: bool,
     /// A material with a yield surface.
     pub soil: bool,
+    /// Water and porous soil share the scene (pore pressure, seepage, porosity).
+    pub seepage: bool,
 }
 
 impl SceneKinds {
@@ -32,6 +34,7 @@ impl SceneKinds {
             fluid: k.contains(&Kind::Fluid),
             solid: k.contains(&Kind::Solid),
             soil: sim.solid_models().iter().any(|m| m.yield_surface.is_some()),
+            seepage: sim.seepage().is_some(),
         }
     }
 }
@@ -69,8 +72,13 @@ pub enum Field {
     Density,
     /// Material index (walls: their own colour).
     Material,
-    /// Pressure of the water particles in a scene of water and soil (pore water).
+    /// Pore water pressure: the water's own, and at porous soil the water pressure
+    /// interpolated there (seepage scenes), where the soil's stress is the effective stress.
     PorePressure,
+    /// |q|, the specific discharge q = n (v_w - v_s) at water and porous soil (seepage scenes).
+    SeepageSpeed,
+    /// Porosity n at water (of the skeleton around it) and porous soil (seepage scenes).
+    Porosity,
 }
 
 /// Which colour map suits a field by default.
@@ -86,7 +94,7 @@ pub enum FieldClass {
 
 impl Field {
     /// Every field, in menu order.
-    pub const ALL: [Field; 16] = [
+    pub const ALL: [Field; 18] = [
         Field::Pressure,
         Field::SigmaXx,
         Field::SigmaYy,
@@ -103,6 +111,8 @@ impl Field {
         Field::Density,
         Field::Material,
         Field::PorePressure,
+        Field::SeepageSpeed,
+        Field::Porosity,
     ];
 
     /// Short name for the command line (`--field`).
@@ -124,6 +134,8 @@ impl Field {
             Field::Density => "density",
             Field::Material => "material",
             Field::PorePressure => "pore_pressure",
+            Field::SeepageSpeed => "seepage_velocity",
+            Field::Porosity => "porosity",
         }
     }
 
@@ -154,6 +166,8 @@ impl Field {
             Field::Density => "density ρ",
             Field::Material => "material",
             Field::PorePressure => "pore water pressure",
+            Field::SeepageSpeed => "seepage velocity |q|",
+            Field::Porosity => "porosity n",
         }
     }
 
@@ -168,9 +182,9 @@ impl Field {
             | Field::SqrtJ2
             | Field::PorePressure => "Pa",
             Field::Displacement | Field::DisplacementX | Field::DisplacementY | Field::DisplacementZ => "m",
-            Field::Speed => "m/s",
+            Field::Speed | Field::SeepageSpeed => "m/s",
             Field::Density => "kg/m³",
-            Field::YieldRatio | Field::PlasticStrain | Field::Material => "",
+            Field::YieldRatio | Field::PlasticStrain | Field::Material | Field::Porosity => "",
         }
     }
 
@@ -196,7 +210,9 @@ impl Field {
             Field::SigmaXx | Field::SigmaYy | Field::SigmaZz => k.solid,
             Field::YieldRatio | Field::PlasticStrain => k.soil,
             Field::DisplacementZ => k.dim == 3,
-            Field::PorePressure => k.fluid && k.solid,
+            // water beside dry soil: its own pressure (seepage implies both kinds)
+            Field::PorePressure => k.seepage || (k.fluid && k.solid),
+            Field::SeepageSpeed | Field::Porosity => k.seepage,
             _ => true,
         }
     }
@@ -219,6 +235,9 @@ fn value<V: Vector>(sim: &Simulation<V>, field: Field, i: usize) -> f32 {
     let fluid = kind == Kind::Fluid;
     let s = &p.stress[i];
     let stress = |c: usize| if fluid { if c < 3 { -p.pressure[i] } else { 0.0 } } else { s[c] };
+    let seepage = sim.seepage();
+    // soil with a pore structure (the seepage arrays hold nothing of use at dry solids)
+    let porous = kind == Kind::Solid && sim.solid_models().get(p.group[i] as usize).is_some_and(|m| m.porous.is_some());
     let v = match field {
         // the mean stress of solids from the stress itself (the pressure array is filled in the step)
         Field::Pressure if kind == Kind::Solid => -trace(s) / 3.0,
@@ -270,30 +289,71 @@ fn value<V: Vector>(sim: &Simulation<V>, field: Field, i: usize) -> f32 {
                 return NO_VALUE;
             }
         }
-        Field::PorePressure => {
-            if fluid {
-                p.pressure[i]
-            } else {
-                return NO_VALUE;
+        Field::PorePressure => match (kind, seepage) {
+            (Kind::Fluid, _) => p.pressure[i],
+            (Kind::Solid, Some(s)) if porous => s.pore_pressure[i],
+            _ => return NO_VALUE,
+        },
+        Field::SeepageSpeed | Field::Porosity => match seepage {
+            Some(s) if fluid || porous => {
+                if field == Field::Porosity {
+                    s.porosity[i]
+                } else {
+                    s.seepage_velocity[i].length()
+                }
             }
-        }
+            _ => return NO_VALUE,
+        },
     };
     let v = v as f32;
     if v.is_finite() { v } else { NO_VALUE }
 }
 
-/// Fills `out` with one `[x, y, z, value]` per shown particle (walls only when `walls`),
-/// reusing its allocation. This is the one copy of the state per displayed frame.
-pub fn fill_points<V: Vector>(sim: &Simulation<V>, field: Field, walls: bool, out: &mut Vec<[f32; 4]>) {
+/// Which particles a frame shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Visible {
+    /// Free water particles.
+    pub water: bool,
+    /// Free soil and elastic-solid particles.
+    pub solid: bool,
+    /// Wall (boundary) particles.
+    pub walls: bool,
+}
+
+impl Visible {
+    /// Every particle.
+    pub const ALL: Visible = Visible { water: true, solid: true, walls: true };
+
+    /// Are particles of this kind shown?
+    pub fn shows(self, kind: Kind) -> bool {
+        match kind {
+            Kind::Fluid => self.water,
+            Kind::Solid => self.solid,
+            Kind::Wall => self.walls,
+        }
+    }
+}
+
+impl Default for Visible {
+    fn default() -> Self {
+        Visible::ALL
+    }
+}
+
+/// Fills `out` with one `[x, y, z, value]` per shown particle (those of the `visible` kinds),
+/// in particle order, reusing its allocation. This is the one copy of the state per displayed
+/// frame.
+pub fn fill_points<V: Vector>(sim: &Simulation<V>, field: Field, visible: Visible, out: &mut Vec<[f32; 4]>) {
     let p = &sim.particles;
     out.clear();
     let point = |i: usize| {
         let x = p.pos[i].to_array3();
         [x[0] as f32, x[1] as f32, x[2] as f32, value(sim, field, i)]
     };
-    if walls {
+    if visible == Visible::ALL {
         (0..p.len()).into_par_iter().with_min_len(4096).map(point).collect_into_vec(out);
     } else {
-        out.par_extend((0..p.len()).into_par_iter().with_min_len(4096).filter(|&i| p.kind[i].is_free()).map(point));
+        let shown = |i: &usize| visible.shows(p.kind[*i]);
+        out.par_extend((0..p.len()).into_par_iter().with_min_len(4096).filter(shown).map(point));
     }
 }

@@ -430,8 +430,18 @@ impl TanahApp {
             let l = ui.label("Point size (× dx)");
             ui.add(DragValue::new(&mut self.display.point_size).range(0.2..=4.0).speed(0.01)).labelled_by(l.id);
             ui.end_row();
-            ui.label("Boundary particles");
-            changed |= ui.checkbox(&mut self.display.walls, "show").changed();
+            ui.label("Show particles");
+            ui.horizontal(|ui| {
+                let (has, v) = (self.status.kinds, &mut self.display.visible);
+                // a box per kind the scene has (walls always: most scenes have them)
+                if has.fluid {
+                    changed |= ui.checkbox(&mut v.water, "water").changed();
+                }
+                if has.solid {
+                    changed |= ui.checkbox(&mut v.solid, "soil").changed();
+                }
+                changed |= ui.checkbox(&mut v.walls, "boundary").changed();
+            });
             ui.end_row();
             if self.view.dim == 3 {
                 let c = &mut self.display.clip;

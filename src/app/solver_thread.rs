@@ -7,7 +7,7 @@
 //! positions and the shown field into a recycled buffer and puts it in the mailbox. So the
 //! state is copied at most once per displayed frame, and never while the UI draws.
 
-use super::fields::{Field, SceneKinds, fill_points};
+use super::fields::{Field, SceneKinds, Visible, fill_points};
 use crate::case::{AnySimulation, Scene, build};
 use crate::output::plate_log::HEADER as PLATE_CSV_HEADER;
 use crate::output::write_atomic;
@@ -50,13 +50,13 @@ pub enum Command {
     Quit,
 }
 
-/// What a frame holds: the field and whether wall particles are included.
+/// What a frame holds: the field and which particles are included.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DisplaySpec {
     /// The field of the fourth component.
     pub field: Field,
-    /// Include the wall (boundary) particles.
-    pub walls: bool,
+    /// The kinds of particle included (water, soil, walls).
+    pub visible: Visible,
 }
 
 /// Positions and the shown field of the particles at one step.
@@ -67,6 +67,8 @@ pub struct Frame {
     pub points: Arc<Vec<[f32; 4]>>,
     /// The field of `value`.
     pub field: Option<Field>,
+    /// The kinds of particle in `points`.
+    pub visible: Visible,
     /// Simulated time.
     pub time: f64,
     /// Step number.
@@ -310,7 +312,7 @@ impl Worker {
             sim: None,
             scene: None,
             running: false,
-            display: DisplaySpec { field: Field::Pressure, walls: false },
+            display: DisplaySpec { field: Field::Pressure, visible: Visible { walls: false, ..Visible::ALL } },
             generation: 0,
             published: None,
             series: None,
@@ -599,13 +601,14 @@ impl Worker {
         }
         let points = Arc::get_mut(&mut frame.points).expect("unique after the check");
         with_sim!(sim, s => {
-            fill_points(s, self.display.field, self.display.walls, points);
+            fill_points(s, self.display.field, self.display.visible, points);
             frame.time = s.time;
             frame.step = s.step;
             frame.dim = dim_of(s);
             frame.dx = s.settings.dx;
         });
         frame.field = Some(self.display.field);
+        frame.visible = self.display.visible;
         frame.generation = self.generation;
         self.shared.want_frame.store(false, Ordering::Release);
         if let Some(old) = lock(&self.shared.mailbox).replace(frame) {

@@ -2,7 +2,7 @@
 //! legend, the status bar and the keyboard.
 
 use super::colormap::ColorMap;
-use super::fields::{Field, FieldClass, NO_VALUE};
+use super::fields::{Field, FieldClass, NO_VALUE, Visible};
 use super::renderer::{self, ParticleCallback};
 use super::solver_thread::{Command, DisplaySpec, Frame, RunState, SolverHandle, Status};
 use super::view::{Clip, View, bounds};
@@ -37,8 +37,8 @@ pub struct Display {
     pub range: RangeMode,
     /// Sprite diameter in particle spacings.
     pub point_size: f32,
-    /// Draw the wall (boundary) particles.
-    pub walls: bool,
+    /// The kinds of particle drawn (water, soil, walls).
+    pub visible: Visible,
     /// 3D clipping plane.
     pub clip: Clip,
 }
@@ -132,10 +132,10 @@ impl TanahApp {
             range: RangeMode::Auto,
             point_size: 1.15,
             // in 3D the walls enclose the soil and would hide it
-            walls: scene.dimension == 2,
+            visible: Visible { walls: scene.dimension == 2, ..Visible::ALL },
             clip: Clip::default(),
         };
-        solver.send(Command::Display(DisplaySpec { field: display.field, walls: display.walls }));
+        solver.send(Command::Display(DisplaySpec { field: display.field, visible: display.visible }));
         if opts.run {
             solver.send(Command::Run);
         }
@@ -220,6 +220,17 @@ impl TanahApp {
         self.display.field
     }
 
+    /// The kinds of particle drawn.
+    pub fn visible(&self) -> Visible {
+        self.display.visible
+    }
+
+    /// Shows or hides water, soil and wall particles (what the Display panel's boxes do).
+    pub fn set_visible(&mut self, visible: Visible) {
+        self.display.visible = visible;
+        self.send_display();
+    }
+
     /// Colours by another field (what the Display panel's menu does).
     pub fn set_field(&mut self, field: Field) {
         self.display.field = field;
@@ -242,7 +253,7 @@ impl TanahApp {
 
     /// Tells the solver what the frames must carry.
     pub(super) fn send_display(&self) {
-        self.solver.send(Command::Display(DisplaySpec { field: self.display.field, walls: self.display.walls }));
+        self.solver.send(Command::Display(DisplaySpec { field: self.display.field, visible: self.display.visible }));
     }
 
     /// Rebuilds the simulation from the edited scene (checked first).

@@ -35,6 +35,7 @@ static ALL: &[Builtin] = cases![
     "darcy_column",
     "submerged_column",
     "embankment",
+    "embankment_quick",
 ];
 
 /// Every built-in case.

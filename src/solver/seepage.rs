@@ -113,8 +113,55 @@ pub struct Seepage<V: Vector> {
     /// Σ V w over a full square lattice of spacing dx (the gradient-moment weight's sum, within
     /// a few per cent of 1): the porosity's normalisation, so that uniform soil gives its own n.
     moment_sum: f64,
+    /// Σ V W over a full square lattice (within a per cent of 1).
+    shepard_sum: f64,
     drag_total: Vec<f64>,
     delta_v: Vec<V>,
+    pairs: PairList<V>,
+}
+
+/// The cross-phase neighbours of every particle, gathered once per step at the porosity pass
+/// (positions of the step's start): water-soil and water-wall pairs for water, soil-water and
+/// soil-wall for porous soil, wall-soil for walls. The seepage passes visit only these instead
+/// of every neighbour in the cell grid (DESIGN: a water-soil contact relation).
+#[derive(Clone, Debug, Default)]
+struct PairList<V: Vector> {
+    /// Per particle: (j, x_ij, r²) in the grid's order.
+    lists: Vec<Vec<(u32, V, f64)>>,
+}
+
+impl<V: Vector> PairList<V> {
+    fn build(&mut self, p: &Particles<V>, grid: &Grid, models: &[SolidModel], permeable: Option<u16>) {
+        let (kind, group, pos) = (&p.kind, &p.group, &p.pos);
+        self.lists.resize_with(p.len(), Vec::new);
+        let wall = |j: usize| kind[j] == Kind::Wall && Some(group[j]) != permeable;
+        self.lists.par_iter_mut().enumerate().with_min_len(128).for_each(|(i, list)| {
+            list.clear();
+            let soil_i = porous(kind[i], group[i], models).is_some();
+            if !(kind[i] == Kind::Fluid || soil_i || wall(i)) {
+                return;
+            }
+            grid.for_each_neighbour(pos, i, |j, xij, r2| {
+                let soil_j = porous(kind[j], group[j], models).is_some();
+                let keep = match kind[i] {
+                    Kind::Fluid => soil_j || wall(j),
+                    Kind::Solid => kind[j] == Kind::Fluid || wall(j),
+                    Kind::Wall => soil_j,
+                };
+                if keep {
+                    list.push((j as u32, xij, r2));
+                }
+            });
+        });
+    }
+
+    /// Calls `f(j, x_ij, r²)` for the cross-phase neighbours of i.
+    #[inline(always)]
+    fn for_each_neighbour<F: FnMut(usize, V, f64)>(&self, _pos: &[V], i: usize, mut f: F) {
+        for &(j, x, r2) in &self.lists[i] {
+            f(j as usize, x, r2);
+        }
+    }
 }
 
 /// Is particle i soil with a pore structure?
@@ -156,18 +203,19 @@ impl<V: Vector> Seepage<V> {
         let dim = V::DIM as i32;
         let wall_volume = dx.powi(dim);
         let reach = (kernel.support / dx).ceil() as i64;
-        let mut moment_sum = 0.0;
+        let (mut moment_sum, mut shepard_sum) = (0.0, 0.0);
         for k in if dim == 3 { -reach..=reach } else { 0..=0 } {
             for j in -reach..=reach {
                 for i in -reach..=reach {
                     let r2 = ((i * i + j * j + k * k) as f64) * dx * dx;
-                    if r2 > 0.0 && r2 < kernel.support * kernel.support {
+                    if r2 < kernel.support * kernel.support {
                         moment_sum += wall_volume * -r2 * kernel.grad_factor(r2.sqrt()) / dim as f64;
+                        shepard_sum += wall_volume * kernel.w(r2.sqrt());
                     }
                 }
             }
         }
-        let mut s = Seepage { water, wall_volume, moment_sum, ..Default::default() };
+        let mut s = Seepage { water, wall_volume, moment_sum, shepard_sum, ..Default::default() };
         s.resize(n);
         s
     }
@@ -188,12 +236,18 @@ impl<V: Vector> Seepage<V> {
     /// which the pore-pressure reaction of the soil reaches the water, so that the two agree
     /// at the soil's surface, where the solid fraction falls to zero. Wall particles stand in for the
     /// skeleton beyond them: each takes the solid fraction φ_w = Σ_s V_s (1 - n_s) W / max(Σ_s V_s W,
-    /// Σ_f V_f W) of the free particles near it (the soil's under soil, zero beside free water),
-    /// so that the porosity of the water next to a wall is not raised by the missing soil.
+    /// S/2) of the soil near it, S = Σ V W over a full lattice (the soil's own where soil covers
+    /// the wall's free side, less where it covers less, zero beside free water), so that the
+    /// porosity of the water next to a wall is not raised by the missing soil. It depends on
+    /// the soil alone: a fraction that fell as water gathered at a wall would lower the water's
+    /// pressure there and draw more water in.
     pub fn porosity_pass(&mut self, p: &Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel]) {
+        self.pairs.build(p, grid, models, self.permeable_wall);
+        let grid = &self.pairs;
         let (kind, group, pos, vel, rho, mass) = (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass);
         let wall_volume = self.wall_volume;
         let scale = -1.0 / (V::DIM as f64 * self.moment_sum);
+        let half_shepard = 0.5 * self.shepard_sum;
         let moment = |r2: f64| r2 * kernel.grad_factor(r2.sqrt()) * scale;
         let own = |i: usize| -> f64 {
             match porous(kind[i], group[i], models) {
@@ -205,19 +259,15 @@ impl<V: Vector> Seepage<V> {
         self.porosity.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, n_out)| match kind[i] {
             Kind::Solid => *n_out = own(i),
             Kind::Wall => {
-                let (mut solid, mut vs, mut vf) = (0.0, 0.0, 0.0);
+                let (mut solid, mut vs) = (0.0, 0.0);
                 grid.for_each_neighbour(pos, i, |j, _, r2| {
-                    let vw = if kind[j] == Kind::Wall { 0.0 } else { mass[j] / rho[j] * kernel.w(r2.sqrt()) };
-                    match kind[j] {
-                        Kind::Solid if porous(kind[j], group[j], models).is_some() => {
-                            solid += vw * (1.0 - own(j));
-                            vs += vw;
-                        }
-                        Kind::Fluid => vf += vw,
-                        _ => {}
+                    if porous(kind[j], group[j], models).is_some() {
+                        let vw = mass[j] / rho[j] * kernel.w(r2.sqrt());
+                        solid += vw * (1.0 - own(j));
+                        vs += vw;
                     }
                 });
-                let den = vs.max(vf);
+                let den = vs.max(half_shepard);
                 *n_out = if den > 0.0 { 1.0 - solid / den } else { 1.0 };
             }
             Kind::Fluid => {}
@@ -271,7 +321,8 @@ impl<V: Vector> Seepage<V> {
     /// Pore pressure p̃_s = Σ V_j p_j W / Σ V_j W at soil particles (water and wall neighbours)
     /// and their seepage velocity n_s (ṽ_w - v_s) from the volume-weighted water velocity;
     /// water and wall particles keep their own pressure.
-    pub fn pore_pressure_pass(&mut self, p: &Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel]) {
+    pub fn pore_pressure_pass(&mut self, p: &Particles<V>, kernel: &Kernel, models: &[SolidModel]) {
+        let grid = &self.pairs;
         let (kind, group, pos, vel, rho, mass, pressure) = (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass, &p.pressure);
         let porosity = &self.porosity;
         let (permeable, wall_volume) = (self.permeable_wall, self.wall_volume);
@@ -304,7 +355,8 @@ impl<V: Vector> Seepage<V> {
 
     /// Adds the skeleton's share of the pore-pressure gradient to the soil's acceleration and
     /// its reaction to the water's (module documentation).
-    pub fn pore_forces(&self, p: &mut Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel]) {
+    pub fn pore_forces(&self, p: &mut Particles<V>, kernel: &Kernel, models: &[SolidModel]) {
+        let grid = &self.pairs;
         let Particles { kind, group, pos, rho, mass, pressure, acc, .. } = p;
         let (kind, group, pos, rho, mass, pressure) = (&*kind, &*group, &*pos, &*rho, &*mass, &*pressure);
         let (porosity, pp, permeable, wall_volume) =
@@ -356,18 +408,12 @@ impl<V: Vector> Seepage<V> {
     /// x = τ (K_s/m_s + K_w/m_w) from the particles' total drag K = Σ κ, which makes the update
     /// exact for a uniform mixture and, for any arrangement, keeps each particle's total weight
     /// Σ_j κ_ij φ_ij τ/m_i below 1 - e^{-τ K_i/m_i} < 1 (no overshoot however stiff the drag),
-    /// and conserves momentum pair by pair. Returns the velocity changes, which the
+    /// and conserves momentum pair by pair. The pairs and their kernel values are those of the
+    /// step's start positions (from the porosity pass). Returns the velocity changes, which the
     /// caller adds to the integrator's velocities.
     #[allow(clippy::too_many_arguments)]
-    pub fn drag(
-        &mut self,
-        p: &Particles<V>,
-        v_star: &[V],
-        grid: &Grid,
-        kernel: &Kernel,
-        models: &[SolidModel],
-        tau: f64,
-    ) -> &[V] {
+    pub fn drag(&mut self, p: &Particles<V>, v_star: &[V], kernel: &Kernel, models: &[SolidModel], tau: f64) -> &[V] {
+        let grid = &self.pairs;
         let (kind, group, pos, rho, mass, acc) = (&p.kind, &p.group, &p.pos, &p.rho, &p.mass, &p.acc);
         let (mu, rho_w0) = (self.water.mu, self.water.rho0);
         let porosity = &self.porosity;
