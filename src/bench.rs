@@ -48,6 +48,8 @@ const TARGETS: &[Target] = &[
     Target { case: "column_collapse", target: 20_000 },
     Target { case: "column_collapse", target: 80_000 },
     Target { case: "oscillating_plate", target: 20_000 },
+    // water + two porous soils + seepage + plate: the reference case at its own resolution
+    Target { case: "embankment", target: 18_600 },
 ];
 
 fn count(case: &str, dx: f64) -> Result<(usize, usize)> {

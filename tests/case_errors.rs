@@ -297,8 +297,6 @@ fn seepage_keys_are_checked() {
     let dry = WET.replace("[[regions]]\nmaterial = \"water\"\nshape = { type = \"box\", min = [0.0, 0.0], max = [1.0, 0.8] }\n", "");
     let m = err(&dry, &[]);
     assert!(m.contains("materials.sand.porosity") && m.contains("water"), "{m}");
-    let m = err(WET, &["solver.density_diffusion=0.1"]);
-    assert!(m.contains("solver.density_diffusion") && m.contains("porous"), "{m}");
     let m = err(&WET.replace("points = [[0.0, 0.0], [1.0, 0.0], [0.5, 0.6]]", "points = [[0.0, 0.0], [1.0, 0.0]]"), &[]);
     assert!(m.contains("regions[0].shape.points") && m.contains("at least 3"), "{m}");
 }

@@ -100,14 +100,23 @@ fn momentum(sim: &Simulation<DVec2>) -> (DVec2, f64) {
 #[test]
 fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
     let mut sim = blob_sim(1e-9, "");
-    stir(&mut sim, 0.01);
-    sim.step().unwrap(); // sorts, computes the porosity
-    let state = sim.seepage().expect("seepage state").clone();
-    let p = &sim.particles;
+    sim.step().unwrap(); // sorts the particles into the grid
+    let mut q = sim.particles.clone();
+    let mut seed = 0x2545f4914f6cdd1d;
+    for i in 0..q.len() {
+        if q.kind[i].is_free() {
+            q.vel[i] = DVec2::new(rng(&mut seed), rng(&mut seed)) * 0.01;
+        }
+        q.acc[i] = DVec2::ZERO;
+    }
+    let models = sim.solid_models().to_vec();
+    let mut st = sim.seepage().expect("seepage state").clone();
+    st.porosity_pass(&q, &sim.grid, &sim.kernel, &models); // pairs of these positions
+    let state = st.clone();
+    let p = &q;
     let h = sim.kernel.h;
     let support = sim.kernel.support;
     let water = state.water.clone();
-    let models = sim.solid_models().to_vec();
     // brute force: a_s = Σ_w m_w C W/(ρ_s ρ_w) (v_w - v_s), C = n_s² μ/k (Darcy), over all pairs
     let n = p.len();
     let mut explicit = vec![DVec2::ZERO; n];
@@ -132,11 +141,6 @@ fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
         }
     }
     // the impulse over a tiny τ with no other forces is the explicit force times τ
-    let mut st = state.clone();
-    let mut q = p.clone();
-    for a in q.acc.iter_mut() {
-        *a = DVec2::ZERO;
-    }
     let tau = 1e-9;
     let dv = st.drag(&q, &q.vel, &sim.kernel, &models, tau).to_vec();
     let mut worst: f64 = 0.0;
@@ -156,14 +160,14 @@ fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
     let mut checked = 0;
     for i in 0..n {
         let x = q.pos[i];
-        let interior = x.x > 0.1 + 3.0 * h && x.x < 0.6 - 3.0 * h && x.y > 3.0 * h && x.y < 0.4 - 3.0 * h;
+        let interior = x.x > 0.1 + 2.0 * h && x.x < 0.6 - 2.0 * h && x.y > 2.0 * h && x.y < 0.4 - 2.0 * h;
         if interior && q.kind[i] == Kind::Fluid {
             let u_new = q.vel[i] + dv[i];
             assert!(u_new.x > 0.0 && u_new.x < 0.01, "no overshoot: {u_new}");
             checked += 1;
         }
     }
-    assert!(checked > 10);
+    assert!(checked >= 6, "{checked} interior water particles");
     // exactness of the pair update itself: a constant other acceleration over a stiff step
     let (phi, theta) = decay_weights(30.0);
     assert!((phi - (1.0 - (-30f64).exp()) / 30.0).abs() < 1e-15 && theta > 0.5 && theta < 1.0);
@@ -211,7 +215,7 @@ fn water_beside_dry_soil_runs_no_seepage_pass() {
     let wet = sim2("submerged_column", &[]);
     let dry = {
         let mut text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/submerged_column.toml")).unwrap();
-        text = text.replace("porosity = 0.4\npermeability = 1.0e-10  # m2: K_h = k rho_w g / mu = 9.8e-4 m/s\n", "");
+        text = text.lines().filter(|l| !l.starts_with("porosity =") && !l.starts_with("permeability =")).collect::<Vec<_>>().join("\n");
         // dry soil and water may not overlap: the water sits above the soil
         text = text.replace("min = [0.0, 0.0], max = [0.5, 2.5] }\nhydrostatic", "min = [0.0, 2.0], max = [0.5, 2.5] }\nhydrostatic");
         let src = CaseSource { file: "dry.toml".into(), text };

@@ -493,12 +493,6 @@ fn check_seepage(s: &Scene) -> Check {
         }
         _ => return Err((key, "seepage takes one fluid material as the pore water; this scene has several".into())),
     }
-    if s.solver.density_diffusion > 0.0 {
-        return Err((
-            "solver.density_diffusion".into(),
-            "does not apply with porous soil (the water's apparent density jumps at the soil's surface); set it to 0".into(),
-        ));
-    }
     if let Some(k) = s.regions.iter().position(|r| (r.geostatic || r.k0.is_some()) && porous.contains(&&r.material)) {
         return Err((
             format!("regions[{k}].geostatic"),

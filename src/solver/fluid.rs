@@ -141,7 +141,9 @@ pub struct FluidPass<V: Vector> {
 
 /// Evaluates the fluid rates dv/dt and dρ/dt of every fluid particle (gather: each particle
 /// writes only its own rates, so the result is independent of the thread count).
-/// `damping[material]` is the coefficient D of a -= D v (0 = off).
+/// `damping[material]` is the coefficient D of a -= D v (0 = off). With seepage, `porosity`
+/// holds each water particle's porosity n (empty otherwise): the density diffusion then acts
+/// on the intrinsic density ρ/n, which is continuous across the soil's surface.
 pub fn fluid_rates<V: Vector>(
     p: &mut Particles<V>,
     grid: &super::neighbours::Grid,
@@ -149,6 +151,7 @@ pub fn fluid_rates<V: Vector>(
     models: &[FluidModel],
     pass: &FluidPass<V>,
     damping: &[f64],
+    porosity: &[f64],
 ) {
     let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, .. } = p;
     let (kind, group, pos, vel, rho, mass, visc_vel) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel);
@@ -169,6 +172,8 @@ pub fn fluid_rates<V: Vector>(
             let mut diffusion = 0.0;
             let inv_c2 = 1.0 / (ci * ci);
             let (mi, voli, pi) = (mass[i], mass[i] / rhoi, pressure[i]);
+            let ni = if porosity.is_empty() { 1.0 } else { porosity[i] };
+            let rho_wi = rhoi / ni;
             grid.for_each_neighbour(pos, i, |j, xij, r2| {
                 let wall = kind[j] == Kind::Wall;
                 if kind[j] == Kind::Solid || (wall && Some(group[j]) == pass.permeable_wall) {
@@ -208,7 +213,8 @@ pub fn fluid_rates<V: Vector>(
                 if pass.delta > 0.0 && kind[j] == Kind::Fluid {
                     // hydrostatic part of ρ_j - ρ_i
                     let rho_h = -m.rho0 * pass.gravity.dot(xij) * inv_c2;
-                    let psi = (rhoj - rhoi) - rho_h;
+                    let rho_wj = if porosity.is_empty() { rhoj } else { rhoj / porosity[j] };
+                    let psi = (rho_wj - rho_wi) - rho_h;
                     diffusion += psi * (-xij.dot(grad)) / (r2 + eta2) * (mj / rhoj);
                 }
                 if pass.xsph > 0.0 && kind[j] == Kind::Fluid {
@@ -216,7 +222,7 @@ pub fn fluid_rates<V: Vector>(
                 }
             });
             *a_out = a + pass.gravity - vi * damping[group[i] as usize];
-            *d_out = d + 2.0 * pass.delta * h * ci * diffusion;
+            *d_out = d + 2.0 * pass.delta * h * ci * diffusion * ni;
             *x_out = xs * pass.xsph;
         },
     );

@@ -741,7 +741,16 @@ impl<V: Vector> Simulation<V> {
                         volume_form: self.seepage.is_some(),
                     };
                     let damping = self.damping_coefficients();
-                    fluid_rates(&mut self.particles, &self.grid, &self.inputs, &self.fluid_models, &pass, &damping);
+                    let porosity = self.seepage.as_ref().map_or(&[][..], |s| &s.porosity);
+                    fluid_rates(
+                        &mut self.particles,
+                        &self.grid,
+                        &self.inputs,
+                        &self.fluid_models,
+                        &pass,
+                        &damping,
+                        porosity,
+                    );
                 }
                 Pass::SolidForces => {
                     let pass = SolidPass {
