@@ -110,10 +110,8 @@ pub struct Seepage<V: Vector> {
     pub permeable_wall: Option<u16>,
     /// The volume a wall particle stands for (dx^D): walls keep it whatever their interpolated density.
     pub wall_volume: f64,
-    /// Σ V w over a full square lattice of spacing dx (the gradient-moment weight's sum, within
-    /// a few per cent of 1): the porosity's normalisation, so that uniform soil gives its own n.
-    moment_sum: f64,
-    /// Σ V W over a full square lattice (within a per cent of 1).
+    /// Σ V W over a full square lattice of spacing dx (within 1e-3 of 1): the porosity's
+    /// normalisation, so that uniform soil gives its own n.
     shepard_sum: f64,
     drag_total: Vec<f64>,
     delta_v: Vec<V>,
@@ -203,19 +201,18 @@ impl<V: Vector> Seepage<V> {
         let dim = V::DIM as i32;
         let wall_volume = dx.powi(dim);
         let reach = (kernel.support / dx).ceil() as i64;
-        let (mut moment_sum, mut shepard_sum) = (0.0, 0.0);
+        let mut shepard_sum = 0.0;
         for k in if dim == 3 { -reach..=reach } else { 0..=0 } {
             for j in -reach..=reach {
                 for i in -reach..=reach {
                     let r2 = ((i * i + j * j + k * k) as f64) * dx * dx;
                     if r2 < kernel.support * kernel.support {
-                        moment_sum += wall_volume * -r2 * kernel.grad_factor(r2.sqrt()) / dim as f64;
                         shepard_sum += wall_volume * kernel.w(r2.sqrt());
                     }
                 }
             }
         }
-        let mut s = Seepage { water, wall_volume, moment_sum, shepard_sum, ..Default::default() };
+        let mut s = Seepage { water, wall_volume, shepard_sum, ..Default::default() };
         s.resize(n);
         s
     }
@@ -231,10 +228,11 @@ impl<V: Vector> Seepage<V> {
 
     /// Porosity of every water and soil particle, and the seepage velocity of the water
     /// (from the mass-weighted skeleton velocity around it). At a water particle the solid
-    /// fraction is 1 - n = Σ_s (m_s/ρ_g,s) w(r_ws) with the gradient-moment weight
-    /// w = -r ∂W/∂r / D (it sums to 1 over a full support, as W does): the same weighting by
-    /// which the pore-pressure reaction of the soil reaches the water, so that the two agree
-    /// at the soil's surface, where the solid fraction falls to zero. Wall particles stand in for the
+    /// fraction is 1 - n = Σ_s (m_s/ρ_g,s) W_ws / S, S = Σ V W over a full lattice: W because
+    /// its sum hardly depends on where the water particle sits among the soil particles
+    /// (±0.07 % on a square lattice; the gradient-moment weight -r ∂W/∂r/D varies by ±1.6 %,
+    /// which through the stiff pore water made ±50 kPa of noise where water flows through
+    /// gravel). Wall particles stand in for the
     /// skeleton beyond them: each takes the solid fraction φ_w = Σ_s V_s (1 - n_s) W / max(Σ_s V_s W,
     /// S/2) of the soil near it, S = Σ V W over a full lattice (the soil's own where soil covers
     /// the wall's free side, less where it covers less, zero beside free water), so that the
@@ -246,9 +244,9 @@ impl<V: Vector> Seepage<V> {
         let grid = &self.pairs;
         let (kind, group, pos, vel, rho, mass) = (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass);
         let wall_volume = self.wall_volume;
-        let scale = -1.0 / (V::DIM as f64 * self.moment_sum);
         let half_shepard = 0.5 * self.shepard_sum;
-        let moment = |r2: f64| r2 * kernel.grad_factor(r2.sqrt()) * scale;
+        let inv_s = 1.0 / self.shepard_sum;
+        let weight = |r2: f64| kernel.w(r2.sqrt()) * inv_s;
         let own = |i: usize| -> f64 {
             match porous(kind[i], group[i], models) {
                 Some(por) => (1.0 - rho[i] / por.grain_density).clamp(MIN_POROSITY, 1.0),
@@ -284,13 +282,13 @@ impl<V: Vector> Seepage<V> {
                 grid.for_each_neighbour(pos, i, |j, _, r2| match kind[j] {
                     Kind::Solid => {
                         if let Some(por) = porous(kind[j], group[j], models) {
-                            solid += mass[j] / por.grain_density * moment(r2);
+                            solid += mass[j] / por.grain_density * weight(r2);
                             let mw = mass[j] * kernel.w(r2.sqrt());
                             msum += mw;
                             mv += vel[j] * mw;
                         }
                     }
-                    Kind::Wall => solid += wall_volume * moment(r2) * (1.0 - walls_and_soil[j]),
+                    Kind::Wall => solid += wall_volume * weight(r2) * (1.0 - walls_and_soil[j]),
                     Kind::Fluid => {}
                 });
                 let n = (1.0 - solid).clamp(MIN_POROSITY, 1.0);
