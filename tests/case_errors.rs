@@ -294,9 +294,13 @@ fn seepage_keys_are_checked() {
     let m = err(&WET.replace("viscosity = 1.0e-3\n", ""), &[]);
     assert!(m.contains("materials.water.viscosity") && m.contains("> 0"), "{m}");
     // porous soil without water
-    let dry = WET.replace("[[regions]]\nmaterial = \"water\"\nshape = { type = \"box\", min = [0.0, 0.0], max = [1.0, 0.8] }\n", "");
+    let dry = WET.replace(
+        "[[regions]]\nmaterial = \"water\"\nshape = { type = \"box\", min = [0.0, 0.0], max = [1.0, 0.8] }\n",
+        "",
+    );
     let m = err(&dry, &[]);
     assert!(m.contains("materials.sand.porosity") && m.contains("water"), "{m}");
-    let m = err(&WET.replace("points = [[0.0, 0.0], [1.0, 0.0], [0.5, 0.6]]", "points = [[0.0, 0.0], [1.0, 0.0]]"), &[]);
+    let m =
+        err(&WET.replace("points = [[0.0, 0.0], [1.0, 0.0], [0.5, 0.6]]", "points = [[0.0, 0.0], [1.0, 0.0]]"), &[]);
     assert!(m.contains("regions[0].shape.points") && m.contains("at least 3"), "{m}");
 }

@@ -158,11 +158,11 @@ fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
     let tau = 0.05;
     let dv = st.drag(&q, &q.vel, &sim.kernel, &models, tau).to_vec();
     let mut checked = 0;
-    for i in 0..n {
+    for (i, d) in dv.iter().enumerate() {
         let x = q.pos[i];
         let interior = x.x > 0.1 + 2.0 * h && x.x < 0.6 - 2.0 * h && x.y > 2.0 * h && x.y < 0.4 - 2.0 * h;
         if interior && q.kind[i] == Kind::Fluid {
-            let u_new = q.vel[i] + dv[i];
+            let u_new = q.vel[i] + *d;
             assert!(u_new.x > 0.0 && u_new.x < 0.01, "no overshoot: {u_new}");
             checked += 1;
         }
@@ -200,13 +200,17 @@ fn a_stiff_permeability_runs_at_the_sound_speed_step_and_stays_stable() {
         sim.step().unwrap();
     }
     assert!(sim.dt > 0.8 * dt_sound, "dt {} vs the sound-speed step {}", sim.dt, dt_sound);
-    assert!(sim.dt > 100.0 * 2.0 * 1000.0 * 1e-12 / (0.4 * 1000.0 * 9.81 * 1e-3 / 1e-3), "far above the explicit drag limit");
+    assert!(
+        sim.dt > 100.0 * 2.0 * 1000.0 * 1e-12 / (0.4 * 1000.0 * 9.81 * 1e-3 / 1e-3),
+        "far above the explicit drag limit"
+    );
     let p = &sim.particles;
     let vmax = (0..p.len()).filter(|&i| p.kind[i].is_free()).map(|i| p.vel[i].length()).fold(0.0, f64::max);
     assert!(vmax < 0.05, "settling under damping stays calm: v_max = {vmax}");
     // water and soil move together: the relative velocity is far below either
     let s = sim.seepage().unwrap();
-    let qmax = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).map(|i| s.seepage_velocity[i].length()).fold(0.0, f64::max);
+    let qmax =
+        (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).map(|i| s.seepage_velocity[i].length()).fold(0.0, f64::max);
     assert!(qmax < 1e-3, "seepage velocity {qmax}");
 }
 
@@ -214,10 +218,18 @@ fn a_stiff_permeability_runs_at_the_sound_speed_step_and_stays_stable() {
 fn water_beside_dry_soil_runs_no_seepage_pass() {
     let wet = sim2("submerged_column", &[]);
     let dry = {
-        let mut text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/submerged_column.toml")).unwrap();
-        text = text.lines().filter(|l| !l.starts_with("porosity =") && !l.starts_with("permeability =")).collect::<Vec<_>>().join("\n");
+        let mut text =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/submerged_column.toml")).unwrap();
+        text = text
+            .lines()
+            .filter(|l| !l.starts_with("porosity =") && !l.starts_with("permeability ="))
+            .collect::<Vec<_>>()
+            .join("\n");
         // dry soil and water may not overlap: the water sits above the soil
-        text = text.replace("min = [0.0, 0.0], max = [0.5, 2.5] }\nhydrostatic", "min = [0.0, 2.0], max = [0.5, 2.5] }\nhydrostatic");
+        text = text.replace(
+            "min = [0.0, 0.0], max = [0.5, 2.5] }\nhydrostatic",
+            "min = [0.0, 2.0], max = [0.5, 2.5] }\nhydrostatic",
+        );
         let src = CaseSource { file: "dry.toml".into(), text };
         match build(&load_scene(&src, &[]).unwrap()).unwrap() {
             AnySimulation::D2(s) => s,
@@ -247,7 +259,10 @@ fn seepage_is_bitwise_identical_on_1_and_2_threads() {
             let mut bits = Vec::new();
             for &i in &order {
                 let p = &s.particles;
-                bits.extend([p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.rho[i], p.pressure[i], st.pore_pressure[i]].map(f64::to_bits));
+                bits.extend(
+                    [p.pos[i].x, p.pos[i].y, p.vel[i].x, p.vel[i].y, p.rho[i], p.pressure[i], st.pore_pressure[i]]
+                        .map(f64::to_bits),
+                );
             }
             bits
         })

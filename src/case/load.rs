@@ -3,11 +3,11 @@
 
 use super::builtin;
 use super::presets;
-use crate::solver::seepage::SeepageLaw;
 use super::scene::{
     Formulation, Lattice, MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, RegionSpec, Scene, Shape,
     VelocityProfile,
 };
+use crate::solver::seepage::SeepageLaw;
 use std::fmt;
 use std::path::Path;
 use toml_edit::{DocumentMut, Item, TableLike, Value};
@@ -275,10 +275,14 @@ fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
             return Err((format!("{path}.type"), "\"polygon\" is for 2D cases".into()));
         }
         if points.len() < 3 || points.iter().flatten().any(|c| !c.is_finite()) {
-            return Err((format!("{path}.points"), format!("has {} corners; needs at least 3 [x, y] pairs of finite numbers", points.len())));
+            return Err((
+                format!("{path}.points"),
+                format!("has {} corners; needs at least 3 [x, y] pairs of finite numbers", points.len()),
+            ));
         }
         let n = points.len();
-        let area: f64 = (0..n).map(|k| points[k][0] * points[(k + 1) % n][1] - points[(k + 1) % n][0] * points[k][1]).sum();
+        let area: f64 =
+            (0..n).map(|k| points[k][0] * points[(k + 1) % n][1] - points[(k + 1) % n][0] * points[k][1]).sum();
         if area.abs() < 1e-12 {
             return Err((format!("{path}.points"), "enclose no area".into()));
         }
@@ -417,9 +421,16 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
 /// needs, and no seepage key without a porosity.
 fn check_porous(p: &str, m: &MaterialSpec) -> Check {
     let Some(n) = m.porosity else {
-        let stray = [("grain_size", m.grain_size.is_some()), ("permeability", m.permeability.is_some()), ("seepage_law", m.seepage_law.is_some())];
+        let stray = [
+            ("grain_size", m.grain_size.is_some()),
+            ("permeability", m.permeability.is_some()),
+            ("seepage_law", m.seepage_law.is_some()),
+        ];
         if let Some((key, _)) = stray.iter().find(|(_, set)| *set) {
-            return Err((format!("{p}.{key}"), "applies to porous materials only: give porosity (0 < n < 1) too".into()));
+            return Err((
+                format!("{p}.{key}"),
+                "applies to porous materials only: give porosity (0 < n < 1) too".into(),
+            ));
         }
         return Ok(());
     };
@@ -427,7 +438,10 @@ fn check_porous(p: &str, m: &MaterialSpec) -> Check {
         return Err((format!("{p}.porosity"), format!("is {n}; must be in (0, 1), exclusive")));
     }
     if m.formulation == Some(Formulation::TotalLagrangian) {
-        return Err((format!("{p}.porosity"), "a total-Lagrangian body cannot be porous (use updated_lagrangian)".into()));
+        return Err((
+            format!("{p}.porosity"),
+            "a total-Lagrangian body cannot be porous (use updated_lagrangian)".into(),
+        ));
     }
     if let Some(d) = m.grain_size {
         positive(&format!("{p}.grain_size"), d).map_err(|(k, msg)| (k, format!("{msg} (m)")))?;
@@ -447,7 +461,10 @@ fn check_porous(p: &str, m: &MaterialSpec) -> Check {
         SeepageLaw::Ergun | SeepageLaw::DenAdel => true,
     };
     if needs_d && m.grain_size.is_none() {
-        return Err((format!("{p}.grain_size"), format!("is required with seepage_law = \"{}\" (m, > 0)", law_name(law))));
+        return Err((
+            format!("{p}.grain_size"),
+            format!("is required with seepage_law = \"{}\" (m, > 0)", law_name(law)),
+        ));
     }
     Ok(())
 }
@@ -467,7 +484,8 @@ fn check_seepage(s: &Scene) -> Check {
     let region_of = |name: &String| s.regions.iter().any(|r| &r.material == name);
     let fluids: Vec<(&String, &MaterialSpec)> =
         s.materials.iter().filter(|(n, m)| m.kind == MaterialType::Fluid && region_of(n)).collect();
-    let porous: Vec<&String> = s.materials.iter().filter(|(n, m)| m.porosity.is_some() && region_of(n)).map(|(n, _)| n).collect();
+    let porous: Vec<&String> =
+        s.materials.iter().filter(|(n, m)| m.porosity.is_some() && region_of(n)).map(|(n, _)| n).collect();
     if let Some(plate) = &s.plate
         && plate.permeable
         && (porous.is_empty() || fluids.is_empty())
@@ -484,10 +502,11 @@ fn check_seepage(s: &Scene) -> Check {
             ));
         }
         [(name, m)] => {
-            if !(m.viscosity.unwrap_or(0.0) > 0.0) {
+            if m.viscosity.unwrap_or(0.0) <= 0.0 {
                 return Err((
                     format!("materials.{name}.viscosity"),
-                    "the pore water of a porous soil needs a viscosity > 0 (Pa s; the drag is μ/k): 1e-3 for water".into(),
+                    "the pore water of a porous soil needs a viscosity > 0 (Pa s; the drag is μ/k): 1e-3 for water"
+                        .into(),
                 ));
             }
         }
@@ -595,7 +614,10 @@ fn check(s: &Scene) -> Check {
             ));
         }
         if matches!(r.shape, Shape::Polygon { .. }) && r.lattice == Lattice::Hexagonal {
-            return Err((format!("{p}.lattice"), "\"hexagonal\" fills boxes only; a polygon takes the square lattice".into()));
+            return Err((
+                format!("{p}.lattice"),
+                "\"hexagonal\" fills boxes only; a polygon takes the square lattice".into(),
+            ));
         }
         check_shape(&format!("{p}.shape"), &r.shape, dim)?;
         vector(&format!("{p}.velocity"), &r.velocity, dim, true)?;

@@ -334,10 +334,10 @@ impl Shape {
             Shape::Box { min, max } | Shape::Container { min, max, .. } => (min.clone(), max.clone()),
             Shape::Polygon { points } => {
                 let fold = |a: usize, f: fn(f64, f64) -> f64, init: f64| points.iter().map(|p| p[a]).fold(init, f);
-                (vec![fold(0, f64::min, f64::MAX), fold(1, f64::min, f64::MAX)], vec![
-                    fold(0, f64::max, f64::MIN),
-                    fold(1, f64::max, f64::MIN),
-                ])
+                (
+                    vec![fold(0, f64::min, f64::MAX), fold(1, f64::min, f64::MAX)],
+                    vec![fold(0, f64::max, f64::MIN), fold(1, f64::max, f64::MIN)],
+                )
             }
         }
     }

@@ -52,7 +52,8 @@ pub fn snapshot<V: Vector>(sim: &Simulation<V>) -> Snapshot {
                     .collect(),
             ),
         });
-        fields.push(Field { name: "seepage_velocity".into(), data: FieldData::Vector(vec3(&|i| s.seepage_velocity[i])) });
+        fields
+            .push(Field { name: "seepage_velocity".into(), data: FieldData::Vector(vec3(&|i| s.seepage_velocity[i])) });
     }
     Snapshot { time: sim.time, positions: vec3(&|i| p.pos[i]), fields }
 }

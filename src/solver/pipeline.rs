@@ -189,7 +189,8 @@ mod tests {
         assert!(at(Pass::SolidForces) < at(Pass::SeepageForces) && at(Pass::Integrate) < at(Pass::SeepageDrag));
         // water and dry soil side by side, or porous soil without water: no seepage pass
         let dry = Pipeline::assemble(Features { fluid: true, solid: true, updated_solid: true, ..Default::default() });
-        let alone = Pipeline::assemble(Features { solid: true, updated_solid: true, seepage: true, ..Default::default() });
+        let alone =
+            Pipeline::assemble(Features { solid: true, updated_solid: true, seepage: true, ..Default::default() });
         for p in [&dry, &alone, &water_only, &soil, &tl] {
             assert!(seepage_passes.iter().all(|&s| !p.has(s)));
         }

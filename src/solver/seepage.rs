@@ -164,7 +164,7 @@ impl<V: Vector> PairList<V> {
 
 /// Is particle i soil with a pore structure?
 #[inline(always)]
-fn porous<'a>(kind: Kind, group: u16, models: &'a [SolidModel]) -> Option<&'a Porous> {
+fn porous(kind: Kind, group: u16, models: &[SolidModel]) -> Option<&Porous> {
     if kind == Kind::Solid { models[group as usize].porous.as_ref() } else { None }
 }
 
@@ -178,7 +178,18 @@ fn pore_force<V: Vector>(m_s: f64, rho_s: f64, n_s: f64, p_s: f64, v_w: f64, p_w
 /// Drag pair coefficient κ = C m_s m_w W/(ρ_s ρ̄_w), C = n²μ/k + n³ F2 |u| (u = v_w - v_s).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn kappa(por: &Porous, mu: f64, rho_w0: f64, n_s: f64, m_s: f64, rho_s: f64, m_w: f64, rho_w: f64, u: f64, w: f64) -> f64 {
+fn kappa(
+    por: &Porous,
+    mu: f64,
+    rho_w0: f64,
+    n_s: f64,
+    m_s: f64,
+    rho_s: f64,
+    m_w: f64,
+    rho_w: f64,
+    u: f64,
+    w: f64,
+) -> f64 {
     let c = n_s * n_s * mu / por.permeability + n_s * n_s * n_s * por.forchheimer * rho_w0 * u;
     c * m_s * m_w * w / (rho_s * rho_w)
 }
@@ -321,11 +332,16 @@ impl<V: Vector> Seepage<V> {
     /// water and wall particles keep their own pressure.
     pub fn pore_pressure_pass(&mut self, p: &Particles<V>, kernel: &Kernel, models: &[SolidModel]) {
         let grid = &self.pairs;
-        let (kind, group, pos, vel, rho, mass, pressure) = (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass, &p.pressure);
+        let (kind, group, pos, vel, rho, mass, pressure) =
+            (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass, &p.pressure);
         let porosity = &self.porosity;
         let (permeable, wall_volume) = (self.permeable_wall, self.wall_volume);
-        self.pore_pressure.par_iter_mut().zip(self.seepage_velocity.par_iter_mut()).enumerate().with_min_len(256).for_each(
-            |(i, (pp, q))| {
+        self.pore_pressure
+            .par_iter_mut()
+            .zip(self.seepage_velocity.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .for_each(|(i, (pp, q))| {
                 if porous(kind[i], group[i], models).is_none() {
                     *pp = pressure[i];
                     return;
@@ -347,8 +363,7 @@ impl<V: Vector> Seepage<V> {
                 });
                 *pp = if wsum > 0.0 { psum / wsum } else { 0.0 };
                 *q = if wwater > 0.0 { (vw * (1.0 / wwater) - vel[i]) * porosity[i] } else { V::ZERO };
-            },
-        );
+            });
     }
 
     /// Adds the skeleton's share of the pore-pressure gradient to the soil's acceleration and

@@ -390,7 +390,9 @@ impl<V: Vector> Simulation<V> {
                 if let (MaterialModel::Solid(old), MaterialModel::Solid(new)) = (&self.materials[index].model, &model)
                     && old.porous.is_some() != new.porous.is_some()
                 {
-                    return Err(format!("material {index}: porosity cannot be added or removed while running (reset instead)"));
+                    return Err(format!(
+                        "material {index}: porosity cannot be added or removed while running (reset instead)"
+                    ));
                 }
                 match &model {
                     MaterialModel::Fluid(f) => self.fluid_models[index] = f.clone(),

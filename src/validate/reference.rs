@@ -27,32 +27,10 @@ pub fn couette(y: f64, t: f64, v0: f64, l: f64, nu: f64) -> f64 {
     v
 }
 
-/// Hydrostatic pressure of a weakly compressible liquid column that holds the mass ρ0 H per
-/// unit area: dp/dy = -ρ(p) g from p(0) = ρ0 g H, integrated with RK4. (The incompressible
-/// limit is ρ0 g (H - y); the two differ by up to (g H/c0²)/2 relative.)
-pub fn hydrostatic_pressure(y: f64, g: f64, h: f64, rho_of_p: &dyn Fn(f64) -> f64) -> f64 {
-    let rho0 = rho_of_p(0.0);
-    let mut p = rho0 * g * h;
-    let n = 2000;
-    let dy = y / n as f64;
-    let f = |p: f64| -rho_of_p(p) * g;
-    for _ in 0..n {
-        let k1 = f(p);
-        let k2 = f(p + 0.5 * dy * k1);
-        let k3 = f(p + 0.5 * dy * k2);
-        let k4 = f(p + dy * k3);
-        p += dy / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-    }
-    p
-}
-
-/// Pressure at `depth` below the free surface of a weakly compressible liquid at rest:
-/// dp/dz = ρ(p) g from p = 0, integrated with RK4.
-pub fn pressure_at_depth(depth: f64, g: f64, rho_of_p: &dyn Fn(f64) -> f64) -> f64 {
-    let n = 400;
-    let dz = depth / n as f64;
-    let f = |p: f64| rho_of_p(p) * g;
-    let mut p = 0.0;
+/// Integrates dp/dz = f(p) from p0 over `length` in `n` RK4 steps.
+fn rk4(p0: f64, length: f64, n: usize, f: &dyn Fn(f64) -> f64) -> f64 {
+    let dz = length / n as f64;
+    let mut p = p0;
     for _ in 0..n {
         let k1 = f(p);
         let k2 = f(p + 0.5 * dz * k1);
@@ -61,6 +39,19 @@ pub fn pressure_at_depth(depth: f64, g: f64, rho_of_p: &dyn Fn(f64) -> f64) -> f
         p += dz / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     }
     p
+}
+
+/// Hydrostatic pressure of a weakly compressible liquid column that holds the mass ρ0 H per
+/// unit area: dp/dy = -ρ(p) g from p(0) = ρ0 g H, integrated with RK4. (The incompressible
+/// limit is ρ0 g (H - y); the two differ by up to (g H/c0²)/2 relative.)
+pub fn hydrostatic_pressure(y: f64, g: f64, h: f64, rho_of_p: &dyn Fn(f64) -> f64) -> f64 {
+    rk4(rho_of_p(0.0) * g * h, y, 2000, &|p| -rho_of_p(p) * g)
+}
+
+/// Pressure at `depth` below the free surface of a weakly compressible liquid at rest:
+/// dp/dz = ρ(p) g from p = 0, integrated with RK4.
+pub fn pressure_at_depth(depth: f64, g: f64, rho_of_p: &dyn Fn(f64) -> f64) -> f64 {
+    rk4(0.0, depth, 400, &|p| rho_of_p(p) * g)
 }
 
 /// Martin & Moyce (1952), column height 2a: surge front Z/a against T = t sqrt(2g/a).
