@@ -31,6 +31,19 @@ pub struct BenchRun {
     pub wall_seconds: f64,
     /// particles x steps / seconds (median block).
     pub particle_steps_per_second: f64,
+    /// Where the time of the timed blocks went, pass by pass, in pipeline order.
+    pub passes: Vec<PassTime>,
+}
+
+/// The share of one pipeline pass in a measured configuration.
+#[derive(Clone, Debug, Serialize)]
+pub struct PassTime {
+    /// Pass name, as `Pass` prints it.
+    pub pass: String,
+    /// Mean wall seconds per step spent in the pass.
+    pub seconds_per_step: f64,
+    /// Fraction of the step's time.
+    pub share: f64,
 }
 
 /// A benchmark scene: a built-in case scaled to about `target` particles.
@@ -105,10 +118,12 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
         let mut sim: AnySimulation = build(&scene).map_err(anyhow::Error::msg)?;
         let n = with_sim!(&sim, s => s.particles.len());
         let mut blocks = Vec::new();
+        let mut passes = Vec::new();
         with_sim!(&mut sim, s => {
             for _ in 0..5 {
                 s.step()?;
             }
+            s.reset_pass_times();
             for _ in 0..3 {
                 let t0 = Instant::now();
                 for _ in 0..steps {
@@ -116,6 +131,16 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
                 }
                 blocks.push(t0.elapsed().as_secs_f64());
             }
+            let times = s.pass_times();
+            let total: f64 = times.iter().map(|(_, t)| t).sum::<f64>().max(f64::MIN_POSITIVE);
+            passes = times
+                .iter()
+                .map(|(p, t)| PassTime {
+                    pass: p.to_string(),
+                    seconds_per_step: t / (3 * steps) as f64,
+                    share: t / total,
+                })
+                .collect();
         });
         blocks.sort_by(f64::total_cmp);
         let median = blocks[1];
@@ -128,13 +153,21 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
             steps,
             wall_seconds: median,
             particle_steps_per_second: n as f64 * steps as f64 / median,
+            passes,
         })
     })
 }
 
-/// Runs every benchmark scene on one thread and on all cores; prints a table and writes
+/// Runs the benchmark scenes (all, or those of the named cases) on one thread and on all
+/// cores; prints a table (and with `show_passes` each run's per-pass breakdown) and writes
 /// `out/bench.json`.
-pub fn run_bench(out: &Path, steps: u64) -> Result<Vec<BenchRun>> {
+pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) -> Result<Vec<BenchRun>> {
+    for c in cases {
+        if !TARGETS.iter().any(|t| t.case == c) {
+            let known: Vec<&str> = TARGETS.iter().map(|t| t.case).collect();
+            anyhow::bail!("`{c}` is not a benchmark scene (allowed: {})", dedup(&known).join(", "));
+        }
+    }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let all = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let mut threads = vec![1];
@@ -146,7 +179,7 @@ pub fn run_bench(out: &Path, steps: u64) -> Result<Vec<BenchRun>> {
         "case", "dim", "dx", "particles", "threads", "steps", "median s", "particle-steps/s"
     );
     let mut runs = Vec::new();
-    for t in TARGETS {
+    for t in TARGETS.iter().filter(|t| cases.is_empty() || cases.iter().any(|c| c == t.case)) {
         let dx = spacing_for(t.case, t.target)?;
         for &th in &threads {
             let steps = (steps as f64 * (40_000.0 / t.target as f64).clamp(0.25, 4.0)).ceil() as u64;
@@ -155,6 +188,11 @@ pub fn run_bench(out: &Path, steps: u64) -> Result<Vec<BenchRun>> {
                 "{:<14} {:>3} {:>9.5} {:>10} {:>7} {:>7} {:>9.3} {:>14.3e}",
                 r.case, r.dimension, r.dx, r.particles, r.threads, r.steps, r.wall_seconds, r.particle_steps_per_second
             );
+            if show_passes {
+                for p in &r.passes {
+                    println!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);
+                }
+            }
             runs.push(r);
         }
     }
@@ -166,4 +204,14 @@ pub fn run_bench(out: &Path, steps: u64) -> Result<Vec<BenchRun>> {
     let json = serde_json::to_string_pretty(&Report { cores: all, runs: &runs })?;
     write_atomic(&out.join("bench.json"), json.as_bytes())?;
     Ok(runs)
+}
+
+fn dedup<'a>(names: &[&'a str]) -> Vec<&'a str> {
+    let mut out: Vec<&str> = Vec::new();
+    for n in names {
+        if !out.contains(n) {
+            out.push(n);
+        }
+    }
+    out
 }

@@ -61,6 +61,11 @@ enum Command {
         /// Steps per measurement.
         #[arg(long, default_value_t = 200)]
         steps: u64,
+        /// Print where each run's time goes, pass by pass.
+        #[arg(long)]
+        passes: bool,
+        /// Only the scenes of these cases (default: all).
+        cases: Vec<String>,
     },
 }
 
@@ -234,7 +239,9 @@ fn main() -> ExitCode {
         Command::Validate { names, out, threads, set } => {
             with_threads(threads, || tanah::validate::run_validation(&names, &out, &set)).and_then(|r| r)
         }
-        Command::Bench { out, steps } => tanah::bench::run_bench(&out, steps).map(|_| true),
+        Command::Bench { out, steps, passes, cases } => {
+            tanah::bench::run_bench(&out, steps, &cases, passes).map(|_| true)
+        }
     };
     match result {
         Ok(true) => ExitCode::SUCCESS,

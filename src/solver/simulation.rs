@@ -18,6 +18,7 @@ const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 use super::vector::Vector;
 use rayon::prelude::*;
 use std::fmt;
+use std::time::Instant;
 
 /// Solver settings that apply to the whole scene.
 #[derive(Clone, Debug, PartialEq)]
@@ -197,6 +198,8 @@ pub struct Simulation<V: Vector> {
     seepage: Option<Seepage<V>>,
     /// Wall group the water passes through (a permeable plate).
     permeable_wall: Option<u16>,
+    /// Wall-clock seconds spent in each pipeline pass since the last reset.
+    pass_seconds: Vec<f64>,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -249,6 +252,7 @@ impl<V: Vector> Simulation<V> {
             tl: None,
             seepage: None,
             permeable_wall: None,
+            pass_seconds: Vec::new(),
         };
         if sim.pipeline.has(Pass::Porosity)
             && let Some(water) = sim.wall_fluid.clone()
@@ -685,7 +689,9 @@ impl<V: Vector> Simulation<V> {
     /// Advances one time step through the pipeline's passes.
     pub fn step(&mut self) -> Result<(), Divergence> {
         let gravity = self.gravity_at(self.time);
+        self.pass_seconds.resize(self.pipeline.passes.len(), 0.0);
         for k in 0..self.pipeline.passes.len() {
+            let started = Instant::now();
             match self.pipeline.passes[k] {
                 Pass::SortByCell => {
                     self.sort()?;
@@ -825,10 +831,23 @@ impl<V: Vector> Simulation<V> {
                 }
                 Pass::DivergenceGuard => self.check_finite()?,
             }
+            self.pass_seconds[k] += started.elapsed().as_secs_f64();
         }
         self.time += self.dt;
         self.step += 1;
         Ok(())
+    }
+
+    /// Wall-clock seconds spent in each pass of the pipeline since the last
+    /// [`reset_pass_times`](Self::reset_pass_times), in pipeline order.
+    pub fn pass_times(&self) -> Vec<(Pass, f64)> {
+        let seconds = self.pass_seconds.iter().copied().chain(std::iter::repeat(0.0));
+        self.pipeline.passes.iter().copied().zip(seconds).collect()
+    }
+
+    /// Sets the per-pass timers to zero.
+    pub fn reset_pass_times(&mut self) {
+        self.pass_seconds.iter_mut().for_each(|s| *s = 0.0);
     }
 
     /// Steps until the simulated time reaches `t_end`.
