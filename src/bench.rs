@@ -118,7 +118,7 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
         let mut sim: AnySimulation = build(&scene).map_err(anyhow::Error::msg)?;
         let n = with_sim!(&sim, s => s.particles.len());
         let mut blocks = Vec::new();
-        let mut passes = Vec::new();
+        let passes;
         with_sim!(&mut sim, s => {
             for _ in 0..5 {
                 s.step()?;

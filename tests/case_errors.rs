@@ -158,6 +158,11 @@ fn plate_keys_are_checked_per_mode() {
     assert!(m.contains("plate.schedule"), "{m}");
     let m = plate_err(&["plate.max_settlement=0.0"]);
     assert!(m.contains("plate.max_settlement"), "{m}");
+    let m = plate_err(&["plate.load=5.0e4"]);
+    assert!(m.contains("plate.load") && m.contains("velocity"), "{m}");
+    let src = find_case("terzaghi").unwrap();
+    let m = load_scene(&src, &["plate.load=-1.0".to_string()]).expect_err("a negative load").to_string();
+    assert!(m.contains("plate.load") && m.contains(">= 0"), "{m}");
     let m = plate_err(&["plate.contact=\"sticky\""]);
     assert!(m.contains("plate") && m.contains("rough") && m.contains("smooth"), "{m}");
 }

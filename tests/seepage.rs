@@ -142,7 +142,7 @@ fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
     }
     // the impulse over a tiny τ with no other forces is the explicit force times τ
     let tau = 1e-9;
-    let dv = st.drag(&q, &q.vel, &sim.kernel, &models, tau).to_vec();
+    let dv = st.drag(&q, &q.vel, &models, tau).to_vec();
     let mut worst: f64 = 0.0;
     let mut largest: f64 = 0.0;
     for i in 0..n {
@@ -156,7 +156,7 @@ fn drag_matches_the_brute_force_pair_sum_and_decays_exactly() {
         *v.0 = if *v.1 == Kind::Fluid { DVec2::new(0.01, 0.0) } else { DVec2::ZERO };
     }
     let tau = 0.05;
-    let dv = st.drag(&q, &q.vel, &sim.kernel, &models, tau).to_vec();
+    let dv = st.drag(&q, &q.vel, &models, tau).to_vec();
     let mut checked = 0;
     for (i, d) in dv.iter().enumerate() {
         let x = q.pos[i];

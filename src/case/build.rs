@@ -490,9 +490,11 @@ fn plate_particles<V: Vector>(
             schedule: spec.schedule.iter().flatten().map(|&[t, v]| (t, v)).collect(),
             max_settlement: spec.max_settlement,
         },
-        PlateModeSpec::Impact => {
-            PlateMode::Impact { mass: spec.mass.unwrap_or(1.0), initial_speed: spec.initial_speed.unwrap_or(0.0) }
-        }
+        PlateModeSpec::Impact => PlateMode::Impact {
+            mass: spec.mass.unwrap_or(1.0),
+            initial_speed: spec.initial_speed.unwrap_or(0.0),
+            load: spec.load.unwrap_or(0.0),
+        },
     };
     Ok(Plate::new(wall, mode, spec.start, width))
 }

@@ -34,6 +34,8 @@ static ALL: &[Builtin] = cases![
     "footing_3d",
     "darcy_column",
     "submerged_column",
+    "terzaghi",
+    "seepage_embankment",
     "embankment",
     "embankment_quick",
 ];

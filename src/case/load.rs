@@ -726,9 +726,11 @@ fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
         positive("plate.log_interval", dt)?;
     }
     let (mode, foreign) = match pl.mode {
-        PlateModeSpec::Velocity => {
-            ("velocity", [("mass", pl.mass.is_some()), ("initial_speed", pl.initial_speed.is_some())].to_vec())
-        }
+        PlateModeSpec::Velocity => (
+            "velocity",
+            [("mass", pl.mass.is_some()), ("initial_speed", pl.initial_speed.is_some()), ("load", pl.load.is_some())]
+                .to_vec(),
+        ),
         PlateModeSpec::Impact => (
             "impact",
             [
@@ -778,6 +780,9 @@ fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
             let v = pl.initial_speed.unwrap_or(0.0);
             if !v.is_finite() {
                 return Err(("plate.initial_speed".into(), format!("is {v}; must be a finite speed in m/s")));
+            }
+            if let Some(q) = pl.load {
+                non_negative("plate.load", q)?;
             }
         }
     }

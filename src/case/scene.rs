@@ -94,6 +94,9 @@ pub struct PlateSpec {
     pub mass: Option<f64>,
     /// Impact mode: downward speed at `start` (m/s).
     pub initial_speed: Option<f64>,
+    /// Impact mode: a constant downward pressure on the plate besides its weight (Pa): a
+    /// dead load, as in a consolidation test.
+    pub load: Option<f64>,
     /// Water passes through the plate (a porous loading plate, as an oedometer's porous
     /// stone): the water does not see its particles; the soil does. Default false.
     #[serde(default)]

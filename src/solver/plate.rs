@@ -36,6 +36,9 @@ pub enum PlateMode {
         mass: f64,
         /// Downward speed at `start` (m/s; negative throws it upwards).
         initial_speed: f64,
+        /// A constant downward pressure on the plate (Pa) besides its weight: a dead load
+        /// (consolidation and creep tests). The force is load × width (2D) or × area (3D).
+        load: f64,
     },
 }
 
@@ -155,7 +158,7 @@ impl<V: Vector> Plate<V> {
 
     /// Advances the plate over one step of length dt, from time t, given the soil's reaction
     /// `force` on it and gravity; returns the displacement of this step. Velocity mode: the
-    /// prescribed speed. Impact mode: M dv/dt = F + M g with the particles' scheme (modified
+    /// prescribed speed. Impact mode: M dv/dt = F + q A d + M g (q A the dead load along d = down) with the particles' scheme (modified
     /// Verlet with its Euler steps, or leapfrog).
     pub fn advance(&mut self, force: V, gravity: V, t: f64, dt: f64, scheme: Scheme, euler: bool) -> V {
         self.force = force;
@@ -179,12 +182,12 @@ impl<V: Vector> Plate<V> {
                 self.velocity = down * v;
                 self.velocity * dt
             }
-            PlateMode::Impact { mass, initial_speed } => {
+            PlateMode::Impact { mass, initial_speed, load } => {
                 let first = !self.started;
                 if first {
                     self.velocity = down * *initial_speed;
                 }
-                let a = force * (1.0 / mass) + gravity;
+                let a = (force + down * (load * self.width)) * (1.0 / mass) + gravity;
                 let (x, v, va) = (V::ZERO, self.velocity, self.velocity_aux);
                 let (x, v, va) = advance_point(scheme, x, v, va, a, V::ZERO, dt, euler || first, first);
                 self.velocity = v;
@@ -254,7 +257,8 @@ mod tests {
     #[test]
     fn impact_plate_without_soil_falls_freely() {
         for scheme in [Scheme::Verlet, Scheme::Leapfrog] {
-            let mut p = Plate::<DVec2>::new(0, PlateMode::Impact { mass: 10.0, initial_speed: 2.0 }, 0.0, 1.0);
+            let mut p =
+                Plate::<DVec2>::new(0, PlateMode::Impact { mass: 10.0, initial_speed: 2.0, load: 0.0 }, 0.0, 1.0);
             let (g, dt) = (DVec2::new(0.0, -9.81), 1e-3);
             let mut t = 0.0;
             for k in 0..500 {
@@ -270,13 +274,29 @@ mod tests {
     }
 
     #[test]
+    fn a_dead_load_adds_load_times_width_to_the_weight() {
+        // 2 m wide, 10 kg/m, 50 Pa: a = g + 50 · 2/10 = 9.81 + 10 downward
+        let mode = PlateMode::Impact { mass: 10.0, initial_speed: 0.0, load: 50.0 };
+        let mut p = Plate::<DVec2>::new(0, mode, 0.0, 2.0);
+        let (g, dt) = (DVec2::new(0.0, -9.81), 1e-3);
+        let mut t = 0.0;
+        for k in 0..400 {
+            p.advance(DVec2::ZERO, g, t, dt, Scheme::Leapfrog, k == 0);
+            t += dt;
+        }
+        let exact = 0.5 * (9.81 + 10.0) * t * t;
+        let s = p.state(t).settlement;
+        assert!((s - exact).abs() < 1e-6 * exact, "{s} vs {exact}");
+    }
+
+    #[test]
     fn set_speed_checks_its_input() {
         let mut p = driven(vec![(0.0, 1.0)], None);
         assert!(p.set_speed(-1.0).is_err());
         assert!(p.set_speed(f64::NAN).is_err());
         p.set_speed(0.3).unwrap();
         assert!((p.speed_at(5.0) - 0.3).abs() < 1e-15);
-        let mut i = Plate::<DVec2>::new(0, PlateMode::Impact { mass: 1.0, initial_speed: 0.0 }, 0.0, 1.0);
+        let mut i = Plate::<DVec2>::new(0, PlateMode::Impact { mass: 1.0, initial_speed: 0.0, load: 0.0 }, 0.0, 1.0);
         assert!(i.set_speed(0.1).is_err());
     }
 }

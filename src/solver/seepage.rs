@@ -114,6 +114,8 @@ pub struct Seepage<V: Vector> {
     /// normalisation, so that uniform soil gives its own n.
     shepard_sum: f64,
     drag_total: Vec<f64>,
+    decay: Vec<(f64, f64)>,
+    points: Vec<DragPoint<V>>,
     delta_v: Vec<V>,
     pairs: PairList<V>,
 }
@@ -124,40 +126,72 @@ pub struct Seepage<V: Vector> {
 /// of every neighbour in the cell grid (DESIGN: a water-soil contact relation).
 #[derive(Clone, Debug, Default)]
 struct PairList<V: Vector> {
-    /// Per particle: (j, x_ij, r²) in the grid's order.
-    lists: Vec<Vec<(u32, V, f64)>>,
+    /// Per particle: its cross-phase pairs in the grid's order.
+    lists: Vec<Vec<Pair<V>>>,
+    /// Per particle: 1 water, 2 porous soil, 4 wall the water sees, 0 none of these.
+    class: Vec<u8>,
+}
+
+/// A particle's share of the drag, gathered once per drag pass (see [`Seepage::drag`]).
+#[derive(Clone, Copy, Debug, Default)]
+struct DragPoint<V: Vector> {
+    base: V,
+    v: V,
+    a: f64,
+    b: f64,
+    volume: f64,
+}
+
+/// One cross-phase pair as seen from particle i: the neighbour j, x_ij = x_i - x_j, and the
+/// kernel's W(r) and ∇W/x_ij (evaluated once per step for all four seepage passes).
+#[derive(Clone, Copy, Debug)]
+struct Pair<V: Vector> {
+    j: u32,
+    x: V,
+    w: f64,
+    grad: f64,
 }
 
 impl<V: Vector> PairList<V> {
-    fn build(&mut self, p: &Particles<V>, grid: &Grid, models: &[SolidModel], permeable: Option<u16>) {
+    fn build(&mut self, p: &Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel], permeable: Option<u16>) {
+        const WATER: u8 = 1;
+        const SOIL: u8 = 2;
+        const WALL: u8 = 4;
         let (kind, group, pos) = (&p.kind, &p.group, &p.pos);
+        // one byte per particle: its phase, and the phases it pairs with
+        self.class.resize(p.len(), 0);
+        self.class.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, c)| {
+            *c = match kind[i] {
+                Kind::Fluid => WATER,
+                Kind::Solid if porous(kind[i], group[i], models).is_some() => SOIL,
+                Kind::Wall if Some(group[i]) != permeable => WALL,
+                _ => 0,
+            };
+        });
+        let class = &self.class;
         self.lists.resize_with(p.len(), Vec::new);
-        let wall = |j: usize| kind[j] == Kind::Wall && Some(group[j]) != permeable;
         self.lists.par_iter_mut().enumerate().with_min_len(128).for_each(|(i, list)| {
             list.clear();
-            let soil_i = porous(kind[i], group[i], models).is_some();
-            if !(kind[i] == Kind::Fluid || soil_i || wall(i)) {
-                return;
-            }
+            let accept = match class[i] {
+                WATER => SOIL | WALL,
+                SOIL => WATER | WALL,
+                WALL => SOIL,
+                _ => return,
+            };
             grid.for_each_neighbour(pos, i, |j, xij, r2| {
-                let soil_j = porous(kind[j], group[j], models).is_some();
-                let keep = match kind[i] {
-                    Kind::Fluid => soil_j || wall(j),
-                    Kind::Solid => kind[j] == Kind::Fluid || wall(j),
-                    Kind::Wall => soil_j,
-                };
-                if keep {
-                    list.push((j as u32, xij, r2));
+                if class[j] & accept != 0 {
+                    let r = r2.sqrt();
+                    list.push(Pair { j: j as u32, x: xij, w: kernel.w(r), grad: kernel.grad_factor(r) });
                 }
             });
         });
     }
 
-    /// Calls `f(j, x_ij, r²)` for the cross-phase neighbours of i.
+    /// Calls `f(j, x_ij, W, ∇W/x_ij)` for the cross-phase neighbours of i.
     #[inline(always)]
-    fn for_each_neighbour<F: FnMut(usize, V, f64)>(&self, _pos: &[V], i: usize, mut f: F) {
-        for &(j, x, r2) in &self.lists[i] {
-            f(j as usize, x, r2);
+    fn for_each_neighbour<F: FnMut(usize, V, f64, f64)>(&self, i: usize, mut f: F) {
+        for pair in &self.lists[i] {
+            f(pair.j as usize, pair.x, pair.w, pair.grad);
         }
     }
 }
@@ -175,32 +209,18 @@ fn pore_force<V: Vector>(m_s: f64, rho_s: f64, n_s: f64, p_s: f64, v_w: f64, p_w
     grad * (-m_s * (1.0 - n_s) / rho_s * v_w * (p_w - p_s))
 }
 
-/// Drag pair coefficient κ = C m_s m_w W/(ρ_s ρ̄_w), C = n²μ/k + n³ F2 |u| (u = v_w - v_s).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn kappa(
-    por: &Porous,
-    mu: f64,
-    rho_w0: f64,
-    n_s: f64,
-    m_s: f64,
-    rho_s: f64,
-    m_w: f64,
-    rho_w: f64,
-    u: f64,
-    w: f64,
-) -> f64 {
-    let c = n_s * n_s * mu / por.permeability + n_s * n_s * n_s * por.forchheimer * rho_w0 * u;
-    c * m_s * m_w * w / (rho_s * rho_w)
-}
-
 /// φ(x) = (1 - e^-x)/x and θ(x) = (1 - φ)/(1 - e^-x) (both → their limits 1 and 1/2 at x → 0).
 #[inline(always)]
 pub fn decay_weights(x: f64) -> (f64, f64) {
+    decay_weights_with(x, -(-x).exp_m1())
+}
+
+/// [`decay_weights`] given 1 - e^-x as well (the drag forms it from per-particle factors).
+#[inline(always)]
+fn decay_weights_with(x: f64, one_minus_e: f64) -> (f64, f64) {
     if x < 1e-4 {
         (1.0 - 0.5 * x + x * x / 6.0, 0.5 + x / 12.0)
     } else {
-        let one_minus_e = -(-x).exp_m1();
         let phi = one_minus_e / x;
         (phi, (1.0 - phi) / one_minus_e)
     }
@@ -234,6 +254,7 @@ impl<V: Vector> Seepage<V> {
         self.pore_pressure.resize(n, 0.0);
         self.seepage_velocity.resize(n, V::ZERO);
         self.drag_total.resize(n, 0.0);
+        self.decay.resize(n, (0.0, 0.0));
         self.delta_v.resize(n, V::ZERO);
     }
 
@@ -251,13 +272,12 @@ impl<V: Vector> Seepage<V> {
     /// the soil alone: a fraction that fell as water gathered at a wall would lower the water's
     /// pressure there and draw more water in.
     pub fn porosity_pass(&mut self, p: &Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel]) {
-        self.pairs.build(p, grid, models, self.permeable_wall);
+        self.pairs.build(p, grid, kernel, models, self.permeable_wall);
         let grid = &self.pairs;
-        let (kind, group, pos, vel, rho, mass) = (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass);
+        let (kind, group, vel, rho, mass) = (&p.kind, &p.group, &p.vel, &p.rho, &p.mass);
         let wall_volume = self.wall_volume;
         let half_shepard = 0.5 * self.shepard_sum;
         let inv_s = 1.0 / self.shepard_sum;
-        let weight = |r2: f64| kernel.w(r2.sqrt()) * inv_s;
         let own = |i: usize| -> f64 {
             match porous(kind[i], group[i], models) {
                 Some(por) => (1.0 - rho[i] / por.grain_density).clamp(MIN_POROSITY, 1.0),
@@ -269,9 +289,9 @@ impl<V: Vector> Seepage<V> {
             Kind::Solid => *n_out = own(i),
             Kind::Wall => {
                 let (mut solid, mut vs) = (0.0, 0.0);
-                grid.for_each_neighbour(pos, i, |j, _, r2| {
+                grid.for_each_neighbour(i, |j, _, w, _| {
                     if porous(kind[j], group[j], models).is_some() {
-                        let vw = mass[j] / rho[j] * kernel.w(r2.sqrt());
+                        let vw = mass[j] / rho[j] * w;
                         solid += vw * (1.0 - own(j));
                         vs += vw;
                     }
@@ -290,16 +310,16 @@ impl<V: Vector> Seepage<V> {
                     return (walls_and_soil[i], self.seepage_velocity[i]);
                 }
                 let (mut solid, mut msum, mut mv) = (0.0, 0.0, V::ZERO);
-                grid.for_each_neighbour(pos, i, |j, _, r2| match kind[j] {
+                grid.for_each_neighbour(i, |j, _, w, _| match kind[j] {
                     Kind::Solid => {
                         if let Some(por) = porous(kind[j], group[j], models) {
-                            solid += mass[j] / por.grain_density * weight(r2);
-                            let mw = mass[j] * kernel.w(r2.sqrt());
+                            solid += mass[j] / por.grain_density * w * inv_s;
+                            let mw = mass[j] * w;
                             msum += mw;
                             mv += vel[j] * mw;
                         }
                     }
-                    Kind::Wall => solid += wall_volume * weight(r2) * (1.0 - walls_and_soil[j]),
+                    Kind::Wall => solid += wall_volume * w * inv_s * (1.0 - walls_and_soil[j]),
                     Kind::Fluid => {}
                 });
                 let n = (1.0 - solid).clamp(MIN_POROSITY, 1.0);
@@ -330,10 +350,9 @@ impl<V: Vector> Seepage<V> {
     /// Pore pressure p̃_s = Σ V_j p_j W / Σ V_j W at soil particles (water and wall neighbours)
     /// and their seepage velocity n_s (ṽ_w - v_s) from the volume-weighted water velocity;
     /// water and wall particles keep their own pressure.
-    pub fn pore_pressure_pass(&mut self, p: &Particles<V>, kernel: &Kernel, models: &[SolidModel]) {
+    pub fn pore_pressure_pass(&mut self, p: &Particles<V>, models: &[SolidModel]) {
         let grid = &self.pairs;
-        let (kind, group, pos, vel, rho, mass, pressure) =
-            (&p.kind, &p.group, &p.pos, &p.vel, &p.rho, &p.mass, &p.pressure);
+        let (kind, group, vel, rho, mass, pressure) = (&p.kind, &p.group, &p.vel, &p.rho, &p.mass, &p.pressure);
         let porosity = &self.porosity;
         let (permeable, wall_volume) = (self.permeable_wall, self.wall_volume);
         self.pore_pressure
@@ -347,13 +366,13 @@ impl<V: Vector> Seepage<V> {
                     return;
                 }
                 let (mut wsum, mut psum, mut wwater, mut vw) = (0.0, 0.0, 0.0, V::ZERO);
-                grid.for_each_neighbour(pos, i, |j, _, r2| {
+                grid.for_each_neighbour(i, |j, _, w, _| {
                     let k = kind[j];
                     if k == Kind::Solid || (k == Kind::Wall && Some(group[j]) == permeable) {
                         return;
                     }
                     let vol = if k == Kind::Wall { wall_volume } else { mass[j] / rho[j] };
-                    let vw_j = vol * kernel.w(r2.sqrt());
+                    let vw_j = vol * w;
                     wsum += vw_j;
                     psum += vw_j * pressure[j];
                     if k == Kind::Fluid {
@@ -368,10 +387,10 @@ impl<V: Vector> Seepage<V> {
 
     /// Adds the skeleton's share of the pore-pressure gradient to the soil's acceleration and
     /// its reaction to the water's (module documentation).
-    pub fn pore_forces(&self, p: &mut Particles<V>, kernel: &Kernel, models: &[SolidModel]) {
+    pub fn pore_forces(&self, p: &mut Particles<V>, models: &[SolidModel]) {
         let grid = &self.pairs;
-        let Particles { kind, group, pos, rho, mass, pressure, acc, .. } = p;
-        let (kind, group, pos, rho, mass, pressure) = (&*kind, &*group, &*pos, &*rho, &*mass, &*pressure);
+        let Particles { kind, group, rho, mass, pressure, acc, .. } = p;
+        let (kind, group, rho, mass, pressure) = (&*kind, &*group, &*rho, &*mass, &*pressure);
         let (porosity, pp, permeable, wall_volume) =
             (&self.porosity, &self.pore_pressure, self.permeable_wall, self.wall_volume);
         acc.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, a)| match kind[i] {
@@ -381,12 +400,12 @@ impl<V: Vector> Seepage<V> {
                 }
                 let (mi, ri, ni, pi) = (mass[i], rho[i], porosity[i], pp[i]);
                 let mut f = V::ZERO;
-                grid.for_each_neighbour(pos, i, |j, xij, r2| {
+                grid.for_each_neighbour(i, |j, xij, _, gf| {
                     let k = kind[j];
                     if k == Kind::Solid || (k == Kind::Wall && Some(group[j]) == permeable) {
                         return;
                     }
-                    let grad = xij * kernel.grad_factor(r2.sqrt());
+                    let grad = xij * gf;
                     let vol = if k == Kind::Wall { wall_volume } else { mass[j] / rho[j] };
                     f += pore_force(mi, ri, ni, pi, vol, pressure[j], grad);
                 });
@@ -395,9 +414,9 @@ impl<V: Vector> Seepage<V> {
             Kind::Fluid => {
                 let (vi, pw) = (mass[i] / rho[i], pressure[i]);
                 let mut f = V::ZERO;
-                grid.for_each_neighbour(pos, i, |j, xij, r2| {
+                grid.for_each_neighbour(i, |j, xij, _, gf| {
                     // ∇_s W_sw = -∇_w W_ws: the soil's view of the same pair
-                    let grad = -xij * kernel.grad_factor(r2.sqrt());
+                    let grad = -xij * gf;
                     if porous(kind[j], group[j], models).is_some() {
                         f -= pore_force(mass[j], rho[j], porosity[j], pp[j], vi, pw, grad);
                     } else if kind[j] == Kind::Wall && Some(group[j]) != permeable && porosity[j] < 1.0 {
@@ -424,63 +443,77 @@ impl<V: Vector> Seepage<V> {
     /// and conserves momentum pair by pair. The pairs and their kernel values are those of the
     /// step's start positions (from the porosity pass). Returns the velocity changes, which the
     /// caller adds to the integrator's velocities.
-    #[allow(clippy::too_many_arguments)]
-    pub fn drag(&mut self, p: &Particles<V>, v_star: &[V], kernel: &Kernel, models: &[SolidModel], tau: f64) -> &[V] {
-        let grid = &self.pairs;
-        let (kind, group, pos, rho, mass, acc) = (&p.kind, &p.group, &p.pos, &p.rho, &p.mass, &p.acc);
+    pub fn drag(&mut self, p: &Particles<V>, v_star: &[V], models: &[SolidModel], tau: f64) -> &[V] {
+        let (kind, group, rho, mass, acc) = (&p.kind, &p.group, &p.rho, &p.mass, &p.acc);
         let (mu, rho_w0) = (self.water.mu, self.water.rho0);
         let porosity = &self.porosity;
-        let base = |i: usize| v_star[i] - acc[i] * tau;
+        // per particle, once: v_base = v* - τ a, v*, and the factors of κ = (a_s + b_s |u0|) V_w W
+        // (a_s = n²μ/k V_s, b_s = n³ F2 V_s at porous soil; V_w = m/ρ̄ at water)
+        self.points.resize(p.len(), DragPoint::default());
+        self.points.par_iter_mut().enumerate().with_min_len(512).for_each(|(i, d)| {
+            let volume = mass[i] / rho[i];
+            let (a, b) = match porous(kind[i], group[i], models) {
+                Some(por) => {
+                    let n = porosity[i];
+                    (n * n * mu / por.permeability * volume, n * n * n * por.forchheimer * rho_w0 * volume)
+                }
+                None => (0.0, 0.0),
+            };
+            *d = DragPoint { base: v_star[i] - acc[i] * tau, v: v_star[i], a, b, volume };
+        });
+        let (grid, points) = (&self.pairs, &self.points);
         // the pair coefficient, always evaluated as (soil s, water w) so that both sides agree
-        let pair = |s: usize, w: usize, r2: f64| -> Option<(f64, V, V)> {
-            let por = porous(kind[s], group[s], models)?;
-            let u0 = base(w) - base(s);
-            let us = v_star[w] - v_star[s];
-            let wk = kernel.w(r2.sqrt());
-            let k = kappa(por, mu, rho_w0, porosity[s], mass[s], rho[s], mass[w], rho[w], u0.length(), wk);
-            Some((k, u0, us))
+        let pair = |s: usize, w: usize, wk: f64| -> (f64, V, V) {
+            let (ps, pw) = (&points[s], &points[w]);
+            let u0 = pw.base - ps.base;
+            ((ps.a + ps.b * u0.length()) * pw.volume * wk, u0, pw.v - ps.v)
         };
         self.drag_total.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, kt)| {
             let mut sum = 0.0;
             match kind[i] {
-                Kind::Solid if porous(kind[i], group[i], models).is_some() => {
-                    grid.for_each_neighbour(pos, i, |j, _, r2| {
-                        if kind[j] == Kind::Fluid {
-                            sum += pair(i, j, r2).map_or(0.0, |t| t.0);
-                        }
-                    });
-                }
-                Kind::Fluid => grid.for_each_neighbour(pos, i, |j, _, r2| {
-                    if kind[j] == Kind::Solid {
-                        sum += pair(j, i, r2).map_or(0.0, |t| t.0);
+                Kind::Solid if points[i].a > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
+                    if kind[j] == Kind::Fluid {
+                        sum += pair(i, j, w).0;
+                    }
+                }),
+                Kind::Fluid => grid.for_each_neighbour(i, |j, _, w, _| {
+                    if points[j].a > 0.0 {
+                        sum += pair(j, i, w).0;
                     }
                 }),
                 _ => {}
             }
             *kt = sum;
         });
-        let total = &self.drag_total;
+        // per particle: its decay rate K/m and e^{-τK/m} - 1, so that a pair's
+        // 1 - e^{-x} = 1 - e^{-τλ_s} e^{-τλ_w} = -(a_s + a_w + a_s a_w) needs no exponential
+        self.decay.par_iter_mut().enumerate().with_min_len(512).for_each(|(i, d)| {
+            let rate = self.drag_total[i] / mass[i];
+            *d = (rate, (-tau * rate).exp_m1());
+        });
+        let (total, decay) = (&self.drag_total, &self.decay);
         // impulse on soil s from water w (J along u = v_w - v_s)
-        let impulse = |s: usize, w: usize, r2: f64| -> V {
-            let Some((k, u0, us)) = pair(s, w, r2) else { return V::ZERO };
+        let impulse = |s: usize, w: usize, wk: f64| -> V {
+            let (k, u0, us) = pair(s, w, wk);
             if k == 0.0 {
                 return V::ZERO;
             }
-            let x = tau * (total[s] / mass[s] + total[w] / mass[w]);
-            let (phi, theta) = decay_weights(x);
+            let ((rs, a_s), (rw, a_w)) = (decay[s], decay[w]);
+            let x = tau * (rs + rw);
+            let (phi, theta) = decay_weights_with(x, -(a_s + a_w + a_s * a_w));
             (u0 * (1.0 - theta) + us * theta) * (k * phi * tau)
         };
         self.delta_v.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, dv)| {
             let mut j_sum = V::ZERO;
             match kind[i] {
-                Kind::Solid if total[i] > 0.0 => grid.for_each_neighbour(pos, i, |j, _, r2| {
+                Kind::Solid if total[i] > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
                     if kind[j] == Kind::Fluid {
-                        j_sum += impulse(i, j, r2);
+                        j_sum += impulse(i, j, w);
                     }
                 }),
-                Kind::Fluid if total[i] > 0.0 => grid.for_each_neighbour(pos, i, |j, _, r2| {
-                    if kind[j] == Kind::Solid {
-                        j_sum -= impulse(j, i, r2);
+                Kind::Fluid if total[i] > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
+                    if points[j].a > 0.0 {
+                        j_sum -= impulse(j, i, w);
                     }
                 }),
                 _ => {}

@@ -644,14 +644,14 @@ impl<V: Vector> Simulation<V> {
         match self.settings.scheme {
             Scheme::Verlet => {
                 let tau = if euler { self.dt } else { 2.0 * self.dt };
-                let dv = s.drag(p, &p.vel, &self.kernel, &self.solid_models, tau);
+                let dv = s.drag(p, &p.vel, &self.solid_models, tau);
                 p.vel.par_iter_mut().zip(dv.par_iter()).with_min_len(1024).for_each(|(v, d)| *v += *d);
             }
             Scheme::Leapfrog => {
                 // the half-step velocity takes the impulse; the predicted v(n+1) = v(n+½) + dt/2 a
                 // also takes the drag's mean rate Δ/dt over its half step (1.5 Δ in all), so that a
                 // steady seepage velocity is the same at both levels
-                let dv = s.drag(p, &p.vel_aux, &self.kernel, &self.solid_models, self.dt);
+                let dv = s.drag(p, &p.vel_aux, &self.solid_models, self.dt);
                 p.vel.par_iter_mut().zip(p.vel_aux.par_iter_mut()).zip(dv.par_iter()).with_min_len(1024).for_each(
                     |((v, va), d)| {
                         *v += *d * 1.5;
@@ -715,12 +715,12 @@ impl<V: Vector> Simulation<V> {
                 }
                 Pass::PorePressure => {
                     if let Some(s) = self.seepage.as_mut() {
-                        s.pore_pressure_pass(&self.particles, &self.kernel, &self.solid_models);
+                        s.pore_pressure_pass(&self.particles, &self.solid_models);
                     }
                 }
                 Pass::SeepageForces => {
                     if let Some(s) = self.seepage.as_ref() {
-                        s.pore_forces(&mut self.particles, &self.kernel, &self.solid_models);
+                        s.pore_forces(&mut self.particles, &self.solid_models);
                     }
                 }
                 Pass::SeepageDrag => self.seepage_drag(),

@@ -56,6 +56,8 @@ pub const CASES: &[Case] = &[
     Case { name: "footing_frictional", run: footing_frictional },
     Case { name: "darcy_column", run: seepage::darcy_column },
     Case { name: "submerged_column", run: seepage::submerged_column },
+    Case { name: "terzaghi", run: seepage::terzaghi },
+    Case { name: "seepage_embankment", run: seepage::seepage_embankment },
 ];
 
 /// Runs one case and times it.

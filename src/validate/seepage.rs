@@ -6,7 +6,7 @@ use crate::case::load;
 use crate::solver::Simulation;
 use crate::solver::particles::Kind;
 use crate::solver::seepage::Porous;
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use glam::DVec2;
 
 fn porous_of(sim: &Simulation<DVec2>) -> Result<Porous> {
@@ -119,4 +119,167 @@ pub fn submerged_column(overrides: &[String]) -> Result<Rows> {
         ("L2 of effective sigma_yy against gamma' z".into(), (ns / ds).sqrt(), 0.02),
         ("L2 of pore pressure against gamma_w (z + h_w)".into(), (np / dp).sqrt(), 0.02),
     ])
+}
+
+/// Terzaghi's degree of consolidation U(T_v) = 1 - Σ_m (2/M²) e^{-M² T_v}, M = π(2m + 1)/2.
+pub fn terzaghi_degree(tv: f64) -> f64 {
+    if tv <= 0.0 {
+        return 0.0;
+    }
+    let mut sum = 0.0;
+    for m in 0..200 {
+        let big_m = std::f64::consts::PI * (2 * m + 1) as f64 / 2.0;
+        let term = 2.0 / (big_m * big_m) * (-big_m * big_m * tv).exp();
+        sum += term;
+        if term < 1e-16 {
+            break;
+        }
+    }
+    1.0 - sum
+}
+
+/// The time factors of U = 10 %, 20 %, ..., 90 % (validation.md 10).
+pub const TERZAGHI_TV: [f64; 9] = [0.008, 0.031, 0.071, 0.126, 0.197, 0.287, 0.403, 0.567, 0.848];
+
+/// Terzaghi consolidation: a porous elastic layer of height H (impervious base, drained top)
+/// under a dead load q0 on a permeable plate, no gravity (the excess pore pressure alone).
+/// With pore water of bulk modulus K_w = ρ_w c0² the storage is S = m_v + n/K_w
+/// (m_v = 1/E_oed): the load first raises the pore pressure by u0 = q0 m_v/S (undrained), which
+/// then diffuses with c_v = k/(μ S); the degree of consolidation by pore pressure,
+/// U = 1 - ∫u dz/(q0 H), is 1 - (u0/q0)(1 - U_T(c_v t/H²)) (Terzaghi's series U_T; exact for
+/// this linear model, and Terzaghi's own when K_w → ∞). Measured: 1 - mean pore pressure of the
+/// soil particles / q0, at the nine times of U_T = 10..90 %; bound: the largest |U - U_ref|
+/// (2 % absolute). Also reported in the label: the same against the incompressible-water
+/// U_T(k E_oed t/(μ H²)), and the settlement's degree s/s_∞ (s_∞ = q0 H/E_oed).
+pub fn terzaghi(overrides: &[String]) -> Result<Rows> {
+    let scene = load("terzaghi", overrides)?;
+    let mut sim = sim2("terzaghi", overrides)?;
+    let water = fluid_of(&sim)?;
+    let por = porous_of(&sim)?;
+    let soil = sim.solid_models().iter().find(|m| m.porous.is_some()).context("no porous soil")?.clone();
+    let plate = scene.plate.as_ref().context("terzaghi needs its loading plate")?;
+    let q0 = plate.load.filter(|q| *q > 0.0).context("the plate needs a load (plate.load, Pa)")?;
+    let (bottom, top) = extent(&sim, Kind::Solid);
+    let h = top - bottom;
+    let e_oed = soil.k + 4.0 / 3.0 * soil.g;
+    let m_v = 1.0 / e_oed;
+    let k_w = water.rho0 * water.c0 * water.c0;
+    let storage = m_v + por.porosity / k_w;
+    let c_v = por.permeability / (water.mu * storage);
+    let c_v_terzaghi = por.permeability * e_oed / water.mu;
+    let u0 = m_v / storage;
+    let s_inf = q0 * h / e_oed;
+    let (mut worst, mut worst_terzaghi, mut worst_settlement) = (0.0f64, 0.0f64, 0.0f64);
+    for tv in TERZAGHI_TV {
+        let t = plate.start + tv * h * h / c_v;
+        if t > scene.solver.end_time + 1e-9 {
+            bail!("terzaghi: end_time {} s ends before T_v = {tv} (t = {t:.3} s)", scene.solver.end_time);
+        }
+        sim.run_until(t)?;
+        let p = &sim.particles;
+        let s = sim.seepage().context("the scene runs no seepage")?;
+        let (mut sum, mut n) = (0.0, 0usize);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Solid {
+                sum += s.pore_pressure[i];
+                n += 1;
+            }
+        }
+        let u_sph = 1.0 - sum / (n.max(1) as f64 * q0);
+        let u_ref = 1.0 - u0 * (1.0 - terzaghi_degree(c_v * (sim.time - plate.start) / (h * h)));
+        worst = worst.max((u_sph - u_ref).abs());
+        worst_terzaghi =
+            worst_terzaghi.max((u_sph - terzaghi_degree(c_v_terzaghi * (sim.time - plate.start) / (h * h))).abs());
+        let settlement = sim.plate_state().map_or(0.0, |st| st.settlement);
+        worst_settlement = worst_settlement.max((settlement / s_inf - u_ref).abs());
+    }
+    Ok(vec![(
+        format!(
+            "max |U - U_ref| at U = 10..90 % (c0 {:.0} m/s: u0 = {:.3} q0; vs incompressible {:.4}, settlement's U {:.4})",
+            water.c0, u0, worst_terzaghi, worst_settlement
+        ),
+        worst,
+        0.02,
+    )])
+}
+
+/// Steady seepage through an embankment on an impervious base: the discharge per metre
+/// through three vertical sections of the dam (a quarter, half and three quarters of the way
+/// across its crest), each Σ q_x V / band over the water particles within a spacing of the
+/// section (q the specific discharge), averaged over the last quarter of the run, against
+/// Casagrande's basic parabola q = K_h y0, y0 = √(d² + h²) - d: h the upstream water depth as
+/// it stands (the reservoir's top particle + dx/2), d the horizontal distance from the point
+/// 0.3 m_u h upstream of where the water meets the upstream face to the downstream toe, all
+/// from the dam's polygon as loaded. Dupuit's K_h h²/(2L) (L from that point to the toe) is
+/// reported in the label.
+pub fn seepage_embankment(overrides: &[String]) -> Result<Rows> {
+    let scene = load("seepage_embankment", overrides)?;
+    let mut sim = sim2("seepage_embankment", overrides)?;
+    let water = fluid_of(&sim)?;
+    let por = porous_of(&sim)?;
+    let g = sim.settings.gravity.length();
+    let k_h = por.permeability * water.rho0 * g / water.mu;
+    // the dam: the polygon of the porous region
+    let points = scene
+        .regions
+        .iter()
+        .filter(|r| scene.materials.get(&r.material).is_some_and(|m| m.porosity.is_some()))
+        .find_map(|r| match &r.shape {
+            crate::case::scene::Shape::Polygon { points } => Some(points.clone()),
+            _ => None,
+        })
+        .context("seepage_embankment: the dam must be a polygon region of porous soil")?;
+    let y_base = points.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
+    let y_crest = points.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+    let at = |y: f64| points.iter().filter(move |p| (p[1] - y).abs() < 1e-9).map(|p| p[0]);
+    let (toe_up, toe_down) = (at(y_base).fold(f64::MAX, f64::min), at(y_base).fold(f64::MIN, f64::max));
+    let (crest_up, crest_down) = (at(y_crest).fold(f64::MAX, f64::min), at(y_crest).fold(f64::MIN, f64::max));
+    let m_up = (crest_up - toe_up) / (y_crest - y_base);
+    let dx = sim.settings.dx;
+    let sections: Vec<f64> = [0.25, 0.5, 0.75].iter().map(|f| crest_up + f * (crest_down - crest_up)).collect();
+    let end = scene.solver.end_time;
+    sim.run_until(0.75 * end)?;
+    let mut q_sum = vec![0.0; sections.len()];
+    let (mut h_sum, mut samples) = (0.0, 0usize);
+    while sim.time < end {
+        for _ in 0..20 {
+            sim.step()?;
+        }
+        let p = &sim.particles;
+        let s = sim.seepage().context("the scene runs no seepage")?;
+        let mut reservoir_top = f64::MIN;
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            let x = p.pos[i];
+            if x.x < toe_up - 2.0 * dx {
+                reservoir_top = reservoir_top.max(x.y);
+            }
+            for (k, &xc) in sections.iter().enumerate() {
+                if (x.x - xc).abs() < dx {
+                    q_sum[k] += s.seepage_velocity[i].x * p.mass[i] / p.rho[i] / (2.0 * dx);
+                }
+            }
+        }
+        h_sum += reservoir_top + 0.5 * dx - y_base;
+        samples += 1;
+    }
+    let n = samples.max(1) as f64;
+    let q: Vec<f64> = q_sum.iter().map(|s| s / n).collect();
+    let q_mean = q.iter().sum::<f64>() / q.len() as f64;
+    let h = h_sum / n;
+    let x_a = toe_up + m_up * h - 0.3 * m_up * h;
+    let d = toe_down - x_a;
+    let y0 = (d * d + h * h).sqrt() - d;
+    let q_ref = k_h * y0;
+    let q_dupuit = k_h * h * h / (2.0 * d);
+    Ok(vec![(
+        format!(
+            "discharge {q_mean:.3e} (sections {:.3e} {:.3e} {:.3e}) vs Casagrande K_h y0 = {q_ref:.3e} m2/s (h {h:.3} m, d {d:.3} m, Dupuit {q_dupuit:.3e})",
+            q[0], q[1], q[2]
+        ),
+        (q_mean - q_ref).abs() / q_ref,
+        0.10,
+    )])
 }
