@@ -281,3 +281,31 @@ fn quick_seepage_validations_pass() {
         }
     }
 }
+
+/// Terzaghi misses its 2 % bound at the default resolution (docs/seepage.md: the drained
+/// surface of SPH's free water sits below the soil's top); what must hold is that the error
+/// falls with refinement. Two resolutions to U = 60 % (T_v = 0.287).
+#[test]
+fn terzaghi_error_falls_with_refinement() {
+    let run = |set: &[&str]| -> f64 {
+        let mut o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+        o.push("solver.end_time=1.1".into());
+        let case = tanah::validate::CASES.iter().find(|c| c.name == "terzaghi").unwrap();
+        let rows = (case.run)(&o).unwrap();
+        assert!(rows[0].0.contains("10..60 %"), "six T_v points: {}", rows[0].0);
+        rows[0].1
+    };
+    // H/dx = 10 needs a wider periodic strip (three kernel supports)
+    let coarse = run(&[
+        "solver.dx=0.1",
+        "domain.max=[0.8,1.4]",
+        "regions.0.shape.max=[0.8,1.0]",
+        "regions.1.shape.max=[0.8,1.0]",
+        "walls.0.shape.min=[0.0,-0.3]",
+        "walls.0.shape.max=[0.8,0.0]",
+        "plate.shape.max=[0.8,1.3]",
+    ]);
+    let fine = run(&[]);
+    assert!(fine.is_finite() && coarse.is_finite());
+    assert!(fine < 0.8 * coarse, "the error must fall with refinement: H/dx = 10: {coarse}, 20: {fine}");
+}

@@ -148,7 +148,8 @@ pub const TERZAGHI_TV: [f64; 9] = [0.008, 0.031, 0.071, 0.126, 0.197, 0.287, 0.4
 /// then diffuses with c_v = k/(μ S); the degree of consolidation by pore pressure,
 /// U = 1 - ∫u dz/(q0 H), is 1 - (u0/q0)(1 - U_T(c_v t/H²)) (Terzaghi's series U_T; exact for
 /// this linear model, and Terzaghi's own when K_w → ∞). Measured: 1 - mean pore pressure of the
-/// soil particles / q0, at the nine times of U_T = 10..90 %; bound: the largest |U - U_ref|
+/// soil particles / q0, at the times of U_T = 10..90 % within the run (at least three; all
+/// nine at the default end time); bound: the largest |U - U_ref|
 /// (2 % absolute). Also reported in the label: the same against the incompressible-water
 /// U_T(k E_oed t/(μ H²)), and the settlement's degree s/s_∞ (s_∞ = q0 H/E_oed).
 pub fn terzaghi(overrides: &[String]) -> Result<Rows> {
@@ -170,11 +171,20 @@ pub fn terzaghi(overrides: &[String]) -> Result<Rows> {
     let u0 = m_v / storage;
     let s_inf = q0 * h / e_oed;
     let (mut worst, mut worst_terzaghi, mut worst_settlement) = (0.0f64, 0.0f64, 0.0f64);
-    for tv in TERZAGHI_TV {
-        let t = plate.start + tv * h * h / c_v;
-        if t > scene.solver.end_time + 1e-9 {
-            bail!("terzaghi: end_time {} s ends before T_v = {tv} (t = {t:.3} s)", scene.solver.end_time);
-        }
+    let times: Vec<f64> = TERZAGHI_TV
+        .iter()
+        .map(|tv| plate.start + tv * h * h / c_v)
+        .filter(|&t| t <= scene.solver.end_time + 1e-9)
+        .collect();
+    if times.len() < 3 {
+        bail!(
+            "terzaghi: end_time {} s holds {} of the nine T_v points; at least three are needed (t = {:.3} s)",
+            scene.solver.end_time,
+            times.len(),
+            plate.start + TERZAGHI_TV[2] * h * h / c_v
+        );
+    }
+    for &t in &times {
         sim.run_until(t)?;
         let p = &sim.particles;
         let s = sim.seepage().context("the scene runs no seepage")?;
@@ -195,8 +205,12 @@ pub fn terzaghi(overrides: &[String]) -> Result<Rows> {
     }
     Ok(vec![(
         format!(
-            "max |U - U_ref| at U = 10..90 % (c0 {:.0} m/s: u0 = {:.3} q0; vs incompressible {:.4}, settlement's U {:.4})",
-            water.c0, u0, worst_terzaghi, worst_settlement
+            "max |U - U_ref| at U = 10..{}0 % (c0 {:.0} m/s: u0 = {:.3} q0; vs incompressible {:.4}, settlement's U {:.4})",
+            times.len(),
+            water.c0,
+            u0,
+            worst_terzaghi,
+            worst_settlement
         ),
         worst,
         0.02,
