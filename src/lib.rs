@@ -2,13 +2,15 @@
 //!
 //! The solver (`solver`) is independent of the front ends; `case` turns case files into
 //! scenes and simulations, `output` writes VTK, CSV and JSON, `validate` compares runs
-//! with analytic and experimental references, and `app` (feature `app`, on by default) is
+//! with analytic and experimental references, `kerr` is the Kerr foundation model set beside
+//! the plate runs, and `app` (feature `app`, on by default) is
 //! the desktop front end.
 
 #[cfg(feature = "app")]
 pub mod app;
 pub mod bench;
 pub mod case;
+pub mod kerr;
 pub mod output;
 pub mod runner;
 pub mod solver;

@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tanah::case::{builtin, load, presets};
+use tanah::kerr::{Impact, KerrParams};
 use tanah::runner::{RunOptions, run_scene, with_threads};
 
 #[derive(Parser)]
@@ -53,6 +54,12 @@ enum Command {
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
     },
+    /// The Kerr foundation model of a preset's soil under a rigid strip (plane strain, per
+    /// metre of strip): stiffness P/w0, static settlement, and for a dropped mass w_max, F_max
+    /// and the contact time. Or, with --fit CASE, fit c, k, G to SPH plate loadings of a case's
+    /// soil. The preset's table row is read as c = k1, k = k2 (kN/m3, x 1e3 -> N/m3) and
+    /// G (kN/m, x 1e3 -> N/m).
+    Kerr(KerrArgs),
     /// Measure throughput in particle-steps per second.
     Bench {
         /// Output folder.
@@ -62,6 +69,38 @@ enum Command {
         #[arg(long, default_value_t = 200)]
         steps: u64,
     },
+}
+
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("source").args(["preset", "fit"]).required(true)))]
+struct KerrArgs {
+    /// A soil preset (see `tanah presets`).
+    #[arg(long, value_name = "NAME")]
+    preset: Option<String>,
+    /// Strip width B (m, > 0); required with --preset.
+    #[arg(long, value_name = "B")]
+    width: Option<f64>,
+    /// Mass dropped on the strip (kg per metre of strip, > 0); needs --speed.
+    #[arg(long, value_name = "M", requires = "speed", conflicts_with = "load")]
+    mass: Option<f64>,
+    /// Downward speed of the mass at first contact (m/s, >= 0); needs --mass.
+    #[arg(long, value_name = "V", requires = "mass")]
+    speed: Option<f64>,
+    /// Static line load on the strip (N per metre of strip, >= 0), instead of a mass.
+    #[arg(long, value_name = "Q", conflicts_with_all = ["mass", "speed"])]
+    load: Option<f64>,
+    /// Print one JSON object.
+    #[arg(long)]
+    json: bool,
+    /// Fit c, k, G to SPH elastic plate loadings of this case's soil (a case file or built-in name).
+    #[arg(long, value_name = "CASE", conflicts_with_all = ["preset", "width", "mass", "speed", "load"])]
+    fit: Option<String>,
+    /// With --fit: number of threads [default: all cores].
+    #[arg(long, requires = "fit")]
+    threads: Option<usize>,
+    /// With --fit: override a case value, e.g. --set solver.dx=0.1 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE", requires = "fit")]
+    set: Vec<String>,
 }
 
 #[derive(clap::Args)]
@@ -197,11 +236,14 @@ fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usi
     Ok(true)
 }
 
-/// One line per soil preset: name, region / soil type, E, ν, c, φ, ψ, density.
+/// One line per soil preset: name, region / soil type, E, ν, c, φ, ψ, density and the Kerr
+/// parameters; then a comment line on how the table's k1, k2, G are read.
 fn list_presets() -> Result<bool> {
     for p in presets::presets()? {
+        let k = KerrParams::from_preset(&p);
         println!(
-            "{:<28} {:<42} E {:>5.1} MPa  nu {:.2}  c {:>4.1} kPa  phi {:>2.0} deg  psi {:.0} deg  density {:.0} kg/m3",
+            "{:<28} {:<42} E {:>5.1} MPa  nu {:.2}  c {:>4.1} kPa  phi {:>2.0} deg  psi {:.0} deg  density {:.0} kg/m3  \
+             Kerr c {:.3e} N/m3 k {:.3e} N/m3 G {:.3e} N/m",
             p.name,
             format!("{} / {}", p.region, p.soil_type),
             p.young_modulus / 1e6,
@@ -209,7 +251,138 @@ fn list_presets() -> Result<bool> {
             p.cohesion / 1e3,
             p.friction_angle,
             p.dilatancy_angle,
-            p.density
+            p.density,
+            k.c,
+            k.k,
+            k.g
+        );
+    }
+    println!(
+        "# Kerr: upper springs c = k1, lower springs k = k2 (table values read as kN/m3, x 1e3 -> N/m3), \
+         shear layer G (read as kN/m, x 1e3 -> N/m); E above = 0.492 m x c. `tanah kerr --preset NAME --width B` \
+         gives the strip's stiffness."
+    );
+    Ok(true)
+}
+
+fn check_number(flag: &str, v: Option<f64>, min: f64, strict: bool, unit: &str) -> Result<()> {
+    if let Some(v) = v
+        && !(v.is_finite() && (v > min || (!strict && v == min)))
+    {
+        anyhow::bail!("{flag} {v}: must be a finite number {} {min} ({unit})", if strict { ">" } else { ">=" });
+    }
+    Ok(())
+}
+
+/// `tanah kerr`: the strip model of a preset's soil, or `--fit CASE`.
+fn kerr(a: KerrArgs) -> Result<bool> {
+    if let Some(case) = &a.fit {
+        return kerr_fit(case, &a);
+    }
+    let name = a.preset.as_deref().expect("clap requires --preset or --fit");
+    let p = presets::find(name)?;
+    let width = a.width.ok_or_else(|| anyhow::anyhow!("--width B is required with --preset (strip width in m, > 0)"))?;
+    check_number("--width", Some(width), 0.0, true, "m")?;
+    check_number("--mass", a.mass, 0.0, true, "kg per metre of strip")?;
+    check_number("--speed", a.speed, 0.0, false, "m/s, downward")?;
+    check_number("--load", a.load, 0.0, false, "N per metre of strip")?;
+    let params = KerrParams::from_preset(&p);
+    let stiffness = params.strip_stiffness(width);
+    let g = tanah::kerr::STANDARD_GRAVITY;
+    let impact = a.mass.zip(a.speed).map(|(mass, speed)| Impact { stiffness, mass, speed, gravity: g });
+    let (static_settlement, w_max, f_max, contact_time) = match (&impact, a.load) {
+        (Some(i), _) => (Some(i.static_settlement()), Some(i.w_max()), Some(i.f_max()), Some(i.contact_time())),
+        (None, Some(q)) => (Some(q / stiffness), Some(q / stiffness), Some(q), None),
+        (None, None) => (None, None, None, None),
+    };
+    if a.json {
+        let j = serde_json::json!({
+            "preset": p.name, "region": p.region, "soil_type": p.soil_type,
+            "c": params.c, "k": params.k, "G": params.g,
+            "reading": "c = k1, k = k2 (kN/m3 -> x 1e3 N/m3), G (kN/m -> x 1e3 N/m); plane strain, per metre of strip",
+            "width": width, "mass": a.mass, "speed": a.speed, "load": a.load, "gravity": g,
+            "stiffness": stiffness, "static_settlement": static_settlement,
+            "w_max": w_max, "f_max": f_max, "contact_time": contact_time,
+        });
+        println!("{}", serde_json::to_string_pretty(&j)?);
+        return Ok(true);
+    }
+    println!("{} ({} / {}), Kerr model of a rigid strip, plane strain, per metre of strip", p.name, p.region, p.soil_type);
+    println!(
+        "  c = {:.4e} N/m3 (k1 = {} read as kN/m3), k = {:.4e} N/m3 (k2 = {} read as kN/m3), G = {:.4e} N/m ({} read as kN/m)",
+        params.c, p.raw.k1_n_per_m2, params.k, p.raw.k2_n_per_m2, params.g, p.raw.g_kn_per_m2
+    );
+    println!("  width B = {width} m: stiffness P/w0 = {stiffness:.4e} N/m per m of settlement (N/m2)");
+    if let Some(i) = &impact {
+        println!(
+            "  mass {} kg/m at {} m/s: static settlement {:.4e} m (m g/K), w_max {:.4e} m, F_max {:.4e} N/m \
+             (mean pressure {:.4e} Pa), contact time {:.4e} s",
+            i.mass,
+            i.speed,
+            i.static_settlement(),
+            i.w_max(),
+            i.f_max(),
+            i.f_max() / width,
+            i.contact_time()
+        );
+    } else if let Some(q) = a.load {
+        println!("  load {q} N/m: static settlement {:.4e} m (mean pressure {:.4e} Pa)", q / stiffness, q / width);
+    }
+    Ok(true)
+}
+
+/// `tanah kerr --fit CASE`.
+fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
+    if a.threads == Some(0) {
+        anyhow::bail!("--threads 0: must be at least 1");
+    }
+    let scene = load(case, &a.set)?;
+    let table = match &scene.kerr {
+        Some(spec) => Some(tanah::kerr::resolve(spec).map_err(|(k, m)| anyhow::anyhow!("`{k}`: {m}"))?.0),
+        None => scene
+            .materials
+            .values()
+            .find_map(|m| m.preset.as_deref())
+            .map(|n| presets::find(n).map(|p| KerrParams::from_preset(&p)))
+            .transpose()?,
+    };
+    let json = a.json;
+    let r = with_threads(a.threads, || {
+        tanah::kerr::fit::fit_case(&scene, table, |b, k| {
+            if !json {
+                eprintln!("  B = {b:.3} m: SPH P/w0 = {k:.4e} N/m2");
+            }
+        })
+    })?
+    .map_err(anyhow::Error::msg)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(true);
+    }
+    println!(
+        "{}: elastic plate loadings (w0 = {:.2e} m, no gravity) at {} widths, {:.1} s",
+        r.case,
+        r.settlement,
+        r.points.len(),
+        r.wall_seconds
+    );
+    println!("  {:>8} {:>12} {:>12} {:>12}", "B (m)", "SPH P/w0", "fitted", "table");
+    for p in &r.points {
+        let t = p.table.map_or("-".to_string(), |t| format!("{t:.4e}"));
+        println!("  {:>8.3} {:>12.4e} {:>12.4e} {:>12}", p.width, p.sph, p.fitted, t);
+    }
+    let f = r.fitted;
+    println!("  fitted: c = {:.4e} N/m3, k = {:.4e} N/m3, G = {:.4e} N/m; RMS misfit {:.2} %", f.c, f.k, f.g, 100.0 * r.residual);
+    if let (Some(t), Some(res)) = (r.table, r.table_residual) {
+        println!(
+            "  table:  c = {:.4e} N/m3, k = {:.4e} N/m3, G = {:.4e} N/m; RMS misfit {:.2} % (fitted/table: c {:.3}, k {:.3}, G {:.3})",
+            t.c,
+            t.k,
+            t.g,
+            100.0 * res,
+            f.c / t.c,
+            f.k / t.k,
+            f.g / t.g
         );
     }
     Ok(true)
@@ -231,6 +404,7 @@ fn main() -> ExitCode {
             Ok(true)
         }
         Command::Presets => list_presets(),
+        Command::Kerr(a) => kerr(a),
         Command::Validate { names, out, threads, set } => {
             with_threads(threads, || tanah::validate::run_validation(&names, &out, &set)).and_then(|r| r)
         }

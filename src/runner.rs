@@ -1,6 +1,7 @@
 //! Headless runs: a scene to completion with VTK snapshots, a progress bar and a summary.
 
 use crate::case::{AnySimulation, Scene, build};
+use crate::kerr::{KerrSummary, Prediction};
 use crate::output::{PlateLog, PvdWriter, snapshot, write_atomic, write_vtu};
 use crate::solver::{Divergence, Simulation, Vector};
 use anyhow::{Context, Result};
@@ -71,8 +72,14 @@ pub struct PlateSummary {
     pub rebound: f64,
     /// Downward speed at the end (m/s).
     pub speed: f64,
+    /// Largest reaction force logged (N/m in 2D, N in 3D): the SPH F_max.
+    pub peak_force: f64,
     /// Rows in plate.csv.
     pub rows: usize,
+    /// The Kerr model's prediction for the same plate (a case with `[kerr]`): its w_max and
+    /// F_max beside the SPH max_settlement and peak_force.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub kerr: Option<KerrSummary>,
 }
 
 /// Writes snapshots at the case's output interval into a `.pvd` series.
@@ -135,16 +142,17 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
             .expect("valid template"),
     );
     series.observe(sim, true)?;
+    let kerr = Prediction::from_scene(scene);
     let mut plate_log = match (&scene.plate, sim.plate_state()) {
         (Some(spec), Some(state)) => {
             let interval = spec.log_interval.unwrap_or(scene.output.interval / 10.0);
-            let mut log = PlateLog::create(&opts.out.join("plate.csv"), interval, scene.output.interval)?;
+            let mut log = PlateLog::create(&opts.out.join("plate.csv"), interval, scene.output.interval, kerr.clone())?;
             log.observe(&state)?;
             Some(log)
         }
         _ => None,
     };
-    let mut peak_pressure = f64::MIN;
+    let (mut peak_pressure, mut peak_force) = (f64::MIN, f64::MIN);
     let start = Instant::now();
     let mut failure: Option<Divergence> = None;
     while sim.time < end && !sim.finished() {
@@ -156,6 +164,7 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
         if let (Some(log), Some(state)) = (plate_log.as_mut(), sim.plate_state()) {
             log.observe(&state)?;
             peak_pressure = peak_pressure.max(state.pressure);
+            peak_force = peak_force.max(state.force);
         }
         if sim.step.is_multiple_of(20) {
             bar.set_position((1000.0 * sim.time / end).min(1000.0) as u64);
@@ -177,7 +186,9 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
                 peak_pressure: peak_pressure.max(state.pressure),
                 rebound: p.max_reached - state.settlement,
                 speed: state.speed,
+                peak_force: peak_force.max(state.force),
                 rows: log.rows(),
+                kerr: kerr.as_ref().map(|k| KerrSummary::new(k, p.max_reached)),
             })
         }
         _ => None,

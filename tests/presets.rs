@@ -210,7 +210,9 @@ fn tanah_presets_lists_every_preset() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = String::from_utf8_lossy(&o.stdout);
     let all = presets().unwrap();
-    assert_eq!(text.lines().count(), all.len(), "one line each:\n{text}");
+    let listed: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    assert_eq!(listed.len(), all.len(), "one line each:\n{text}");
+    assert!(text.contains("# Kerr: upper springs c = k1"), "the Kerr reading is stated:\n{text}");
     for p in &all {
         let line = text.lines().find(|l| l.split_whitespace().next() == Some(p.name.as_str()));
         let line = line.unwrap_or_else(|| panic!("{} missing in:\n{text}", p.name));

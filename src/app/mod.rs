@@ -9,7 +9,7 @@ pub mod colormap;
 mod dialogs;
 pub mod fields;
 mod panels;
-mod plots;
+pub mod plots;
 pub mod renderer;
 pub mod solver_thread;
 mod tanah_app;

@@ -11,6 +11,7 @@ use crate::case::builtin;
 use crate::case::load::check_material_spec;
 use crate::case::material_model;
 use crate::case::presets::Preset;
+use crate::kerr::KerrParams;
 use crate::case::scene::{DampingEntry, Formulation, MaterialSpec, MaterialType, PlateModeSpec};
 use crate::solver::integrate::Scheme;
 use crate::solver::kernel::KernelKind;
@@ -551,8 +552,12 @@ fn preset_menu(ui: &mut egui::Ui, name: &str, spec: &MaterialSpec, all: &[Preset
             .width(200.0)
             .show_ui(ui, |ui| {
                 for p in all {
+                    let k = KerrParams::from_preset(p);
                     let hover = format!(
-                        "{}, {}: E = {:.1} MPa, ν = {}, ρ = {:.0} kg/m³, c = {:.1} kPa, φ = {}°, ψ = {}° ({})",
+                        "{}, {}: E = {:.1} MPa, ν = {}, ρ = {:.0} kg/m³, c = {:.1} kPa, φ = {}°, ψ = {}° ({})\n\
+                         Kerr: upper springs c = {:.3e} N/m³ (k1 = {} read as kN/m³), lower springs k = {:.3e} N/m³ \
+                         (k2 = {} read as kN/m³), shear layer G = {:.3e} N/m ({} read as kN/m); \
+                         a 1 m strip: P/w0 = {:.3e} N/m²",
                         p.region,
                         p.soil_type,
                         p.young_modulus / 1e6,
@@ -561,7 +566,14 @@ fn preset_menu(ui: &mut egui::Ui, name: &str, spec: &MaterialSpec, all: &[Preset
                         p.cohesion / 1e3,
                         p.friction_angle,
                         p.dilatancy_angle,
-                        p.typical_source
+                        p.typical_source,
+                        k.c,
+                        p.raw.k1_n_per_m2,
+                        k.k,
+                        p.raw.k2_n_per_m2,
+                        k.g,
+                        p.raw.g_kn_per_m2,
+                        k.strip_stiffness(1.0)
                     );
                     let selected = spec.preset.as_deref() == Some(p.name.as_str());
                     if ui.selectable_label(selected, &p.name).on_hover_text(hover).clicked() {

@@ -1,26 +1,94 @@
-//! Live plots (egui_plot) of the solver's history: the plate's load against its settlement
-//! (when the scene has a plate) and the kinetic energy against time.
+//! Live plots (egui_plot) of the solver's history: the plate's curve (when the scene has a
+//! plate) and the kinetic energy against time. An impact plate shows its settlement against
+//! time, a driven plate its load against its settlement; a case with `[kerr]` draws the Kerr
+//! model's curve for the same plate beside the SPH one.
 
 use super::tanah_app::TanahApp;
+use crate::case::scene::PlateModeSpec;
+use crate::kerr::Prediction;
 use eframe::egui::{self, RichText};
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
+/// The plate plot's data: title, axis labels, the SPH curve and the Kerr curve (empty
+/// without `[kerr]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlateCurves {
+    /// Plot title.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: &'static str,
+    /// y-axis label.
+    pub y_label: &'static str,
+    /// The SPH plate's curve.
+    pub sph: Vec<[f64; 2]>,
+    /// The Kerr model's curve for the same plate.
+    pub kerr: Vec<[f64; 2]>,
+}
+
 impl TanahApp {
-    pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
-        let (ke, plate): (Vec<[f64; 2]>, Vec<[f64; 2]>) = self.solver.with_history(|h| {
-            let plate = h.plate.iter().filter(|s| s.time > 0.0).map(|s| [s.settlement, s.pressure / 1e3]).collect();
-            (h.kinetic_energy.clone(), plate)
+    /// The plate curves of the history so far: settlement (mm) against time for an impact
+    /// plate, mean contact pressure (kPa) against settlement (m) for a driven one.
+    pub fn plate_curves(&self) -> PlateCurves {
+        let kerr = Prediction::from_scene(self.scene());
+        let impact = self.scene().plate.as_ref().is_some_and(|p| p.mode == PlateModeSpec::Impact);
+        let with = if kerr.is_some() { " (SPH and Kerr)" } else { "" };
+        let sph: Vec<[f64; 2]> = self.solver().with_history(|h| {
+            let rows = h.plate.iter().filter(|s| s.time > 0.0);
+            if impact { rows.map(|s| [s.time, 1e3 * s.settlement]).collect() } else { rows.map(|s| [s.settlement, s.pressure / 1e3]).collect() }
         });
+        let kerr_curve = match &kerr {
+            Some(k) if impact => {
+                // the model from the plate's start to the last SPH time, finely enough to show its cycles
+                let t_end = sph.last().map_or(k.start, |p| p[0]);
+                let n = 400;
+                (0..=n)
+                    .map(|i| k.start + (t_end - k.start).max(0.0) * i as f64 / n as f64)
+                    .map(|t| [t, 1e3 * k.value(t, 0.0)])
+                    .collect()
+            }
+            Some(k) => {
+                let w = sph.iter().map(|p| p[0]).fold(0.0, f64::max);
+                vec![[0.0, 0.0], [w, k.value(0.0, w) / k.width / 1e3]]
+            }
+            None => Vec::new(),
+        };
+        if impact {
+            PlateCurves {
+                title: format!("Plate: settlement against time{with}"),
+                x_label: "t (s)",
+                y_label: "settlement (mm)",
+                sph,
+                kerr: kerr_curve,
+            }
+        } else {
+            PlateCurves {
+                title: format!("Plate: load against settlement{with}"),
+                x_label: "settlement (m)",
+                y_label: "mean contact pressure (kPa)",
+                sph,
+                kerr: kerr_curve,
+            }
+        }
+    }
+
+    pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
+        let ke: Vec<[f64; 2]> = self.solver.with_history(|h| h.kinetic_energy.clone());
         let has_plate = self.status.plate;
         let total = ui.available_height() - 50.0;
         let h = if has_plate { (total / 2.0 - 20.0).max(120.0) } else { total.max(120.0) };
         if has_plate {
-            ui.label(RichText::new("Plate: load against settlement").strong());
-            Plot::new("plate_load")
-                .height(h)
-                .x_axis_label("settlement (m)")
-                .y_axis_label("mean contact pressure (kPa)")
-                .show(ui, |p| p.line(Line::new("plate", PlotPoints::from(plate))));
+            let c = self.plate_curves();
+            ui.label(RichText::new(&c.title).strong());
+            let mut plot = Plot::new("plate_load").height(h).x_axis_label(c.x_label).y_axis_label(c.y_label);
+            if !c.kerr.is_empty() {
+                plot = plot.legend(Legend::default());
+            }
+            plot.show(ui, |p| {
+                p.line(Line::new("SPH", PlotPoints::from(c.sph)));
+                if !c.kerr.is_empty() {
+                    p.line(Line::new("Kerr", PlotPoints::from(c.kerr)));
+                }
+            });
         }
         ui.label(RichText::new("Kinetic energy").strong());
         let unit = if self.scene.dimension == 2 { "J/m" } else { "J" };

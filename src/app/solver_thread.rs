@@ -9,7 +9,8 @@
 
 use super::fields::{Field, SceneKinds, Visible, fill_points};
 use crate::case::{AnySimulation, Scene, build};
-use crate::output::plate_log::HEADER as PLATE_CSV_HEADER;
+use crate::kerr::Prediction;
+use crate::output::plate_log;
 use crate::output::write_atomic;
 use crate::output::{snapshot, write_vtu};
 use crate::runner::SeriesWriter;
@@ -426,7 +427,8 @@ impl Worker {
             }
             Command::ExportPlate(path) => {
                 let rows = lock(&self.shared.history).plate.clone();
-                match write_plate_csv(&path, &rows) {
+                let kerr = self.scene.as_ref().and_then(Prediction::from_scene);
+                match write_plate_csv(&path, &rows, kerr.as_ref()) {
                     Ok(()) => self.say(format!("wrote {} plate rows to {}", rows.len(), path.display())),
                     Err(e) => self.say(format!("plate.csv not written: {e}")),
                 }
@@ -647,17 +649,19 @@ fn save_snapshot<V: Vector>(s: &Simulation<V>, path: &std::path::Path) -> Result
     Ok(snap.positions.len())
 }
 
-/// plate.csv of the history samples, in the format of the headless runs' log.
-fn write_plate_csv(path: &std::path::Path, rows: &[PlateState]) -> Result<(), String> {
+/// plate.csv of the history samples, in the format of the headless runs' log (with the Kerr
+/// column when the scene has `[kerr]`).
+fn write_plate_csv(path: &std::path::Path, rows: &[PlateState], kerr: Option<&Prediction>) -> Result<(), String> {
     if rows.is_empty() {
         return Err("this scene has no plate".into());
     }
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     }
-    let mut text = format!("{PLATE_CSV_HEADER}\n");
+    let mut text = format!("{}\n", plate_log::header(kerr));
     for s in rows {
-        text += &format!("{:.6e},{:.9e},{:.9e},{:.9e}\n", s.time, s.settlement, s.force, s.pressure);
+        text += &plate_log::row(s, kerr);
+        text.push('\n');
     }
     write_atomic(path, text.as_bytes()).map_err(|e| e.to_string())
 }

@@ -682,6 +682,27 @@ fn check(s: &Scene) -> Check {
     }
     check_total_lagrangian(s)?;
     check_seepage(s)?;
+    check_kerr(s)?;
+    Ok(())
+}
+
+/// `[kerr]`: a 2D case with a plate; a preset or c, k and G in range; an impact plate that
+/// starts moving down.
+fn check_kerr(s: &Scene) -> Check {
+    let Some(spec) = &s.kerr else { return Ok(()) };
+    crate::kerr::resolve(spec)?;
+    if s.dimension != 2 {
+        return Err(("kerr".into(), "the Kerr strip model is plane strain: 2D cases only (dimension = 2)".into()));
+    }
+    let Some(plate) = &s.plate else {
+        return Err(("kerr".into(), "needs a [plate]: the model predicts the plate's settlement or force".into()));
+    };
+    if plate.mode == PlateModeSpec::Impact && plate.initial_speed.unwrap_or(0.0) < 0.0 {
+        return Err((
+            "plate.initial_speed".into(),
+            "must be >= 0 (m/s, downward) with [kerr]: the model starts at first contact".into(),
+        ));
+    }
     Ok(())
 }
 

@@ -45,6 +45,25 @@ pub struct Scene {
     pub damping: DampingSpec,
     /// The rigid plate (plate load test, impact).
     pub plate: Option<PlateSpec>,
+    /// The Kerr foundation model to set beside the plate (2D cases with a plate).
+    pub kerr: Option<KerrSpec>,
+}
+
+/// `[kerr]`: the Kerr foundation whose prediction for the plate is logged beside the SPH one:
+/// a soil `preset` (its table row's k1, k2, G, see `crate::kerr::KerrParams::from_preset`), or
+/// `c`, `k` and `G` in SI units.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct KerrSpec {
+    /// A soil preset (`tanah presets`).
+    pub preset: Option<String>,
+    /// Upper spring layer c (N/m³).
+    pub c: Option<f64>,
+    /// Lower spring layer k (N/m³).
+    pub k: Option<f64>,
+    /// Shear layer G (N/m).
+    #[serde(rename = "G", alias = "g")]
+    pub g: Option<f64>,
 }
 
 /// How the plate is driven.

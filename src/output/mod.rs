@@ -6,7 +6,7 @@ pub mod pvd;
 pub mod snapshot;
 pub mod vtk;
 
-pub use plate_log::{PlateLog, read_plate_csv};
+pub use plate_log::{PlateLog, read_kerr_column, read_plate_csv};
 pub use pvd::PvdWriter;
 pub use snapshot::snapshot;
 pub use vtk::{Field, FieldData, Snapshot, read_vtu, write_vtu};

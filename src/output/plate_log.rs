@@ -1,17 +1,38 @@
 //! `plate.csv`: the plate's load-settlement log, written while the run goes on.
 //!
-//! One row `t,settlement,force,pressure` (s, m, N/m in 2D or N in 3D, Pa) every log interval.
+//! One row `t,settlement,force,pressure` (s, m, N/m in 2D or N in 3D, Pa) every log interval;
+//! a case with `[kerr]` adds the Kerr model's prediction for the same plate as a fifth column,
+//! `kerr_settlement` (m, at the same time) for an impact plate or `kerr_force` (N/m, at the
+//! same settlement) for a driven one.
 //! Rows are buffered and flushed (and fsynced) at every output interval, always at whole rows,
 //! so a run killed at any moment keeps every row written before its last flush intact.
 
 use super::OutputError;
+use crate::kerr::Prediction;
 use crate::solver::PlateState;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-/// The column header of plate.csv.
+/// The column header of plate.csv (without a Kerr column).
 pub const HEADER: &str = "t,settlement,force,pressure";
+
+/// The header with the Kerr column, if any.
+pub fn header(kerr: Option<&Prediction>) -> String {
+    match kerr {
+        Some(k) => format!("{HEADER},{}", k.column()),
+        None => HEADER.to_string(),
+    }
+}
+
+/// One row of plate.csv (with the Kerr column, if any).
+pub fn row(s: &PlateState, kerr: Option<&Prediction>) -> String {
+    let mut r = format!("{:.6e},{:.9e},{:.9e},{:.9e}", s.time, s.settlement, s.force, s.pressure);
+    if let Some(k) = kerr {
+        r.push_str(&format!(",{:.9e}", k.value(s.time, s.settlement)));
+    }
+    r
+}
 
 /// Appends rows to plate.csv at a fixed interval of simulated time.
 pub struct PlateLog {
@@ -22,12 +43,18 @@ pub struct PlateLog {
     next: f64,
     next_flush: f64,
     rows: usize,
+    kerr: Option<Prediction>,
 }
 
 impl PlateLog {
     /// Creates (truncates) `path` and writes the header; a row every `interval`, a flush every
-    /// `flush_interval` of simulated time.
-    pub fn create(path: &Path, interval: f64, flush_interval: f64) -> Result<Self, OutputError> {
+    /// `flush_interval` of simulated time; with `kerr`, the Kerr column too.
+    pub fn create(
+        path: &Path,
+        interval: f64,
+        flush_interval: f64,
+        kerr: Option<Prediction>,
+    ) -> Result<Self, OutputError> {
         let file = File::create(path).map_err(|e| OutputError::io("create", path, e))?;
         let mut log = PlateLog {
             path: path.to_path_buf(),
@@ -37,8 +64,9 @@ impl PlateLog {
             next: 0.0,
             next_flush: flush_interval,
             rows: 0,
+            kerr,
         };
-        writeln!(log.out, "{HEADER}").map_err(|e| OutputError::io("write", path, e))?;
+        writeln!(log.out, "{}", header(log.kerr.as_ref())).map_err(|e| OutputError::io("write", path, e))?;
         log.flush()?;
         Ok(log)
     }
@@ -72,7 +100,7 @@ impl PlateLog {
     }
 
     fn write_row(&mut self, s: &PlateState) -> Result<(), OutputError> {
-        writeln!(self.out, "{:.6e},{:.9e},{:.9e},{:.9e}", s.time, s.settlement, s.force, s.pressure)
+        writeln!(self.out, "{}", row(s, self.kerr.as_ref()))
             .map_err(|e| OutputError::io("write", &self.path, e))?;
         self.rows += 1;
         Ok(())
@@ -84,21 +112,43 @@ impl PlateLog {
     }
 }
 
-/// Reads plate.csv back: (t, settlement, force, pressure) rows.
+/// Reads plate.csv back: (t, settlement, force, pressure) rows (a Kerr column is skipped;
+/// [`read_kerr_column`] reads it).
 pub fn read_plate_csv(path: &Path) -> Result<Vec<PlateState>, OutputError> {
+    Ok(read_table(path)?.1.iter().map(|v| PlateState { time: v[0], settlement: v[1], force: v[2], pressure: v[3], speed: 0.0 }).collect())
+}
+
+/// The Kerr column of plate.csv, if it has one: its name and values.
+pub fn read_kerr_column(path: &Path) -> Result<Option<(String, Vec<f64>)>, OutputError> {
+    let (name, rows) = read_table(path)?;
+    Ok(name.map(|n| (n, rows.iter().map(|v| v[4]).collect())))
+}
+
+fn read_table(path: &Path) -> Result<(Option<String>, Vec<Vec<f64>>), OutputError> {
     let text = std::fs::read_to_string(path).map_err(|e| OutputError::io("read", path, e))?;
     let mut lines = text.lines();
-    if lines.next() != Some(HEADER) {
-        return Err(OutputError::invalid(path, format!("the first line must be `{HEADER}`")));
-    }
-    lines
+    let first = lines.next().unwrap_or("");
+    let kerr = match first.strip_prefix(HEADER) {
+        Some("") => None,
+        Some(",kerr_settlement") => Some("kerr_settlement".to_string()),
+        Some(",kerr_force") => Some("kerr_force".to_string()),
+        _ => {
+            return Err(OutputError::invalid(
+                path,
+                format!("the first line must be `{HEADER}`, optionally with `,kerr_settlement` or `,kerr_force`"),
+            ));
+        }
+    };
+    let n = 4 + usize::from(kerr.is_some());
+    let rows = lines
         .enumerate()
         .map(|(k, line)| {
             let v: Vec<f64> = line.split(',').filter_map(|x| x.trim().parse().ok()).collect();
-            if v.len() != 4 {
-                return Err(OutputError::invalid(path, format!("line {}: expected 4 numbers: `{line}`", k + 2)));
+            if v.len() != n {
+                return Err(OutputError::invalid(path, format!("line {}: expected {n} numbers: `{line}`", k + 2)));
             }
-            Ok(PlateState { time: v[0], settlement: v[1], force: v[2], pressure: v[3], speed: 0.0 })
+            Ok(v)
         })
-        .collect()
+        .collect::<Result<_, _>>()?;
+    Ok((kerr, rows))
 }
