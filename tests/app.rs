@@ -474,3 +474,43 @@ fn checkbox<'a>(h: &'a Harness<'static, TanahApp>, name: &'a str) -> egui_kittes
 fn field_menu<'a>(h: &'a Harness<'static, TanahApp>) -> egui_kittest::Node<'a> {
     h.get_all_by_role_and_label(egui::accesskit::Role::ComboBox, "Colour by").next().expect("the field menu")
 }
+
+/// A case with `[kerr]`: the plate plot draws the Kerr curve beside the SPH one, settlement
+/// against time for an impact (the model's closed form from the plate's start), load against
+/// settlement (K w / B) for a driven plate.
+#[test]
+fn the_plate_plot_draws_the_kerr_curve_beside_the_sph_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("impact_kerr", tmp.path(), &["solver.dx=0.1", "plate.start=0.0"]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    h.get_by_label("Run").click();
+    until(&mut h, "some impact history", |a| a.plate_curves().sph.len() > 20);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    let c = h.state().plate_curves();
+    assert_eq!(c.title, "Plate: settlement against time (SPH and Kerr)");
+    assert!(h.query_by_label(&c.title).is_some(), "the plot's title is shown");
+    assert_eq!((c.x_label, c.y_label), ("t (s)", "settlement (mm)"));
+    let p = tanah::kerr::Prediction::from_scene(h.state().scene()).unwrap();
+    let i = p.impact.unwrap();
+    assert!(c.kerr.len() > 100);
+    for q in &c.kerr {
+        assert!((q[1] - 1e3 * i.settlement(q[0] - p.start)).abs() < 1e-12, "{q:?}");
+    }
+    let t_last = c.sph.last().unwrap()[0];
+    assert!((c.kerr.last().unwrap()[0] - t_last).abs() < 1e-12, "the Kerr curve spans the SPH one");
+
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("plate_load", tmp.path(), &["solver.dx=0.2", "plate.start=0.0", "kerr.preset=\"karawang_silt\""]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    h.get_by_label("Run").click();
+    until(&mut h, "some settlement", |a| a.plate_curves().sph.iter().any(|p| p[0] > 0.005));
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    let c = h.state().plate_curves();
+    assert_eq!(c.title, "Plate: load against settlement (SPH and Kerr)");
+    assert!(h.query_by_label(&c.title).is_some());
+    let p = tanah::kerr::Prediction::from_scene(h.state().scene()).unwrap();
+    let [_, end] = [c.kerr[0], *c.kerr.last().unwrap()];
+    assert!((end[1] - p.stiffness * end[0] / p.width / 1e3).abs() < 1e-9 * end[1].abs(), "kPa = K w / B");
+}

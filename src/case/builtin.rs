@@ -31,6 +31,7 @@ static ALL: &[Builtin] = cases![
     "footing_frictional",
     "plate_load",
     "impact",
+    "impact_kerr",
     "footing_3d",
     "darcy_column",
     "submerged_column",

@@ -358,7 +358,7 @@ mod tests {
             }
             if v0 > 0.0 {
                 // the first return to w = 0 (lift-off)
-                let lift = hist.windows(2).find(|p| p[0].0 > 0.0 && p[0].1 > 0.0 && p[1].1 <= 0.0).unwrap().1.0;
+                let lift = hist.windows(2).find(|p| p[0].0 > 0.0 && p[0].1 > 0.0 && p[1].1 <= 0.0).unwrap()[1].0;
                 assert!((lift - i.contact_time()).abs() < 2.0 * dt, "{lift} vs {}", i.contact_time());
             }
         }
