@@ -160,8 +160,8 @@ pub fn relative_residual(p: &KerrParams, widths: &[f64], stiffness: &[f64]) -> f
 }
 
 /// Least-squares Kerr parameters for stiffnesses P/w0 measured at `widths`: Nelder–Mead on
-/// (ln c, ln k, ln G) from several starts (`guess`, if any, and Pasternak-like starts from a
-/// straight line through the data). Returns the parameters and their relative residual.
+/// (ln c, ln k, ln G) from a grid of starts around a straight line through the data (and
+/// `guess`, if any); the misfit has local minima, so the best of all is kept. Returns the parameters and their relative residual.
 pub fn fit_params(widths: &[f64], stiffness: &[f64], guess: Option<KerrParams>) -> (KerrParams, f64) {
     let n = widths.len() as f64;
     let (mb, mk) = (widths.iter().sum::<f64>() / n, stiffness.iter().sum::<f64>() / n);
@@ -170,20 +170,30 @@ pub fn fit_params(widths: &[f64], stiffness: &[f64], guess: Option<KerrParams>) 
     let slope = (cov / var).max(1e-6 * mk / mb);
     let intercept = (mk - slope * mb).max(1e-3 * mk);
     let from = |x: &[f64; 3]| KerrParams { c: x[0].exp(), k: x[1].exp(), g: x[2].exp() };
-    let cost = |x: &[f64; 3]| relative_residual(&from(x), widths, stiffness);
+    let cost = |x: &[f64; 3]| relative_residual(&from(x), widths, stiffness).powi(2);
     let pasternak_g = intercept * intercept / (4.0 * slope);
-    let mut starts = vec![[(10.0 * slope).ln(), (1.1 * slope).ln(), pasternak_g.ln()]];
-    starts.push([(3.0 * slope).ln(), (1.5 * slope).ln(), pasternak_g.ln()]);
-    starts.push([(100.0 * slope).ln(), slope.ln(), (0.1 * pasternak_g).ln()]);
+    // a grid of starts: springs in series giving r times the slope, split a : a/(a - 1)
+    // between c and k, and G around Pasternak's intercept²/(4 slope)
+    let mut starts = Vec::new();
+    for a in [1.1, 1.5, 3.0, 10.0, 100.0] {
+        for r in [0.5, 1.0] {
+            for gf in [0.01, 0.1, 1.0, 10.0] {
+                let (c, k) = (a * r * slope, a / (a - 1.0) * r * slope);
+                starts.push([c.ln(), k.ln(), (gf * pasternak_g).ln()]);
+                starts.push([k.ln(), c.ln(), (gf * pasternak_g).ln()]);
+            }
+        }
+    }
     if let Some(g) = guess {
         starts.push([g.c.ln(), g.k.ln(), g.g.max(1e-6).ln()]);
     }
+    // restarts from the best point with smaller simplices get it out of the narrow valleys
     let best = starts
         .iter()
-        .map(|x0| nelder_mead(&cost, *x0, 1.0, 4000))
+        .map(|x0| [1.0, 0.3, 0.1, 0.03, 0.01].iter().fold((*x0, f64::MAX), |b, &step| nelder_mead(&cost, b.0, step, 3000)))
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .expect("at least one start");
-    (from(&best.0), best.1)
+    (from(&best.0), best.1.sqrt())
 }
 
 /// Nelder–Mead simplex minimisation in 3D (reflection 1, expansion 2, contraction 1/2,
@@ -287,7 +297,7 @@ mod tests {
         let bs = [0.25, 0.5, 0.75, 1.0, 1.5];
         let ks: Vec<f64> = bs.iter().map(|&b| truth.strip_stiffness(b)).collect();
         let (p, res) = fit_params(&bs, &ks, None);
-        assert!(res < 1e-6, "residual {res}");
+        assert!(res < 1e-6, "residual {res}: {p:?}");
         for (b, k) in bs.iter().zip(&ks) {
             assert!((p.strip_stiffness(*b) / k - 1.0).abs() < 1e-5);
         }

@@ -332,13 +332,15 @@ mod tests {
         for b in [0.2, 1.0] {
             assert!(rel(mm.strip_stiffness(b * 1e3), P.strip_stiffness(b) * 1e-6) < 1e-12);
         }
-        // kg/m, m/s: w_max in m; in mm with the mass in kg/mm and g in mm/s²
+        // the impact in (kg, mm, s), whose force unit is kg mm/s² = 1e-3 N: K in N/m² is
+        // 1e3 mN / 1e6 mm² = 1e-3 mN/mm², the mass 2000 kg/m = 2 kg/mm, g = 9810 mm/s²
         let i = Impact { stiffness: P.strip_stiffness(0.5), mass: 2000.0, speed: 3.0, gravity: 9.81 };
-        let j = Impact { stiffness: i.stiffness * 1e-6, mass: 2.0, speed: 3e3, gravity: 9810.0 };
-        assert!(rel(j.w_max(), i.w_max() * 1e3) < 1e-12);
-        assert!(rel(j.contact_time(), i.contact_time()) < 1e-12);
-        // F_max in N/m = Pa·m: (N/mm) × 1e3
-        assert!(rel(j.f_max() * 1e3, i.f_max()) < 1e-12);
+        let j = Impact { stiffness: i.stiffness * 1e-3, mass: 2.0, speed: 3e3, gravity: 9810.0 };
+        assert!(rel(j.w_max(), i.w_max() * 1e3) < 1e-12, "w_max in mm");
+        assert!(rel(j.static_settlement(), i.static_settlement() * 1e3) < 1e-12);
+        assert!(rel(j.contact_time(), i.contact_time()) < 1e-12, "seconds either way");
+        // F_max per length: 1 N/m = 1e3 mN / 1e3 mm = 1 mN/mm
+        assert!(rel(j.f_max(), i.f_max()) < 1e-12);
     }
 
     #[test]
