@@ -72,7 +72,7 @@ enum Command {
 }
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("source").args(["preset", "fit"]).required(true)))]
+#[command(group(clap::ArgGroup::new("source").args(["preset", "fit"]).required(true)), allow_negative_numbers = true)]
 struct KerrArgs {
     /// A soil preset (see `tanah presets`).
     #[arg(long, value_name = "NAME")]

@@ -197,7 +197,8 @@ fn tanah_run_writes_the_kerr_column_and_summary() {
             let start = 0.2;
             let i = Impact { stiffness, mass: 4000.0, speed: 0.1, gravity: 9.81 };
             for (r, w) in rows.iter().zip(&kerr) {
-                assert!((w - i.settlement(r.time - start)).abs() < 1e-9 + 1e-6 * w.abs(), "t {}", r.time);
+                // t is written with 7 digits: ±5e-8 s at speeds below 0.2 m/s
+                assert!((w - i.settlement(r.time - start)).abs() < 2e-8 + 1e-6 * w.abs(), "t {}", r.time);
             }
             assert!(rel(k["w_max"].as_f64().unwrap(), i.w_max()) < 1e-12);
             assert!(kerr.iter().cloned().fold(0.0, f64::max) > 0.9 * i.w_max(), "the first peak is logged");
