@@ -281,7 +281,8 @@ fn kerr(a: KerrArgs) -> Result<bool> {
     }
     let name = a.preset.as_deref().expect("clap requires --preset or --fit");
     let p = presets::find(name)?;
-    let width = a.width.ok_or_else(|| anyhow::anyhow!("--width B is required with --preset (strip width in m, > 0)"))?;
+    let width =
+        a.width.ok_or_else(|| anyhow::anyhow!("--width B is required with --preset (strip width in m, > 0)"))?;
     check_number("--width", Some(width), 0.0, true, "m")?;
     check_number("--mass", a.mass, 0.0, true, "kg per metre of strip")?;
     check_number("--speed", a.speed, 0.0, false, "m/s, downward")?;
@@ -307,7 +308,10 @@ fn kerr(a: KerrArgs) -> Result<bool> {
         println!("{}", serde_json::to_string_pretty(&j)?);
         return Ok(true);
     }
-    println!("{} ({} / {}), Kerr model of a rigid strip, plane strain, per metre of strip", p.name, p.region, p.soil_type);
+    println!(
+        "{} ({} / {}), Kerr model of a rigid strip, plane strain, per metre of strip",
+        p.name, p.region, p.soil_type
+    );
     println!(
         "  c = {:.4e} N/m3 (k1 = {} read as kN/m3), k = {:.4e} N/m3 (k2 = {} read as kN/m3), G = {:.4e} N/m ({} read as kN/m)",
         params.c, p.raw.k1_n_per_m2, params.k, p.raw.k2_n_per_m2, params.g, p.raw.g_kn_per_m2
@@ -372,7 +376,13 @@ fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
         println!("  {:>8.3} {:>12.4e} {:>12.4e} {:>12}", p.width, p.sph, p.fitted, t);
     }
     let f = r.fitted;
-    println!("  fitted: c = {:.4e} N/m3, k = {:.4e} N/m3, G = {:.4e} N/m; RMS misfit {:.2} %", f.c, f.k, f.g, 100.0 * r.residual);
+    println!(
+        "  fitted: c = {:.4e} N/m3, k = {:.4e} N/m3, G = {:.4e} N/m; RMS misfit {:.2} %",
+        f.c,
+        f.k,
+        f.g,
+        100.0 * r.residual
+    );
     if let (Some(t), Some(res)) = (r.table, r.table_residual) {
         println!(
             "  table:  c = {:.4e} N/m3, k = {:.4e} N/m3, G = {:.4e} N/m; RMS misfit {:.2} % (fitted/table: c {:.3}, k {:.3}, G {:.3})",

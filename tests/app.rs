@@ -501,7 +501,8 @@ fn the_plate_plot_draws_the_kerr_curve_beside_the_sph_one() {
     assert!((c.kerr.last().unwrap()[0] - t_last).abs() < 1e-12, "the Kerr curve spans the SPH one");
 
     let tmp = tempfile::tempdir().unwrap();
-    let mut h = harness("plate_load", tmp.path(), &["solver.dx=0.2", "plate.start=0.0", "kerr.preset=\"karawang_silt\""]);
+    let mut h =
+        harness("plate_load", tmp.path(), &["solver.dx=0.2", "plate.start=0.0", "kerr.preset=\"karawang_silt\""]);
     until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
     h.get_by_label("Run").click();
     until(&mut h, "some settlement", |a| a.plate_curves().sph.iter().any(|p| p[0] > 0.005));

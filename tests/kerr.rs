@@ -25,8 +25,19 @@ fn rel(a: f64, b: f64) -> f64 {
 fn tanah_kerr_answers_for_every_preset_with_every_key() {
     for p in presets().unwrap() {
         let j = json(&["kerr", "--preset", &p.name, "--width", "0.5", "--mass", "2000", "--speed", "3", "--json"]);
-        for key in ["stiffness", "static_settlement", "w_max", "f_max", "contact_time", "c", "k", "G", "width", "mass", "speed"]
-        {
+        for key in [
+            "stiffness",
+            "static_settlement",
+            "w_max",
+            "f_max",
+            "contact_time",
+            "c",
+            "k",
+            "G",
+            "width",
+            "mass",
+            "speed",
+        ] {
             assert!(j.get(key).is_some_and(|v| !v.is_null()), "{}: no {key} in {j}", p.name);
         }
         let k = KerrParams::from_preset(&p);
@@ -55,8 +66,8 @@ fn tanah_kerr_under_a_static_load() {
     assert!(j["contact_time"].is_null());
     // a wider strip is stiffer, and the hand value for one preset (kerr.md's formula)
     let (c, kk, g) = (1626.02e3, 16260.2e3, 285.71e3);
-    let (lam, mu, b) = ((kk / g as f64).sqrt(), ((c + kk) / g as f64).sqrt(), 1.0);
-    let t = (mu * b as f64).tanh();
+    let (lam, mu, b) = ((kk / g).sqrt(), ((c + kk) / g).sqrt(), 1.0f64);
+    let t = (mu * b).tanh();
     let hand = 2.0 * c * kk / (c + kk) + 2.0 * c * c / ((c + kk) * mu) * t / (1.0 + mu / lam * t);
     assert!(rel(k, hand) < 1e-12, "{k} vs {hand}");
 }
@@ -71,7 +82,10 @@ fn tanah_kerr_rejects_bad_input_with_the_flag_named() {
         (vec!["kerr", "--preset", "demak_clay", "--width", "1", "--mass", "0", "--speed", "1"], "--mass 0"),
         (vec!["kerr", "--preset", "demak_clay", "--width", "1", "--mass", "10", "--speed", "-1"], "--speed -1"),
         (vec!["kerr", "--preset", "demak_clay", "--width", "1", "--mass", "10"], "--speed"),
-        (vec!["kerr", "--preset", "demak_clay", "--width", "1", "--mass", "10", "--speed", "1", "--load", "5"], "--load"),
+        (
+            vec!["kerr", "--preset", "demak_clay", "--width", "1", "--mass", "10", "--speed", "1", "--load", "5"],
+            "--load",
+        ),
         (vec!["kerr", "--preset", "demak_clay", "--width", "1", "--load", "-5"], "--load -5"),
         (vec!["kerr", "--width", "1"], "--preset"),
         (vec!["kerr", "--fit", "no_such_case"], "no_such_case"),
@@ -206,7 +220,8 @@ fn tanah_run_writes_the_kerr_column_and_summary() {
     }
     // a case without [kerr] keeps the four columns and no plate.kerr
     let out = tmp.path().join("plain");
-    let o = tanah(&["run", "footing_prandtl", "--out", out.to_str().unwrap(), "--until", "0.01", "--set", "solver.dx=0.1"]);
+    let o =
+        tanah(&["run", "footing_prandtl", "--out", out.to_str().unwrap(), "--until", "0.01", "--set", "solver.dx=0.1"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let text = std::fs::read_to_string(out.join("plate.csv")).unwrap();
     assert!(text.starts_with("t,settlement,force,pressure\n"), "{text}");

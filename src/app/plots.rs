@@ -34,7 +34,11 @@ impl TanahApp {
         let with = if kerr.is_some() { " (SPH and Kerr)" } else { "" };
         let sph: Vec<[f64; 2]> = self.solver().with_history(|h| {
             let rows = h.plate.iter().filter(|s| s.time > 0.0);
-            if impact { rows.map(|s| [s.time, 1e3 * s.settlement]).collect() } else { rows.map(|s| [s.settlement, s.pressure / 1e3]).collect() }
+            if impact {
+                rows.map(|s| [s.time, 1e3 * s.settlement]).collect()
+            } else {
+                rows.map(|s| [s.settlement, s.pressure / 1e3]).collect()
+            }
         });
         let kerr_curve = match &kerr {
             Some(k) if impact => {

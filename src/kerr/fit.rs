@@ -60,7 +60,10 @@ fn solid_box(scene: &Scene) -> Result<(f64, f64, f64, f64), String> {
 /// The elastic plate-loading scene of width `b_width` on the case's soil, and its end time.
 pub fn loading_scene(scene: &Scene, b_width: f64, w0: f64) -> Result<(Scene, f64), String> {
     if scene.dimension != 2 {
-        return Err(format!("case `{}` is 3D; the Kerr strip model (and its fit) is plane strain, 2D only", scene.name));
+        return Err(format!(
+            "case `{}` is 3D; the Kerr strip model (and its fit) is plane strain, 2D only",
+            scene.name
+        ));
     }
     let mut s = scene.clone();
     let (x0, x1, bottom, top) = solid_box(&s)?;
@@ -190,7 +193,9 @@ pub fn fit_params(widths: &[f64], stiffness: &[f64], guess: Option<KerrParams>) 
     // restarts from the best point with smaller simplices get it out of the narrow valleys
     let best = starts
         .iter()
-        .map(|x0| [1.0, 0.3, 0.1, 0.03, 0.01].iter().fold((*x0, f64::MAX), |b, &step| nelder_mead(&cost, b.0, step, 3000)))
+        .map(|x0| {
+            [1.0, 0.3, 0.1, 0.03, 0.01].iter().fold((*x0, f64::MAX), |b, &step| nelder_mead(&cost, b.0, step, 3000))
+        })
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .expect("at least one start");
     (from(&best.0), best.1.sqrt())
@@ -208,7 +213,9 @@ fn nelder_mead(f: &dyn Fn(&[f64; 3]) -> f64, x0: [f64; 3], step: f64, iters: usi
             (x, f(&x))
         })
         .collect();
-    let lerp = |a: &[f64; 3], b: &[f64; 3], t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])];
+    let lerp = |a: &[f64; 3], b: &[f64; 3], t: f64| {
+        [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), a[2] + t * (b[2] - a[2])]
+    };
     for _ in 0..iters {
         s.sort_by(|a, b| a.1.total_cmp(&b.1));
         if (s[3].1 - s[0].1).abs() <= 1e-15 * (1e-300 + s[0].1.abs()) {
@@ -216,8 +223,8 @@ fn nelder_mead(f: &dyn Fn(&[f64; 3]) -> f64, x0: [f64; 3], step: f64, iters: usi
         }
         let mut c = [0.0; 3];
         for p in &s[..3] {
-            for a in 0..3 {
-                c[a] += p.0[a] / 3.0;
+            for (ca, pa) in c.iter_mut().zip(&p.0) {
+                *ca += pa / 3.0;
             }
         }
         let worst = s[3];
@@ -308,7 +315,7 @@ mod tests {
         // k B + 2√(kG) is a straight line: the fit reproduces it (with a large c)
         let (k, g) = (5e7, 1e7);
         let bs = [0.2, 0.4, 0.8, 1.2];
-        let ks: Vec<f64> = bs.iter().map(|&b| k * b + 2.0 * (k * g as f64).sqrt()).collect();
+        let ks: Vec<f64> = bs.iter().map(|&b| k * b + 2.0 * (k * g).sqrt()).collect();
         let (_, res) = fit_params(&bs, &ks, None);
         assert!(res < 1e-4, "residual {res}");
     }

@@ -100,8 +100,7 @@ impl PlateLog {
     }
 
     fn write_row(&mut self, s: &PlateState) -> Result<(), OutputError> {
-        writeln!(self.out, "{}", row(s, self.kerr.as_ref()))
-            .map_err(|e| OutputError::io("write", &self.path, e))?;
+        writeln!(self.out, "{}", row(s, self.kerr.as_ref())).map_err(|e| OutputError::io("write", &self.path, e))?;
         self.rows += 1;
         Ok(())
     }
@@ -115,7 +114,11 @@ impl PlateLog {
 /// Reads plate.csv back: (t, settlement, force, pressure) rows (a Kerr column is skipped;
 /// [`read_kerr_column`] reads it).
 pub fn read_plate_csv(path: &Path) -> Result<Vec<PlateState>, OutputError> {
-    Ok(read_table(path)?.1.iter().map(|v| PlateState { time: v[0], settlement: v[1], force: v[2], pressure: v[3], speed: 0.0 }).collect())
+    Ok(read_table(path)?
+        .1
+        .iter()
+        .map(|v| PlateState { time: v[0], settlement: v[1], force: v[2], pressure: v[3], speed: 0.0 })
+        .collect())
 }
 
 /// The Kerr column of plate.csv, if it has one: its name and values.
