@@ -41,7 +41,10 @@ HEADER = """\
 #   0.04 % (the table's rounding).
 # - `k1`, `k2` (k2 = 10 k1) are the spring moduli of the Kerr foundation model, not bulk
 #   moduli: k1 is proportional to E in every row, k1 = E/492 with E in N/m2 (e.g. the spring
-#   constant in kN/m3 of a layer 0.492 m thick; the table does not say). They are kept raw only.
+#   constant in kN/m3 of a layer 0.492 m thick; the table does not say). They stay raw here;
+#   the Kerr model (src/kerr/mod.rs, `tanah kerr`) reads them as c = k1 (upper springs) and
+#   k = k2 (lower springs) in kN/m3 (x 1e3 -> N/m3), and G as the shear layer in kN/m
+#   (x 1e3 -> N/m).
 # - `E1_N_per_m2` (E2 = 10 E1) is a Young's modulus in N/m2 as labelled in the six rows where
 #   E1 = 492 k1 (Gresik, Palembang, Demak clay; Bengkulu sandy clay; Tarjun silty clay; Kuala
 #   Tanjung sand): there E1 = 2(1 + nu) G exactly, 0.8-22.5 MPa. In the other fourteen rows

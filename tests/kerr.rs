@@ -65,8 +65,8 @@ fn tanah_kerr_under_a_static_load() {
     assert_eq!(j["f_max"].as_f64(), Some(1e4));
     assert!(j["contact_time"].is_null());
     // a wider strip is stiffer, and the hand value for one preset (kerr.md's formula)
-    let (c, kk, g) = (1626.02e3, 16260.2e3, 285.71e3);
-    let (lam, mu, b) = ((kk / g).sqrt(), ((c + kk) / g).sqrt(), 1.0f64);
+    let (c, kk, g): (f64, f64, f64) = (1626.02e3, 16260.2e3, 285.71e3);
+    let (lam, mu, b) = ((kk / g).sqrt(), ((c + kk) / g).sqrt(), 1.0);
     let t = (mu * b).tanh();
     let hand = 2.0 * c * kk / (c + kk) + 2.0 * c * c / ((c + kk) * mu) * t / (1.0 + mu / lam * t);
     assert!(rel(k, hand) < 1e-12, "{k} vs {hand}");
