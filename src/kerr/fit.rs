@@ -313,7 +313,7 @@ mod tests {
     #[test]
     fn the_fit_is_exact_for_a_pasternak_line() {
         // k B + 2√(kG) is a straight line: the fit reproduces it (with a large c)
-        let (k, g) = (5e7, 1e7);
+        let (k, g): (f64, f64) = (5e7, 1e7);
         let bs = [0.2, 0.4, 0.8, 1.2];
         let ks: Vec<f64> = bs.iter().map(|&b| k * b + 2.0 * (k * g).sqrt()).collect();
         let (_, res) = fit_params(&bs, &ks, None);
