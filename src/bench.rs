@@ -118,8 +118,7 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
         let mut sim: AnySimulation = build(&scene).map_err(anyhow::Error::msg)?;
         let n = with_sim!(&sim, s => s.particles.len());
         let mut blocks = Vec::new();
-        let passes;
-        with_sim!(&mut sim, s => {
+        let times = with_sim!(&mut sim, s => {
             for _ in 0..5 {
                 s.step()?;
             }
@@ -131,17 +130,13 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
                 }
                 blocks.push(t0.elapsed().as_secs_f64());
             }
-            let times = s.pass_times();
-            let total: f64 = times.iter().map(|(_, t)| t).sum::<f64>().max(f64::MIN_POSITIVE);
-            passes = times
-                .iter()
-                .map(|(p, t)| PassTime {
-                    pass: p.to_string(),
-                    seconds_per_step: t / (3 * steps) as f64,
-                    share: t / total,
-                })
-                .collect();
+            s.pass_times()
         });
+        let total: f64 = times.iter().map(|(_, t)| t).sum::<f64>().max(f64::MIN_POSITIVE);
+        let passes = times
+            .iter()
+            .map(|(p, t)| PassTime { pass: p.to_string(), seconds_per_step: t / (3 * steps) as f64, share: t / total })
+            .collect();
         blocks.sort_by(f64::total_cmp);
         let median = blocks[1];
         Ok(BenchRun {

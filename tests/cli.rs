@@ -137,3 +137,27 @@ fn a_directory_named_like_a_built_in_case_does_not_hide_it() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("results") && e.contains("is a directory") && e.contains("couette"), "{e}");
 }
+
+/// `tanah bench CASE --passes`: only that scene, with where each run's time went.
+#[test]
+fn bench_of_one_scene_reports_its_passes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().to_str().unwrap();
+    let o = tanah(&["bench", "embankment", "--passes", "--steps", "1", "--out", out]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("SeepageDrag") && stdout.contains("s/step"), "{stdout}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("bench.json")).unwrap()).unwrap();
+    let runs = json["runs"].as_array().unwrap();
+    assert!(!runs.is_empty() && runs.iter().all(|r| r["case"] == "embankment"), "only the named scene");
+    for r in runs {
+        let passes = r["passes"].as_array().unwrap();
+        let share: f64 = passes.iter().map(|p| p["share"].as_f64().unwrap()).sum();
+        assert!((share - 1.0).abs() < 1e-9, "shares sum to one: {share}");
+        assert!(passes.iter().any(|p| p["pass"] == "Porosity" && p["seconds_per_step"].as_f64().unwrap() > 0.0));
+    }
+    let o = tanah(&["bench", "no_such_scene", "--out", out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("not a benchmark scene"));
+}

@@ -108,6 +108,7 @@ pub fn loading_scene(scene: &Scene, b_width: f64, w0: f64) -> Result<(Scene, f64
         max_settlement: Some(w0),
         mass: None,
         initial_speed: None,
+        load: None,
         permeable: false,
         log_interval: None,
     });

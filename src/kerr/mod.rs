@@ -88,7 +88,7 @@ pub struct Impact {
     pub mass: f64,
     /// Downward speed at first contact (m/s).
     pub speed: f64,
-    /// Gravity (m/s², downward > 0).
+    /// Gravity (m/s², downward > 0), plus a dead load's q B/m.
     pub gravity: f64,
 }
 
@@ -238,7 +238,9 @@ impl Prediction {
             stiffness,
             mass: plate.mass.unwrap_or(0.0),
             speed: plate.initial_speed.unwrap_or(0.0),
-            gravity: (-scene.solver.gravity.get(1).copied().unwrap_or(0.0)).max(0.0),
+            // a dead load q on the plate acts as more gravity: q B/m
+            gravity: (-scene.solver.gravity.get(1).copied().unwrap_or(0.0)).max(0.0)
+                + plate.load.unwrap_or(0.0) * width / plate.mass.unwrap_or(1.0).max(f64::MIN_POSITIVE),
         });
         Some(Prediction { params, preset, width, stiffness, start: plate.start, impact })
     }
