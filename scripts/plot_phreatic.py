@@ -3,7 +3,7 @@
 
 usage: scripts/plot_phreatic.py SNAPSHOT.vtu OUT.png H D X_TOE DX
   H the upstream water depth, D the parabola's d, X_TOE the downstream toe (its focus), DX the
-  spacing; the surface is the top water particle inside the dam per column + DX/2.
+  spacing; the surface is the top of each dam column's saturated water + DX/2.
 needs: meshio, matplotlib
 """
 import sys
@@ -34,10 +34,17 @@ def main(argv):
     xs, ys = [], []
     for c in cols:
         xc = c * dx
-        in_col = water & (np.abs(x[:, 0] - xc) < 0.5 * dx)
+        in_col = water & (np.abs(x[:, 0] - xc) < dx)
         soil_col = soil & (np.abs(x[:, 0] - xc) < 0.5 * dx)
         if in_col.any() and soil_col.any():
-            top = x[in_col, 1].max()
+            # the saturated column: up from the base while the water particles stay within two
+            # spacings of each other (a lone drop above the surface does not count)
+            ys_col = np.sort(x[in_col, 1])
+            top = ys_col[0]
+            for y in ys_col[1:]:
+                if y - top > 2.0 * dx:
+                    break
+                top = y
             if top <= x[soil_col, 1].max() + dx:
                 xs.append(xc)
                 ys.append(top + 0.5 * dx)
