@@ -119,11 +119,7 @@ impl SeriesWriter {
         self.pvd.add(sim.time, &file)?;
         self.count += 1;
         self.last_time = sim.time;
-        if self.interval > 0.0 {
-            while self.next <= sim.time + 1e-12 * self.interval {
-                self.next += self.interval;
-            }
-        }
+        self.next = crate::output::next_multiple(sim.time, self.interval).unwrap_or(f64::INFINITY);
         Ok(())
     }
 

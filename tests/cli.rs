@@ -161,3 +161,30 @@ fn bench_of_one_scene_reports_its_passes() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a benchmark scene"));
 }
+
+/// An output interval of 0 ("only the first and the last snapshot") or one far below the
+/// time step must not hang the plate log or the series writer.
+#[test]
+fn zero_and_tiny_output_intervals_do_not_hang() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (k, set) in ["output.interval=0", "plate.log_interval=1e-300"].iter().enumerate() {
+        let out = tmp.path().join(format!("r{k}"));
+        let o = tanah(&[
+            "run",
+            "plate_load",
+            "--until",
+            "0.01",
+            "--set",
+            "solver.dx=0.2",
+            "--set",
+            set,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{set}: {}", String::from_utf8_lossy(&o.stderr));
+        let s = summary(&out);
+        assert_eq!(s["status"], "completed", "{set}");
+        let rows = std::fs::read_to_string(out.join("plate.csv")).unwrap().lines().count();
+        assert!(rows >= 3, "{set}: the plate log has its rows ({rows})");
+    }
+}

@@ -57,6 +57,20 @@ impl OutputError {
     }
 }
 
+/// The first multiple of `interval` after `t` (with a relative slack of 1e-12, so that a time
+/// that lands on a multiple counts as reached), computed without stepping through the
+/// multiples: an interval far below the time step cannot hang the caller. `None` when
+/// `interval` is not a positive finite number.
+pub fn next_multiple(t: f64, interval: f64) -> Option<f64> {
+    if !(interval > 0.0 && interval.is_finite()) {
+        return None;
+    }
+    let k = ((t + 1e-12 * interval) / interval).floor() + 1.0;
+    let next = k * interval;
+    // beyond 2^53 multiples the product no longer moves past t: the next step is due
+    Some(if next > t && next.is_finite() { next } else { t + t.abs() * f64::EPSILON + f64::MIN_POSITIVE })
+}
+
 /// Writes `bytes` to `path` atomically: the data goes to a hidden sibling `.NAME.tmp`, is
 /// fsynced, and is then renamed over `path`. Readers see either the old file or the complete new
 /// one, never a truncated file. The temporary file is removed if any step fails.
@@ -98,6 +112,20 @@ fn write_and_sync(tmp: &Path, bytes: &[u8]) -> Result<(), OutputError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn next_multiple_needs_no_loop_and_refuses_non_positive_intervals() {
+        assert_eq!(next_multiple(0.0, 0.5), Some(0.5));
+        assert_eq!(next_multiple(0.5, 0.5), Some(1.0), "a time on a multiple has reached it");
+        assert_eq!(next_multiple(0.74, 0.5), Some(1.0));
+        assert_eq!(next_multiple(1.0, 0.0), None);
+        assert_eq!(next_multiple(1.0, -1.0), None);
+        assert_eq!(next_multiple(1.0, f64::NAN), None);
+        // an interval far below any time step: the next multiple is just after t, at once
+        let t = 0.0123;
+        let n = next_multiple(t, 1e-300).unwrap();
+        assert!(n > t && n < t * (1.0 + 1e-12), "{n}");
+    }
 
     fn entries(dir: &Path) -> Vec<String> {
         let mut names: Vec<String> =

@@ -7,7 +7,7 @@
 //! Rows are buffered and flushed (and fsynced) at every output interval, always at whole rows,
 //! so a run killed at any moment keeps every row written before its last flush intact.
 
-use super::OutputError;
+use super::{OutputError, next_multiple};
 use crate::kerr::Prediction;
 use crate::solver::PlateState;
 use std::fs::File;
@@ -62,7 +62,7 @@ impl PlateLog {
             interval,
             flush_interval,
             next: 0.0,
-            next_flush: flush_interval,
+            next_flush: if flush_interval > 0.0 { flush_interval } else { f64::INFINITY },
             rows: 0,
             kerr,
         };
@@ -75,15 +75,13 @@ impl PlateLog {
     pub fn observe(&mut self, s: &PlateState) -> Result<(), OutputError> {
         if s.time + 1e-12 >= self.next {
             self.write_row(s)?;
-            while self.next <= s.time + 1e-12 {
-                self.next += self.interval;
-            }
+            // a zero interval (output.interval = 0) logs every step
+            self.next = next_multiple(s.time, self.interval).unwrap_or(s.time);
         }
         if s.time + 1e-12 >= self.next_flush {
             self.flush()?;
-            while self.next_flush <= s.time + 1e-12 {
-                self.next_flush += self.flush_interval;
-            }
+            // a zero flush interval flushes at the end only
+            self.next_flush = next_multiple(s.time, self.flush_interval).unwrap_or(f64::INFINITY);
         }
         Ok(())
     }
