@@ -35,6 +35,9 @@ enum Command {
         /// Override a case value, e.g. --set solver.dx=0.01 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
         set: Vec<String>,
+        /// Allow this many particles [default: what the available memory holds, at most 2e7].
+        #[arg(long)]
+        max_particles: Option<usize>,
     },
     /// List the built-in cases.
     Cases,
@@ -404,6 +407,13 @@ fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
 }
 
 fn main() -> ExitCode {
+    // a closed output pipe (`tanah presets | head`) ends the program quietly, as it does any
+    // command-line tool, instead of a panic in println!
+    #[cfg(unix)]
+    // SAFETY: resetting a signal's disposition at start-up, before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // no subcommand: the app with its defaults, as `tanah app` parses them
     let command = match Cli::parse().command {
         Some(c) => c,
@@ -411,7 +421,14 @@ fn main() -> ExitCode {
     };
     let result = match command {
         Command::App(a) => app(a),
-        Command::Run { case, out, until, threads, set } => run(&case, out, until, threads, &set),
+        Command::Run { case, out, until, threads, set, max_particles } => match max_particles {
+            Some(0) => Err(anyhow::anyhow!("--max-particles 0: must be at least 1")),
+            Some(n) => {
+                tanah::case::build::set_max_particles(n);
+                run(&case, out, until, threads, &set)
+            }
+            None => run(&case, out, until, threads, &set),
+        },
         Command::Cases => {
             for b in builtin::all() {
                 println!("{:<20} {}", b.name, builtin::description(b));

@@ -82,6 +82,9 @@ pub struct PlateSummary {
     pub kerr: Option<KerrSummary>,
 }
 
+/// The most steps a run may need to reach its end time: beyond it the run is refused.
+pub const MAX_STEPS: f64 = 1e9;
+
 /// Writes snapshots at the case's output interval into a `.pvd` series.
 pub struct SeriesWriter {
     dir: PathBuf,
@@ -156,6 +159,24 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
             failure = Some(d);
             break;
         }
+        if sim.step == 1 {
+            let steps = (end - sim.time) / sim.dt;
+            if steps.is_nan() || steps > MAX_STEPS {
+                let cause = if sim.settings.fixed_dt.is_some() {
+                    "solver.dt".to_string()
+                } else {
+                    format!(
+                        "the stability limit (solver.cfl = {}, the stiffest material's wave speed)",
+                        sim.settings.cfl
+                    )
+                };
+                anyhow::bail!(
+                    "dt = {:.3e} s from {cause} needs about {steps:.1e} steps to t = {end} s, more than {MAX_STEPS:.0e}: \
+                     check the stiffness, density and sound speed, or shorten the run",
+                    sim.dt
+                );
+            }
+        }
         series.observe(sim, false)?;
         if let (Some(log), Some(state)) = (plate_log.as_mut(), sim.plate_state()) {
             log.observe(&state)?;
@@ -226,7 +247,15 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<Summary> {
 pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Send) -> Result<T> {
     match threads {
         None => Ok(f()),
+        Some(0) => anyhow::bail!("--threads 0: must be at least 1"),
         Some(n) => {
+            let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
+            let n = if n > cores {
+                eprintln!("note: --threads {n}: this machine has {cores} cores; using {cores}");
+                cores
+            } else {
+                n
+            };
             let pool =
                 rayon::ThreadPoolBuilder::new().num_threads(n).build().context("cannot start the thread pool")?;
             Ok(pool.install(f))

@@ -309,3 +309,16 @@ fn seepage_keys_are_checked() {
         err(&WET.replace("points = [[0.0, 0.0], [1.0, 0.0], [0.5, 0.6]]", "points = [[0.0, 0.0], [1.0, 0.0]]"), &[]);
     assert!(m.contains("regions[0].shape.points") && m.contains("at least 3"), "{m}");
 }
+
+/// The particle estimate that guards the memory bounds the count the builder makes from above
+/// (shapes that overlap count twice), and not by much.
+#[test]
+fn the_particle_estimate_bounds_every_built_in_case() {
+    for b in tanah::case::builtin::all() {
+        let scene = tanah::case::load(b.name, &[]).unwrap();
+        let estimate = tanah::case::build::estimate_particles(&scene);
+        let sim = build(&scene).unwrap();
+        let n = tanah::with_sim!(&sim, s => s.particles.len()) as f64;
+        assert!(estimate >= 0.95 * n && estimate <= 1.5 * n, "{}: estimate {estimate} vs {n}", b.name);
+    }
+}

@@ -188,3 +188,60 @@ fn zero_and_tiny_output_intervals_do_not_hang() {
         assert!(rows >= 3, "{set}: the plate log has its rows ({rows})");
     }
 }
+
+/// What cannot run is refused before it starts, with the key and the number named.
+#[test]
+fn what_cannot_run_is_refused_up_front() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let out = out.to_str().unwrap();
+    let err = |args: &[&str]| {
+        let started = std::time::Instant::now();
+        let o = tanah(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(started.elapsed().as_secs() < 20, "{args:?} refused at once");
+        String::from_utf8_lossy(&o.stderr).to_string()
+    };
+    // 2e8 particles: refused from the shapes' volumes, before any allocation
+    let m = err(&["run", "dam_break", "--set", "solver.dx=1e-4", "--out", out]);
+    assert!(m.contains("solver.dx = 0.0001") && m.contains("particles") && m.contains("GB"), "{m}");
+    let m = err(&["run", "dam_break", "--max-particles", "100", "--out", out]);
+    assert!(m.contains("--max-particles"), "{m}");
+    // a step far below any useful one
+    let m = err(&["run", "dam_break", "--set", "solver.dt=1e-300", "--out", out]);
+    assert!(m.contains("solver.dt") && m.contains("steps"), "{m}");
+    let m = err(&["run", "cohesive_block", "--set", "materials.clay.young_modulus=1e300", "--out", out]);
+    assert!(m.contains("stability limit") && m.contains("1e9"), "{m}");
+    // a case file that is a device
+    #[cfg(unix)]
+    {
+        let link = tmp.path().join("zero.toml");
+        std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+        let m = err(&["run", link.to_str().unwrap(), "--out", out]);
+        assert!(m.contains("not a regular file"), "{m}");
+    }
+    // more threads than cores: a note, and the cores
+    let o = tanah(&["run", "dam_break", "--until", "0.001", "--threads", "100000", "--out", out]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--threads 100000: this machine has"));
+    assert!(summary(Path::new(out))["threads"].as_u64().unwrap() <= 1024);
+}
+
+/// `tanah presets | head -1`: the closed pipe ends the program quietly (no panic).
+#[test]
+fn a_closed_output_pipe_ends_quietly() {
+    use std::io::{BufRead, BufReader};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tanah"))
+        .arg("presets")
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
+    // the reader is dropped: the pipe is closed with most of the list unread
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(!stderr.contains("panicked") && !stderr.contains("Broken pipe"), "{stderr}");
+    assert_ne!(o.status.code(), Some(101), "no panic exit");
+}
