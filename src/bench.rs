@@ -157,6 +157,9 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
 /// cores; prints a table (and with `show_passes` each run's per-pass breakdown) and writes
 /// `out/bench.json`.
 pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) -> Result<Vec<BenchRun>> {
+    if steps == 0 {
+        anyhow::bail!("--steps 0: must be at least 1");
+    }
     for c in cases {
         if !TARGETS.iter().any(|t| t.case == c) {
             let known: Vec<&str> = TARGETS.iter().map(|t| t.case).collect();

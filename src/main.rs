@@ -27,10 +27,10 @@ enum Command {
         #[arg(long)]
         out: Option<PathBuf>,
         /// Simulated end time in seconds, instead of the case's.
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         until: Option<f64>,
         /// Number of threads [default: all cores].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         threads: Option<usize>,
         /// Override a case value, e.g. --set solver.dx=0.01 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -51,7 +51,7 @@ enum Command {
         #[arg(long, default_value = "out/validate")]
         out: PathBuf,
         /// Number of threads [default: all cores].
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         threads: Option<usize>,
         /// Override a value of every case run, e.g. --set solver.dx=0.01 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -104,7 +104,7 @@ struct KerrArgs {
     #[arg(long, value_name = "CASE", conflicts_with_all = ["preset", "width", "mass", "speed", "load"])]
     fit: Option<String>,
     /// With --fit: number of threads [default: all cores].
-    #[arg(long, requires = "fit")]
+    #[arg(long, requires = "fit", allow_negative_numbers = true)]
     threads: Option<usize>,
     /// With --fit: override a case value, e.g. --set solver.dx=0.1 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", requires = "fit")]
@@ -122,7 +122,7 @@ struct AppArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Number of solver threads [default: all cores].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Start running at once.
     #[arg(long)]

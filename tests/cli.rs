@@ -245,3 +245,19 @@ fn a_closed_output_pipe_ends_quietly() {
     assert!(!stderr.contains("panicked") && !stderr.contains("Broken pipe"), "{stderr}");
     assert_ne!(o.status.code(), Some(101), "no panic exit");
 }
+
+/// Negative numbers reach the program's own checks (not clap's "unexpected argument").
+#[test]
+fn negative_numbers_get_the_programs_own_message() {
+    let o = tanah(&["run", "dam_break", "--until", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let m = String::from_utf8_lossy(&o.stderr);
+    assert!(m.contains("--until -1: must be") && !m.contains("unexpected argument"), "{m}");
+    let o = tanah(&["run", "dam_break", "--threads", "-1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let m = String::from_utf8_lossy(&o.stderr);
+    assert!(m.contains("--threads") && m.contains("-1") && !m.contains("unexpected argument"), "{m}");
+    let o = tanah(&["bench", "--steps", "0"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--steps 0: must be at least 1"));
+}
