@@ -209,6 +209,7 @@ fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usi
     let scene = load(case, set)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
     let opts = RunOptions { out: out.clone(), until, progress: true };
+    tanah::runner::catch_interrupts();
     let summary = with_threads(threads, || run_scene(&scene, &opts))??;
     println!(
         "{}: {} particles, {} steps to t = {:.4} s in {:.1} s ({:.3e} particle-steps/s, {} threads); {} snapshots in {}",
@@ -235,6 +236,15 @@ fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usi
             p.rows,
             out.join("plate.csv").display()
         );
+    }
+    if summary.status == "interrupted" {
+        eprintln!(
+            "{}: the output so far (a final snapshot, {}summary.json) is in {}",
+            summary.message.as_deref().unwrap_or("interrupted"),
+            if summary.plate.is_some() { "plate.csv, " } else { "" },
+            out.display()
+        );
+        std::process::exit(130);
     }
     if let Some(m) = &summary.message {
         eprintln!("error: {m}");

@@ -82,6 +82,36 @@ pub struct PlateSummary {
     pub kerr: Option<KerrSummary>,
 }
 
+/// Set by SIGINT / SIGTERM: the run stops at the next step boundary and writes its output.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+#[cfg(unix)]
+extern "C" fn on_interrupt(_: libc::c_int) {
+    // only async-signal-safe work here: a second signal ends the program at once
+    if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+        // SAFETY: _exit is async-signal-safe.
+        unsafe { libc::_exit(130) };
+    }
+}
+
+/// Makes Ctrl-C (SIGINT) and SIGTERM stop a headless run at the next step boundary, with a
+/// final snapshot, the plate log flushed and summary.json saying `"interrupted"`; a second
+/// signal ends the program at once.
+pub fn catch_interrupts() {
+    #[cfg(unix)]
+    // SAFETY: installs a handler that only touches an atomic (and _exit on a second signal).
+    unsafe {
+        let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
+        libc::signal(libc::SIGINT, handler);
+        libc::signal(libc::SIGTERM, handler);
+    }
+}
+
+/// Has SIGINT or SIGTERM arrived since [`catch_interrupts`]?
+pub fn interrupted() -> bool {
+    INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+}
+
 /// The most steps a run may need to reach its end time: beyond it the run is refused.
 pub const MAX_STEPS: f64 = 1e9;
 
@@ -154,7 +184,7 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
     let (mut peak_pressure, mut peak_force) = (f64::MIN, f64::MIN);
     let start = Instant::now();
     let mut failure: Option<Divergence> = None;
-    while sim.time < end && !sim.finished() {
+    while sim.time < end && !sim.finished() && !interrupted() {
         if let Err(d) = sim.step() {
             failure = Some(d);
             break;
@@ -223,8 +253,18 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
         particle_steps_per_second: n as f64 * sim.step as f64 / wall.max(1e-9),
         threads: rayon::current_num_threads(),
         snapshots: series.count(),
-        status: if failure.is_some() { "diverged".into() } else { "completed".into() },
-        message: failure.map(|d| d.to_string()),
+        status: match (&failure, interrupted()) {
+            (Some(_), _) => "diverged".into(),
+            (None, true) => "interrupted".into(),
+            (None, false) => "completed".into(),
+        },
+        message: match (failure, interrupted()) {
+            (Some(d), _) => Some(d.to_string()),
+            (None, true) => {
+                Some(format!("interrupted (SIGINT or SIGTERM) at step {}, t = {:.6e} s", sim.step, sim.time))
+            }
+            (None, false) => None,
+        },
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),
         plate,
     })

@@ -261,3 +261,45 @@ fn negative_numbers_get_the_programs_own_message() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--steps 0: must be at least 1"));
 }
+
+/// Ctrl-C (a real SIGINT) stops a run at the next step with a complete, labelled output folder.
+#[cfg(unix)]
+#[test]
+fn sigint_leaves_a_complete_labelled_output_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let child = Command::new(env!("CARGO_BIN_EXE_tanah"))
+        .args(["run", "plate_load", "--threads", "1", "--out", out.to_str().unwrap()])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // wait until the run is under way (its plate log has rows beyond the first)
+    let started = std::time::Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(out.join("plate.csv")).map(|t| t.lines().count()).unwrap_or(0);
+        if rows >= 2 || started.elapsed().as_secs() > 60 {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    let kill = Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(kill.success());
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted") && stderr.contains(out.to_str().unwrap()), "{stderr}");
+    let s = summary(&out);
+    assert_eq!(s["status"], "interrupted");
+    let t = s["simulated_time"].as_f64().unwrap();
+    assert!(t > 0.0 && t < 1.0, "stopped early: t = {t}");
+    // the final snapshot is the stopping time's, and the plate log ends in whole rows
+    let n = s["snapshots"].as_u64().unwrap() as usize;
+    let pvd = std::fs::read_to_string(out.join("plate_load.pvd")).unwrap();
+    assert_eq!(pvd.matches("<DataSet").count(), n);
+    let csv = std::fs::read_to_string(out.join("plate.csv")).unwrap();
+    assert!(csv.ends_with('\n'));
+    let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
+    assert!(last.len() >= 4 && (last[0] - t).abs() < 1e-9 * t.max(1.0) + 1e-6, "last row at the stop: {last:?} vs {t}");
+}

@@ -98,7 +98,10 @@ impl PlateLog {
     }
 
     fn write_row(&mut self, s: &PlateState) -> Result<(), OutputError> {
-        writeln!(self.out, "{}", row(s, self.kerr.as_ref())).map_err(|e| OutputError::io("write", &self.path, e))?;
+        // one write of the whole row: the buffer then only ever holds (and spills) whole rows
+        let mut line = row(s, self.kerr.as_ref());
+        line.push('\n');
+        self.out.write_all(line.as_bytes()).map_err(|e| OutputError::io("write", &self.path, e))?;
         self.rows += 1;
         Ok(())
     }
