@@ -82,6 +82,31 @@ pub struct PlateSummary {
     pub kerr: Option<KerrSummary>,
 }
 
+/// Removes what an earlier run of the same case left in `dir`: its numbered snapshots
+/// `NAME_NNNN.vtu` and hidden temporaries `.NAME_NNNN.vtu.tmp` (a reused `--out` then holds only
+/// the new run's series). Other files are left alone.
+fn remove_stale_snapshots(dir: &Path, name: &str) -> Result<()> {
+    let numbered = |stem: &str| {
+        stem.strip_prefix(name)
+            .and_then(|r| r.strip_prefix('_'))
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+    };
+    let entries = std::fs::read_dir(dir).with_context(|| format!("cannot list the output folder {}", dir.display()))?;
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(file) = file.to_str() else { continue };
+        let stale = match file.strip_suffix(".vtu.tmp").and_then(|f| f.strip_prefix('.')) {
+            Some(stem) => numbered(stem),
+            None => file.strip_suffix(".vtu").is_some_and(numbered),
+        };
+        if stale {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("cannot remove the earlier run's {}", entry.path().display()))?;
+        }
+    }
+    Ok(())
+}
+
 /// Set by SIGINT / SIGTERM: the run stops at the next step boundary and writes its output.
 static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
@@ -130,6 +155,7 @@ impl SeriesWriter {
     /// A series `DIR/NAME.pvd` + `DIR/NAME_NNNN.vtu`; creates the folder.
     pub fn new(dir: &Path, name: &str, interval: f64) -> Result<Self> {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
+        remove_stale_snapshots(dir, name)?;
         Ok(SeriesWriter {
             dir: dir.to_path_buf(),
             name: name.to_string(),

@@ -322,3 +322,19 @@ fn the_particle_estimate_bounds_every_built_in_case() {
         assert!(estimate >= 0.95 * n && estimate <= 1.5 * n, "{}: estimate {estimate} vs {n}", b.name);
     }
 }
+
+/// Wall groups are 16-bit: more walls than that is refused, not wrapped.
+#[test]
+fn more_walls_than_the_wall_index_holds_are_refused() {
+    let mut text = String::from(
+        "name = \"many_walls\"\ndimension = 2\n[solver]\ndx = 0.1\nend_time = 0.1\n\
+         [materials.water]\ntype = \"fluid\"\ndensity = 1000.0\nsound_speed = 10.0\n\
+         [[regions]]\nmaterial = \"water\"\nshape = { type = \"box\", min = [0.0, 0.0], max = [1.0, 1.0] }\n",
+    );
+    for _ in 0..=tanah::case::load::MAX_WALLS {
+        text.push_str("[[walls]]\nshape = { type = \"box\", min = [0.0, -0.3], max = [1.0, 0.0] }\n");
+    }
+    let src = CaseSource { file: "many_walls.toml".into(), text };
+    let m = load_scene(&src, &[]).expect_err("too many walls").to_string();
+    assert!(m.contains("walls") && m.contains("at most 65534"), "{m}");
+}

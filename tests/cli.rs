@@ -303,3 +303,28 @@ fn sigint_leaves_a_complete_labelled_output_folder() {
     let last: Vec<f64> = csv.lines().last().unwrap().split(',').map(|v| v.parse().unwrap()).collect();
     assert!(last.len() >= 4 && (last[0] - t).abs() < 1e-9 * t.max(1.0) + 1e-6, "last row at the stop: {last:?} vs {t}");
 }
+
+/// A second run into the same --out leaves only its own series (the earlier run's numbered
+/// snapshots and temporaries go; other files stay).
+#[test]
+fn a_reused_output_folder_holds_only_the_new_series() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let o = out.to_str().unwrap();
+    let first = tanah(&["run", "dam_break", "--until", "0.02", "--set", "output.interval=0.004", "--out", o]);
+    assert!(first.status.success());
+    assert!(summary(&out)["snapshots"].as_u64().unwrap() >= 5);
+    std::fs::write(out.join(".dam_break_0042.vtu.tmp"), b"stale").unwrap();
+    std::fs::write(out.join("notes.txt"), b"mine").unwrap();
+    let second = tanah(&["run", "dam_break", "--until", "0.01", "--set", "output.interval=0", "--out", o]);
+    assert!(second.status.success());
+    let n = summary(&out)["snapshots"].as_u64().unwrap() as usize;
+    let mut vtu: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|f| f.ends_with(".vtu") || f.ends_with(".tmp"))
+        .collect();
+    vtu.sort();
+    assert_eq!(vtu.len(), n, "only the new run's snapshots: {vtu:?}");
+    assert!(out.join("notes.txt").exists(), "other files stay");
+}

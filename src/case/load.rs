@@ -49,6 +49,9 @@ pub struct CaseSource {
     pub text: String,
 }
 
+/// The most `[[walls]]` a case may have (particle groups are 16-bit; the plate takes one).
+pub const MAX_WALLS: usize = u16::MAX as usize - 1;
+
 /// The largest case file the loader reads (64 MB).
 pub const MAX_CASE_BYTES: u64 = 64 << 20;
 
@@ -680,6 +683,10 @@ fn check(s: &Scene) -> Check {
             in_range(&format!("damping.{name}.coefficient"), d.coefficient, 0.0, 10.0, "in [0, 10]")?;
             non_negative(&format!("damping.{name}.until"), d.until)?;
         }
+    }
+    // wall groups are 16-bit (the plate takes one more)
+    if s.walls.len() > MAX_WALLS {
+        return Err(("walls".into(), format!("{} walls; at most {MAX_WALLS}", s.walls.len())));
     }
     for (k, w) in s.walls.iter().enumerate() {
         let p = format!("walls[{k}]");
