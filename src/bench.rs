@@ -162,8 +162,9 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
     }
     for c in cases {
         if !TARGETS.iter().any(|t| t.case == c) {
-            let known: Vec<&str> = TARGETS.iter().map(|t| t.case).collect();
-            anyhow::bail!("`{c}` is not a benchmark scene (allowed: {})", dedup(&known).join(", "));
+            let mut known: Vec<&str> = TARGETS.iter().map(|t| t.case).collect();
+            known.dedup(); // TARGETS lists each case's sizes together
+            anyhow::bail!("`{c}` is not a benchmark scene (allowed: {})", known.join(", "));
         }
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -202,14 +203,4 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
     let json = serde_json::to_string_pretty(&Report { cores: all, runs: &runs })?;
     write_atomic(&out.join("bench.json"), json.as_bytes())?;
     Ok(runs)
-}
-
-fn dedup<'a>(names: &[&'a str]) -> Vec<&'a str> {
-    let mut out: Vec<&str> = Vec::new();
-    for n in names {
-        if !out.contains(n) {
-            out.push(n);
-        }
-    }
-    out
 }

@@ -203,9 +203,6 @@ fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usi
     {
         anyhow::bail!("--until {t}: must be a time in seconds > 0");
     }
-    if threads == Some(0) {
-        anyhow::bail!("--threads 0: must be at least 1");
-    }
     let scene = load(case, set)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
     let opts = RunOptions { out: out.clone(), until, progress: true };
@@ -355,9 +352,6 @@ fn kerr(a: KerrArgs) -> Result<bool> {
 
 /// `tanah kerr --fit CASE`.
 fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
-    if a.threads == Some(0) {
-        anyhow::bail!("--threads 0: must be at least 1");
-    }
     let scene = load(case, &a.set)?;
     let table = match &scene.kerr {
         Some(spec) => Some(tanah::kerr::resolve(spec).map_err(|(k, m)| anyhow::anyhow!("`{k}`: {m}"))?.0),

@@ -244,6 +244,7 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
             bar.set_message(format!("t = {:.4} s, step {}, dt = {:.2e} s", sim.time, sim.step, sim.dt));
         }
     }
+    let stopped_by_signal = interrupted();
     if failure.is_none() {
         series.observe(sim, true)?;
     }
@@ -279,17 +280,15 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
         particle_steps_per_second: n as f64 * sim.step as f64 / wall.max(1e-9),
         threads: rayon::current_num_threads(),
         snapshots: series.count(),
-        status: match (&failure, interrupted()) {
+        status: match (&failure, stopped_by_signal) {
             (Some(_), _) => "diverged".into(),
             (None, true) => "interrupted".into(),
             (None, false) => "completed".into(),
         },
-        message: match (failure, interrupted()) {
-            (Some(d), _) => Some(d.to_string()),
-            (None, true) => {
-                Some(format!("interrupted (SIGINT or SIGTERM) at step {}, t = {:.6e} s", sim.step, sim.time))
-            }
-            (None, false) => None,
+        message: match failure {
+            Some(d) => Some(d.to_string()),
+            None => stopped_by_signal
+                .then(|| format!("interrupted (SIGINT or SIGTERM) at step {}, t = {:.6e} s", sim.step, sim.time)),
         },
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),
         plate,

@@ -76,10 +76,15 @@ pub fn estimate_particles(scene: &Scene) -> f64 {
         }
     };
     let kernel = Kernel::new(scene.solver.kernel, scene.solver.h_factor * dx, dim);
-    let default_layers = (kernel.support / dx).ceil() as usize;
+    let default_layers = container_layers(&kernel, dx);
     scene.regions.iter().map(|r| cells(&r.shape, 0)).sum::<f64>()
         + scene.walls.iter().map(|w| cells(&w.shape, w.layers.unwrap_or(default_layers))).sum::<f64>()
         + scene.plate.iter().map(|p| cells(&p.shape, 0)).sum::<f64>()
+}
+
+/// Wall layers of a container that gives no `layers`: enough to cover the kernel support.
+fn container_layers(kernel: &Kernel, dx: f64) -> usize {
+    (kernel.support / dx).ceil() as usize
 }
 
 /// The particle limit on this machine: `--max-particles` if set, else what the available
@@ -311,7 +316,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     let dx = sv.dx;
     let h = sv.h_factor * dx;
     let kernel = Kernel::new(sv.kernel, h, dim);
-    let default_layers = (kernel.support / dx).ceil() as usize;
+    let default_layers = container_layers(&kernel, dx);
     let volume = dx.powi(dim as i32);
     let gravity: V = vec_or_zero(&sv.gravity);
     let g_abs = gravity.length();

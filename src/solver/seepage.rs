@@ -113,7 +113,6 @@ pub struct Seepage<V: Vector> {
     /// Σ V W over a full square lattice of spacing dx (within 1e-3 of 1): the porosity's
     /// normalisation, so that uniform soil gives its own n.
     shepard_sum: f64,
-    drag_total: Vec<f64>,
     decay: Vec<(f64, f64)>,
     points: Vec<DragPoint<V>>,
     delta_v: Vec<V>,
@@ -253,7 +252,6 @@ impl<V: Vector> Seepage<V> {
         self.porosity.resize(n, 1.0);
         self.pore_pressure.resize(n, 0.0);
         self.seepage_velocity.resize(n, V::ZERO);
-        self.drag_total.resize(n, 0.0);
         self.decay.resize(n, (0.0, 0.0));
         self.delta_v.resize(n, V::ZERO);
     }
@@ -468,7 +466,9 @@ impl<V: Vector> Seepage<V> {
             let u0 = pw.base - ps.base;
             ((ps.a + ps.b * u0.length()) * pw.volume * wk, u0, pw.v - ps.v)
         };
-        self.drag_total.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, kt)| {
+        // per particle: its total drag K = Σ κ as the decay rate K/m and e^{-τK/m} - 1, so that a
+        // pair's 1 - e^{-x} = 1 - e^{-τλ_s} e^{-τλ_w} = -(a_s + a_w + a_s a_w) needs no exponential
+        self.decay.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, d)| {
             let mut sum = 0.0;
             match kind[i] {
                 Kind::Solid if points[i].a > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
@@ -483,15 +483,10 @@ impl<V: Vector> Seepage<V> {
                 }),
                 _ => {}
             }
-            *kt = sum;
-        });
-        // per particle: its decay rate K/m and e^{-τK/m} - 1, so that a pair's
-        // 1 - e^{-x} = 1 - e^{-τλ_s} e^{-τλ_w} = -(a_s + a_w + a_s a_w) needs no exponential
-        self.decay.par_iter_mut().enumerate().with_min_len(512).for_each(|(i, d)| {
-            let rate = self.drag_total[i] / mass[i];
+            let rate = sum / mass[i];
             *d = (rate, (-tau * rate).exp_m1());
         });
-        let (total, decay) = (&self.drag_total, &self.decay);
+        let decay = &self.decay;
         // impulse on soil s from water w (J along u = v_w - v_s)
         let impulse = |s: usize, w: usize, wk: f64| -> V {
             let (k, u0, us) = pair(s, w, wk);
@@ -506,12 +501,12 @@ impl<V: Vector> Seepage<V> {
         self.delta_v.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, dv)| {
             let mut j_sum = V::ZERO;
             match kind[i] {
-                Kind::Solid if total[i] > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
+                Kind::Solid if decay[i].0 > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
                     if kind[j] == Kind::Fluid {
                         j_sum += impulse(i, j, w);
                     }
                 }),
-                Kind::Fluid if total[i] > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
+                Kind::Fluid if decay[i].0 > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
                     if points[j].a > 0.0 {
                         j_sum -= impulse(j, i, w);
                     }
