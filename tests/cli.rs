@@ -78,6 +78,25 @@ fn bad_input_gets_a_clear_error_and_exit_code_2() {
     let o = tanah(&["validate", "no_such_case"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("poiseuille"));
+    // an experiment's geometry cannot be overridden: refused before anything runs
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("v");
+    let o = tanah(&[
+        "validate",
+        "poiseuille",
+        "column_collapse",
+        "--out",
+        out.to_str().unwrap(),
+        "--set",
+        "regions.0.shape.max=[0.3, 0.1]",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("column_collapse") && err.contains("regions.0.shape.max") && err.contains("solver.*"),
+        "{err}"
+    );
+    assert!(!out.join("validation.json").exists(), "nothing ran");
 }
 
 #[test]

@@ -275,8 +275,9 @@ fn seepage_is_bitwise_identical_on_1_and_2_threads() {
 fn quick_seepage_validations_pass() {
     for (case, set) in [("darcy_column", vec![]), ("submerged_column", vec![])] {
         let o: Vec<String> = set.iter().map(|s: &&str| s.to_string()).collect();
-        let rows = tanah::validate::CASES.iter().find(|c| c.name == case).map(|c| (c.run)(&o)).unwrap().unwrap();
+        let rows = tanah::validate::CASES.iter().find(|c| c.name == case).map(|c| (c.run)(&o)).unwrap().unwrap().rows;
         for (metric, value, bound) in rows {
+            let bound = bound.expect("bounded");
             assert!(value <= bound, "{case}: {metric}: {value} > {bound}");
         }
     }
@@ -291,7 +292,7 @@ fn terzaghi_error_falls_with_refinement() {
         let mut o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
         o.push("solver.end_time=1.1".into());
         let case = tanah::validate::CASES.iter().find(|c| c.name == "terzaghi").unwrap();
-        let rows = (case.run)(&o).unwrap();
+        let rows = (case.run)(&o).unwrap().rows;
         assert!(rows[0].0.contains("10..60 %"), "six T_v points: {}", rows[0].0);
         rows[0].1
     };

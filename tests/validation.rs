@@ -4,12 +4,12 @@ use tanah::validate::{CASES, run_case};
 
 fn check(name: &str) {
     let case = CASES.iter().find(|c| c.name == name).unwrap();
-    let metrics = run_case(case, &[]).unwrap();
+    let metrics = run_case(case, &[]).unwrap().metrics;
     assert!(!metrics.is_empty());
     for m in &metrics {
-        eprintln!("{}: {} = {:.5} (bound {})", m.name, m.metric, m.value, m.bound);
+        eprintln!("{}: {} = {:.5} (bound {:?})", m.name, m.metric, m.value, m.bound);
         assert!(m.value.is_finite());
-        assert!(m.pass, "{}: {} = {} exceeds {}", m.name, m.metric, m.value, m.bound);
+        assert!(m.pass != Some(false), "{}: {} = {} exceeds {:?}", m.name, m.metric, m.value, m.bound);
     }
 }
 
@@ -56,10 +56,57 @@ fn geostatic_column_between_free_slip_container_walls() {
         "walls.0.shape={ type = \"container\", min = [0.0, 0.0], max = [1.0, 4.0], open_top = true }",
     ]
     .map(String::from);
-    let metrics = run_case(case, &set).unwrap();
+    let metrics = run_case(case, &set).unwrap().metrics;
     assert_eq!(metrics.len(), 2);
     for m in &metrics {
         eprintln!("walls: {} = {:.5}", m.metric, m.value);
         assert!(m.value < 0.04, "{}: {} = {} (container walls)", m.name, m.metric, m.value);
     }
+}
+
+/// The references follow the scene as loaded: Couette with the gap widened to 2 mm and
+/// Poiseuille with it narrowed to 0.8 mm (the built-in 1 mm gap gave 1.21 for the first,
+/// when it was written into the reference).
+#[test]
+fn plate_flows_follow_a_changed_gap() {
+    let run = |name: &str, set: &[&str]| {
+        let case = CASES.iter().find(|c| c.name == name).unwrap();
+        let m = run_case(case, &set.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap().metrics;
+        eprintln!("{name}: {} = {:.5}", m[0].metric, m[0].value);
+        assert!(m[0].metric.contains(if name == "couette" { "2.000e-3" } else { "8.000e-4" }), "{}", m[0].metric);
+        assert_eq!(m[0].pass, Some(true), "{name}: {} = {}", m[0].metric, m[0].value);
+    };
+    run(
+        "couette",
+        &[
+            "regions.0.shape.max=[0.0004, 0.002]",
+            "walls.1.shape={type=\"box\", min=[0.0, 0.002], max=[0.0004, 0.002075]}",
+            "domain.max=[0.0004, 0.0023]",
+        ],
+    );
+    run(
+        "poiseuille",
+        &[
+            "regions.0.shape.max=[0.0004, 0.0008]",
+            "walls.1.shape={type=\"box\", min=[0.0, 0.0008], max=[0.0004, 0.000875]}",
+        ],
+    );
+}
+
+/// The dam break on Martin & Moyce's anchored clock (coarse, dx = a/20): two bounded rows
+/// (front, residual height) and two reported ones (unanchored front, Koshizuka & Oka); the
+/// simulated front reaches Z = 1.44 before their clock says 1.19 (a positive shift), and
+/// anchoring brings the front closer to the experiment than the raw clock. The bounds
+/// themselves are checked by `tanah validate dam_break` at the case's resolution.
+#[test]
+fn the_dam_break_is_compared_on_the_anchored_clock() {
+    let case = CASES.iter().find(|c| c.name == "dam_break").unwrap();
+    let r = run_case(case, &["solver.dx=0.05".to_string()]).unwrap();
+    let m = &r.metrics;
+    assert_eq!(m.len(), 4);
+    assert!(m[0].bound.is_some() && m[1].bound.is_some() && m[2].bound.is_none() && m[3].bound.is_none());
+    let shift: f64 = m[0].metric.split("shift ").nth(1).unwrap().split(')').next().unwrap().parse().unwrap();
+    assert!(shift > 0.0, "shift {shift}");
+    assert!(m[0].value < m[2].value, "anchored {} vs raw {}", m[0].value, m[2].value);
+    assert!(r.curves.iter().any(|(f, text)| f == "dam_break_history.csv" && text.lines().count() > 100));
 }

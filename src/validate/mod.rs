@@ -1,8 +1,12 @@
 //! `tanah validate`: runs each validation case, compares with its reference and reports
 //! relative errors as fractions (0.01 = 1 %).
 
+pub mod collapse;
+pub mod dam_break;
 pub mod reference;
 pub mod seepage;
+
+pub use collapse::collapse_onset_angle;
 
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
@@ -23,63 +27,91 @@ pub struct Metric {
     pub metric: String,
     /// Measured relative error (fraction).
     pub value: f64,
-    /// Bound (fraction).
-    pub bound: f64,
-    /// value <= bound.
-    pub pass: bool,
+    /// Bound (fraction); `None` for a reported row (shown, not judged).
+    pub bound: Option<f64>,
+    /// value <= bound; `None` for a reported row.
+    pub pass: Option<bool>,
     /// Wall time of the case's run (s).
     pub wall_seconds: f64,
 }
 
-/// Metrics of one case: (metric, value, bound).
-pub type Rows = Vec<(String, f64, f64)>;
+/// Metrics of one case: (metric, value, bound); a row without a bound is reported only.
+pub type Rows = Vec<(String, f64, Option<f64>)>;
+
+/// What a case returns: its metrics and, for the figures, curves as CSV files (name, text)
+/// written next to validation.json.
+pub struct Outcome {
+    /// The metrics.
+    pub rows: Rows,
+    /// CSV files: (file name, contents).
+    pub curves: Vec<(String, String)>,
+}
+
+impl From<Rows> for Outcome {
+    fn from(rows: Rows) -> Self {
+        Outcome { rows, curves: Vec::new() }
+    }
+}
+
+/// A case's metrics (wall time filled in) and its curves.
+pub struct CaseResult {
+    /// One entry per row.
+    pub metrics: Vec<Metric>,
+    /// CSV files: (file name, contents).
+    pub curves: Vec<(String, String)>,
+}
 
 /// A validation case: its name and the function that runs it with `--set` overrides.
 pub struct Case {
     /// Case name (a built-in case of the same name is run).
     pub name: &'static str,
     /// Runs the case and returns its metrics (wall time filled in by the caller).
-    pub run: fn(&[String]) -> Result<Rows>,
+    pub run: fn(&[String]) -> Result<Outcome>,
+    /// The `--set` keys a case compared with an experiment can follow (dotted patterns, `*`
+    /// one segment); `None`: any, the reference is computed from the scene as loaded.
+    pub follows: Option<&'static [&'static str]>,
 }
 
 /// All validation cases.
 pub const CASES: &[Case] = &[
-    Case { name: "poiseuille", run: poiseuille },
-    Case { name: "couette", run: couette },
-    Case { name: "hydrostatic", run: hydrostatic },
-    Case { name: "dam_break", run: dam_break },
-    Case { name: "oscillating_plate", run: oscillating_plate },
-    Case { name: "geostatic", run: geostatic },
-    Case { name: "column_collapse", run: column_collapse },
-    Case { name: "column_collapse_3d", run: column_collapse_3d },
-    Case { name: "footing_prandtl", run: footing_prandtl },
-    Case { name: "footing_frictional", run: footing_frictional },
-    Case { name: "darcy_column", run: seepage::darcy_column },
-    Case { name: "submerged_column", run: seepage::submerged_column },
-    Case { name: "terzaghi", run: seepage::terzaghi },
-    Case { name: "seepage_embankment", run: seepage::seepage_embankment },
+    Case { name: "poiseuille", run: poiseuille, follows: None },
+    Case { name: "couette", run: couette, follows: None },
+    Case { name: "hydrostatic", run: hydrostatic, follows: None },
+    Case { name: "dam_break", run: dam_break::dam_break, follows: None },
+    Case { name: "oscillating_plate", run: oscillating_plate, follows: None },
+    Case { name: "geostatic", run: geostatic, follows: None },
+    Case { name: "column_collapse", run: collapse::column_collapse, follows: Some(collapse::MODEL_KEYS) },
+    Case { name: "column_collapse_3d", run: column_collapse_3d, follows: None },
+    Case { name: "footing_prandtl", run: footing_prandtl, follows: None },
+    Case { name: "footing_frictional", run: footing_frictional, follows: None },
+    Case { name: "darcy_column", run: seepage::darcy_column, follows: None },
+    Case { name: "submerged_column", run: seepage::submerged_column, follows: None },
+    Case { name: "terzaghi", run: seepage::terzaghi, follows: None },
+    Case { name: "seepage_embankment", run: seepage::seepage_embankment, follows: None },
 ];
 
 /// Runs one case and times it.
-pub fn run_case(case: &Case, overrides: &[String]) -> Result<Vec<Metric>> {
+pub fn run_case(case: &Case, overrides: &[String]) -> Result<CaseResult> {
+    check_overrides(case, overrides)?;
     let start = Instant::now();
-    let rows = (case.run)(overrides).with_context(|| format!("validation case `{}`", case.name))?;
+    let Outcome { rows, curves } = (case.run)(overrides).with_context(|| format!("validation case `{}`", case.name))?;
     let wall = start.elapsed().as_secs_f64();
-    Ok(rows
+    let metrics = rows
         .into_iter()
         .map(|(metric, value, bound)| Metric {
             name: case.name.into(),
             metric,
             value,
             bound,
-            pass: value <= bound,
+            pass: bound.map(|b| value <= b),
             wall_seconds: wall,
         })
-        .collect())
+        .collect();
+    Ok(CaseResult { metrics, curves })
 }
 
 /// Runs the named cases (all when `names` is empty), prints the table, writes
-/// `out/validation.json`; true when every metric passes.
+/// `out/validation.json`; true when every bounded metric passes (reported rows do not count).
 pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Result<bool> {
     let selected: Vec<&Case> = if names.is_empty() {
         CASES.iter().collect()
@@ -96,41 +128,84 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
             })
             .collect::<Result<_>>()?
     };
+    for case in &selected {
+        check_overrides(case, overrides)?;
+    }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     println!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
     let mut all = Vec::new();
     for case in selected {
         let rows = match run_case(case, overrides) {
-            Ok(r) => r,
+            Ok(r) => {
+                for (file, text) in &r.curves {
+                    write_atomic(&out.join(file), text.as_bytes())?;
+                }
+                r.metrics
+            }
             Err(e) => vec![Metric {
                 name: case.name.into(),
                 metric: format!("run failed: {e:#}"),
                 value: f64::INFINITY,
-                bound: 0.0,
-                pass: false,
+                bound: Some(0.0),
+                pass: Some(false),
                 wall_seconds: 0.0,
             }],
         };
         for m in &rows {
+            let bound = m.bound.map_or("-".to_string(), |b| format!("{b:.4}"));
+            let pass = match m.pass {
+                Some(true) => "yes",
+                Some(false) => "NO",
+                None => "rep.",
+            };
             println!(
-                "{:<12} {:<44} {:>10.5} {:>8.4} {:>5} {:>9.1}",
-                m.name,
-                m.metric,
-                m.value,
-                m.bound,
-                if m.pass { "yes" } else { "NO" },
-                m.wall_seconds
+                "{:<12} {:<44} {:>10.5} {:>8} {:>5} {:>9.1}",
+                m.name, m.metric, m.value, bound, pass, m.wall_seconds
             );
         }
         all.extend(rows);
     }
+    write_atomic(&out.join("validation.json"), report_json(&all)?.as_bytes())?;
+    if all.iter().any(|m| m.pass.is_none()) {
+        println!("rep. = reported, not bounded (not counted in the exit code)");
+    }
+    Ok(bounded_rows_pass(&all))
+}
+
+/// validation.json: `{"cases": [metric, ...]}`, a reported row with `"bound": null, "pass": null`.
+fn report_json(metrics: &[Metric]) -> Result<String> {
     #[derive(Serialize)]
     struct Report<'a> {
         cases: &'a [Metric],
     }
-    let json = serde_json::to_string_pretty(&Report { cases: &all })?;
-    write_atomic(&out.join("validation.json"), json.as_bytes())?;
-    Ok(all.iter().all(|m| m.pass))
+    Ok(serde_json::to_string_pretty(&Report { cases: metrics })?)
+}
+
+/// True when no bounded row fails; reported rows do not count.
+fn bounded_rows_pass(metrics: &[Metric]) -> bool {
+    metrics.iter().all(|m| m.pass != Some(false))
+}
+
+/// Refuses `--set` overrides whose key matches none of the case's `follows` patterns: a case
+/// compared with an experiment cannot follow a change of the experiment's geometry or
+/// material.
+pub fn check_overrides(case: &Case, overrides: &[String]) -> Result<()> {
+    let Some(allowed) = case.follows else { return Ok(()) };
+    let matches = |key: &str, pattern: &str| {
+        let (k, p): (Vec<&str>, Vec<&str>) = (key.split('.').collect(), pattern.split('.').collect());
+        k.len() == p.len() && k.iter().zip(&p).all(|(k, p)| *p == "*" || k == p)
+    };
+    for o in overrides {
+        let key = o.split_once('=').map_or(o.as_str(), |(k, _)| k).trim();
+        if !allowed.iter().any(|p| matches(key, p)) {
+            bail!(
+                "validation case `{}` compares with an experiment and cannot follow `--set {key}`; it accepts: {}",
+                case.name,
+                allowed.join(", ")
+            );
+        }
+    }
+    Ok(())
 }
 
 fn sim2(name: &str, overrides: &[String]) -> Result<Simulation<DVec2>> {
@@ -176,38 +251,73 @@ fn worst_profile_error(
     Ok(worst)
 }
 
-/// Poiseuille: RMS(v - v_a)/v_max at t = 0.0225, 0.045, 0.1125, 0.225 s and at steady state.
-fn poiseuille(overrides: &[String]) -> Result<Rows> {
+/// The gap between two plates as loaded: the bottom plate's surface y0 and the width l,
+/// half a spacing beyond the outermost fluid layers (the no-slip planes).
+fn plate_gap(sim: &Simulation<DVec2>) -> Result<(f64, f64)> {
+    let (lo, hi) = fluid_extent(sim)?;
+    let dx = sim.settings.dx;
+    Ok((lo.y - 0.5 * dx, hi.y - lo.y + dx))
+}
+
+/// Lowest and highest initial position of the fluid particles.
+fn fluid_extent(sim: &Simulation<DVec2>) -> Result<(DVec2, DVec2)> {
+    let p = &sim.particles;
+    let fluid = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos0[i]);
+    let (lo, hi) = fluid.fold((DVec2::MAX, DVec2::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
+    if lo.x > hi.x {
+        bail!("the scene has no fluid particles");
+    }
+    Ok((lo, hi))
+}
+
+/// Poiseuille: RMS(v - v_a)/v_max at t = 0.0225, 0.045, 0.1125, 0.225 s and at steady state;
+/// the gap and body force as loaded.
+fn poiseuille(overrides: &[String]) -> Result<Outcome> {
     let mut sim = sim2("poiseuille", overrides)?;
-    let (f, l) = (sim.settings.gravity.x, 1e-3);
+    let (y0, l) = plate_gap(&sim)?;
+    let f = sim.settings.gravity.x;
     let nu = fluid_of(&sim)?.nu();
     let vmax = f * l * l / (8.0 * nu);
     let worst = worst_profile_error(&mut sim, &[0.0225, 0.045, 0.1125, 0.225, 1.0], vmax, &|y, t| {
-        reference::poiseuille(y, t, f, l, nu)
+        reference::poiseuille(y - y0, t, f, l, nu)
     })?;
-    Ok(vec![("max RMS(v-v_a)/v_max over 5 times".to_string(), worst, 0.01)])
+    Ok(vec![(format!("max RMS(v-v_a)/v_max over 5 times (gap {l:.3e} m)"), worst, Some(0.01))].into())
 }
 
-/// Couette: RMS(v - v_a)/V0 at t = 0.0225, 0.045, 0.1125 s and at steady state.
-fn couette(overrides: &[String]) -> Result<Rows> {
+/// Couette: RMS(v - v_a)/V0 at t = 0.0225, 0.045, 0.1125 s and at steady state; the gap and
+/// plate speed as loaded.
+fn couette(overrides: &[String]) -> Result<Outcome> {
     let mut sim = sim2("couette", overrides)?;
-    let l = 1e-3;
+    let (y0, l) = plate_gap(&sim)?;
     let v0 = sim.walls.iter().map(|w| w.velocity.x).fold(0.0, f64::max);
     let nu = fluid_of(&sim)?.nu();
-    let worst =
-        worst_profile_error(&mut sim, &[0.0225, 0.045, 0.1125, 1.0], v0, &|y, t| reference::couette(y, t, v0, l, nu))?;
-    Ok(vec![("max RMS(v-v_a)/V0 over 4 times".to_string(), worst, 0.01)])
+    let worst = worst_profile_error(&mut sim, &[0.0225, 0.045, 0.1125, 1.0], v0, &|y, t| {
+        reference::couette(y - y0, t, v0, l, nu)
+    })?;
+    Ok(vec![(format!("max RMS(v-v_a)/V0 over 4 times (gap {l:.3e} m)"), worst, Some(0.01))].into())
 }
 
 /// Hydrostatic tank: pressures averaged over the last third of the run against the
 /// hydrostatic reference; the gap between water and walls.
-fn hydrostatic(overrides: &[String]) -> Result<Rows> {
+fn hydrostatic(overrides: &[String]) -> Result<Outcome> {
+    let scene = load("hydrostatic", overrides)?;
     let mut sim = sim2("hydrostatic", overrides)?;
     let fluid = fluid_of(&sim)?;
     let g = sim.settings.gravity.length();
     let dx = sim.settings.dx;
-    let (depth, width) = (0.9, 2.0);
-    let end = load("hydrostatic", overrides)?.solver.end_time;
+    // the tank as loaded; the depth the water's volume (dx² a particle) fills across it
+    let (t0, t1) = scene
+        .walls
+        .iter()
+        .find_map(|w| match &w.shape {
+            crate::case::scene::Shape::Container { min, max, .. } => Some((min.clone(), max.clone())),
+            _ => None,
+        })
+        .context("hydrostatic needs a container wall (the tank)")?;
+    let (x0, y0, width) = (t0[0], t0[1], t1[0] - t0[0]);
+    let n_fluid = sim.particles.kind.iter().filter(|k| **k == Kind::Fluid).count();
+    let depth = n_fluid as f64 * dx * dx / width;
+    let end = scene.solver.end_time;
     let t_avg = end * 2.0 / 3.0;
     sim.run_until(t_avg)?;
     let n = sim.particles.len();
@@ -236,10 +346,10 @@ fn hydrostatic(overrides: &[String]) -> Result<Rows> {
         }
         let id = p.id[i] as usize;
         let (pm, ym) = (p_sum[id] / samples as f64, y_sum[id] / samples as f64);
-        let pr = reference::hydrostatic_pressure(ym, g, depth, &rho_of_p);
+        let pr = reference::hydrostatic_pressure(ym - y0, g, depth, &rho_of_p);
         num += (pm - pr) * (pm - pr);
         den += pr * pr;
-        if ym < dx {
+        if ym - y0 < dx {
             bottom_sim += pm;
             bottom_ref += pr;
             bottom_n += 1;
@@ -252,51 +362,19 @@ fn hydrostatic(overrides: &[String]) -> Result<Rows> {
     let min_y = fluid_pos.iter().map(|x| x.y).fold(f64::MAX, f64::min);
     let min_x = fluid_pos.iter().map(|x| x.x).fold(f64::MAX, f64::min);
     let max_x = fluid_pos.iter().map(|x| x.x).fold(f64::MIN, f64::max);
-    let gap = [min_y, min_x, width - max_x].iter().map(|d| d - 0.5 * dx).fold(0.0, f64::max) / dx;
+    let gap = [min_y - y0, min_x - x0, x0 + width - max_x].iter().map(|d| d - 0.5 * dx).fold(0.0, f64::max) / dx;
     Ok(vec![
-        ("bottom pressure, time-averaged".into(), bottom, 0.01),
-        ("L2 of p(y), time-averaged".into(), l2, 0.01),
-        ("widest water-wall gap beyond dx/2, in dx".into(), gap, 0.5),
-    ])
-}
-
-/// Dam break: surge front against Martin & Moyce (1952) and Koshizuka & Oka (1996) for T <= 2.5.
-fn dam_break(overrides: &[String]) -> Result<Rows> {
-    let mut sim = sim2("dam_break", overrides)?;
-    let a = 1.0;
-    let g = sim.settings.gravity.length();
-    let dx = sim.settings.dx;
-    let t_scale = (2.0 * g / a).sqrt();
-    let mut history: Vec<(f64, f64)> = Vec::new();
-    let front = |s: &Simulation<DVec2>| {
-        let p = &s.particles;
-        (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos[i].x).fold(f64::MIN, f64::max) + 0.5 * dx
-    };
-    history.push((0.0, front(&sim) / a));
-    while sim.time * t_scale < 2.6 {
-        sim.step()?;
-        history.push((sim.time * t_scale, front(&sim) / a));
-    }
-    let worst = |table: &[(f64, f64)]| -> Result<f64> {
-        let mut w: f64 = 0.0;
-        for &(t, z) in table {
-            if t > 0.0 && t <= 2.5 {
-                let zs = reference::interpolate(&history, t).context("front history too short")?;
-                w = w.max((zs - z).abs() / z);
-            }
-        }
-        Ok(w)
-    };
-    Ok(vec![
-        ("front max abs(Z-Z_exp)/Z_exp, T<=2.5, Martin&Moyce".into(), worst(&reference::MARTIN_MOYCE)?, 0.05),
-        ("front max abs(Z-Z_exp)/Z_exp, T<=2.5, Koshizuka&Oka".into(), worst(&reference::KOSHIZUKA_OKA)?, 0.05),
-    ])
+        (format!("bottom pressure, time-averaged (depth {depth:.3} m)"), bottom, Some(0.01)),
+        ("L2 of p(y), time-averaged".into(), l2, Some(0.01)),
+        ("widest water-wall gap beyond dx/2, in dx".into(), gap, Some(0.5)),
+    ]
+    .into())
 }
 
 /// Geostatic column: σ_yy against -γ z and σ_xx against -K0 γ z (z the initial depth below
 /// the top, so that γ z is the weight above), L2 over the particles above the two bottom
 /// layers, at the end of the run.
-fn geostatic(overrides: &[String]) -> Result<Rows> {
+fn geostatic(overrides: &[String]) -> Result<Outcome> {
     let scene = load("geostatic", overrides)?;
     let mut sim = sim2("geostatic", overrides)?;
     sim.run_until(scene.solver.end_time)?;
@@ -324,20 +402,34 @@ fn geostatic(overrides: &[String]) -> Result<Rows> {
         dxx += (k0 * sv).powi(2);
     }
     Ok(vec![
-        ("L2 of sigma_yy against gamma z".into(), (ny / dy).sqrt(), 0.02),
-        ("L2 of sigma_xx against K0 gamma z".into(), (nx / dxx).sqrt(), 0.02),
-    ])
+        ("L2 of sigma_yy against gamma z".into(), (ny / dy).sqrt(), Some(0.02)),
+        ("L2 of sigma_xx against K0 gamma z".into(), (nx / dxx).sqrt(), Some(0.02)),
+    ]
+    .into())
 }
 
 /// Oscillating plate: the period from the zero crossings of the tip's vertical velocity
 /// against the thin-plate value ω² = E H² k⁴/(12 ρ (1 - ν²)), kL = 1.875104; and the same
 /// plate's static sag under gravity (`plate_sag`).
-fn oscillating_plate(overrides: &[String]) -> Result<Rows> {
+fn oscillating_plate(overrides: &[String]) -> Result<Outcome> {
     let scene = load("oscillating_plate", overrides)?;
     let mut sim = sim2("oscillating_plate", overrides)?;
     let s = sim.solid_models().iter().find(|m| m.e > 0.0).context("no solid material")?.clone();
     let nu = (3.0 * s.k - 2.0 * s.g) / (2.0 * (3.0 * s.k + s.g));
-    let (length, thick): (f64, f64) = (0.2, 0.02);
+    // the plate as loaded: its thickness, and its free length from the clamp's face
+    let (dx, p) = (sim.settings.dx, &sim.particles);
+    let solid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
+    let (lo, hi) = solid.iter().fold((DVec2::MAX, DVec2::MIN), |(lo, hi), &i| (lo.min(p.pos0[i]), hi.max(p.pos0[i])));
+    let thick = hi.y - lo.y + dx;
+    let clamp = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Wall && p.pos[i].y > lo.y - 0.5 * dx && p.pos[i].y < hi.y + 0.5 * dx)
+        .map(|i| p.pos[i].x + 0.5 * dx)
+        .fold(f64::MIN, f64::max);
+    if solid.is_empty() || clamp == f64::MIN {
+        bail!("oscillating_plate needs a plate and a clamp beside it");
+    }
+    let length = hi.x + 0.5 * dx - clamp;
+    let mid = 0.5 * (lo.y + hi.y);
     let k = 1.875104 / length;
     let omega = (s.e * thick * thick * k.powi(4) / (12.0 * s.rho0 * (1.0 - nu * nu))).sqrt();
     let t_ref = 2.0 * std::f64::consts::PI / omega;
@@ -346,7 +438,7 @@ fn oscillating_plate(overrides: &[String]) -> Result<Rows> {
     let tip_id = (0..p.len())
         .filter(|&i| p.kind[i] == Kind::Solid)
         .max_by(|&a, &b| {
-            let score = |i: usize| p.pos[i].x - (p.pos[i].y - 0.5 * thick).abs();
+            let score = |i: usize| p.pos[i].x - (p.pos[i].y - mid).abs();
             score(a).total_cmp(&score(b))
         })
         .map(|i| p.id[i])
@@ -373,13 +465,14 @@ fn oscillating_plate(overrides: &[String]) -> Result<Rows> {
     let period = periods.iter().sum::<f64>() / periods.len() as f64;
     let (sag, sag_ref) = plate_sag(overrides, &s, nu, length, thick)?;
     Ok(vec![
-        (format!("period {period:.4} s vs thin plate {t_ref:.4} s"), (period - t_ref).abs() / t_ref, 0.03),
+        (format!("period {period:.4} s vs thin plate {t_ref:.4} s"), (period - t_ref).abs() / t_ref, Some(0.03)),
         (
             format!("static tip sag under g = 1: {:.3} mm vs {:.3} mm (with shear)", sag * 1e3, sag_ref * 1e3),
             (sag - sag_ref).abs() / sag_ref,
-            0.03,
+            Some(0.03),
         ),
-    ])
+    ]
+    .into())
 }
 
 /// The same plate at rest under g = 1 m/s², settled by damping: the tip's deflection against
@@ -415,153 +508,17 @@ fn plate_sag(
     Ok((sag, sag_ref))
 }
 
-/// Run-out, height and failure-line angles of a granular column collapse.
-struct Collapse {
-    runout: f64,
-    height: f64,
-    /// Failure line at the onset of the collapse (the edge of the plastic zone).
-    onset_deg: f64,
-    /// Edge of the undisturbed region in the final deposit.
-    final_deg: f64,
-}
-
 /// Toe of the deposit: the farthest solid particle (plus dx/2) before the first gap wider
 /// than 2 dx along x, so that single particles thrown ahead of the front do not count.
-fn toe(p: &crate::solver::particles::Particles<DVec2>, solid: &[usize], dx: f64) -> f64 {
+pub(crate) fn toe(p: &crate::solver::particles::Particles<DVec2>, solid: &[usize], dx: f64) -> f64 {
     let mut xs: Vec<f64> = solid.iter().map(|&i| p.pos[i].x).collect();
     xs.sort_by(f64::total_cmp);
     let end = xs.windows(2).position(|w| w[1] - w[0] > 2.0 * dx).unwrap_or(xs.len() - 1);
     xs[end] + 0.5 * dx
 }
 
-/// Angle (degrees from the horizontal) of the boundary of the particles for which `inside`
-/// holds, in the initial configuration: in each initial row the farthest such particle; a
-/// straight line through these points between 10 % and 90 % of the column height h0.
-fn boundary_angle(
-    p: &crate::solver::particles::Particles<DVec2>,
-    solid: &[usize],
-    dx: f64,
-    h0: f64,
-    inside: impl Fn(usize) -> bool,
-) -> Result<f64> {
-    let mut rows: std::collections::BTreeMap<i64, f64> = std::collections::BTreeMap::new();
-    for &i in solid {
-        if inside(i) {
-            let r = (p.pos0[i].y / dx).floor() as i64;
-            let e = rows.entry(r).or_insert(f64::MIN);
-            *e = e.max(p.pos0[i].x);
-        }
-    }
-    let pts: Vec<(f64, f64)> =
-        rows.iter().map(|(&r, &x)| (x, (r as f64 + 0.5) * dx)).filter(|&(_, y)| y > 0.1 * h0 && y < 0.9 * h0).collect();
-    if pts.len() < 3 {
-        bail!("no static wedge found: the whole column moved");
-    }
-    let n = pts.len() as f64;
-    let (mx, my) = (pts.iter().map(|p| p.0).sum::<f64>() / n, pts.iter().map(|p| p.1).sum::<f64>() / n);
-    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
-    let syy: f64 = pts.iter().map(|p| (p.1 - my).powi(2)).sum();
-    // x = a + b y  →  the line rises at atan(-1/b) from the horizontal
-    Ok((-1.0 / (sxy / syy)).atan().to_degrees())
-}
-
-/// Runs the collapse. The failure line is taken at the onset, when the toe has advanced by
-/// a tenth of the column height: the edge of the zone whose accumulated plastic shear strain
-/// exceeds 1 %. (Later the flowing layer erodes the top of the static wedge, whose 45-55°
-/// face a cohesionless soil cannot keep, so the final undisturbed region is flatter; its
-/// edge — particles that moved less than dx/2 — is reported as `final_deg`.)
-fn collapse_run(overrides: &[String]) -> Result<Collapse> {
-    let scene = load("column_collapse", overrides)?;
-    let (mut sim, onset_deg, h0) = collapse_onset(overrides)?;
-    let dx = sim.settings.dx;
-    sim.run_until(scene.solver.end_time)?;
-    let p = &sim.particles;
-    let solid = solids(&sim);
-    let runout = toe(p, &solid, dx);
-    let height = solid.iter().filter(|&&i| p.pos[i].x < 2.0 * dx).map(|&i| p.pos[i].y).fold(0.0, f64::max) + 0.5 * dx;
-    let final_deg = boundary_angle(p, &solid, dx, h0, |i| (p.pos[i] - p.pos0[i]).length() < 0.5 * dx)?;
-    Ok(Collapse { runout, height, onset_deg, final_deg })
-}
-
-/// Indices of the solid particles (their order changes with the cell sort of every step).
-fn solids(s: &Simulation<DVec2>) -> Vec<usize> {
-    (0..s.particles.len()).filter(|&i| s.particles.kind[i] == Kind::Solid).collect()
-}
-
-/// Runs the column collapse to the onset (toe advanced by h0/10) and returns the simulation,
-/// the failure-line angle there (edge of the zone with more than 1 % plastic shear strain)
-/// and the column height h0.
-fn collapse_onset(overrides: &[String]) -> Result<(Simulation<DVec2>, f64, f64)> {
-    let scene = load("column_collapse", overrides)?;
-    let mut sim = sim2("column_collapse", overrides)?;
-    let dx = sim.settings.dx;
-    let solid = solids(&sim);
-    let h0 = solid.iter().map(|&i| sim.particles.pos0[i].y).fold(0.0, f64::max) + 0.5 * dx;
-    let toe0 = toe(&sim.particles, &solid, dx);
-    while toe(&sim.particles, &solids(&sim), dx) < toe0 + 0.1 * h0 {
-        if sim.time >= scene.solver.end_time {
-            bail!("the toe did not advance by h0/10 by t = {}", sim.time);
-        }
-        sim.step()?;
-    }
-    let p = &sim.particles;
-    let angle = boundary_angle(p, &solids(&sim), dx, h0, |i| p.plastic[i] < 0.01)?;
-    Ok((sim, angle, h0))
-}
-
-/// Failure-line angle (degrees) at the onset of the column collapse with these overrides.
-pub fn collapse_onset_angle(overrides: &[String]) -> Result<f64> {
-    Ok(collapse_onset(overrides)?.1)
-}
-
-/// Granular column collapse (Bui et al. 2008): failure-line angle at the onset against the
-/// Rankine angle 45° + φ/2, for the case as given and, as a check of the theory behind that
-/// bound, with associated flow (ψ = φ); and convergence of the run-out (toe of the deposit)
-/// between the two finest of three resolutions.
-fn column_collapse(overrides: &[String]) -> Result<Rows> {
-    let scene = load("column_collapse", overrides)?;
-    let (soil, phi) =
-        scene.materials.iter().find_map(|(n, m)| m.friction_angle.map(|phi| (n, phi))).context("no soil")?;
-    let dx = scene.solver.dx;
-    let mut runs = Vec::new();
-    for f in [2.0, 4.0 / 3.0, 1.0] {
-        let mut o = overrides.to_vec();
-        o.push(format!("solver.dx={}", dx * f));
-        runs.push(collapse_run(&o).with_context(|| format!("at dx = {}", dx * f))?);
-    }
-    let fine = &runs[2];
-    let rankine = 45.0 + phi / 2.0;
-    let mut o = overrides.to_vec();
-    o.push(format!("materials.{soil}.flow_rule=associated"));
-    let associated = collapse_onset_angle(&o).context("with associated flow")?;
-    let conv = (runs[2].runout - runs[1].runout).abs() / runs[2].runout;
-    Ok(vec![
-        (
-            format!(
-                "failure angle at onset {:.1} deg vs 45+phi/2 = {rankine:.1} (deg/90; final wedge {:.1})",
-                fine.onset_deg, fine.final_deg
-            ),
-            (fine.onset_deg - rankine).abs() / 90.0,
-            5.0 / 90.0,
-        ),
-        (
-            format!("the same with associated flow (psi = phi): {associated:.1} deg vs {rankine:.1} (deg/90)"),
-            (associated - rankine).abs() / 90.0,
-            5.0 / 90.0,
-        ),
-        (
-            format!(
-                "run-out {:.4} m / {:.4} m at dx, 4dx/3 (height {:.4} m)",
-                runs[2].runout, runs[1].runout, fine.height
-            ),
-            conv,
-            0.05,
-        ),
-    ])
-}
-
 /// 3D column collapse: runs to rest: the final kinetic energy against its peak.
-fn column_collapse_3d(overrides: &[String]) -> Result<Rows> {
+fn column_collapse_3d(overrides: &[String]) -> Result<Outcome> {
     let scene = load("column_collapse_3d", overrides)?;
     let mut sim = match build(&scene).map_err(anyhow::Error::msg)? {
         AnySimulation::D3(s) => s,
@@ -573,7 +530,7 @@ fn column_collapse_3d(overrides: &[String]) -> Result<Rows> {
         peak = peak.max(sim.kinetic_energy());
     }
     let ratio = sim.kinetic_energy() / peak.max(1e-300);
-    Ok(vec![("at rest: final / peak kinetic energy".into(), ratio, 0.01)])
+    Ok(vec![("at rest: final / peak kinetic energy".into(), ratio, Some(0.01))].into())
 }
 
 /// Mean contact pressure over the second half of a velocity-driven plate's settlement range:
@@ -597,21 +554,67 @@ pub fn footing_plateau(name: &str, overrides: &[String]) -> Result<(f64, Vec<(f6
 }
 
 /// Strip footing on weightless soil: the plateau against c N_c (Prandtl for φ = 0).
-fn footing(name: &str, bound: f64, overrides: &[String]) -> Result<Rows> {
+fn footing(name: &str, bound: f64, overrides: &[String]) -> Result<Outcome> {
     let scene = load(name, overrides)?;
     let soil = scene.materials.values().find(|m| m.cohesion.is_some()).context("no soil")?;
     let (c, phi) = (soil.cohesion.unwrap_or(0.0), soil.friction_angle.unwrap_or(0.0));
     let nc = reference::bearing_capacity_nc(phi);
     let (q, _) = footing_plateau(name, overrides)?;
-    Ok(vec![(format!("plateau {:.3} c vs N_c = {nc:.3} (phi = {phi})", q / c), (q / (c * nc) - 1.0).abs(), bound)])
+    Ok(vec![(
+        format!("plateau {:.3} c vs N_c = {nc:.3} (phi = {phi})", q / c),
+        (q / (c * nc) - 1.0).abs(),
+        Some(bound),
+    )]
+    .into())
 }
 
 /// Rough strip footing on weightless Tresca soil: plateau within 5 % of (2 + π) c.
-fn footing_prandtl(overrides: &[String]) -> Result<Rows> {
+fn footing_prandtl(overrides: &[String]) -> Result<Outcome> {
     footing("footing_prandtl", 0.05, overrides)
 }
 
 /// Rough strip footing on weightless c-φ soil (φ = 20°): plateau within 10 % of 14.83 c.
-fn footing_frictional(overrides: &[String]) -> Result<Rows> {
+fn footing_frictional(overrides: &[String]) -> Result<Outcome> {
     footing("footing_frictional", 0.10, overrides)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn metric(value: f64, bound: Option<f64>) -> Metric {
+        Metric {
+            name: "c".into(),
+            metric: "m".into(),
+            value,
+            bound,
+            pass: bound.map(|b| value <= b),
+            wall_seconds: 0.0,
+        }
+    }
+
+    #[test]
+    fn a_reported_row_is_written_as_null_and_does_not_decide_the_exit_code() {
+        let rows = [metric(0.5, None), metric(0.01, Some(0.02))];
+        assert!(bounded_rows_pass(&rows));
+        let json: serde_json::Value = serde_json::from_str(&report_json(&rows).unwrap()).unwrap();
+        assert!(json["cases"][0]["bound"].is_null() && json["cases"][0]["pass"].is_null());
+        assert_eq!(json["cases"][1]["pass"], serde_json::Value::Bool(true));
+        assert!(!bounded_rows_pass(&[metric(0.5, None), metric(0.03, Some(0.02))]));
+    }
+
+    #[test]
+    fn an_experiment_refuses_the_overrides_it_cannot_follow() {
+        let case = CASES.iter().find(|c| c.name == "column_collapse").unwrap();
+        let ok = ["solver.dx=0.005", "materials.bars.flow_rule=associated", "materials.bars.alpha=0.2"];
+        assert!(check_overrides(case, &ok.map(String::from)).is_ok());
+        for bad in ["regions.0.shape.max=[0.3, 0.1]", "materials.bars.friction_angle=30", "materials.bars={}"] {
+            let e = check_overrides(case, &[bad.to_string()]).unwrap_err().to_string();
+            let key = bad.split('=').next().unwrap();
+            assert!(e.contains(key) && e.contains("solver.*"), "{e}");
+        }
+        // a case whose reference follows the scene takes any key
+        let hydro = CASES.iter().find(|c| c.name == "hydrostatic").unwrap();
+        assert!(check_overrides(hydro, &["regions.0.shape.max=[2.0, 0.5]".to_string()]).is_ok());
+    }
 }

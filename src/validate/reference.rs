@@ -54,18 +54,66 @@ pub fn pressure_at_depth(depth: f64, g: f64, rho_of_p: &dyn Fn(f64) -> f64) -> f
     rk4(0.0, depth, 400, &|p| rho_of_p(p) * g)
 }
 
-/// Martin & Moyce (1952), column height 2a: surge front Z/a against T = t sqrt(2g/a).
-pub const MARTIN_MOYCE: [(f64, f64); 10] = [
-    (0.849, 1.245),
-    (1.212, 1.443),
-    (1.602, 1.884),
-    (2.283, 2.689),
-    (2.950, 3.728),
-    (3.598, 4.528),
-    (3.905, 4.999),
-    (4.592, 5.841),
-    (4.961, 6.271),
-    (5.316, 6.717),
+/// Martin & Moyce (1952), Table 2, n² = 2 (column height 2a): surge front Z = z/a against
+/// T = t sqrt(2g/a), on their clock, which reads T = 1.19 at Z = 1.44 in every run (the
+/// instant of release was not recorded).
+pub const MARTIN_MOYCE: [(f64, f64); 15] = [
+    (0.41, 1.11),
+    (0.84, 1.22),
+    (1.19, 1.44),
+    (1.43, 1.67),
+    (1.63, 1.89),
+    (1.83, 2.11),
+    (1.98, 2.33),
+    (2.20, 2.56),
+    (2.32, 2.78),
+    (2.51, 3.00),
+    (2.65, 3.22),
+    (2.83, 3.44),
+    (2.98, 3.67),
+    (3.11, 3.89),
+    (3.33, 4.11),
+];
+
+/// Martin & Moyce's anchor: every run's clock reads T = 1.19 when the front is at Z = 1.44.
+pub const MARTIN_MOYCE_ANCHOR: (f64, f64) = (1.19, 1.44);
+
+/// Martin & Moyce (1952), Table 6, n² = 2: residual column height at the wall H = h/(2a)
+/// against tau = t sqrt(g/a) (T = √2 tau), on the same anchored clock.
+pub const MARTIN_MOYCE_HEIGHT: [(f64, f64); 17] = [
+    (0.56, 0.94),
+    (0.77, 0.89),
+    (0.93, 0.83),
+    (1.08, 0.78),
+    (1.28, 0.72),
+    (1.46, 0.67),
+    (1.66, 0.61),
+    (1.84, 0.56),
+    (2.00, 0.50),
+    (2.21, 0.44),
+    (2.45, 0.39),
+    (2.70, 0.33),
+    (3.06, 0.28),
+    (3.44, 0.22),
+    (4.20, 0.17),
+    (5.25, 0.11),
+    (7.40, 0.06),
+];
+
+/// Bui et al. (2008), aluminium bars, 0.2 m x 0.1 m column: the experiment's final deposit,
+/// height h (m) above the floor at distance x (m) from the back wall (read off the published
+/// figure, ±3 mm).
+pub const BUI_DEPOSIT: [(f64, f64); 10] = [
+    (0.0, 0.100),
+    (0.04, 0.098),
+    (0.10, 0.078),
+    (0.16, 0.063),
+    (0.20, 0.049),
+    (0.26, 0.031),
+    (0.30, 0.022),
+    (0.34, 0.014),
+    (0.40, 0.004),
+    (0.44, 0.001),
 ];
 
 /// Koshizuka & Oka (1996): Z/L against t sqrt(2g/L).

@@ -1,7 +1,7 @@
 //! The seepage validation cases (../shared/data/validation.md 9-12); every reference is
 //! computed from the scene as loaded (overrides included).
 
-use super::{Rows, fluid_of, reference, sim2};
+use super::{Outcome, fluid_of, reference, sim2};
 use crate::case::load;
 use crate::solver::Simulation;
 use crate::solver::particles::Kind;
@@ -30,7 +30,7 @@ fn extent(sim: &Simulation<DVec2>, kind: Kind) -> (f64, f64) {
 /// which must be uniform (RMS of its deviation from its mean over the saturated soil, relative
 /// to the depth; the mean itself sits below the water table (top particle + dx/2; 0.65 dx at the
 /// default resolution), where the free surface's pressure falls to zero in SPH; it is reported).
-pub fn darcy_column(overrides: &[String]) -> Result<Rows> {
+pub fn darcy_column(overrides: &[String]) -> Result<Outcome> {
     let scene = load("darcy_column", overrides)?;
     let mut sim = sim2("darcy_column", overrides)?;
     let water = fluid_of(&sim)?;
@@ -74,9 +74,14 @@ pub fn darcy_column(overrides: &[String]) -> Result<Rows> {
     let head =
         (heads.iter().map(|h| (h - mean).powi(2)).sum::<f64>() / heads.len().max(1) as f64).sqrt() / (top - bottom);
     Ok(vec![
-        (format!("discharge q = {q:.4e} vs K_h i = {q_ref:.4e} m/s"), (q - q_ref).abs() / q_ref, 0.02),
-        (format!("head across the flow uniform: RMS dev / depth (mean {:.4} m, table {:.4} m)", mean, top), head, 0.02),
-    ])
+        (format!("discharge q = {q:.4e} vs K_h i = {q_ref:.4e} m/s"), (q - q_ref).abs() / q_ref, Some(0.02)),
+        (
+            format!("head across the flow uniform: RMS dev / depth (mean {:.4} m, table {:.4} m)", mean, top),
+            head,
+            Some(0.02),
+        ),
+    ]
+    .into())
 }
 
 /// Submerged column: a porous soil layer under still water, settled by damping. Effective
@@ -84,7 +89,7 @@ pub fn darcy_column(overrides: &[String]) -> Result<Rows> {
 /// weight above, less the buoyancy of its solid volume, d the initial depth below the soil's
 /// top), pore pressure against the hydrostatic p(y) of the water (its own equation of state,
 /// from the free surface); L2 of each over the soil above its two bottom layers.
-pub fn submerged_column(overrides: &[String]) -> Result<Rows> {
+pub fn submerged_column(overrides: &[String]) -> Result<Outcome> {
     let scene = load("submerged_column", overrides)?;
     let mut sim = sim2("submerged_column", overrides)?;
     let water = fluid_of(&sim)?;
@@ -116,9 +121,10 @@ pub fn submerged_column(overrides: &[String]) -> Result<Rows> {
         dp += pr * pr;
     }
     Ok(vec![
-        ("L2 of effective sigma_yy against gamma' z".into(), (ns / ds).sqrt(), 0.02),
-        ("L2 of pore pressure against gamma_w (z + h_w)".into(), (np / dp).sqrt(), 0.02),
-    ])
+        ("L2 of effective sigma_yy against gamma' z".into(), (ns / ds).sqrt(), Some(0.02)),
+        ("L2 of pore pressure against gamma_w (z + h_w)".into(), (np / dp).sqrt(), Some(0.02)),
+    ]
+    .into())
 }
 
 /// Terzaghi's degree of consolidation U(T_v) = 1 - Σ_m (2/M²) e^{-M² T_v}, M = π(2m + 1)/2.
@@ -152,7 +158,7 @@ pub const TERZAGHI_TV: [f64; 9] = [0.008, 0.031, 0.071, 0.126, 0.197, 0.287, 0.4
 /// nine at the default end time); bound: the largest |U - U_ref|
 /// (2 % absolute). Also reported in the label: the same against the incompressible-water
 /// U_T(k E_oed t/(μ H²)), and the settlement's degree s/s_∞ (s_∞ = q0 H/E_oed).
-pub fn terzaghi(overrides: &[String]) -> Result<Rows> {
+pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
     let scene = load("terzaghi", overrides)?;
     let mut sim = sim2("terzaghi", overrides)?;
     let water = fluid_of(&sim)?;
@@ -213,8 +219,8 @@ pub fn terzaghi(overrides: &[String]) -> Result<Rows> {
             worst_settlement
         ),
         worst,
-        0.02,
-    )])
+        Some(0.02),
+    )].into())
 }
 
 /// Steady seepage through an embankment on an impervious base: the discharge per metre
@@ -226,7 +232,7 @@ pub fn terzaghi(overrides: &[String]) -> Result<Rows> {
 /// 0.3 m_u h upstream of where the water meets the upstream face to the downstream toe, all
 /// from the dam's polygon as loaded. Dupuit's K_h h²/(2L) (L from that point to the toe) is
 /// reported in the label.
-pub fn seepage_embankment(overrides: &[String]) -> Result<Rows> {
+pub fn seepage_embankment(overrides: &[String]) -> Result<Outcome> {
     let scene = load("seepage_embankment", overrides)?;
     let mut sim = sim2("seepage_embankment", overrides)?;
     let water = fluid_of(&sim)?;
@@ -294,6 +300,6 @@ pub fn seepage_embankment(overrides: &[String]) -> Result<Rows> {
             q[0], q[1], q[2]
         ),
         (q_mean - q_ref).abs() / q_ref,
-        0.10,
-    )])
+        Some(0.10),
+    )].into())
 }
