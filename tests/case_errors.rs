@@ -200,11 +200,9 @@ fn total_lagrangian_keys_are_checked() {
     assert!(e.contains("formulation") && e.contains("total_lagrangian"), "{e}");
     let e = load("oscillating_plate", &["materials.plate.hourglass=-1"]);
     assert!(e.contains("materials.plate.hourglass") && e.contains("[0, 100]"), "{e}");
-    let e = load(
-        "oscillating_plate",
-        &["materials.plate.formulation=\"updated_lagrangian\"", "materials.plate.hourglass=1"],
-    );
-    assert!(e.contains("materials.plate.hourglass") && e.contains("total_lagrangian"), "{e}");
+    // hourglass control applies to updated solids too (soil), with the same range
+    let e = load("column_collapse", &["materials.bars.hourglass=200"]);
+    assert!(e.contains("materials.bars.hourglass") && e.contains("[0, 100]"), "{e}");
     // an elastic total-Lagrangian block sharing the scene with water
     let mixed = format!(
         "{GOOD}\n[materials.gate]\ntype = \"elastic\"\ndensity = 1000.0\nyoung_modulus = 1e6\npoisson_ratio = 0.3\nformulation = \"total_lagrangian\"\n\n[[regions]]\nmaterial = \"gate\"\nshape = {{ type = \"box\", min = [0.0, 1.0], max = [0.2, 1.4] }}\n"

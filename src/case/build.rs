@@ -38,6 +38,10 @@ macro_rules! with_sim {
 /// The largest scene the builder accepts.
 pub const MAX_PARTICLES: usize = 20_000_000;
 
+/// Default hourglass-control coefficient of updated-Lagrangian solids (`hourglass`;
+/// solver/hourglass.rs).
+pub const UPDATED_HOURGLASS: f64 = 0.3;
+
 /// Memory per particle, measured (about 1.1 kB with the seepage and soil arrays), rounded up.
 pub const BYTES_PER_PARTICLE: f64 = 1200.0;
 
@@ -632,7 +636,11 @@ fn solid_model(m: &MaterialSpec, dim: usize) -> SolidModel {
         art_eps: m.artificial_stress.unwrap_or(0.0),
         art_n: m.artificial_stress_n.unwrap_or(2.55),
         total_lagrangian: m.formulation == Some(Formulation::TotalLagrangian),
-        hourglass: m.hourglass.unwrap_or(1.0),
+        hourglass: m.hourglass.unwrap_or(if m.formulation == Some(Formulation::TotalLagrangian) {
+            1.0
+        } else {
+            UPDATED_HOURGLASS
+        }),
         porous: m.porosity.map(|n| {
             let law = m.seepage_law.unwrap_or_default();
             let d = m.grain_size.unwrap_or(0.0);

@@ -27,6 +27,8 @@ static ALL: &[Builtin] = cases![
     "column_collapse",
     "column_collapse_3d",
     "cohesive_block",
+    "vertical_cut",
+    "slope",
     "footing_prandtl",
     "footing_frictional",
     "plate_load",

@@ -346,8 +346,9 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
         ("artificial_stress", m.artificial_stress.is_some()),
         ("artificial_stress_n", m.artificial_stress_n.is_some()),
         ("preset", m.preset.is_some()),
+        ("hourglass", m.hourglass.is_some()),
     ];
-    let elastic_keys = [("formulation", m.formulation.is_some()), ("hourglass", m.hourglass.is_some())];
+    let elastic_keys = [("formulation", m.formulation.is_some())];
     let porous_keys = [
         ("porosity", m.porosity.is_some()),
         ("grain_size", m.grain_size.is_some()),
@@ -411,9 +412,6 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
                 "in [0.5, 10]",
             )?;
             in_range(&format!("{p}.hourglass"), m.hourglass.unwrap_or(0.0), 0.0, 100.0, "in [0, 100]")?;
-            if m.hourglass.is_some() && m.formulation != Some(Formulation::TotalLagrangian) {
-                return Err((format!("{p}.hourglass"), "applies to formulation = \"total_lagrangian\" only".into()));
-            }
             if m.kind == MaterialType::Soil {
                 let c = m.cohesion.ok_or_else(|| {
                     (format!("{p}.cohesion"), "is required for type = \"soil\" (Pa, >= 0)".to_string())

@@ -2,6 +2,7 @@
 
 pub mod boundary;
 pub mod fluid;
+pub mod hourglass;
 pub mod integrate;
 pub mod kernel;
 pub mod neighbours;

@@ -24,6 +24,8 @@ pub enum Pass {
     FluidForces,
     /// Strain rate, spin, stress rate (Drucker-Prager), momentum of the solid particles.
     SolidForces,
+    /// Hourglass control of the updated solids: viscosity on the velocity the gradients miss.
+    Hourglass,
     /// Seepage: the skeleton's share of the pore-pressure gradient, moved from water to soil.
     SeepageForces,
     /// Deformation gradient, stress and momentum of the total-Lagrangian solid particles.
@@ -71,6 +73,8 @@ pub struct Features {
     pub moving_walls: bool,
     /// A rigid plate exists.
     pub plate: bool,
+    /// An updated solid material asks for hourglass control.
+    pub hourglass: bool,
     /// Water and porous soil share the scene (seepage coupling).
     pub seepage: bool,
     /// Shepard filter interval (0 = off).
@@ -110,6 +114,9 @@ impl Pipeline {
         }
         if f.updated_solid {
             passes.push(Pass::SolidForces);
+        }
+        if f.updated_solid && f.hourglass {
+            passes.push(Pass::Hourglass);
         }
         if seepage {
             passes.push(Pass::SeepageForces);
@@ -165,6 +172,12 @@ mod tests {
         assert!(!tl.has(Pass::WallInterpolation) && !soil.has(Pass::TotalLagrangian));
         assert!(soil.has(Pass::SolidForces) && soil.has(Pass::SolidPrep) && soil.has(Pass::WallInterpolation));
         assert!(!soil.has(Pass::EquationOfState) && !soil.has(Pass::FluidForces));
+        assert!(!soil.has(Pass::Hourglass));
+        let held =
+            Pipeline::assemble(Features { solid: true, updated_solid: true, hourglass: true, ..Default::default() });
+        let at = |p: Pass| held.passes.iter().position(|&q| q == p).unwrap();
+        assert!(at(Pass::SolidForces) < at(Pass::Hourglass) && at(Pass::Hourglass) < at(Pass::Integrate));
+        assert!(!tl.has(Pass::Hourglass) && !water_only.has(Pass::Hourglass));
         assert!(!water_only.has(Pass::SolidForces) && !water_only.has(Pass::SolidPrep));
         let plate = Pipeline::assemble(Features {
             solid: true,

@@ -2,6 +2,7 @@
 
 use super::boundary::{Slip, WallModel, interpolate_walls, wall_normals};
 use super::fluid::{ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rates, shepard_filter};
+use super::hourglass::hourglass_forces;
 use super::integrate::{Scheme, advance, stable_dt};
 use super::kernel::Kernel;
 use super::neighbours::Grid;
@@ -184,6 +185,8 @@ pub struct Simulation<V: Vector> {
     /// The rigid plate, if the scene has one.
     pub plate: Option<Plate<V>>,
     plate_acc: Vec<V>,
+    /// Velocity gradient of each updated solid particle from the last SolidForces pass.
+    vel_grad: Vec<[f64; 9]>,
     first_dt: Option<f64>,
     fluid_models: Vec<FluidModel>,
     solid_models: Vec<SolidModel>,
@@ -232,6 +235,7 @@ impl<V: Vector> Simulation<V> {
             dt: 0.0,
             plate: None,
             plate_acc: Vec::new(),
+            vel_grad: Vec::new(),
             first_dt: None,
             fluid_models,
             solid_models,
@@ -298,6 +302,7 @@ impl<V: Vector> Simulation<V> {
             walls: particles.kind.contains(&Kind::Wall),
             moving_walls: walls.iter().any(|w| w.moves()),
             plate,
+            hourglass: super::hourglass::wanted(solid_models),
             shepard_every: settings.shepard_every,
         }
     }
@@ -403,6 +408,15 @@ impl<V: Vector> Simulation<V> {
                     MaterialModel::Solid(s) => self.solid_models[index] = s.clone(),
                 }
                 self.materials[index].model = model;
+                // hourglass control switched on or off changes the passes
+                let features = Self::features(
+                    &self.particles,
+                    &self.walls,
+                    &self.settings,
+                    &self.solid_models,
+                    self.plate.is_some(),
+                );
+                self.pipeline = Pipeline::assemble(features);
             }
             Change::DampingSoil(d) => self.settings.damping_soil = d,
             Change::DampingWater(d) => self.settings.damping_water = d,
@@ -470,7 +484,12 @@ impl<V: Vector> Simulation<V> {
                 .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
             let has_fluid = self.pipeline.has(Pass::EquationOfState);
             let nu = if has_fluid { self.fluid_models.iter().map(|m| m.nu()).fold(0.0, f64::max) } else { 0.0 };
-            stable_dt(self.settings.cfl, self.kernel.h, c, v2.sqrt(), nu, self.a_max)
+            let dt = stable_dt(self.settings.cfl, self.kernel.h, c, v2.sqrt(), nu, self.a_max);
+            if self.pipeline.has(Pass::Hourglass) {
+                dt.min(super::hourglass::stable_dt(&self.solid_models, self.kernel.h))
+            } else {
+                dt
+            }
         };
         let first = *self.first_dt.get_or_insert(dt);
         if !(dt.is_finite() && dt > self.settings.dt_collapse * first) {
@@ -784,7 +803,11 @@ impl<V: Vector> Simulation<V> {
                         &pass,
                         &damping,
                         &mut self.plate_acc,
+                        &mut self.vel_grad,
                     );
+                }
+                Pass::Hourglass => {
+                    hourglass_forces(&mut self.particles, &self.grid, &self.kernel, &self.solid_models, &self.vel_grad)
                 }
                 Pass::TotalLagrangian => {
                     let damping = self.damping_coefficients();

@@ -155,7 +155,8 @@ pub struct SolidModel {
     pub art_n: f64,
     /// Total-Lagrangian formulation (elastic solids): reference-configuration kernel.
     pub total_lagrangian: bool,
-    /// Hourglass-control coefficient of the total-Lagrangian formulation (0 = off).
+    /// Hourglass-control coefficient (0 = off): the total-Lagrangian formulation's stiffness
+    /// (Ganzenmüller 2015), or the updated solid's velocity-error viscosity (`hourglass`).
     pub hourglass: f64,
     /// Pore structure of a porous (seepage) soil; None for a dry skeleton.
     pub porous: Option<super::seepage::Porous>,
@@ -455,7 +456,8 @@ impl ArtTable {
 /// and wall neighbours (gather; thread-count independent).
 /// `damping[material]` is the coefficient D of the geostatic damping a -= D v (0 = off).
 /// With a plate (`pass.plate_wall`), `plate_acc[i]` receives the part of particle i's
-/// acceleration due to the plate's particles (zero for non-solids).
+/// acceleration due to the plate's particles (zero for non-solids). `vel_grad[i]` receives
+/// the velocity gradient ∂v_a/∂x_b (row-major 3x3) the strain rate and spin came from.
 #[allow(clippy::too_many_arguments)]
 pub fn solid_rates<V: Vector>(
     p: &mut Particles<V>,
@@ -465,6 +467,7 @@ pub fn solid_rates<V: Vector>(
     pass: &SolidPass<V>,
     damping: &[f64],
     plate_acc: &mut Vec<V>,
+    vel_grad: &mut Vec<[f64; 9]>,
 ) {
     let Particles { kind, group, pos, vel, rho, mass, acc, drho, stress, dstress, plastic_rate, xsph, normal, .. } = p;
     let normal = &*normal;
@@ -475,8 +478,9 @@ pub fn solid_rates<V: Vector>(
         .iter()
         .map(|m| if pass.artificial_stress && m.art_eps > 0.0 { ArtTable::new(pass, m.art_n) } else { ArtTable::EMPTY })
         .collect();
-    // Rates of particle i: (acceleration, acceleration from the plate, dρ/dt, dσ/dt, λ̇, XSPH drift).
-    let rates = |i: usize| -> (V, V, f64, Sym3, f64, V) {
+    // Rates of particle i: (acceleration, acceleration from the plate, dρ/dt, dσ/dt, λ̇, XSPH
+    // drift, velocity gradient).
+    let rates = |i: usize| -> (V, V, f64, Sym3, f64, V, [f64; 9]) {
         let m = &models[group[i] as usize];
         let (vi, rhoi) = (vel[i], rho[i]);
         let si = inputs.sig_rho2[i];
@@ -560,28 +564,42 @@ pub fn solid_rates<V: Vector>(
         });
         let damp = damping[group[i] as usize];
         let (rate, lambda) = m.stress_rate(&stress[i], &eps, &om);
-        (a + pass.gravity - vi * damp, a_plate, d, rate, lambda, xs * pass.xsph)
+        // ∂v_a/∂x_b = ε̇_ab + ω_ab (ω_xy = om[0], ω_yz = om[1], ω_xz = om[2])
+        let grad = [
+            eps[0],
+            eps[3] + om[0],
+            eps[5] + om[2],
+            eps[3] - om[0],
+            eps[1],
+            eps[4] + om[1],
+            eps[5] - om[2],
+            eps[4] - om[1],
+            eps[2],
+        ];
+        (a + pass.gravity - vi * damp, a_plate, d, rate, lambda, xs * pass.xsph, grad)
     };
+    vel_grad.resize(kind.len(), [0.0; 9]);
     let outputs = acc
         .par_iter_mut()
         .zip(drho.par_iter_mut())
         .zip(dstress.par_iter_mut())
         .zip(plastic_rate.par_iter_mut())
-        .zip(xsph.par_iter_mut());
+        .zip(xsph.par_iter_mut())
+        .zip(vel_grad.par_iter_mut());
     if pass.plate_wall.is_some() {
         plate_acc.resize(kind.len(), V::ZERO);
         outputs.zip(plate_acc.par_iter_mut()).enumerate().with_min_len(128).for_each(
-            |(i, (((((a_out, d_out), s_out), l_out), x_out), p_out))| {
+            |(i, ((((((a_out, d_out), s_out), l_out), x_out), g_out), p_out))| {
                 if kind[i] == Kind::Solid && !models[group[i] as usize].total_lagrangian {
-                    (*a_out, *p_out, *d_out, *s_out, *l_out, *x_out) = rates(i);
+                    (*a_out, *p_out, *d_out, *s_out, *l_out, *x_out, *g_out) = rates(i);
                 }
             },
         );
     } else {
-        outputs.enumerate().with_min_len(128).for_each(|(i, ((((a_out, d_out), s_out), l_out), x_out))| {
+        outputs.enumerate().with_min_len(128).for_each(|(i, (((((a_out, d_out), s_out), l_out), x_out), g_out))| {
             if kind[i] == Kind::Solid && !models[group[i] as usize].total_lagrangian {
-                let (a, _, d, s, l, x) = rates(i);
-                (*a_out, *d_out, *s_out, *l_out, *x_out) = (a, d, s, l, x);
+                let (a, _, d, s, l, x, g) = rates(i);
+                (*a_out, *d_out, *s_out, *l_out, *x_out, *g_out) = (a, d, s, l, x, g);
             }
         });
     }

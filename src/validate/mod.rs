@@ -5,6 +5,7 @@ pub mod collapse;
 pub mod dam_break;
 pub mod reference;
 pub mod seepage;
+pub mod stand;
 
 pub use collapse::collapse_onset_angle;
 
@@ -82,6 +83,8 @@ pub const CASES: &[Case] = &[
     Case { name: "geostatic", run: geostatic, follows: None },
     Case { name: "column_collapse", run: collapse::column_collapse, follows: Some(collapse::MODEL_KEYS) },
     Case { name: "column_collapse_3d", run: column_collapse_3d, follows: None },
+    Case { name: "vertical_cut", run: stand::vertical_cut, follows: None },
+    Case { name: "slope", run: stand::slope, follows: Some(stand::MODEL_KEYS) },
     Case { name: "footing_prandtl", run: footing_prandtl, follows: None },
     Case { name: "footing_frictional", run: footing_frictional, follows: None },
     Case { name: "darcy_column", run: seepage::darcy_column, follows: None },
