@@ -366,3 +366,28 @@ fn hourglass_control_removes_the_zigzag_of_the_plates_outer_rows() {
     assert!(off > 0.1, "without hourglass control: zig-zag {off}");
     assert!(on < 0.05 && on < 0.25 * off, "with c_hg = 1: zig-zag {on} (without: {off})");
 }
+
+/// A cohesive-frictional body below its limit comes to rest, at two resolutions: the vertical
+/// cut (F = 1.29 by limit analysis) at H/dx = 10 and 20, after its settling damping ends at
+/// 1 s: the largest displacement grows by less than 1e-4 H over the last second, the kinetic
+/// energy at the end is below its value when the damping ended, and the finer run does not
+/// move more (a creeping body moved more when dx was halved).
+#[test]
+fn a_body_below_its_limit_comes_to_rest_at_two_resolutions() {
+    let run = |dx: f64| -> (f64, f64, f64) {
+        let mut s = sim2("vertical_cut", &[&format!("solver.dx={dx}")]);
+        s.run_until(1.0).unwrap();
+        let ke_damped = s.kinetic_energy();
+        s.run_until(3.0).unwrap();
+        let u_before = max_displacement(&s);
+        s.run_until(4.0).unwrap();
+        let u_end = max_displacement(&s);
+        eprintln!("dx {dx}: u {u_before:.5} -> {u_end:.5} m, KE {ke_damped:.3e} -> {:.3e}", s.kinetic_energy());
+        assert!((u_end - u_before) / 2.0 < 1e-4, "dx {dx}: creeps {} m in the last second", u_end - u_before);
+        assert!(s.kinetic_energy() < ke_damped, "dx {dx}: kinetic energy grew after the damping");
+        (u_end, ke_damped, s.kinetic_energy())
+    };
+    let (coarse, _, _) = run(0.2);
+    let (fine, _, _) = run(0.1);
+    assert!(fine < 1.1 * coarse, "the finer cut moved more: {fine} m against {coarse} m");
+}

@@ -40,7 +40,7 @@ pub const MAX_PARTICLES: usize = 20_000_000;
 
 /// Default hourglass-control coefficient of updated-Lagrangian solids (`hourglass`;
 /// solver/hourglass.rs).
-pub const UPDATED_HOURGLASS: f64 = 0.3;
+pub const UPDATED_HOURGLASS: f64 = 0.1;
 
 /// Memory per particle, measured (about 1.1 kB with the seepage and soil arrays), rounded up.
 pub const BYTES_PER_PARTICLE: f64 = 1200.0;

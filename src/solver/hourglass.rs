@@ -36,7 +36,7 @@ pub fn wanted(models: &[SolidModel]) -> bool {
 /// The explicit hyperviscosity's step limit, dt <= 0.1 h/(ε_hg c_p) over the materials that
 /// use it (∞ if none). Explicit diffusion needs dt <= C h²/ν; for this form C = 1/80 was found
 /// to hold (the column collapse with ε_hg = 1 diverged at dt = 0.25 h/c_p and ran at 0.1):
-/// at the default ε_hg = 0.3 it is 0.33 h/c_p, above the CFL step.
+/// at the default ε_hg = 0.1 it is h/c_p, far above the CFL step.
 pub fn stable_dt(models: &[SolidModel], h: f64) -> f64 {
     models
         .iter()
