@@ -156,7 +156,8 @@ fn plateaus_at_full_and_half_speed(case: &str, set: &[&str]) -> (f64, f64, f64) 
 
 /// Quasi-static loading of the classroom case: halving the plate speed below plate_load's own
 /// speed leaves the plateau of its load-settlement curve unchanged within 5 % (coarse, B/dx =
-/// 10: measured -2.37 % with XSPH, -2.6 % without; at the case's B/dx = 25 -1.89 %, see
+/// 10: measured -2.57 % with the default hourglass control 0.1, -5.8 % at 0.3, -2.37 %
+/// without it; at the case's B/dx = 25 -1.89 % before hourglass control, see
 /// `the_full_plate_load_curve_does_not_depend_on_the_plate_speed`).
 #[test]
 fn plate_load_plateau_does_not_depend_on_the_plate_speed_below_the_case_speed() {
