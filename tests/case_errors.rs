@@ -80,6 +80,12 @@ fn unknown_material_and_kernel_are_listed() {
     assert!(m.contains("regions[0].material") && m.contains("water"), "{m}");
     let m = err(GOOD, &["solver.kernel=cubic"]);
     assert!(m.contains("solver.kernel") && m.contains("wendland_c2"), "{m}");
+    // a number where a name is wanted: the names are listed too (serde alone says only
+    // "wanted string or table")
+    let m = err(GOOD, &["solver.kernel=5"]);
+    assert!(m.contains("solver.kernel") && m.contains("cubic_spline") && !m.contains("or table"), "{m}");
+    let m = err(&GOOD.replace("open_top = true }", "open_top = true }\nslip = 2"), &[]);
+    assert!(m.contains("walls[0].slip") && m.contains("free_slip") && m.contains(":21"), "{m}");
 }
 
 #[test]

@@ -125,13 +125,37 @@ pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseE
         let inner = e.into_inner();
         let line = inner.span().map(|s| original(line_of(&text, s.start)));
         let path = if path == "." { String::new() } else { path };
-        err(&path, line, inner.message().to_string())
+        let mut message = inner.message().to_string();
+        if message == "wanted string or table"
+            && let Some(allowed) = allowed_variants(&doc, &path)
+        {
+            message = format!("wanted a string: one of {allowed}");
+        }
+        err(&path, line, message)
     })?;
     check(&scene).map_err(|(path, message)| {
         let line = line_of_path(&before, &path);
         err(&path, line, message)
     })?;
     Ok(scene)
+}
+
+/// The variants of the enum at `path` (serde's "wanted string or table" names none): the
+/// document re-parsed with a string there that no variant has, whose error lists them.
+fn allowed_variants(doc: &DocumentMut, path: &str) -> Option<String> {
+    let mut probe = doc.clone();
+    // serde's `walls[0].slip` is `walls.0.slip` for --set
+    let key = path.replace('[', ".").replace(']', "");
+    apply_override(&mut probe, &format!("{key}=\"?\"")).ok()?;
+    let text = probe.to_string();
+    let e = serde_path_to_error::deserialize::<_, Scene>(toml::Deserializer::new(&text)).err()?;
+    if e.path().to_string() != path {
+        return None;
+    }
+    let message = e.into_inner().message().to_string();
+    // "expected one of `a`, `b`, `c`", "expected `a` or `b`", "expected `a`"
+    let list = message.split_once("expected ")?.1;
+    Some(list.strip_prefix("one of ").unwrap_or(list).to_string())
 }
 
 /// Reads a case by path or built-in name and loads it.
