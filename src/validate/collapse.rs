@@ -15,26 +15,6 @@ use anyhow::{Context, Result, bail};
 use glam::DVec2;
 use std::fmt::Write;
 
-/// Overrides the comparison with the experiment can follow: the numerical model (resolution,
-/// kernel, scheme, stiffness, flow rule, artificial terms). The geometry, the bars' density and
-/// friction angle are the experiment's.
-pub const MODEL_KEYS: &[&str] = &[
-    "solver.*",
-    "output.*",
-    "damping.*",
-    "regions.*.lattice",
-    "materials.*.young_modulus",
-    "materials.*.poisson_ratio",
-    "materials.*.bulk_modulus",
-    "materials.*.shear_modulus",
-    "materials.*.dilatancy_angle",
-    "materials.*.flow_rule",
-    "materials.*.alpha",
-    "materials.*.beta",
-    "materials.*.artificial_stress",
-    "materials.*.artificial_stress_n",
-];
-
 /// The deposit's thickness that ends the run-out (m): about one bar.
 const RUNOUT_THICKNESS: f64 = 0.002;
 

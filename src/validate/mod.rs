@@ -73,6 +73,28 @@ pub struct Case {
     pub follows: Option<&'static [&'static str]>,
 }
 
+/// The `--set` keys a case compared with an experiment or a published value can follow:
+/// the numerical model (resolution, kernel, scheme, stiffness, flow rule, artificial terms,
+/// hourglass control, damping, lattice), not the geometry or the soil's weight and strength.
+pub const MODEL_KEYS: &[&str] = &[
+    "solver.*",
+    "output.*",
+    "damping.*",
+    "damping.*.*",
+    "regions.*.lattice",
+    "materials.*.young_modulus",
+    "materials.*.poisson_ratio",
+    "materials.*.bulk_modulus",
+    "materials.*.shear_modulus",
+    "materials.*.dilatancy_angle",
+    "materials.*.flow_rule",
+    "materials.*.alpha",
+    "materials.*.beta",
+    "materials.*.artificial_stress",
+    "materials.*.artificial_stress_n",
+    "materials.*.hourglass",
+];
+
 /// All validation cases.
 pub const CASES: &[Case] = &[
     Case { name: "poiseuille", run: poiseuille, follows: None },
@@ -81,10 +103,10 @@ pub const CASES: &[Case] = &[
     Case { name: "dam_break", run: dam_break::dam_break, follows: None },
     Case { name: "oscillating_plate", run: oscillating_plate, follows: None },
     Case { name: "geostatic", run: geostatic, follows: None },
-    Case { name: "column_collapse", run: collapse::column_collapse, follows: Some(collapse::MODEL_KEYS) },
+    Case { name: "column_collapse", run: collapse::column_collapse, follows: Some(MODEL_KEYS) },
     Case { name: "column_collapse_3d", run: column_collapse_3d, follows: None },
     Case { name: "vertical_cut", run: stand::vertical_cut, follows: None },
-    Case { name: "slope", run: stand::slope, follows: Some(stand::MODEL_KEYS) },
+    Case { name: "slope", run: stand::slope, follows: Some(MODEL_KEYS) },
     Case { name: "footing_prandtl", run: footing_prandtl, follows: None },
     Case { name: "footing_frictional", run: footing_frictional, follows: None },
     Case { name: "darcy_column", run: seepage::darcy_column, follows: None },
@@ -257,18 +279,18 @@ fn worst_profile_error(
 /// The gap between two plates as loaded: the bottom plate's surface y0 and the width l,
 /// half a spacing beyond the outermost fluid layers (the no-slip planes).
 fn plate_gap(sim: &Simulation<DVec2>) -> Result<(f64, f64)> {
-    let (lo, hi) = fluid_extent(sim)?;
+    let (lo, hi) = extent(sim, Kind::Fluid)?;
     let dx = sim.settings.dx;
     Ok((lo.y - 0.5 * dx, hi.y - lo.y + dx))
 }
 
-/// Lowest and highest initial position of the fluid particles.
-fn fluid_extent(sim: &Simulation<DVec2>) -> Result<(DVec2, DVec2)> {
+/// Lowest and highest initial position of the particles of one kind.
+fn extent(sim: &Simulation<DVec2>, kind: Kind) -> Result<(DVec2, DVec2)> {
     let p = &sim.particles;
-    let fluid = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).map(|i| p.pos0[i]);
-    let (lo, hi) = fluid.fold((DVec2::MAX, DVec2::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
+    let of_kind = (0..p.len()).filter(|&i| p.kind[i] == kind).map(|i| p.pos0[i]);
+    let (lo, hi) = of_kind.fold((DVec2::MAX, DVec2::MIN), |(lo, hi), x| (lo.min(x), hi.max(x)));
     if lo.x > hi.x {
-        bail!("the scene has no fluid particles");
+        bail!("the scene has no {kind:?} particles");
     }
     Ok((lo, hi))
 }
@@ -421,15 +443,14 @@ fn oscillating_plate(overrides: &[String]) -> Result<Outcome> {
     let nu = (3.0 * s.k - 2.0 * s.g) / (2.0 * (3.0 * s.k + s.g));
     // the plate as loaded: its thickness, and its free length from the clamp's face
     let (dx, p) = (sim.settings.dx, &sim.particles);
-    let solid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
-    let (lo, hi) = solid.iter().fold((DVec2::MAX, DVec2::MIN), |(lo, hi), &i| (lo.min(p.pos0[i]), hi.max(p.pos0[i])));
+    let (lo, hi) = extent(&sim, Kind::Solid).context("oscillating_plate needs a plate")?;
     let thick = hi.y - lo.y + dx;
     let clamp = (0..p.len())
         .filter(|&i| p.kind[i] == Kind::Wall && p.pos[i].y > lo.y - 0.5 * dx && p.pos[i].y < hi.y + 0.5 * dx)
         .map(|i| p.pos[i].x + 0.5 * dx)
         .fold(f64::MIN, f64::max);
-    if solid.is_empty() || clamp == f64::MIN {
-        bail!("oscillating_plate needs a plate and a clamp beside it");
+    if clamp == f64::MIN {
+        bail!("oscillating_plate needs a clamp beside the plate");
     }
     let length = hi.x + 0.5 * dx - clamp;
     let mid = 0.5 * (lo.y + hi.y);

@@ -20,24 +20,6 @@ use crate::case::{AnySimulation, Scene, build};
 use crate::solver::particles::Kind;
 use anyhow::{Context, Result, bail};
 
-/// Overrides the slope's published factor of safety can follow: the numerical model, not the
-/// geometry or the soil's strength and weight.
-pub const MODEL_KEYS: &[&str] = &[
-    "solver.*",
-    "output.*",
-    "damping.*",
-    "damping.*.*",
-    "materials.*.young_modulus",
-    "materials.*.poisson_ratio",
-    "materials.*.alpha",
-    "materials.*.beta",
-    "materials.*.hourglass",
-    "materials.*.artificial_stress",
-    "materials.*.artificial_stress_n",
-    "materials.*.flow_rule",
-    "materials.*.dilatancy_angle",
-];
-
 /// A displacement growth beyond this fraction of the height after the damping ends is failure.
 const FAILURE_GROWTH: f64 = 0.005;
 
