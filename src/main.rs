@@ -4,9 +4,9 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use tanah::case::{builtin, load, presets};
+use tanah::case::{builtin, find_case, load, load_scene, presets};
 use tanah::kerr::{Impact, KerrParams};
-use tanah::runner::{RunOptions, run_scene, with_threads};
+use tanah::runner::{CheckpointSpec, RunOptions, run_scene, with_threads};
 
 #[derive(Parser)]
 #[command(name = "tanah", version, about = "SPH for soil and water: simulate soil deformation and watch it live")]
@@ -38,6 +38,22 @@ enum Command {
         /// Allow this many particles [default: what the available memory holds, at most 2e7].
         #[arg(long)]
         max_particles: Option<usize>,
+        /// Write OUT/checkpoint.bin every T seconds of simulated time (`tanah resume OUT`
+        /// continues from it).
+        #[arg(long, value_name = "T", allow_negative_numbers = true)]
+        checkpoint_every: Option<f64>,
+    },
+    /// Continue a run from the checkpoint in its output folder (also after kill -9): the
+    /// snapshots and plate.csv come out bitwise as those of the uninterrupted run.
+    Resume {
+        /// The run's output folder (holding checkpoint.bin).
+        dir: PathBuf,
+        /// Simulated end time in seconds [default: the original run's].
+        #[arg(long, allow_negative_numbers = true)]
+        until: Option<f64>,
+        /// Number of threads [default: all cores].
+        #[arg(long, allow_negative_numbers = true)]
+        threads: Option<usize>,
     },
     /// List the built-in cases.
     Cases,
@@ -197,17 +213,36 @@ fn app(_: AppArgs) -> Result<bool> {
     anyhow::bail!("this tanah was built without the app (feature `app`); `tanah run CASE` runs a case headless")
 }
 
-fn run(case: &str, out: Option<PathBuf>, until: Option<f64>, threads: Option<usize>, set: &[String]) -> Result<bool> {
-    if let Some(t) = until
-        && !(t.is_finite() && t > 0.0)
-    {
-        anyhow::bail!("--until {t}: must be a time in seconds > 0");
-    }
-    let scene = load(case, set)?;
+fn run(
+    case: &str,
+    out: Option<PathBuf>,
+    until: Option<f64>,
+    threads: Option<usize>,
+    set: &[String],
+    checkpoint_every: Option<f64>,
+) -> Result<bool> {
+    check_number("--until", until, 0.0, true, "a time in seconds")?;
+    check_number("--checkpoint-every", checkpoint_every, 0.0, true, "a time in seconds")?;
+    let source = find_case(case)?;
+    let scene = load_scene(&source, set)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
-    let opts = RunOptions { out: out.clone(), until, progress: true };
+    let checkpoint = checkpoint_every.map(|every| CheckpointSpec { every, source, overrides: set.to_vec() });
+    let opts = RunOptions { out: out.clone(), until, progress: true, checkpoint };
     tanah::runner::catch_interrupts();
     let summary = with_threads(threads, || run_scene(&scene, &opts))??;
+    report(&summary, &out)
+}
+
+/// `tanah resume DIR`.
+fn resume(dir: &std::path::Path, until: Option<f64>, threads: Option<usize>) -> Result<bool> {
+    check_number("--until", until, 0.0, true, "a time in seconds")?;
+    tanah::runner::catch_interrupts();
+    let summary = with_threads(threads, || tanah::runner::resume_run(dir, until, true))??;
+    report(&summary, dir)
+}
+
+/// Prints a finished run's summary; exit 130 when interrupted, failure when diverged.
+fn report(summary: &tanah::runner::Summary, out: &std::path::Path) -> Result<bool> {
     println!(
         "{}: {} particles, {} steps to t = {:.4} s in {:.1} s ({:.3e} particle-steps/s, {} threads); {} snapshots in {}",
         summary.case,
@@ -425,14 +460,15 @@ fn main() -> ExitCode {
     };
     let result = match command {
         Command::App(a) => app(a),
-        Command::Run { case, out, until, threads, set, max_particles } => match max_particles {
+        Command::Run { case, out, until, threads, set, max_particles, checkpoint_every } => match max_particles {
             Some(0) => Err(anyhow::anyhow!("--max-particles 0: must be at least 1")),
             Some(n) => {
                 tanah::case::build::set_max_particles(n);
-                run(&case, out, until, threads, &set)
+                run(&case, out, until, threads, &set, checkpoint_every)
             }
-            None => run(&case, out, until, threads, &set),
+            None => run(&case, out, until, threads, &set, checkpoint_every),
         },
+        Command::Resume { dir, until, threads } => resume(&dir, until, threads),
         Command::Cases => {
             for b in builtin::all() {
                 println!("{:<20} {}", b.name, builtin::description(b));

@@ -1,9 +1,10 @@
 //! Headless runs: a scene to completion with VTK snapshots, a progress bar and a summary.
 
-use crate::case::{AnySimulation, Scene, build};
+use crate::case::{AnySimulation, CaseSource, Scene, build, load_scene};
 use crate::kerr::{KerrSummary, Prediction};
-use crate::output::{PlateLog, PvdWriter, snapshot, write_atomic, write_vtu};
-use crate::solver::{Divergence, Simulation, Vector};
+use crate::output::checkpoint::{self, Header, RunState, SeriesState};
+use crate::output::{PlateLog, PvdWriter, next_multiple, snapshot, write_atomic, write_vtu};
+use crate::solver::{Divergence, Simulation, Vector, Warning};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -19,6 +20,20 @@ pub struct RunOptions {
     pub until: Option<f64>,
     /// Show a progress bar.
     pub progress: bool,
+    /// Write a checkpoint every so often (`--checkpoint-every`).
+    pub checkpoint: Option<CheckpointSpec>,
+}
+
+/// What `--checkpoint-every` needs: the interval, and the case source and overrides that a
+/// resumed run rebuilds its scene from.
+#[derive(Clone, Debug)]
+pub struct CheckpointSpec {
+    /// Interval of simulated time (s).
+    pub every: f64,
+    /// The case file as loaded.
+    pub source: CaseSource,
+    /// The `--set` overrides.
+    pub overrides: Vec<String>,
 }
 
 /// `summary.json`.
@@ -48,6 +63,8 @@ pub struct Summary {
     pub status: String,
     /// The divergence message, if any.
     pub message: Option<String>,
+    /// What the unphysical-state monitor found (`solver/monitor.rs`), in order.
+    pub warnings: Vec<Warning>,
     /// The passes of one step.
     pub passes: Vec<String>,
     /// The plate's final values, if the scene has a plate.
@@ -83,21 +100,23 @@ pub struct PlateSummary {
 }
 
 /// Removes what an earlier run of the same case left in `dir`: its numbered snapshots
-/// `NAME_NNNN.vtu` and hidden temporaries `.NAME_NNNN.vtu.tmp` (a reused `--out` then holds only
-/// the new run's series). Other files are left alone.
-fn remove_stale_snapshots(dir: &Path, name: &str) -> Result<()> {
-    let numbered = |stem: &str| {
+/// `NAME_NNNN.vtu` from number `keep` on and all hidden temporaries `.NAME_NNNN.vtu.tmp` (a
+/// reused `--out` then holds only the new run's series; a resumed run keeps the snapshots
+/// before its checkpoint). Other files are left alone.
+fn remove_stale_snapshots(dir: &Path, name: &str, keep: usize) -> Result<()> {
+    let number = |stem: &str| {
         stem.strip_prefix(name)
             .and_then(|r| r.strip_prefix('_'))
-            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+            .filter(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+            .map(|n| n.parse::<usize>().unwrap_or(usize::MAX))
     };
     let entries = std::fs::read_dir(dir).with_context(|| format!("cannot list the output folder {}", dir.display()))?;
     for entry in entries.flatten() {
         let file = entry.file_name();
         let Some(file) = file.to_str() else { continue };
         let stale = match file.strip_suffix(".vtu.tmp").and_then(|f| f.strip_prefix('.')) {
-            Some(stem) => numbered(stem),
-            None => file.strip_suffix(".vtu").is_some_and(numbered),
+            Some(stem) => number(stem).is_some(),
+            None => file.strip_suffix(".vtu").and_then(number).is_some_and(|k| k >= keep),
         };
         if stale {
             std::fs::remove_file(entry.path())
@@ -155,7 +174,7 @@ impl SeriesWriter {
     /// A series `DIR/NAME.pvd` + `DIR/NAME_NNNN.vtu`; creates the folder.
     pub fn new(dir: &Path, name: &str, interval: f64) -> Result<Self> {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create the output folder {}", dir.display()))?;
-        remove_stale_snapshots(dir, name)?;
+        remove_stale_snapshots(dir, name, 0)?;
         Ok(SeriesWriter {
             dir: dir.to_path_buf(),
             name: name.to_string(),
@@ -186,30 +205,78 @@ impl SeriesWriter {
     pub fn count(&self) -> usize {
         self.count
     }
+
+    /// The series' position for a checkpoint.
+    pub fn state(&self) -> SeriesState {
+        SeriesState {
+            count: self.count,
+            next: self.next,
+            last_time: self.last_time,
+            entries: self.pvd.entries().to_vec(),
+        }
+    }
+
+    /// Continues a series where a checkpoint left it: later snapshots of the earlier run go.
+    pub fn resume(dir: &Path, name: &str, interval: f64, state: &SeriesState) -> Result<Self> {
+        remove_stale_snapshots(dir, name, state.count)?;
+        Ok(SeriesWriter {
+            dir: dir.to_path_buf(),
+            name: name.to_string(),
+            pvd: PvdWriter::resume(dir.join(format!("{name}.pvd")), state.entries.clone())?,
+            interval,
+            next: state.next,
+            count: state.count,
+            last_time: state.last_time,
+        })
+    }
 }
 
-fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions) -> Result<Summary> {
+fn run_dim<V: Vector>(
+    scene: &Scene,
+    sim: &mut Simulation<V>,
+    opts: &RunOptions,
+    resume: Option<RunState>,
+) -> Result<Summary> {
     let end = opts.until.unwrap_or(scene.solver.end_time);
-    let mut series = SeriesWriter::new(&opts.out, &scene.name, scene.output.interval)?;
+    let mut series = match &resume {
+        Some(r) => SeriesWriter::resume(&opts.out, &scene.name, scene.output.interval, &r.series)?,
+        None => SeriesWriter::new(&opts.out, &scene.name, scene.output.interval)?,
+    };
     let bar = if opts.progress { ProgressBar::new(1000) } else { ProgressBar::hidden() };
     bar.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {wide_bar} {percent:>3}% ETA {eta} {msg}")
             .expect("valid template"),
     );
-    series.observe(sim, true)?;
+    if resume.is_none() {
+        series.observe(sim, true)?;
+    }
     let kerr = Prediction::from_scene(scene);
+    let csv = opts.out.join("plate.csv");
     let mut plate_log = match (&scene.plate, sim.plate_state()) {
         (Some(spec), Some(state)) => {
             let interval = spec.log_interval.unwrap_or(scene.output.interval / 10.0);
-            let mut log = PlateLog::create(&opts.out.join("plate.csv"), interval, scene.output.interval, kerr.clone())?;
-            log.observe(&state)?;
-            Some(log)
+            let flush = scene.output.interval;
+            match resume.as_ref().map(|r| r.plate_log.as_ref()) {
+                Some(Some(st)) => Some(PlateLog::resume(&csv, st, interval, flush, kerr.clone())?),
+                Some(None) => anyhow::bail!("the checkpoint has no plate log, but the scene has a plate"),
+                None => {
+                    let mut log = PlateLog::create(&csv, interval, flush, kerr.clone())?;
+                    log.observe(&state)?;
+                    Some(log)
+                }
+            }
         }
         _ => None,
     };
-    let (mut peak_pressure, mut peak_force) = (f64::MIN, f64::MIN);
+    let (mut peak_pressure, mut peak_force) = resume.as_ref().map_or((f64::MIN, f64::MIN), |r| (r.peak_pressure, r.peak_force));
+    let mut next_checkpoint = match (&resume, &opts.checkpoint) {
+        (Some(r), _) => r.next_checkpoint,
+        (None, Some(c)) => c.every,
+        (None, None) => f64::INFINITY,
+    };
     let start = Instant::now();
     let mut failure: Option<Divergence> = None;
+    let mut warned = sim.warnings().len();
     while sim.time < end && !sim.finished() && !interrupted() {
         if let Err(d) = sim.step() {
             failure = Some(d);
@@ -233,11 +300,40 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
                 );
             }
         }
+        if sim.warnings().len() > warned {
+            for w in &sim.warnings()[warned..] {
+                bar.suspend(|| eprintln!("warning: {w}"));
+            }
+            warned = sim.warnings().len();
+        }
         series.observe(sim, false)?;
         if let (Some(log), Some(state)) = (plate_log.as_mut(), sim.plate_state()) {
             log.observe(&state)?;
             peak_pressure = peak_pressure.max(state.pressure);
             peak_force = peak_force.max(state.force);
+        }
+        if let Some(c) = &opts.checkpoint
+            && sim.time >= next_checkpoint * (1.0 - 1e-12)
+        {
+            next_checkpoint = next_multiple(sim.time, c.every).unwrap_or(f64::INFINITY);
+            let run = RunState {
+                series: series.state(),
+                plate_log: plate_log.as_mut().map(|l| l.checkpoint()).transpose()?,
+                peak_pressure,
+                peak_force,
+                next_checkpoint,
+            };
+            let header = Header {
+                magic: checkpoint::MAGIC,
+                version: checkpoint::VERSION,
+                dimension: V::DIM as u8,
+                case_file: c.source.file.clone(),
+                case_text: c.source.text.clone(),
+                overrides: c.overrides.clone(),
+                until: opts.until,
+                every: c.every,
+            };
+            checkpoint::write(&opts.out, &header, &run, &sim.dynamic_state())?;
         }
         if sim.step.is_multiple_of(20) {
             bar.set_position((1000.0 * sim.time / end).min(1000.0) as u64);
@@ -290,6 +386,7 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
             None => stopped_by_signal
                 .then(|| format!("interrupted (SIGINT or SIGTERM) at step {}, t = {:.6e} s", sim.step, sim.time)),
         },
+        warnings: sim.warnings().to_vec(),
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),
         plate,
     })
@@ -299,12 +396,53 @@ fn run_dim<V: Vector>(scene: &Scene, sim: &mut Simulation<V>, opts: &RunOptions)
 /// is not an `Err`: the summary says `"diverged"` and carries the message.
 pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<Summary> {
     let mut sim = build(scene).map_err(|e| anyhow::anyhow!("case `{}`: {e}", scene.name))?;
+    if let Some(c) = &opts.checkpoint
+        && !(c.every.is_finite() && c.every > 0.0)
+    {
+        anyhow::bail!("--checkpoint-every {}: must be a time in seconds > 0", c.every);
+    }
     let summary = match &mut sim {
-        AnySimulation::D2(s) => run_dim(scene, s, opts)?,
-        AnySimulation::D3(s) => run_dim(scene, s, opts)?,
+        AnySimulation::D2(s) => run_dim(scene, s, opts, None)?,
+        AnySimulation::D3(s) => run_dim(scene, s, opts, None)?,
     };
-    let json = serde_json::to_string_pretty(&summary)?;
-    write_atomic(&opts.out.join("summary.json"), json.as_bytes())?;
+    write_summary(&opts.out, &summary)?;
+    Ok(summary)
+}
+
+fn write_summary(out: &Path, summary: &Summary) -> Result<()> {
+    let json = serde_json::to_string_pretty(summary)?;
+    write_atomic(&out.join("summary.json"), json.as_bytes())?;
+    Ok(())
+}
+
+/// Continues the run in `dir` from its `checkpoint.bin` (to `until`, else the original run's
+/// end), writing into the same folder and checkpointing at the same interval: the snapshots
+/// and plate.csv come out bitwise as the uninterrupted run's.
+pub fn resume_run(dir: &Path, until: Option<f64>, progress: bool) -> Result<Summary> {
+    let (header, body) = checkpoint::read_header(dir)?;
+    let source = CaseSource { file: header.case_file.clone(), text: header.case_text.clone() };
+    let scene = load_scene(&source, &header.overrides)?;
+    let opts = RunOptions {
+        out: dir.to_path_buf(),
+        until: until.or(header.until),
+        progress,
+        checkpoint: Some(CheckpointSpec { every: header.every, source, overrides: header.overrides.clone() }),
+    };
+    let mut sim = build(&scene).map_err(|e| anyhow::anyhow!("case `{}`: {e}", scene.name))?;
+    let where_ = || format!("{}", dir.join(checkpoint::FILE).display());
+    let summary = match &mut sim {
+        AnySimulation::D2(s) => {
+            let (run, state) = checkpoint::read_body(dir, &body)?;
+            s.restore(state).map_err(|e| anyhow::anyhow!("{}: {e}", where_()))?;
+            run_dim(&scene, s, &opts, Some(run))?
+        }
+        AnySimulation::D3(s) => {
+            let (run, state) = checkpoint::read_body(dir, &body)?;
+            s.restore(state).map_err(|e| anyhow::anyhow!("{}: {e}", where_()))?;
+            run_dim(&scene, s, &opts, Some(run))?
+        }
+    };
+    write_summary(dir, &summary)?;
     Ok(summary)
 }
 

@@ -514,6 +514,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         damping_water: damping(scene.damping.water),
         domain_min: lo,
         domain_max: hi,
+        strict: sv.strict,
     };
     let sim = Simulation::new(particles, grid, kernel, materials, walls, settings);
     Ok(match plate {

@@ -203,6 +203,9 @@ pub struct SolverSpec {
     /// Solids: corrected kernel gradient in the strain rate and spin (Randles & Libersky).
     #[serde(default = "default_true")]
     pub gradient_correction: bool,
+    /// Stop the run when the unphysical-state monitor warns (default: warn and go on).
+    #[serde(default)]
+    pub strict: bool,
 }
 
 fn default_true() -> bool {

@@ -1,6 +1,7 @@
 //! Simulation output: VTK XML snapshots (`.vtu`), ParaView time series (`.pvd`), and the atomic
 //! file writing both rely on so that an interrupted run never leaves a truncated file behind.
 
+pub mod checkpoint;
 pub mod plate_log;
 pub mod pvd;
 pub mod snapshot;

@@ -7,11 +7,12 @@
 //! Rows are buffered and flushed (and fsynced) at every output interval, always at whole rows,
 //! so a run killed at any moment keeps every row written before its last flush intact.
 
+use super::checkpoint::PlateLogState;
 use super::{OutputError, next_multiple};
 use crate::kerr::Prediction;
 use crate::solver::PlateState;
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 /// The column header of plate.csv (without a Kerr column).
@@ -69,6 +70,45 @@ impl PlateLog {
         writeln!(log.out, "{}", header(log.kerr.as_ref())).map_err(|e| OutputError::io("write", path, e))?;
         log.flush()?;
         Ok(log)
+    }
+
+    /// Reopens `path` where a checkpoint left it: the file cut back to `state.bytes` (rows
+    /// written after the checkpoint go), its clocks as they were.
+    pub fn resume(
+        path: &Path,
+        state: &PlateLogState,
+        interval: f64,
+        flush_interval: f64,
+        kerr: Option<Prediction>,
+    ) -> Result<Self, OutputError> {
+        let file = std::fs::OpenOptions::new().write(true).open(path).map_err(|e| OutputError::io("open", path, e))?;
+        let len = file.metadata().map_err(|e| OutputError::io("read", path, e))?.len();
+        if len < state.bytes {
+            return Err(OutputError::invalid(
+                path,
+                format!("{len} bytes, shorter than the {} the checkpoint wrote", state.bytes),
+            ));
+        }
+        file.set_len(state.bytes).map_err(|e| OutputError::io("truncate", path, e))?;
+        let mut out = BufWriter::new(file);
+        out.seek(SeekFrom::End(0)).map_err(|e| OutputError::io("seek", path, e))?;
+        Ok(PlateLog {
+            path: path.to_path_buf(),
+            out,
+            interval,
+            flush_interval,
+            next: state.next,
+            next_flush: state.next_flush,
+            rows: state.rows,
+            kerr,
+        })
+    }
+
+    /// Flushes and returns the log's position for a checkpoint.
+    pub fn checkpoint(&mut self) -> Result<PlateLogState, OutputError> {
+        self.flush()?;
+        let bytes = self.out.get_ref().metadata().map_err(|e| OutputError::io("read", &self.path, e))?.len();
+        Ok(PlateLogState { bytes, rows: self.rows, next: self.next, next_flush: self.next_flush })
     }
 
     /// Writes a row when the interval has passed; flushes when the flush interval has passed.

@@ -23,6 +23,14 @@ impl PvdWriter {
         PvdWriter { path, entries: Vec::new() }
     }
 
+    /// A writer that continues with `entries` (a resumed run): the file is rewritten with
+    /// them at once, so that entries added after them by an earlier run go.
+    pub fn resume(path: PathBuf, entries: Vec<(f64, String)>) -> Result<Self, OutputError> {
+        let w = PvdWriter { path, entries };
+        write_atomic(&w.path, w.to_xml().as_bytes())?;
+        Ok(w)
+    }
+
     /// The `.pvd` file this writer maintains.
     pub fn path(&self) -> &Path {
         &self.path

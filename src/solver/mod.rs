@@ -5,6 +5,7 @@ pub mod fluid;
 pub mod hourglass;
 pub mod integrate;
 pub mod kernel;
+pub mod monitor;
 pub mod neighbours;
 pub mod particles;
 pub mod pipeline;
@@ -15,6 +16,7 @@ pub mod soil;
 pub mod total_lagrangian;
 pub mod vector;
 
+pub use monitor::{Warning, WarningKind};
 pub use plate::{Plate, PlateMode, PlateState};
-pub use simulation::{Change, Damping, Divergence, Material, MaterialModel, Settings, Simulation};
+pub use simulation::{Change, Damping, Divergence, DynamicState, Material, MaterialModel, Settings, Simulation};
 pub use vector::Vector;

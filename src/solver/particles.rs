@@ -3,9 +3,10 @@
 use super::soil::Sym3;
 use super::vector::Vector;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// What a particle is; fixed for its life.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[repr(u8)]
 pub enum Kind {
     /// A free water particle, integrated in time.
@@ -30,7 +31,8 @@ impl Kind {
 /// `group` is the index of the particle's material for free particles and of its wall for
 /// wall particles. The arrays are permuted together by [`Particles::permute`]; `id` keeps
 /// each particle's original index so that output is written in a stable order.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(bound = "")]
 pub struct Particles<V: Vector> {
     /// Original index (creation order).
     pub id: Vec<u32>,

@@ -45,6 +45,8 @@ pub enum Pass {
     },
     /// Check for NaN / infinite values.
     DivergenceGuard,
+    /// Every few steps, check for a finite but unphysical state (`solver/monitor.rs`).
+    Monitor,
 }
 
 impl fmt::Display for Pass {
@@ -138,6 +140,7 @@ impl Pipeline {
             passes.push(Pass::DensityFilter { every: f.shepard_every });
         }
         passes.push(Pass::DivergenceGuard);
+        passes.push(Pass::Monitor);
         Pipeline { passes }
     }
 

@@ -17,9 +17,10 @@
 
 use super::integrate::{Scheme, advance_point};
 use super::vector::Vector;
+use serde::{Deserialize, Serialize};
 
 /// How the plate is driven.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum PlateMode {
     /// Prescribed downward speed from `start` on.
     Velocity {
@@ -58,7 +59,8 @@ pub struct PlateState {
 }
 
 /// The rigid plate's kinematics and its last measured reaction.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
 pub struct Plate<V: Vector> {
     /// Index of the plate's wall entry in `Simulation::walls`.
     pub wall: usize,

@@ -5,6 +5,7 @@ use super::fluid::{ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rate
 use super::hourglass::hourglass_forces;
 use super::integrate::{Scheme, advance, stable_dt};
 use super::kernel::Kernel;
+use super::monitor::{self, Monitor, Probe, Warning};
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::pipeline::{Features, Pass, Pipeline};
@@ -18,6 +19,7 @@ use super::total_lagrangian::TotalLagrangian;
 const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 use super::vector::Vector;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::time::Instant;
 
@@ -58,6 +60,8 @@ pub struct Settings<V: Vector> {
     pub domain_min: [f64; 3],
     /// Upper corner of that box.
     pub domain_max: [f64; 3],
+    /// Stop the run (as a divergence) when the unphysical-state monitor warns.
+    pub strict: bool,
 }
 
 /// Linear viscous damping a -= D v while t < `until` (D from the coefficient, see `Settings`).
@@ -159,6 +163,31 @@ pub enum Change {
     PlateSpeed(f64),
 }
 
+/// What changes as a simulation runs: with the scene it was built from, everything a
+/// resumed run needs to continue bit for bit (a checkpoint). The rest of [`Simulation`] is
+/// either built from the scene (models, walls, settings, the total-Lagrangian reference
+/// neighbourhoods) or recomputed by every step (grid, pair inputs, seepage pairs).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct DynamicState<V: Vector> {
+    /// Particle state, in the current (sorted) order.
+    pub particles: Particles<V>,
+    /// Simulated time.
+    pub time: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// Last time step.
+    pub dt: f64,
+    /// The first time step (the collapse check's reference).
+    pub first_dt: Option<f64>,
+    /// Largest acceleration of the last step (the next step's force limit).
+    pub a_max: f64,
+    /// The plate's kinematics.
+    pub plate: Option<Plate<V>>,
+    /// The unphysical-state monitor.
+    pub monitor: Monitor,
+}
+
 /// A running simulation; the same object runs in tests, the CLI and the app.
 #[derive(Clone, Debug)]
 pub struct Simulation<V: Vector> {
@@ -203,6 +232,8 @@ pub struct Simulation<V: Vector> {
     permeable_wall: Option<u16>,
     /// Wall-clock seconds spent in each pipeline pass since the last reset.
     pass_seconds: Vec<f64>,
+    /// The unphysical-state monitor and its warnings.
+    monitor: Monitor,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -257,6 +288,7 @@ impl<V: Vector> Simulation<V> {
             seepage: None,
             permeable_wall: None,
             pass_seconds: Vec::new(),
+            monitor: Monitor::default(),
         };
         if sim.pipeline.has(Pass::Porosity)
             && let Some(water) = sim.wall_fluid.clone()
@@ -853,12 +885,89 @@ impl<V: Vector> Simulation<V> {
                     }
                 }
                 Pass::DivergenceGuard => self.check_finite()?,
+                Pass::Monitor => {
+                    if (self.step + 1).is_multiple_of(monitor::EVERY) {
+                        self.monitor_check()?;
+                    }
+                }
             }
             self.pass_seconds[k] += started.elapsed().as_secs_f64();
         }
         self.time += self.dt;
         self.step += 1;
         Ok(())
+    }
+
+    /// The monitor's check at the end of a step (time and step not yet advanced): new
+    /// warnings go to [`warnings`](Self::warnings); in strict mode the first stops the run.
+    fn monitor_check(&mut self) -> Result<(), Divergence> {
+        let (step, time) = (self.step + 1, self.time + self.dt);
+        let probe = Probe {
+            particles: &self.particles,
+            solids: &self.solid_models,
+            fluids: &self.fluid_models,
+            porosity: self.seepage.as_ref().map_or(&[][..], |s| &s.porosity),
+            step,
+            time,
+            gravity_mid: self.gravity_at(0.5 * (self.monitor.last_time() + time)),
+            plate: self.plate_state().map(|s| (s.settlement, s.force)),
+            moving_walls: self.pipeline.has(Pass::MoveWalls),
+        };
+        let found = self.monitor.check(&probe);
+        match found.first() {
+            Some(w) if self.settings.strict => {
+                let i = self.particles.id.iter().position(|&id| id == w.particle).unwrap_or(0);
+                let mut d = self.divergence(i, format!("unphysical state (solver.strict): {}", w.message));
+                (d.step, d.time) = (step, time);
+                Err(d)
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// A copy of what changes as the simulation runs (for a checkpoint).
+    pub fn dynamic_state(&self) -> DynamicState<V> {
+        DynamicState {
+            particles: self.particles.clone(),
+            time: self.time,
+            step: self.step,
+            dt: self.dt,
+            first_dt: self.first_dt,
+            a_max: self.a_max,
+            plate: self.plate.clone(),
+            monitor: self.monitor.clone(),
+        }
+    }
+
+    /// Continues from a [`dynamic_state`](Self::dynamic_state) of a simulation built from the
+    /// same scene; refuses a state whose particles or plate do not match this one's.
+    pub fn restore(&mut self, state: DynamicState<V>) -> Result<(), String> {
+        let (mine, theirs) = (&self.particles, &state.particles);
+        if theirs.len() != mine.len() {
+            return Err(format!("{} particles, but the scene builds {}", theirs.len(), mine.len()));
+        }
+        let mut ids: Vec<u32> = theirs.id.clone();
+        ids.sort_unstable();
+        if ids.iter().enumerate().any(|(k, &id)| id as usize != k) {
+            return Err("the particle ids are not those of the scene".into());
+        }
+        if state.plate.is_some() != self.plate.is_some() {
+            return Err("the plate does not match the scene's".into());
+        }
+        self.particles = state.particles;
+        self.time = state.time;
+        self.step = state.step;
+        self.dt = state.dt;
+        self.first_dt = state.first_dt;
+        self.a_max = state.a_max;
+        self.plate = state.plate;
+        self.monitor = state.monitor;
+        Ok(())
+    }
+
+    /// The unphysical-state monitor's warnings so far, in order.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.monitor.warnings
     }
 
     /// Wall-clock seconds spent in each pass of the pipeline since the last

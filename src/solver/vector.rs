@@ -19,6 +19,8 @@ pub trait Vector:
     + Neg<Output = Self>
     + AddAssign
     + SubAssign
+    + serde::Serialize
+    + serde::de::DeserializeOwned
     + 'static
 {
     /// Number of spatial dimensions (2 or 3).

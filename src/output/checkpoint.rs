@@ -1,0 +1,121 @@
+//! `checkpoint.bin`: the whole state of a headless run, written atomically, so that
+//! `tanah resume DIR` continues it (also after kill -9) and produces bitwise the same
+//! snapshots and plate.csv as the uninterrupted run.
+//!
+//! Layout (postcard, little-endian, f64 bit for bit): a [`Header`] (magic, format version,
+//! dimension, the case's source text and overrides, the run's end time and checkpoint
+//! interval), then the [`RunState`] of the output writers and the simulation's
+//! [`DynamicState`]. The scene is rebuilt from the stored text, so a checkpoint does not
+//! depend on the case file still being there or unchanged.
+
+use super::{OutputError, write_atomic};
+use crate::solver::{DynamicState, Vector};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// File name of the checkpoint inside a run's output folder.
+pub const FILE: &str = "checkpoint.bin";
+/// The first eight bytes of every checkpoint.
+pub const MAGIC: [u8; 8] = *b"TANAHCKP";
+/// Format version: a checkpoint of another version is refused with both numbers named.
+pub const VERSION: u32 = 1;
+
+/// What a resumed run rebuilds its scene and options from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// [`MAGIC`].
+    pub magic: [u8; 8],
+    /// [`VERSION`].
+    pub version: u32,
+    /// 2 or 3.
+    pub dimension: u8,
+    /// The case file's name (for messages).
+    pub case_file: String,
+    /// The case file's text.
+    pub case_text: String,
+    /// The run's `--set` overrides.
+    pub overrides: Vec<String>,
+    /// The run's `--until`, if given.
+    pub until: Option<f64>,
+    /// Checkpoint interval (s of simulated time).
+    pub every: f64,
+}
+
+/// The snapshot series' position.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SeriesState {
+    /// Snapshots written.
+    pub count: usize,
+    /// Time of the next regular snapshot.
+    pub next: f64,
+    /// Time of the last snapshot.
+    pub last_time: f64,
+    /// The `.pvd` entries (time, file).
+    pub entries: Vec<(f64, String)>,
+}
+
+/// plate.csv's position: its length after the last whole row, and the log's clocks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PlateLogState {
+    /// Bytes in the file (header and whole rows).
+    pub bytes: u64,
+    /// Rows written.
+    pub rows: usize,
+    /// Time of the next row.
+    pub next: f64,
+    /// Time of the next flush.
+    pub next_flush: f64,
+}
+
+/// The output writers' state and the run's running peaks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunState {
+    /// The snapshot series.
+    pub series: SeriesState,
+    /// plate.csv, if the scene has a plate.
+    pub plate_log: Option<PlateLogState>,
+    /// Largest plate pressure logged so far.
+    pub peak_pressure: f64,
+    /// Largest plate force logged so far.
+    pub peak_force: f64,
+    /// Time of the next checkpoint.
+    pub next_checkpoint: f64,
+}
+
+/// Writes `DIR/checkpoint.bin` atomically (a temporary file renamed over the old one).
+pub fn write<V: Vector>(
+    dir: &Path,
+    header: &Header,
+    run: &RunState,
+    state: &DynamicState<V>,
+) -> Result<(), OutputError> {
+    let path = dir.join(FILE);
+    let encode = |e: postcard::Error| OutputError::invalid(&path, format!("cannot encode the checkpoint: {e}"));
+    let mut bytes = postcard::to_stdvec(header).map_err(encode)?;
+    bytes.extend(postcard::to_stdvec(&(run, state)).map_err(encode)?);
+    write_atomic(&path, &bytes)
+}
+
+/// Reads the header of `DIR/checkpoint.bin` and returns it with the rest of the file.
+pub fn read_header(dir: &Path) -> Result<(Header, Vec<u8>), OutputError> {
+    let path = dir.join(FILE);
+    let bytes = std::fs::read(&path).map_err(|e| OutputError::io("read", &path, e))?;
+    if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
+        return Err(OutputError::invalid(&path, "not a tanah checkpoint (it does not start with TANAHCKP)"));
+    }
+    let (header, rest): (Header, &[u8]) = postcard::take_from_bytes(&bytes)
+        .map_err(|e| OutputError::invalid(&path, format!("damaged checkpoint header: {e}")))?;
+    if header.version != VERSION {
+        return Err(OutputError::invalid(
+            &path,
+            format!("checkpoint format version {}, this tanah reads version {VERSION}", header.version),
+        ));
+    }
+    Ok((header, rest.to_vec()))
+}
+
+/// Decodes what follows the header.
+pub fn read_body<V: Vector>(dir: &Path, body: &[u8]) -> Result<(RunState, DynamicState<V>), OutputError> {
+    postcard::from_bytes(body)
+        .map_err(|e| OutputError::invalid(&dir.join(FILE), format!("damaged checkpoint (run a fresh one): {e}")))
+}
