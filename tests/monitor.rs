@@ -1,0 +1,65 @@
+//! The unphysical-state monitor: runs that stay finite but go wrong warn (and stop with
+//! `solver.strict`); a body at rest and a dam break do not.
+
+use glam::DVec2;
+use tanah::case::{AnySimulation, build, load};
+use tanah::solver::{Simulation, WarningKind};
+
+fn sim2(case: &str, set: &[&str]) -> Simulation<DVec2> {
+    let o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
+    match build(&load(case, &o).unwrap()).unwrap() {
+        AnySimulation::D2(s) => s,
+        AnySimulation::D3(_) => panic!("2D case"),
+    }
+}
+
+fn kinds(s: &Simulation<DVec2>) -> Vec<WarningKind> {
+    s.warnings().iter().map(|w| w.kind).collect()
+}
+
+/// A block 0.3 of its critical height, made 200 times stiffer: artificial stress and the
+/// particle-scale noise of a stiff body feed each other; the energy grows from nowhere.
+#[test]
+fn stiff_soil_with_artificial_stress_warns_of_energy_from_nowhere() {
+    let mut s = sim2("cohesive_block", &["materials.clay.young_modulus=1e9"]);
+    s.run_until(0.045).unwrap();
+    assert!(kinds(&s).contains(&WarningKind::EnergyGrowth), "{:?}", s.warnings());
+    let w = &s.warnings()[0];
+    assert!(w.message.contains("energy grew") && w.time > 0.0 && w.time <= 0.045, "{w}");
+}
+
+/// solver.cfl = 0.5 is inside the allowed range but past this block's edge when the hourglass
+/// control is weak (its own step limit, 0.1 h/(ε c_p), caps the step at ε = 0.3, the case's).
+#[test]
+fn a_time_step_past_the_edge_warns() {
+    let mut s = sim2("cohesive_block", &["solver.cfl=0.5", "materials.clay.hourglass=0.1"]);
+    s.run_until(0.1).unwrap();
+    assert!(kinds(&s).contains(&WarningKind::EnergyGrowth), "{:?}", s.warnings());
+}
+
+#[test]
+fn strict_mode_stops_the_run_at_the_first_warning() {
+    let mut s = sim2("cohesive_block", &["solver.cfl=0.5", "materials.clay.hourglass=0.1", "solver.strict=true"]);
+    let e = s.run_until(0.1).expect_err("strict stops the run");
+    assert!(e.cause.contains("unphysical state (solver.strict)") && e.time < 0.1, "{e}");
+    assert_eq!(s.warnings().len(), 1);
+}
+
+/// Water with a tenth of its needed sound speed: compressed far beyond 20 %.
+#[test]
+fn water_with_too_low_a_sound_speed_warns() {
+    let mut s = sim2("dam_break", &["solver.dx=0.05", "materials.water.sound_speed=4.5"]);
+    s.run_until(0.4).unwrap();
+    let k = kinds(&s);
+    assert!(k.contains(&WarningKind::SoundSpeed) && k.contains(&WarningKind::Density), "{k:?}");
+}
+
+#[test]
+fn a_dam_break_and_a_standing_block_do_not_warn() {
+    let mut s = sim2("dam_break", &["solver.dx=0.05"]);
+    s.run_until(0.6).unwrap();
+    assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+    let mut s = sim2("cohesive_block", &[]);
+    s.run_until(0.6).unwrap();
+    assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+}
