@@ -65,7 +65,7 @@ fn wrong_type_names_the_key_and_line() {
 #[test]
 fn out_of_range_values_say_what_is_allowed() {
     let m = err(&GOOD.replace("density = 1000.0", "density = -5.0"), &[]);
-    assert!(m.contains("materials.water.density") && m.contains("> 0") && m.contains(":12"), "{m}");
+    assert!(m.contains("materials.water.density") && m.contains("[0.1, 100000] kg/m³") && m.contains(":12"), "{m}");
     let m = err(&GOOD.replace("dimension = 2", "dimension = 4"), &[]);
     assert!(m.contains("dimension") && m.contains("2 or 3"), "{m}");
     let m = err(&GOOD.replace("gravity = [0.0, -9.81]", "gravity = [0.0, -9.81, 0.0]"), &[]);
@@ -341,4 +341,108 @@ fn more_walls_than_the_wall_index_holds_are_refused() {
     let src = CaseSource { file: "many_walls.toml".into(), text };
     let m = load_scene(&src, &[]).expect_err("too many walls").to_string();
     assert!(m.contains("walls") && m.contains("at most 65534"), "{m}");
+}
+
+/// Issue 16's messages: NaN where a finite number is needed, absurd magnitudes, long
+/// numbers, case names that cannot name a file, schemes that cannot run a term.
+#[test]
+fn absurd_values_are_refused_with_the_key_and_the_range() {
+    let load = |case: &str, set: &[&str]| {
+        tanah::case::load(case, &set.iter().map(|s| s.to_string()).collect::<Vec<_>>()).unwrap_err().to_string()
+    };
+    let e = load("oscillating_plate", &["regions.0.velocity_profile.clamp_x=nan"]);
+    assert!(e.contains("regions[0].velocity_profile.clamp_x") && e.contains("finite"), "{e}");
+    for v in ["1e-300", "1e300"] {
+        let e = load("oscillating_plate", &[&format!("materials.plate.young_modulus={v}")]);
+        assert!(e.contains("materials.plate.young_modulus") && e.contains("[1, 1e13] Pa"), "{e}");
+        let e = load("oscillating_plate", &[&format!("materials.plate.density={v}")]);
+        assert!(e.contains("materials.plate.density") && e.contains("[0.1, 100000] kg/m³"), "{e}");
+        let e = load("dam_break", &[&format!("materials.water.sound_speed={v}")]);
+        assert!(e.contains("materials.water.sound_speed") && e.contains("[0.0001, 100000] m/s"), "{e}");
+        let e = load("column_collapse", &[&format!("materials.bars.young_modulus={v}")]);
+        assert!(e.contains("materials.bars.young_modulus") && e.contains("1e13"), "{e}");
+    }
+    // 300 digits in, a short number out
+    let long = format!("solver.dx=0.{}1", "0".repeat(298));
+    let e = load("dam_break", &[&long]);
+    assert!(e.contains("solver.dx") && e.contains("is 1e-299") && e.contains("[1e-6, 1000] m"), "{e}");
+    assert!(e.len() < 200, "{e}");
+    let e = err(&GOOD.replace("dx = 0.1", "dx = 1e300"), &[]);
+    assert!(e.contains("is 1e300;") && e.len() < 200, "{e}");
+}
+
+#[test]
+fn numbers_in_messages_are_compact() {
+    use tanah::case::load::num;
+    assert_eq!(num(1e-300), "1e-300");
+    assert_eq!(num(1e300), "1e300");
+    assert_eq!(num(0.1 + 0.2), "0.3");
+    assert_eq!(num(0.0213), "0.0213");
+    assert_eq!(num(-2.5e12), "-2.5e12");
+    assert_eq!(num(f64::NAN), "NaN");
+    // a build error quotes dx and lengths compactly too
+    let src = CaseSource { file: "b.toml".into(), text: GOOD.replace("dx = 0.1", "dx = 0.13") };
+    let Err(e) = build(&load_scene(&src, &[]).unwrap()) else { panic!("not a multiple of dx") };
+    assert!(e.contains("solver.dx = 0.13;") && e.contains("whole multiples"), "{e}");
+}
+
+#[test]
+fn a_case_name_must_make_a_file_name() {
+    let m = err(&GOOD.replace("name = \"box\"", &format!("name = \"{}\"", "a".repeat(300))), &[]);
+    assert!(m.contains("`name`") && m.contains("has 300 bytes") && m.contains("at most 100"), "{m}");
+    assert!(m.len() < 200, "the message does not repeat the name: {m}");
+    for bad in ["a b", "out/box", "box:1", ".box", "-box", ""] {
+        let m = err(&GOOD.replace("name = \"box\"", &format!("name = \"{bad}\"")), &[]);
+        assert!(m.contains("`name`") && m.contains(":2"), "{bad}: {m}");
+    }
+    for good in ["box", "Box_2.v-1", "tanah_longsor"] {
+        let src =
+            CaseSource { file: "ok.toml".into(), text: GOOD.replace("name = \"box\"", &format!("name = \"{good}\"")) };
+        load_scene(&src, &[]).unwrap_or_else(|e| panic!("{good}: {e}"));
+    }
+}
+
+#[test]
+fn density_diffusion_with_verlet_is_refused() {
+    let m = err(&GOOD.replace("dx = 0.1", "dx = 0.1\nscheme = \"verlet\"\ndensity_diffusion = 0.1"), &[]);
+    assert!(m.contains("solver.density_diffusion") && m.contains("solver.scheme = \"verlet\""), "{m}");
+    assert!(m.contains("leapfrog"), "{m}");
+    // the default scheme is Verlet
+    let m = err(GOOD, &["solver.density_diffusion=0.1"]);
+    assert!(m.contains("solver.density_diffusion") && m.contains("leapfrog"), "{m}");
+    let src = CaseSource { file: "ok.toml".into(), text: GOOD.into() };
+    load_scene(&src, &["solver.density_diffusion=0.1".into(), "solver.scheme=leapfrog".into()]).unwrap();
+    // the seepage cases run Verlet with density diffusion on the pore water (measured stable)
+    tanah::case::load("embankment_quick", &[]).unwrap();
+}
+
+#[test]
+fn a_total_lagrangian_body_one_particle_thick_is_refused_at_build() {
+    let thin = ["regions.0.shape.max=[0.2, 0.002]".to_string(), "walls.0.shape.max=[0.0, 0.002]".to_string()];
+    let scene = tanah::case::load("oscillating_plate", &thin).unwrap();
+    let Err(e) = build(&scene) else { panic!("a body one particle thick must be refused") };
+    assert!(e.contains("regions[0]") && e.contains("at least 2 particles thick") && e.contains("0.004 m"), "{e}");
+    // two particles thick builds
+    let two = ["regions.0.shape.max=[0.2, 0.004]".to_string(), "walls.0.shape.max=[0.0, 0.004]".to_string()];
+    build(&tanah::case::load("oscillating_plate", &two).unwrap()).unwrap();
+}
+
+/// A value given by `--set` has no line in the file: the message names the override, and the
+/// lines of the file's own keys stay those of the file.
+#[test]
+fn override_errors_name_the_override_not_a_file_line() {
+    let m = err(GOOD, &["solver.cfl=3"]);
+    assert!(m.starts_with("bad.toml: `solver.cfl`") && m.contains("(from --set solver.cfl)"), "{m}");
+    let m = err(GOOD, &["solver.colour=3"]);
+    assert!(m.starts_with("bad.toml: `solver.colour`") && m.contains("--set"), "{m}");
+    let m = err(GOOD, &["regions.0.velocity=[1.0]"]);
+    assert!(m.starts_with("bad.toml: `regions[0].velocity`") && m.contains("(from --set regions[0].velocity)"), "{m}");
+    // a table the override made up
+    let m = err(GOOD, &["materials.clay.cohesion=1.0"]);
+    assert!(m.starts_with("bad.toml: `materials.clay`") && m.contains("--set"), "{m}");
+    // keys added above a bad key of the file leave its line as written (line 12)
+    let m = err(&GOOD.replace("density = 1000.0", "density = -5.0"), &["solver.xsph=0.1", "solver.cfl=0.2"]);
+    assert!(m.starts_with("bad.toml:12: `materials.water.density`"), "{m}");
+    let m = err(&GOOD.replace("sound_speed = 20.0", "sound_speed = \"fast\""), &["solver.xsph=0.1"]);
+    assert!(m.starts_with("bad.toml:13: `materials.water.sound_speed`"), "{m}");
 }

@@ -229,8 +229,21 @@ fn what_cannot_run_is_refused_up_front() {
     // a step far below any useful one
     let m = err(&["run", "dam_break", "--set", "solver.dt=1e-300", "--out", out]);
     assert!(m.contains("solver.dt") && m.contains("steps"), "{m}");
-    let m = err(&["run", "cohesive_block", "--set", "materials.clay.young_modulus=1e300", "--out", out]);
+    // the stiffest and lightest solid the loader allows (E = 1e13 Pa, 0.1 kg/m³): c = 1e7 m/s
+    let m = err(&[
+        "run",
+        "cohesive_block",
+        "--set",
+        "materials.clay.young_modulus=1e13",
+        "--set",
+        "materials.clay.density=0.1",
+        "--out",
+        out,
+    ]);
     assert!(m.contains("stability limit") && m.contains("1e9"), "{m}");
+    // beyond the allowed magnitudes: refused by the loader, naming the key and the range
+    let m = err(&["run", "cohesive_block", "--set", "materials.clay.young_modulus=1e300", "--out", out]);
+    assert!(m.contains("materials.clay.young_modulus") && m.contains("[1, 1e13] Pa"), "{m}");
     // a case file that is a device
     #[cfg(unix)]
     {

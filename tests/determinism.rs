@@ -33,7 +33,8 @@ use tanah::solver::Vector;
 
 #[test]
 fn dam_break_2d_is_bitwise_identical_on_1_and_2_threads() {
-    let set = ["solver.dx=0.04", "solver.density_diffusion=0.1", "solver.shepard_every=7"];
+    // density diffusion needs the leapfrog scheme (the loader refuses it with Verlet)
+    let set = ["solver.dx=0.04", "solver.scheme=leapfrog", "solver.density_diffusion=0.1", "solver.shepard_every=7"];
     let a = run("dam_break", &set, 120, 1);
     let b = run("dam_break", &set, 120, 2);
     assert_eq!(a.len(), b.len());

@@ -1,5 +1,6 @@
 //! Scene → Simulation: particle lattices for the regions and walls, models, settings.
 
+use super::load::num;
 use super::scene::{
     Contact, DampingEntry, Formulation, Lattice, MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, Scene, Shape,
     VelocityProfile, inside_polygon,
@@ -291,10 +292,12 @@ pub fn check_spacing(scene: &Scene) -> Result<(), String> {
             let n = (max[a] - min[a]) / dx;
             if (n - n.round()).abs() > 1e-6 * n.max(1.0) {
                 return Err(format!(
-                    "{path}: its length {} on axis {a} is {n:.3} spacings of solver.dx = {dx}; \
+                    "{path}: its length {} on axis {a} is {} spacings of solver.dx = {}; \
                      box lengths must be whole multiples of dx (e.g. dx = {})",
-                    max[a] - min[a],
-                    (max[a] - min[a]) / n.round().max(1.0)
+                    num(max[a] - min[a]),
+                    if n.abs() < 1e9 { format!("{n:.3}") } else { num(n) },
+                    num(dx),
+                    num((max[a] - min[a]) / n.round().max(1.0))
                 ));
             }
         }
@@ -310,7 +313,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         return Err(format!(
             "solver.dx = {}: about {:.3e} particles (about {:.1} GB), more than the {limit} allowed ({why}): \
              increase solver.dx, or set --max-particles",
-            scene.solver.dx,
+            num(scene.solver.dx),
             estimate,
             estimate * BYTES_PER_PARTICLE / 1e9
         ));
@@ -351,7 +354,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         let vel: V = vec_or_zero(&w.velocity);
         let pts = shape_points(dim, &w.shape, dx, layers);
         if pts.is_empty() {
-            return Err(format!("walls[{k}] holds no particles at dx = {dx}"));
+            return Err(format!("walls[{k}] holds no particles at dx = {}", num(dx)));
         }
         for p in pts {
             if taken.iter().any(|(s, l, _)| contains(dim, s, &p, dx, *l)) {
@@ -433,7 +436,8 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         }
         if particles.len() == before {
             return Err(format!(
-                "regions[{k}] holds no particles (inside walls or earlier regions, or smaller than dx = {dx})"
+                "regions[{k}] holds no particles (inside walls or earlier regions, or smaller than dx = {})",
+                num(dx)
             ));
         }
         taken.push((&r.shape, 0, occupant));
@@ -441,6 +445,8 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
             return Err(format!("more than {limit} particles ({why}): increase solver.dx"));
         }
     }
+
+    check_total_lagrangian_thickness(scene, &particles, &region_of, &materials, dx, kernel.support)?;
 
     // the loader allows a geostatic start only when every solid region is on one lattice
     let columns = match hex_anchor {
@@ -476,16 +482,22 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         hi[a] = scene.domain.max.as_ref().map_or(mx + 0.5 * ext, |m| m[a]);
         if mn < lo[a] || mx >= hi[a] {
             return Err(format!(
-                "domain: the regions reach [{mn}, {mx}] on axis {a}, outside domain.min/max [{}, {}]",
-                lo[a], hi[a]
+                "domain: the regions reach [{}, {}] on axis {a}, outside domain.min/max [{}, {}]",
+                num(mn),
+                num(mx),
+                num(lo[a]),
+                num(hi[a])
             ));
         }
         let (wmn, wmx) = bbox(false, a);
         if periodic[a] {
             if wmn < lo[a] || wmx >= hi[a] {
                 return Err(format!(
-                    "domain: walls reach [{wmn}, {wmx}] on the periodic axis {a}, outside its period [{}, {}]",
-                    lo[a], hi[a]
+                    "domain: walls reach [{}, {}] on the periodic axis {a}, outside its period [{}, {}]",
+                    num(wmn),
+                    num(wmx),
+                    num(lo[a]),
+                    num(hi[a])
                 ));
             }
             grid_lo[a] = lo[a];
@@ -529,6 +541,62 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     })
 }
 
+/// A total-Lagrangian body fits its gradients over the neighbours of the start, so every
+/// particle needs neighbours of its body across each axis: the body must be at least two
+/// particles thick everywhere (one row has no gradient across it, and its density is not finite
+/// at the first step).
+fn check_total_lagrangian_thickness<V: Vector>(
+    scene: &Scene,
+    p: &Particles<V>,
+    region_of: &[Option<usize>],
+    materials: &[Material],
+    dx: f64,
+    support: f64,
+) -> Result<(), String> {
+    let dim = V::DIM;
+    let tl = |i: usize| {
+        p.kind[i] == Kind::Solid && materials[p.group[i] as usize].solid().is_some_and(|s| s.total_lagrangian)
+    };
+    let cell =
+        |x: &V| -> [i64; 3] { std::array::from_fn(|a| if a < dim { (x.get(a) / support).floor() as i64 } else { 0 }) };
+    let mut cells: std::collections::HashMap<[i64; 3], Vec<usize>> = std::collections::HashMap::new();
+    for i in (0..p.len()).filter(|&i| tl(i)) {
+        cells.entry(cell(&p.pos[i])).or_default().push(i);
+    }
+    for i in (0..p.len()).filter(|&i| tl(i)) {
+        let c = cell(&p.pos[i]);
+        let mut across = [false; 3];
+        for off in 0..3i64.pow(dim as u32) {
+            let mut key = c;
+            for (a, k) in key.iter_mut().enumerate().take(dim) {
+                *k += off / 3i64.pow(a as u32) % 3 - 1;
+            }
+            for &j in cells.get(&key).into_iter().flatten() {
+                let d = p.pos[j] - p.pos[i];
+                if j == i || region_of[j] != region_of[i] || d.length() >= support {
+                    continue;
+                }
+                for (a, hit) in across.iter_mut().enumerate().take(dim) {
+                    *hit |= d.get(a).abs() > 0.5 * dx;
+                }
+            }
+        }
+        if let Some(a) = (0..dim).find(|&a| !across[a]) {
+            let k = region_of[i].unwrap_or(0);
+            let at: Vec<String> = (0..dim).map(|b| num(p.pos[i].get(b))).collect();
+            return Err(format!(
+                "regions[{k}]: a total-Lagrangian body (materials.{}) must be at least 2 particles thick along \
+                 every axis (2 dx = {} m): its gradients are fitted over the start's neighbours; the particle at \
+                 ({}) has no neighbour of the body across axis {a}",
+                scene.regions[k].material,
+                num(2.0 * dx),
+                at.join(", ")
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// What fills a shape, for the region-overlap rule.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Occupant {
@@ -559,15 +627,16 @@ fn plate_particles<V: Vector>(
     let thickness = max[dim - 1] - min[dim - 1];
     if thickness < kernel.support - 1e-9 * dx {
         return Err(format!(
-            "plate.shape: the plate is {thickness} m thick; it must be at least the kernel support {:.4} m \
+            "plate.shape: the plate is {} m thick; it must be at least the kernel support {} m \
              (so the soil below does not see through it)",
-            kernel.support
+            num(thickness),
+            num(kernel.support)
         ));
     }
     let width: f64 = (0..dim - 1).map(|a| max[a] - min[a]).product();
     let pts = shape_points(dim, &spec.shape, dx, 0);
     if pts.is_empty() {
-        return Err(format!("plate.shape holds no particles at dx = {dx}"));
+        return Err(format!("plate.shape holds no particles at dx = {}", num(dx)));
     }
     let volume = dx.powi(dim as i32);
     for p in pts {

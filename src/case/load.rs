@@ -7,6 +7,7 @@ use super::scene::{
     Formulation, Lattice, MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, RegionSpec, Scene, Shape,
     VelocityProfile,
 };
+use crate::solver::integrate::Scheme;
 use crate::solver::seepage::SeepageLaw;
 use std::fmt;
 use std::path::Path;
@@ -114,11 +115,30 @@ pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseE
         apply_override(&mut doc, o).map_err(|m| err(o.split('=').next().unwrap_or(""), None, m))?;
     }
     let before = doc.to_string();
-    resolve_presets(&mut doc).map_err(|(path, message)| err(&path, line_of_path(&before, &path), message))?;
+    // A key that a `--set` gave has no line in the file: the message names the override
+    // instead (a line of the file there would be an unrelated one).
+    let set_keys: Vec<String> = overrides.iter().map(|o| override_path(o)).collect();
+    let locate = |path: &str, line: Option<usize>, message: String| -> CaseError {
+        let (found, file_line) = line_of_path(&src.text, path);
+        let from_set = set_keys.iter().find(|k| {
+            let under = |a: &str, b: &str| a == b || a.starts_with(&format!("{b}.")) || a.starts_with(&format!("{b}["));
+            !k.is_empty() && (under(path, k) || (!found && under(k, path)))
+        });
+        match from_set {
+            Some(k) => err(path, None, format!("{message} (from --set {k})")),
+            None => err(path, line.or(file_line), message),
+        }
+    };
+    resolve_presets(&mut doc).map_err(|(path, message)| locate(&path, None, message))?;
     let text = doc.to_string();
-    // Lines in messages are those of the case as written, without the lines of preset values.
-    let lines = line_map(&before, &text);
-    let original = |l: usize| lines.get(l - 1).copied().unwrap_or(l);
+    // Lines in messages are those of the case as written: without the lines of preset values
+    // (`before` → `text`) and of keys added by `--set` (the file → `before`).
+    let preset_lines = line_map(&before, &text);
+    let set_lines = line_map(&src.text, &before);
+    let original = |l: usize| {
+        let l = preset_lines.get(l - 1).copied().unwrap_or(l);
+        set_lines.get(l - 1).copied().unwrap_or(l)
+    };
     let de = toml::Deserializer::new(&text);
     let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
@@ -131,13 +151,28 @@ pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseE
         {
             message = format!("wanted a string: one of {allowed}");
         }
-        err(&path, line, message)
+        if path.is_empty() { err(&path, line, message) } else { locate(&path, line, message) }
     })?;
-    check(&scene).map_err(|(path, message)| {
-        let line = line_of_path(&before, &path);
-        err(&path, line, message)
-    })?;
+    check(&scene).map_err(|(path, message)| locate(&path, None, message))?;
     Ok(scene)
+}
+
+/// The key path of a `--set KEY=VALUE` as the messages spell it: `regions.0.velocity` is
+/// `regions[0].velocity`.
+fn override_path(spec: &str) -> String {
+    let key = spec.split_once('=').map_or(spec, |(k, _)| k).trim();
+    let mut out = String::new();
+    for part in key.split('.') {
+        if !out.is_empty() && part.parse::<usize>().is_ok() {
+            out.push_str(&format!("[{part}]"));
+        } else {
+            if !out.is_empty() {
+                out.push('.');
+            }
+            out.push_str(part);
+        }
+    }
+    out
 }
 
 /// The variants of the enum at `path` (serde's "wanted string or table" names none): the
@@ -258,15 +293,18 @@ fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
 }
 
-/// Line of the key at a path like `regions[1].shape.min` (the deepest part found).
-fn line_of_path(text: &str, path: &str) -> Option<usize> {
-    let doc: toml_edit::ImDocument<&str> = toml_edit::ImDocument::parse(text).ok()?;
+/// Line of the key at a path like `regions[1].shape.min` (the deepest part found), and
+/// whether the whole path is in the text.
+fn line_of_path(text: &str, path: &str) -> (bool, Option<usize>) {
+    let Ok(doc) = toml_edit::ImDocument::parse(text) else { return (false, None) };
     let mut table: &dyn TableLike = doc.as_table();
     let mut span = None;
-    for seg in path.split('.') {
+    let segments: Vec<&str> = path.split('.').collect();
+    let mut found = 0;
+    for (k, seg) in segments.iter().enumerate() {
         let (name, index) = match seg.split_once('[') {
             Some((n, rest)) => (n, rest.trim_end_matches(']').parse::<usize>().ok()),
-            None => (seg, None),
+            None => (*seg, None),
         };
         let Some((key, item)) = table.get_key_value(name) else {
             break;
@@ -275,6 +313,8 @@ fn line_of_path(text: &str, path: &str) -> Option<usize> {
         match index {
             Some(i) => {
                 let Some(t) = item.as_array_of_tables().and_then(|a| a.get(i)) else {
+                    // an element of a plain array: the key's line
+                    found = k + usize::from(item.as_array().is_some_and(|a| i < a.len()));
                     break;
                 };
                 span = t.span().or(span);
@@ -282,21 +322,93 @@ fn line_of_path(text: &str, path: &str) -> Option<usize> {
             }
             None => match item.as_table_like() {
                 Some(t) => table = t,
-                None => break,
+                None => {
+                    found = k + 1;
+                    break;
+                }
             },
         }
+        found = k + 1;
     }
-    span.map(|s| line_of(text, s.start))
+    (found == segments.len(), span.map(|s| line_of(text, s.start)))
 }
 
 type Check = Result<(), (String, String)>;
 
+/// A number for a message, to 9 significant digits (0.052, not 0.052000000000000005): plain
+/// for ordinary magnitudes, in exponent form (`1e-300`, `2.5e12`) for very small or large
+/// ones, which would otherwise print hundreds of digits.
+pub fn num(v: f64) -> String {
+    if !v.is_finite() || v == 0.0 {
+        return format!("{v}");
+    }
+    let r: f64 = format!("{v:.8e}").parse().unwrap_or(v);
+    if (1e-4..1e9).contains(&r.abs()) { format!("{r}") } else { format!("{r:e}") }
+}
+
+/// A list of numbers for a message, each as [`num`] writes it.
+pub fn nums(v: &[f64]) -> String {
+    format!("[{}]", v.iter().map(|&x| num(x)).collect::<Vec<_>>().join(", "))
+}
+
+/// Allowed magnitudes of the material keys, `(low, high)` inclusive: far beyond any soil,
+/// water or solid, but narrow enough that the time step and the pressures stay representable
+/// (1e-300 or 1e300 diverged at the first step).
+pub const DENSITY_RANGE: (f64, f64) = (0.1, 1e5);
+/// c0 of a fluid (m/s); the micro-channel cases use 0.01.
+pub const SOUND_SPEED_RANGE: (f64, f64) = (1e-4, 1e5);
+/// E, K and G of a solid (Pa).
+pub const MODULUS_RANGE: (f64, f64) = (1.0, 1e13);
+/// The particle spacing (m); the micro-channel cases use 2.5e-5.
+pub const DX_RANGE: (f64, f64) = (1e-6, 1e3);
+/// The longest case name (bytes): output files are `NAME_NNNN.vtu` and their temporaries.
+pub const MAX_NAME_LEN: usize = 100;
+
 fn positive(path: &str, v: f64) -> Check {
-    if v.is_finite() && v > 0.0 { Ok(()) } else { Err((path.into(), format!("is {v}; must be a finite number > 0"))) }
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {}; must be a finite number > 0", num(v))))
+    }
 }
 
 fn non_negative(path: &str, v: f64) -> Check {
-    if v.is_finite() && v >= 0.0 { Ok(()) } else { Err((path.into(), format!("is {v}; must be a finite number >= 0"))) }
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {}; must be a finite number >= 0", num(v))))
+    }
+}
+
+fn finite(path: &str, v: f64, unit: &str) -> Check {
+    if v.is_finite() { Ok(()) } else { Err((path.into(), format!("is {}; must be a finite number ({unit})", num(v)))) }
+}
+
+/// A positive value within `range` (inclusive), `unit` for the message.
+fn magnitude(path: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Check {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {}; must be in [{}, {}] {unit}", num(v), num(lo), num(hi))))
+    }
+}
+
+/// A case name makes the output files' names: a short name of letters, digits, `_`, `-` and
+/// `.`, not starting with `.` or `-`.
+fn check_name(name: &str) -> Check {
+    let bad = name.chars().find(|c| !(c.is_alphanumeric() || matches!(c, '_' | '-' | '.')));
+    let message = if name.trim().is_empty() {
+        "is empty; must be a name (letters, digits, `_`, `-`, `.`)".to_string()
+    } else if name.len() > MAX_NAME_LEN {
+        format!("has {} bytes; must have at most {MAX_NAME_LEN} (it names the output files)", name.len())
+    } else if let Some(c) = bad {
+        format!("contains {c:?}; must have only letters, digits, `_`, `-` and `.` (it names the output files)")
+    } else if name.starts_with(['.', '-']) {
+        "must not start with `.` or `-` (it names the output files)".to_string()
+    } else {
+        return Ok(());
+    };
+    Err(("name".into(), message))
 }
 
 fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
@@ -305,7 +417,7 @@ fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
     } else {
         Err((
             path.into(),
-            format!("has {} components {v:?}; must be {dim} finite numbers (dimension = {dim})", v.len()),
+            format!("has {} components {}; must be {dim} finite numbers (dimension = {dim})", v.len(), nums(v)),
         ))
     }
 }
@@ -337,7 +449,7 @@ fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
         if max[a] <= min[a] {
             return Err((
                 format!("{path}.max"),
-                format!("must be greater than min on every axis (axis {a}: {} <= {})", max[a], min[a]),
+                format!("must be greater than min on every axis (axis {a}: {} <= {})", num(max[a]), num(min[a])),
             ));
         }
     }
@@ -345,7 +457,11 @@ fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
 }
 
 fn in_range(path: &str, v: f64, lo: f64, hi: f64, what: &str) -> Check {
-    if v.is_finite() && v >= lo && v <= hi { Ok(()) } else { Err((path.into(), format!("is {v}; must be {what}"))) }
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {}; must be {what}", num(v))))
+    }
 }
 
 /// Checks one material spec, e.g. one edited in the app: `Err("PATH.key: message")`.
@@ -398,7 +514,7 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
     if let Some(name) = &m.preset {
         presets::find(name).map_err(|e| (format!("{p}.preset"), e.to_string()))?;
     }
-    positive(&format!("{p}.density"), m.density)?;
+    magnitude(&format!("{p}.density"), m.density, DENSITY_RANGE, "kg/m³")?;
     non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
     check_porous(p, m)?;
     non_negative(&format!("{p}.beta"), m.beta.unwrap_or(0.0))?;
@@ -407,18 +523,18 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
             let c = m.sound_speed.ok_or_else(|| {
                 (format!("{p}.sound_speed"), "is required for type = \"fluid\" (m/s, > 0)".to_string())
             })?;
-            positive(&format!("{p}.sound_speed"), c)?;
+            magnitude(&format!("{p}.sound_speed"), c, SOUND_SPEED_RANGE, "m/s")?;
             non_negative(&format!("{p}.viscosity"), m.viscosity.unwrap_or(0.0))?;
         }
         MaterialType::Soil | MaterialType::Elastic => {
             match (m.young_modulus, m.poisson_ratio, m.bulk_modulus, m.shear_modulus) {
                 (Some(e), Some(nu), None, None) => {
-                    positive(&format!("{p}.young_modulus"), e)?;
+                    magnitude(&format!("{p}.young_modulus"), e, MODULUS_RANGE, "Pa")?;
                     in_range(&format!("{p}.poisson_ratio"), nu, 0.0, 0.499, "in [0, 0.499]")?;
                 }
                 (None, None, Some(k), Some(g)) => {
-                    positive(&format!("{p}.bulk_modulus"), k)?;
-                    positive(&format!("{p}.shear_modulus"), g)?;
+                    magnitude(&format!("{p}.bulk_modulus"), k, MODULUS_RANGE, "Pa")?;
+                    magnitude(&format!("{p}.shear_modulus"), g, MODULUS_RANGE, "Pa")?;
                 }
                 _ => {
                     return Err((
@@ -474,7 +590,7 @@ fn check_porous(p: &str, m: &MaterialSpec) -> Check {
         return Ok(());
     };
     if !(n.is_finite() && n > 0.0 && n < 1.0) {
-        return Err((format!("{p}.porosity"), format!("is {n}; must be in (0, 1), exclusive")));
+        return Err((format!("{p}.porosity"), format!("is {}; must be in (0, 1), exclusive", num(n))));
     }
     if m.formulation == Some(Formulation::TotalLagrangian) {
         return Err((
@@ -515,6 +631,27 @@ fn law_name(l: SeepageLaw) -> &'static str {
         SeepageLaw::Ergun => "ergun",
         SeepageLaw::DenAdel => "den_adel",
     }
+}
+
+/// Density diffusion needs a scheme that is stable for diffusion: the modified Verlet
+/// scheme's central time difference amplifies it (a water column at rest, hydrostatic with
+/// δ = 0.1, diverged after 2.3 s). Scenes with porous soil keep it (the seepage cases run
+/// Verlet with δ = 0.1 on the pore water's intrinsic density, which the drag holds to the
+/// soil, and stay stable).
+fn check_diffusion_scheme(s: &Scene) -> Check {
+    let sv = &s.solver;
+    let porous = s.materials.values().any(|m| m.porosity.is_some());
+    if sv.density_diffusion > 0.0 && sv.scheme == Scheme::Verlet && !porous {
+        return Err((
+            "solver.density_diffusion".into(),
+            format!(
+                "is {} with solver.scheme = \"verlet\", whose central time difference amplifies the \
+                 diffusion term instead of damping it (the run diverges); set solver.scheme = \"leapfrog\", or density_diffusion = 0",
+                num(sv.density_diffusion)
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A scene with porous soil: water to fill its pores (one fluid, viscous), no density
@@ -566,16 +703,14 @@ fn check(s: &Scene) -> Check {
     if dim != 2 && dim != 3 {
         return Err(("dimension".into(), format!("is {dim}; must be 2 or 3")));
     }
-    if s.name.trim().is_empty() || s.name.contains(['/', '\\']) {
-        return Err(("name".into(), "must be a non-empty name without path separators".into()));
-    }
+    check_name(&s.name)?;
     let sv = &s.solver;
-    positive("solver.dx", sv.dx)?;
+    magnitude("solver.dx", sv.dx, DX_RANGE, "m")?;
     if !(sv.h_factor >= 0.5 && sv.h_factor <= 3.0) {
-        return Err(("solver.h_factor".into(), format!("is {}; must be in [0.5, 3]", sv.h_factor)));
+        return Err(("solver.h_factor".into(), format!("is {}; must be in [0.5, 3]", num(sv.h_factor))));
     }
     if !(sv.cfl > 0.0 && sv.cfl <= 1.0) {
-        return Err(("solver.cfl".into(), format!("is {}; must be in (0, 1]", sv.cfl)));
+        return Err(("solver.cfl".into(), format!("is {}; must be in (0, 1]", num(sv.cfl))));
     }
     if let Some(dt) = sv.dt {
         positive("solver.dt", dt)?;
@@ -584,11 +719,15 @@ fn check(s: &Scene) -> Check {
     vector("solver.gravity", &sv.gravity, dim, true)?;
     non_negative("solver.gravity_ramp", sv.gravity_ramp)?;
     if !(sv.xsph >= 0.0 && sv.xsph <= 1.0) {
-        return Err(("solver.xsph".into(), format!("is {}; must be in [0, 1]", sv.xsph)));
+        return Err(("solver.xsph".into(), format!("is {}; must be in [0, 1]", num(sv.xsph))));
     }
     if !(sv.density_diffusion >= 0.0 && sv.density_diffusion <= 1.0) {
-        return Err(("solver.density_diffusion".into(), format!("is {}; must be in [0, 1]", sv.density_diffusion)));
+        return Err((
+            "solver.density_diffusion".into(),
+            format!("is {}; must be in [0, 1]", num(sv.density_diffusion)),
+        ));
     }
+    check_diffusion_scheme(s)?;
     non_negative("output.interval", s.output.interval)?;
     if !s.domain.periodic.is_empty() && s.domain.periodic.len() != dim {
         return Err(("domain.periodic".into(), format!("has {} entries; must have {dim}", s.domain.periodic.len())));
@@ -617,8 +756,8 @@ fn check(s: &Scene) -> Check {
                     "domain.max".into(),
                     format!(
                         "the periodic length on axis {a} is {}; must be at least three kernel supports ({})",
-                        hi[a] - lo[a],
-                        3.0 * support
+                        num(hi[a] - lo[a]),
+                        num(3.0 * support)
                     ),
                 ));
             }
@@ -669,7 +808,7 @@ fn check(s: &Scene) -> Check {
         }
         if (r.geostatic || r.k0.is_some()) && mk == MaterialType::Fluid {
             return Err((
-                format!("{p}.geostatic"),
+                format!("{p}.{}", if r.geostatic { "geostatic" } else { "k0" }),
                 "applies to soil and elastic regions only (use hydrostatic for fluids)".into(),
             ));
         }
@@ -692,9 +831,10 @@ fn check(s: &Scene) -> Check {
                 ));
             }
         }
-        if let Some(VelocityProfile::CantileverMode { amplitude, length, .. }) = &r.velocity_profile {
+        if let Some(VelocityProfile::CantileverMode { amplitude, length, clamp_x }) = &r.velocity_profile {
             non_negative(&format!("{p}.velocity_profile.amplitude"), *amplitude)?;
             positive(&format!("{p}.velocity_profile.length"), *length)?;
+            finite(&format!("{p}.velocity_profile.clamp_x"), *clamp_x, "m, the x of the clamp")?;
             if mk == MaterialType::Fluid {
                 return Err((format!("{p}.velocity_profile"), "cantilever_mode applies to solid regions".into()));
             }
@@ -843,7 +983,7 @@ fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
             positive("plate.mass", m)?;
             let v = pl.initial_speed.unwrap_or(0.0);
             if !v.is_finite() {
-                return Err(("plate.initial_speed".into(), format!("is {v}; must be a finite speed in m/s")));
+                return Err(("plate.initial_speed".into(), format!("is {}; must be a finite speed in m/s", num(v))));
             }
             if let Some(q) = pl.load {
                 non_negative("plate.load", q)?;
