@@ -22,10 +22,10 @@ fn kinds(s: &Simulation<DVec2>) -> Vec<WarningKind> {
 #[test]
 fn stiff_soil_with_artificial_stress_warns_of_energy_from_nowhere() {
     let mut s = sim2("cohesive_block", &["materials.clay.young_modulus=1e9"]);
-    s.run_until(0.045).unwrap();
+    s.run_until(0.08).unwrap();
     assert!(kinds(&s).contains(&WarningKind::EnergyGrowth), "{:?}", s.warnings());
     let w = &s.warnings()[0];
-    assert!(w.message.contains("energy grew") && w.time > 0.0 && w.time <= 0.045, "{w}");
+    assert!(w.message.contains("energy grew") && w.time > 0.0 && w.time <= 0.08, "{w}");
 }
 
 /// solver.cfl = 0.5 is inside the allowed range but past this block's edge when the hourglass

@@ -12,7 +12,8 @@ use super::pipeline::{Features, Pass, Pipeline};
 use super::plate::{Plate, PlateState};
 use super::seepage::Seepage;
 use super::soil::{
-    SolidInputs, SolidModel, SolidPass, Sym3, artificial_stress, gradient_correction, solid_rates, trace,
+    SolidInputs, SolidModel, SolidPass, Sym3, artificial_stress, gradient_correction, solid_rates,
+    stress_for_artificial_stress, trace,
 };
 use super::total_lagrangian::TotalLagrangian;
 
@@ -234,6 +235,8 @@ pub struct Simulation<V: Vector> {
     pass_seconds: Vec<f64>,
     /// The unphysical-state monitor and its warnings.
     monitor: Monitor,
+    /// Per step: the smoothed stress the artificial stress is taken from.
+    art_stress: Vec<Sym3>,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -289,6 +292,7 @@ impl<V: Vector> Simulation<V> {
             permeable_wall: None,
             pass_seconds: Vec::new(),
             monitor: Monitor::default(),
+            art_stress: Vec::new(),
         };
         if sim.pipeline.has(Pass::Porosity)
             && let Some(water) = sim.wall_fluid.clone()
@@ -582,9 +586,20 @@ impl<V: Vector> Simulation<V> {
                 &mut self.solid_inputs.correction,
             );
         }
+        let art_on = self.solid_models.iter().any(|m| m.art_eps > 0.0);
+        if art_on {
+            stress_for_artificial_stress(
+                &self.particles,
+                &self.grid,
+                &self.kernel,
+                &self.solid_models,
+                &mut self.art_stress,
+            );
+        }
         let p = &mut self.particles;
         let models = &self.solid_models;
         let (kind, group, rho, stress) = (&p.kind, &p.group, &p.rho, &p.stress);
+        let smooth = &self.art_stress;
         let dim = V::DIM;
         p.pressure
             .par_iter_mut()
@@ -599,7 +614,8 @@ impl<V: Vector> Simulation<V> {
                     *sr = s.map(|c| c / r2);
                     *pr = -trace(s) / 3.0;
                     let m = &models[group[i] as usize];
-                    *art = if m.art_eps > 0.0 { artificial_stress(s, rho[i], m.art_eps, dim) } else { [0.0; 6] };
+                    *art =
+                        if m.art_eps > 0.0 { artificial_stress(&smooth[i], rho[i], m.art_eps, dim) } else { [0.0; 6] };
                 }
             });
     }

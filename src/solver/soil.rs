@@ -323,6 +323,46 @@ pub fn artificial_stress(s: &Sym3, rho: f64, eps: f64, dim: usize) -> Sym3 {
     }
 }
 
+/// The stress the artificial stress is computed from: the Shepard average over the
+/// particle's neighbours of its own material, σ̄_i = Σ_j V_j σ_j W_ij / Σ_j V_j W_ij (self
+/// included). Gray et al. (2001) meant R for the tensile stress of the continuum; taken from
+/// each particle's own stress, it also acts on the odd-even (checkerboard) part of a stiff
+/// body's stress noise, and because R only acts in tension it rectifies that noise into a
+/// growing mode (a block at 0.3 of its critical height yielded inside; the monitor saw the
+/// energy grow). The average of an alternating field is near zero, that of a smooth one
+/// itself. Particles of materials without artificial stress keep their own stress.
+pub fn stress_for_artificial_stress<V: Vector>(
+    p: &Particles<V>,
+    grid: &Grid,
+    kernel: &Kernel,
+    models: &[SolidModel],
+    out: &mut Vec<Sym3>,
+) {
+    let (kind, group, pos, mass, rho, stress) = (&p.kind, &p.group, &p.pos, &p.mass, &p.rho, &p.stress);
+    let w0 = kernel.w(0.0);
+    out.resize(p.len(), [0.0; 6]);
+    out.par_iter_mut().enumerate().with_min_len(1024).for_each(|(i, s)| {
+        *s = stress[i];
+        if kind[i] != Kind::Solid || models[group[i] as usize].art_eps <= 0.0 {
+            return;
+        }
+        let vi = mass[i] / rho[i] * w0;
+        let mut sum = stress[i].map(|c| c * vi);
+        let mut weight = vi;
+        grid.for_each_neighbour(pos, i, |j, _, r2| {
+            if j == i || kind[j] != Kind::Solid || group[j] != group[i] {
+                return;
+            }
+            let vw = mass[j] / rho[j] * kernel.w(r2.sqrt());
+            for k in 0..6 {
+                sum[k] += vw * stress[j][k];
+            }
+            weight += vw;
+        });
+        *s = sum.map(|c| c / weight);
+    });
+}
+
 /// Per-particle quantities of the solid pass, computed once per step.
 #[derive(Clone, Debug)]
 pub struct SolidInputs<V: Vector> {
