@@ -14,4 +14,5 @@ pub mod kerr;
 pub mod output;
 pub mod runner;
 pub mod solver;
+pub mod stability;
 pub mod validate;

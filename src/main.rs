@@ -79,6 +79,26 @@ enum Command {
     /// soil. The preset's table row is read as c = k1, k = k2 (kN/m3, x 1e3 -> N/m3) and
     /// G (kN/m, x 1e3 -> N/m).
     Kerr(KerrArgs),
+    /// A case's stability map: the largest stable time-step factor per scheme and kernel
+    /// (bisection), and the artificial viscosity, artificial stress and stiffness swept; each
+    /// run stable, unphysical (the monitor warned), diverged or refused. Writes
+    /// stability.json and stability.md.
+    Stability {
+        /// A case file, or the name of a built-in case.
+        case: String,
+        /// Output folder [default: out/stability/NAME].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Simulated time of each run in seconds [default: a fifth of the case's end time].
+        #[arg(long, allow_negative_numbers = true)]
+        until: Option<f64>,
+        /// Number of threads [default: all cores].
+        #[arg(long, allow_negative_numbers = true)]
+        threads: Option<usize>,
+        /// Override a case value in every run, e.g. --set solver.dx=0.04 (repeatable).
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Measure throughput in particle-steps per second.
     Bench {
         /// Output folder.
@@ -469,6 +489,14 @@ fn main() -> ExitCode {
             None => run(&case, out, until, threads, &set, checkpoint_every),
         },
         Command::Resume { dir, until, threads } => resume(&dir, until, threads),
+        Command::Stability { case, out, until, threads, set } => {
+            check_number("--until", until, 0.0, true, "a time in seconds").and_then(|_| {
+                let name = std::path::Path::new(&case).file_stem().map_or(case.clone(), |s| s.to_string_lossy().into());
+                let out = out.unwrap_or_else(|| PathBuf::from("out/stability").join(name));
+                with_threads(threads, || tanah::stability::run_stability(&case, &set, until, &out))
+                    .and_then(|r| r.map(|_| true))
+            })
+        }
         Command::Cases => {
             for b in builtin::all() {
                 println!("{:<20} {}", b.name, builtin::description(b));
