@@ -268,7 +268,8 @@ fn run_dim<V: Vector>(
         }
         _ => None,
     };
-    let (mut peak_pressure, mut peak_force) = resume.as_ref().map_or((f64::MIN, f64::MIN), |r| (r.peak_pressure, r.peak_force));
+    let (mut peak_pressure, mut peak_force) =
+        resume.as_ref().map_or((f64::MIN, f64::MIN), |r| (r.peak_pressure, r.peak_force));
     let mut next_checkpoint = match (&resume, &opts.checkpoint) {
         (Some(r), _) => r.next_checkpoint,
         (None, Some(c)) => c.every,

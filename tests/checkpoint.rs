@@ -25,7 +25,9 @@ fn same_outputs(a: &Path, b: &Path) -> usize {
             n += 1;
         }
     }
-    let count = |d: &Path| std::fs::read_dir(d).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().ends_with(".vtu")).count();
+    let count = |d: &Path| {
+        std::fs::read_dir(d).unwrap().flatten().filter(|e| e.file_name().to_string_lossy().ends_with(".vtu")).count()
+    };
     assert_eq!(count(a), count(b), "the same number of snapshots");
     n
 }
@@ -102,7 +104,18 @@ fn a_missing_damaged_or_foreign_checkpoint_is_refused_by_name() {
     assert!(m.contains("not a tanah checkpoint"), "{m}");
     // a real checkpoint cut short
     let run = d.join("run");
-    ok(&["run", "dam_break", "--set", "solver.dx=0.1", "--until", "0.02", "--checkpoint-every", "0.01", "--out", run.to_str().unwrap()]);
+    ok(&[
+        "run",
+        "dam_break",
+        "--set",
+        "solver.dx=0.1",
+        "--until",
+        "0.02",
+        "--checkpoint-every",
+        "0.01",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
     let bytes = std::fs::read(run.join("checkpoint.bin")).unwrap();
     std::fs::write(run.join("checkpoint.bin"), &bytes[..bytes.len() / 2]).unwrap();
     let o = tanah(&["resume", run.to_str().unwrap()]);
