@@ -12,6 +12,7 @@ pub mod bench;
 pub mod case;
 pub mod kerr;
 pub mod output;
+pub mod plot;
 pub mod runner;
 pub mod solver;
 pub mod stability;

@@ -10,8 +10,9 @@
 //! - `refused`: the loader or the builder refused the combination (e.g. density diffusion
 //!   with the Verlet scheme).
 //!
-//! Writes DIR/stability.json and DIR/stability.md (the table); scripts/plot_stability.py
-//! draws the PNG map from the JSON.
+//! Writes DIR/stability.json, DIR/stability.md (the table) and DIR/stability.png (the map:
+//! a row per scheme and kernel, each tried cfl marked by its class); scripts/plot_stability.py
+//! draws several cases' maps in one figure from their JSON.
 
 use crate::case::{AnySimulation, CaseSource, build, load_scene};
 use crate::solver::{Simulation, Vector};
@@ -245,6 +246,8 @@ pub fn run_stability(case: &str, overrides: &[String], until: Option<f64>, out: 
     crate::output::write_atomic(&out.join("stability.json"), serde_json::to_string_pretty(&map)?.as_bytes())?;
     let table = table(&map);
     crate::output::write_atomic(&out.join("stability.md"), table.as_bytes())?;
+    draw_map(&map, &out.join("stability.png"))
+        .map_err(|e| anyhow::anyhow!("{}: {e}", out.join("stability.png").display()))?;
     print!("{table}");
     Ok(map)
 }
@@ -290,4 +293,84 @@ pub fn table(map: &Map) -> String {
         }
     }
     t
+}
+
+/// Colour and name of each class in the PNG map.
+const CLASSES: [(&str, (u8, u8, u8)); 4] = [
+    ("stable", (42, 157, 63)),
+    ("unphysical", (233, 162, 39)),
+    ("diverged", (192, 57, 43)),
+    ("refused", (119, 119, 119)),
+];
+
+/// The PNG map: a row per scheme and kernel, each tried cfl a dot coloured by its class, the
+/// stable range a line, the case's default cfl a black line.
+pub fn draw_map(map: &Map, path: &Path) -> Result<(), String> {
+    use plotters::prelude::*;
+    crate::plot::fonts()?;
+    let e = |e: &dyn std::fmt::Display| e.to_string();
+    let n = map.edges.len() as i32;
+    let root = BitMapBackend::new(path, (900, 120 + 48 * n as u32)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let font = crate::plot::FONT;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(format!("{}: stability of the time step ({} s per run)", map.case, map.until), (font, 22))
+        .margin(12)
+        .x_label_area_size(44)
+        .y_label_area_size(190)
+        .build_cartesian_2d(0.0f64..1.4, (0..(n - 1).max(0)).into_segmented())
+        .map_err(|x| e(&x))?;
+    let labels: Vec<String> = map.edges.iter().map(|x| format!("{} / {}", x.scheme, x.kernel)).collect();
+    chart
+        .configure_mesh()
+        .x_desc("solver.cfl")
+        .y_labels(n as usize)
+        .y_label_formatter(&|v| match v {
+            SegmentValue::CenterOf(i) => labels.get(*i as usize).cloned().unwrap_or_default(),
+            _ => String::new(),
+        })
+        .label_style((font, 15))
+        .axis_desc_style((font, 16))
+        .disable_y_mesh()
+        .light_line_style(WHITE)
+        .draw()
+        .map_err(|x| e(&x))?;
+    for (row, edge) in map.edges.iter().enumerate() {
+        let y = || SegmentValue::CenterOf(row as i32);
+        if let Some(l) = edge.largest_stable_cfl {
+            let green = RGBColor(42, 157, 63).mix(0.5);
+            chart.draw_series(LineSeries::new([(0.0, y()), (l, y())], green.stroke_width(2))).map_err(|x| e(&x))?;
+        }
+        let dots = map.runs.iter().filter(|r| r.key.is_none() && r.scheme == edge.scheme && r.kernel == edge.kernel);
+        chart
+            .draw_series(dots.map(|r| {
+                let (_, (cr, cg, cb)) = CLASSES.iter().find(|c| c.0 == r.class).copied().unwrap_or(CLASSES[3]);
+                Circle::new((r.cfl, y()), 7, RGBColor(cr, cg, cb).filled())
+            }))
+            .map_err(|x| e(&x))?;
+    }
+    if let Some(c0) = map.edges.first().map(|x| x.default_cfl) {
+        let line = PathElement::new([(c0, SegmentValue::Exact(0)), (c0, SegmentValue::Last)], BLACK.stroke_width(2));
+        chart
+            .draw_series(std::iter::once(line))
+            .map_err(|x| e(&x))?
+            .label(format!("default cfl {c0}"))
+            .legend(|(x, y)| PathElement::new([(x, y), (x + 16, y)], BLACK.stroke_width(2)));
+    }
+    for (name, (cr, cg, cb)) in CLASSES {
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, SegmentValue<i32>), i32>>())
+            .map_err(|x| e(&x))?
+            .label(name)
+            .legend(move |(x, y)| Circle::new((x + 8, y), 6, RGBColor(cr, cg, cb).filled()));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font((font, 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))
 }

@@ -310,6 +310,22 @@ fn a_diverging_run_stops_with_a_message_and_reset_recovers() {
     until(&mut h, "reset", |a| a.solver().status().state == RunState::Paused && a.solver().status().step == 0);
 }
 
+/// The unphysical-state monitor's warning reaches the status bar: water with a tenth of its
+/// sound speed (Mach and density warnings within the first 0.3 s).
+#[test]
+fn a_monitor_warning_shows_in_the_status_bar() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("dam_break", tmp.path(), &["solver.dx=0.05", "materials.water.sound_speed=4.5"]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    h.get_by_label("Run").click();
+    until(&mut h, "a warning", |a| !a.solver().status().warnings.is_empty());
+    h.run_steps(2);
+    let w = h.state().solver().status().warnings[0].clone();
+    assert!(w.contains("sound_speed") || w.contains("density"), "{w}");
+    assert!(h.query_by_label_contains("warning").is_some(), "the status bar counts the warnings");
+    assert!(h.query_all_by_label(&w).next().is_some(), "the status bar shows the warning");
+}
+
 const SEEPAGE_FIELDS: [Field; 3] = [Field::PorePressure, Field::SeepageSpeed, Field::Porosity];
 
 #[test]

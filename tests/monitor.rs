@@ -63,3 +63,15 @@ fn a_dam_break_and_a_standing_block_do_not_warn() {
     s.run_until(0.6).unwrap();
     assert!(s.warnings().is_empty(), "{:?}", s.warnings());
 }
+
+/// The reproducer `tanah run cohesive_block --until 0.5 --set solver.cfl=0.5` yielded
+/// 548 of 750 particles; with the case's hourglass control (whose own limit caps the step) it
+/// now stands: no warning, no yielding.
+#[test]
+fn the_cohesive_block_at_cfl_half_stands() {
+    let mut s = sim2("cohesive_block", &["solver.cfl=0.5"]);
+    s.run_until(0.5).unwrap();
+    assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+    let plastic = s.particles.plastic.iter().fold(0.0f64, |a, &b| a.max(b));
+    assert!(plastic < 1e-3, "plastic strain {plastic}");
+}

@@ -139,6 +139,8 @@ pub struct Status {
     pub recording: Option<PathBuf>,
     /// The scene has a plate.
     pub plate: bool,
+    /// The unphysical-state monitor's warnings of the running simulation, in order.
+    pub warnings: Vec<String>,
     /// Latest message for the user (saved files, refused changes, errors).
     pub message: Option<String>,
     /// Counts messages so the UI can tell a new one from an old one.
@@ -209,6 +211,7 @@ impl SolverHandle {
                 threads: 0,
                 recording: None,
                 plate: false,
+                warnings: Vec::new(),
                 message: None,
                 message_id: 0,
             }),
@@ -631,6 +634,10 @@ fn fill_status<V: Vector>(st: &mut Status, s: &Simulation<V>, full: bool) {
     st.time = s.time;
     st.step = s.step;
     st.dt = s.dt;
+    // a rebuilt simulation starts with none; a running one only ever adds to them
+    if s.warnings().len() != st.warnings.len() {
+        st.warnings = s.warnings().iter().map(|w| w.to_string()).collect();
+    }
     if full {
         st.particles = s.particles.len();
         st.free_particles = s.free_particles();

@@ -534,6 +534,14 @@ impl TanahApp {
                 ui.separator();
                 ui.label(RichText::new(format!("recording into {}", dir.display())).color(Color32::LIGHT_RED));
             }
+            if let Some(last) = s.warnings.last() {
+                ui.separator();
+                let n = s.warnings.len();
+                let text = if n == 1 { "1 warning".to_string() } else { format!("{n} warnings") };
+                ui.label(RichText::new(format!("⚠ {text}")).color(Color32::ORANGE).strong())
+                    .on_hover_text(s.warnings.join("\n"));
+                ui.label(RichText::new(last).color(Color32::ORANGE).small());
+            }
             ui.separator();
             let n = self.timing.ui.len().min(60);
             if n > 0 {
