@@ -396,7 +396,7 @@ fn run_dim<V: Vector>(
 /// Runs a scene headless, writing snapshots and `summary.json` into `opts.out`. A divergence
 /// is not an `Err`: the summary says `"diverged"` and carries the message.
 pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<Summary> {
-    let mut sim = build(scene).map_err(|e| anyhow::anyhow!("case `{}`: {e}", scene.name))?;
+    let mut sim = build(scene).map_err(|e| anyhow::anyhow!(scene.refusal(&e)))?;
     if let Some(c) = &opts.checkpoint
         && !(c.every.is_finite() && c.every > 0.0)
     {
@@ -429,7 +429,7 @@ pub fn resume_run(dir: &Path, until: Option<f64>, progress: bool) -> Result<Summ
         progress,
         checkpoint: Some(CheckpointSpec { every: header.every, source, overrides: header.overrides.clone() }),
     };
-    let mut sim = build(&scene).map_err(|e| anyhow::anyhow!("case `{}`: {e}", scene.name))?;
+    let mut sim = build(&scene).map_err(|e| anyhow::anyhow!(scene.refusal(&e)))?;
     let where_ = || format!("{}", dir.join(checkpoint::FILE).display());
     let summary = match &mut sim {
         AnySimulation::D2(s) => {

@@ -204,7 +204,7 @@ pub fn run_stability(case: &str, overrides: &[String], until: Option<f64>, out: 
     let until = until.unwrap_or(scene.solver.end_time / 5.0);
     anyhow::ensure!(until.is_finite() && until > 0.0, "--until {until}: must be a time in seconds > 0");
     // a base scene that does not build would refuse every run: say so once, up front
-    build(&scene).map_err(|e| anyhow::anyhow!("case `{}`: {e}", scene.name))?;
+    build(&scene).map_err(|e| anyhow::anyhow!(scene.refusal(&e)))?;
     let c0 = scene.solver.cfl;
     let scheme0 = serde_json::to_value(scene.solver.scheme)?.as_str().unwrap_or("leapfrog").to_string();
     let kernel0 = serde_json::to_value(scene.solver.kernel)?.as_str().unwrap_or("cubic_spline").to_string();

@@ -44,9 +44,8 @@ fn every_malformed_case_is_refused_with_its_key_named() {
         if err.contains("panicked") {
             wrong.push("panicked".to_string());
         }
-        // the loader names the file; the builder (src/runner.rs) names the case, whose name is
-        // the file's stem throughout the corpus
-        if !err.contains(&rel) && !err.contains(&format!("case `{stem}`")) {
+        // the loader and the builder (Scene::refusal) both name the file
+        if !err.contains(&rel) {
             wrong.push("the file is not named".to_string());
         }
         if !err.contains(want) {

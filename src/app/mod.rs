@@ -92,7 +92,7 @@ pub fn checked_scene(scene: &Scene) -> Result<Scene, String> {
 
 /// Steps the scene headless for `secs` seconds: steps per second.
 fn measure_headless(scene: &Scene, secs: f64, threads: Option<usize>) -> Result<(f64, usize)> {
-    let mut sim = build(scene).map_err(|e| anyhow::anyhow!("case `{}`: {e}", scene.name))?;
+    let mut sim = build(scene).map_err(|e| anyhow::anyhow!(scene.refusal(&e)))?;
     crate::runner::with_threads(threads, || {
         crate::with_sim!(&mut sim, s => {
             let start = Instant::now();

@@ -496,7 +496,7 @@ impl Worker {
             }
             Err(e) => {
                 self.sim = None;
-                lock(&self.shared.status).state = RunState::Failed(format!("case `{}`: {e}", scene.name));
+                lock(&self.shared.status).state = RunState::Failed(scene.refusal(&e));
             }
         }
         self.scene = Some(scene);

@@ -140,7 +140,7 @@ pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseE
         set_lines.get(l - 1).copied().unwrap_or(l)
     };
     let de = toml::Deserializer::new(&text);
-    let scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
+    let mut scene: Scene = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
         let line = inner.span().map(|s| original(line_of(&text, s.start)));
@@ -154,6 +154,7 @@ pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseE
         if path.is_empty() { err(&path, line, message) } else { locate(&path, line, message) }
     })?;
     check(&scene).map_err(|(path, message)| locate(&path, None, message))?;
+    scene.file = src.file.clone();
     Ok(scene)
 }
 

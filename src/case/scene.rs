@@ -12,10 +12,25 @@ use crate::solver::soil::FlowRule;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+impl Scene {
+    /// A refusal of the builder, naming the file and the case:
+    /// `cases/x.toml: case `x`: walls[0] ...`.
+    pub fn refusal(&self, e: &str) -> String {
+        if self.file.is_empty() {
+            format!("case `{}`: {e}", self.name)
+        } else {
+            format!("{}: case `{}`: {e}", self.file, self.name)
+        }
+    }
+}
+
 /// A whole case file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
+    /// The case file it was loaded from (set by the loader; for messages).
+    #[serde(skip)]
+    pub file: String,
     /// Short name, used for output file names.
     pub name: String,
     /// One line saying what the case is.
