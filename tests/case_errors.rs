@@ -369,6 +369,18 @@ fn absurd_values_are_refused_with_the_key_and_the_range() {
     assert!(e.len() < 200, "{e}");
     let e = err(&GOOD.replace("dx = 0.1", "dx = 1e300"), &[]);
     assert!(e.contains("is 1e300;") && e.len() < 200, "{e}");
+    // and the keys without a natural bound get a generous one
+    for (case, key, range) in [
+        ("cohesive_block", "materials.clay.cohesion", "[0, 1e10] Pa"),
+        ("cohesive_block", "materials.clay.alpha", "[0, 100]"),
+        ("cohesive_block", "materials.clay.beta", "[0, 100]"),
+        ("poiseuille", "materials.water.viscosity", "[0, 100000000] Pa s"),
+        ("darcy_column", "materials.sand.permeability", "[1e-22, 0.01] m², intrinsic"),
+        ("terzaghi", "materials.clay.grain_size", "[1e-7, 1] m"),
+    ] {
+        let e = load(case, &[&format!("{key}=1e300")]);
+        assert!(e.contains(key) && e.contains(range), "{e}");
+    }
 }
 
 #[test]

@@ -360,6 +360,16 @@ pub const DENSITY_RANGE: (f64, f64) = (0.1, 1e5);
 pub const SOUND_SPEED_RANGE: (f64, f64) = (1e-4, 1e5);
 /// E, K and G of a solid (Pa).
 pub const MODULUS_RANGE: (f64, f64) = (1.0, 1e13);
+/// Cohesion of a soil (Pa): up to strong rock.
+pub const COHESION_RANGE: (f64, f64) = (0.0, 1e10);
+/// Dynamic viscosity of a fluid (Pa s): water 1e-3, up to pitch.
+pub const VISCOSITY_RANGE: (f64, f64) = (0.0, 1e8);
+/// Grain size of a porous soil (m): clay to boulders.
+pub const GRAIN_SIZE_RANGE: (f64, f64) = (1e-7, 1.0);
+/// Intrinsic permeability of a porous soil (m²): clay about 1e-18, gravel 1e-7.
+pub const PERMEABILITY_RANGE: (f64, f64) = (1e-22, 1e-2);
+/// Artificial viscosity α and β (dimensionless; 0.01-1 usual).
+pub const ARTIFICIAL_VISCOSITY_RANGE: (f64, f64) = (0.0, 100.0);
 /// The particle spacing (m); the micro-channel cases use 2.5e-5.
 pub const DX_RANGE: (f64, f64) = (1e-6, 1e3);
 /// The longest case name (bytes): output files are `NAME_NNNN.vtu` and their temporaries.
@@ -519,6 +529,8 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
     non_negative(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0))?;
     check_porous(p, m)?;
     non_negative(&format!("{p}.beta"), m.beta.unwrap_or(0.0))?;
+    magnitude(&format!("{p}.beta"), m.beta.unwrap_or(0.0), ARTIFICIAL_VISCOSITY_RANGE, "")?;
+    magnitude(&format!("{p}.alpha"), m.alpha.unwrap_or(0.0), ARTIFICIAL_VISCOSITY_RANGE, "")?;
     match m.kind {
         MaterialType::Fluid => {
             let c = m.sound_speed.ok_or_else(|| {
@@ -526,6 +538,7 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
             })?;
             magnitude(&format!("{p}.sound_speed"), c, SOUND_SPEED_RANGE, "m/s")?;
             non_negative(&format!("{p}.viscosity"), m.viscosity.unwrap_or(0.0))?;
+            magnitude(&format!("{p}.viscosity"), m.viscosity.unwrap_or(0.0), VISCOSITY_RANGE, "Pa s")?;
         }
         MaterialType::Soil | MaterialType::Elastic => {
             match (m.young_modulus, m.poisson_ratio, m.bulk_modulus, m.shear_modulus) {
@@ -558,6 +571,7 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
                     (format!("{p}.cohesion"), "is required for type = \"soil\" (Pa, >= 0)".to_string())
                 })?;
                 non_negative(&format!("{p}.cohesion"), c)?;
+                magnitude(&format!("{p}.cohesion"), c, COHESION_RANGE, "Pa")?;
                 let phi = m.friction_angle.ok_or_else(|| {
                     (format!("{p}.friction_angle"), "is required for type = \"soil\" (degrees, in [0, 89])".to_string())
                 })?;
@@ -601,9 +615,11 @@ fn check_porous(p: &str, m: &MaterialSpec) -> Check {
     }
     if let Some(d) = m.grain_size {
         positive(&format!("{p}.grain_size"), d).map_err(|(k, msg)| (k, format!("{msg} (m)")))?;
+        magnitude(&format!("{p}.grain_size"), d, GRAIN_SIZE_RANGE, "m")?;
     }
     if let Some(k) = m.permeability {
         positive(&format!("{p}.permeability"), k).map_err(|(key, msg)| (key, format!("{msg} (m², intrinsic)")))?;
+        magnitude(&format!("{p}.permeability"), k, PERMEABILITY_RANGE, "m², intrinsic")?;
     }
     let law = m.seepage_law.unwrap_or_default();
     let needs_d = match law {
