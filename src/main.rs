@@ -30,7 +30,7 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         until: Option<f64>,
         /// Number of threads [default: all cores].
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
         threads: Option<usize>,
         /// Override a case value, e.g. --set solver.dx=0.01 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -52,7 +52,7 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         until: Option<f64>,
         /// Number of threads [default: all cores].
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
         threads: Option<usize>,
     },
     /// List the built-in cases.
@@ -67,7 +67,7 @@ enum Command {
         #[arg(long, default_value = "out/validate")]
         out: PathBuf,
         /// Number of threads [default: all cores].
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
         threads: Option<usize>,
         /// Override a value of every case run, e.g. --set solver.dx=0.01 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -93,7 +93,7 @@ enum Command {
         #[arg(long, allow_negative_numbers = true)]
         until: Option<f64>,
         /// Number of threads [default: all cores].
-        #[arg(long, allow_negative_numbers = true)]
+        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
         threads: Option<usize>,
         /// Override a case value in every run, e.g. --set solver.dx=0.04 (repeatable).
         #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -140,7 +140,7 @@ struct KerrArgs {
     #[arg(long, value_name = "CASE", conflicts_with_all = ["preset", "width", "mass", "speed", "load"])]
     fit: Option<String>,
     /// With --fit: number of threads [default: all cores].
-    #[arg(long, requires = "fit", allow_negative_numbers = true)]
+    #[arg(long, requires = "fit", allow_negative_numbers = true, value_parser = thread_count)]
     threads: Option<usize>,
     /// With --fit: override a case value, e.g. --set solver.dx=0.1 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE", requires = "fit")]
@@ -158,7 +158,7 @@ struct AppArgs {
     #[arg(long)]
     out: Option<PathBuf>,
     /// Number of solver threads [default: all cores].
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
     threads: Option<usize>,
     /// Start running at once.
     #[arg(long)]
@@ -333,6 +333,14 @@ fn list_presets() -> Result<bool> {
          gives the strip's stiffness."
     );
     Ok(true)
+}
+
+/// `--threads N`: a whole number >= 1 (more than the cores uses the cores).
+fn thread_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<i128>() {
+        Ok(n) if n >= 1 => Ok(usize::try_from(n).unwrap_or(usize::MAX)),
+        _ => Err(format!("{s}: must be a whole number of threads >= 1")),
+    }
 }
 
 fn check_number(flag: &str, v: Option<f64>, min: f64, strict: bool, unit: &str) -> Result<()> {

@@ -289,6 +289,9 @@ fn negative_numbers_get_the_programs_own_message() {
     assert_eq!(o.status.code(), Some(2));
     let m = String::from_utf8_lossy(&o.stderr);
     assert!(m.contains("--threads") && m.contains("-1") && !m.contains("unexpected argument"), "{m}");
+    assert!(m.contains("must be a whole number of threads >= 1"), "{m}");
+    let o = tanah(&["resume", "nowhere", "--threads", "0"]);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("0: must be a whole number of threads >= 1"));
     let o = tanah(&["bench", "--steps", "0"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--steps 0: must be at least 1"));
