@@ -320,10 +320,56 @@ fn a_monitor_warning_shows_in_the_status_bar() {
     h.get_by_label("Run").click();
     until(&mut h, "a warning", |a| !a.solver().status().warnings.is_empty());
     h.run_steps(2);
-    let w = h.state().solver().status().warnings[0].clone();
+    let w = h.state().solver().status().warnings.last().cloned().unwrap();
     assert!(w.contains("sound_speed") || w.contains("density"), "{w}");
     assert!(h.query_by_label_contains("warning").is_some(), "the status bar counts the warnings");
-    assert!(h.query_all_by_label(&w).next().is_some(), "the status bar shows the warning");
+    assert!(h.query_all_by_label(&w).next().is_some(), "the status bar shows the last warning: {w}");
+}
+
+/// While the run goes on the colour range only widens (a colour keeps its value from frame to
+/// frame); Rescale fits it to the particles again, inside the held range.
+#[test]
+fn the_colour_range_holds_still_while_running_until_rescaled() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("column_collapse", tmp.path(), &["solver.dx=0.005"]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    h.state_mut().set_field(Field::PlasticStrain);
+    assert_eq!(h.state().display().range, tanah::app::RangeMode::Percentile(2.0), "percentiles for plastic strain");
+    h.get_by_label("Run").click();
+    until(&mut h, "frames of plastic strain", |a| a.frame_field() == Some(Field::PlasticStrain));
+    let mut last = h.state().colour_range();
+    let mut changes = 0;
+    let start = Instant::now();
+    while h.state().solver().status().time < 0.08 && start.elapsed() < Duration::from_secs(60) {
+        h.step();
+        let r = h.state().colour_range();
+        assert!(r.0 <= last.0 && r.1 >= last.1, "the range shrank while running: {last:?} -> {r:?}");
+        changes += usize::from(r != last);
+        last = r;
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    assert!(changes >= 2 && last.1 > 0.0, "the range followed the growing strain: {last:?}");
+    h.state_mut().rescale();
+    let fresh = h.state().colour_range();
+    assert!(fresh.0 >= last.0 && fresh.1 <= last.1 + 1e-6 * last.1.abs() + 1e-3, "{fresh:?} inside {last:?}");
+}
+
+/// Walls and the plate are drawn in the neutral grey (no field value) unless asked.
+#[test]
+fn walls_are_drawn_in_the_neutral_colour() {
+    let sim = tanah::case::build(&load("plate_load", &["solver.dx=0.2".into()]).unwrap()).unwrap();
+    tanah::with_sim!(&sim, s => {
+        let walls = (0..s.particles.len()).filter(|&i| s.particles.kind[i] == Kind::Wall).count();
+        let mut out = Vec::new();
+        fill_points(s, Field::Pressure, Visible::ALL, false, &mut out);
+        assert!(walls > 0);
+        assert_eq!(out.iter().filter(|p| p[3] == NO_VALUE).count(), walls, "every wall grey, no soil");
+        fill_points(s, Field::Pressure, Visible::ALL, true, &mut out);
+        assert_eq!(out.iter().filter(|p| p[3] == NO_VALUE).count(), 0, "coloured by the field when asked");
+    });
+    let tmp = tempfile::tempdir().unwrap();
+    let h = harness("plate_load", tmp.path(), &["solver.dx=0.2"]);
+    assert!(!h.state().display().colour_walls, "neutral by default");
 }
 
 const SEEPAGE_FIELDS: [Field; 3] = [Field::PorePressure, Field::SeepageSpeed, Field::Porosity];
@@ -396,11 +442,11 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         let mut out = Vec::new();
 
         // everything
-        fill_points(s, Field::PorePressure, Visible::ALL, &mut out);
+        fill_points(s, Field::PorePressure, Visible::ALL, true, &mut out);
         assert_eq!(out.len(), p.len());
 
         // water hidden, walls shown: the soil and wall particles, in particle order
-        fill_points(s, Field::PorePressure, Visible { water: false, ..Visible::ALL }, &mut out);
+        fill_points(s, Field::PorePressure, Visible { water: false, ..Visible::ALL }, true, &mut out);
         assert_eq!(out.len(), soil + walls);
         let shown: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] != Kind::Fluid).collect();
         let mut pore = Vec::new();
@@ -420,7 +466,7 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         assert!(hi > 15e3 && lo < 10e3 && lo > 0.0, "soil pore pressure from {lo} to {hi} Pa");
 
         // soil only: no water and no walls
-        fill_points(s, Field::PorePressure, Visible { water: false, solid: true, walls: false }, &mut out);
+        fill_points(s, Field::PorePressure, Visible { water: false, solid: true, walls: false }, true, &mut out);
         assert_eq!(out.len(), soil);
         let soil_ids: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
         for (pt, &i) in out.iter().zip(&soil_ids) {
@@ -429,13 +475,13 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         }
 
         // water only: the water's own pressure; the seepage fields there too
-        fill_points(s, Field::PorePressure, Visible { water: true, solid: false, walls: false }, &mut out);
+        fill_points(s, Field::PorePressure, Visible { water: true, solid: false, walls: false }, true, &mut out);
         assert_eq!(out.len(), water);
         let water_ids: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
         for (pt, &i) in out.iter().zip(&water_ids) {
             assert_eq!(pt[3], p.pressure[i] as f32, "water particle {i}");
         }
-        fill_points(s, Field::SeepageSpeed, Visible::ALL, &mut out);
+        fill_points(s, Field::SeepageSpeed, Visible::ALL, true, &mut out);
         for (i, pt) in out.iter().enumerate() {
             let expected = if p.kind[i] == Kind::Wall { NO_VALUE } else { seepage.seepage_velocity[i].length() as f32 };
             assert_eq!(pt[3], expected, "seepage speed of particle {i}");
@@ -446,7 +492,7 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
     let dry = tanah::case::build(&load("geostatic", &[]).unwrap()).unwrap();
     tanah::with_sim!(&dry, s => {
         let mut out = Vec::new();
-        fill_points(s, Field::PorePressure, Visible { walls: false, ..Visible::ALL }, &mut out);
+        fill_points(s, Field::PorePressure, Visible { walls: false, ..Visible::ALL }, true, &mut out);
         assert!(!out.is_empty() && out.iter().all(|p| p[3] == NO_VALUE));
     });
 }

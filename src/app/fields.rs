@@ -7,7 +7,7 @@ use crate::solver::{Simulation, Vector};
 use rayon::prelude::*;
 
 /// The value drawn in grey: the field does not apply to that particle (e.g. plastic strain
-/// of water). The shader tests `v > NO_VALUE / 2`.
+/// of water), and walls unless they are coloured by the field. The shader tests `v > NO_VALUE / 2`.
 pub const NO_VALUE: f32 = f32::MAX;
 
 /// What a scene holds, which decides the fields offered.
@@ -343,12 +343,20 @@ impl Default for Visible {
 /// Fills `out` with one `[x, y, z, value]` per shown particle (those of the `visible` kinds),
 /// in particle order, reusing its allocation. This is the one copy of the state per displayed
 /// frame.
-pub fn fill_points<V: Vector>(sim: &Simulation<V>, field: Field, visible: Visible, out: &mut Vec<[f32; 4]>) {
+pub fn fill_points<V: Vector>(
+    sim: &Simulation<V>,
+    field: Field,
+    visible: Visible,
+    colour_walls: bool,
+    out: &mut Vec<[f32; 4]>,
+) {
     let p = &sim.particles;
     out.clear();
     let point = |i: usize| {
         let x = p.pos[i].to_array3();
-        [x[0] as f32, x[1] as f32, x[2] as f32, value(sim, field, i)]
+        // walls and the plate in the neutral colour, so that they stand apart from the soil
+        let v = if colour_walls || p.kind[i].is_free() { value(sim, field, i) } else { NO_VALUE };
+        [x[0] as f32, x[1] as f32, x[2] as f32, v]
     };
     if visible == Visible::ALL {
         (0..p.len()).into_par_iter().with_min_len(4096).map(point).collect_into_vec(out);

@@ -369,6 +369,7 @@ impl TanahApp {
         let before = self.display.clone();
         let fields = Field::available_in(self.status.kinds);
         let mut changed = false;
+        let mut rescale = false;
         egui::Grid::new("display").num_columns(2).show(ui, |ui| {
             let l = ui.label("Colour by");
             egui::ComboBox::from_id_salt("field")
@@ -409,6 +410,15 @@ impl TanahApp {
                 }
             });
             ui.end_row();
+            ui.label("");
+            ui.horizontal(|ui| {
+                ui.checkbox(&mut self.display.hold_range, "hold (only widens)")
+                    .on_hover_text("while the run goes on the range only widens, so a colour keeps its value");
+                if ui.button("Rescale").on_hover_text("fit the range to the particles now").clicked() {
+                    rescale = true;
+                }
+            });
+            ui.end_row();
             match &mut self.display.range {
                 RangeMode::Percentile(p) => {
                     let l = ui.label("Clip each end (%)");
@@ -444,6 +454,12 @@ impl TanahApp {
                 changed |= ui.checkbox(&mut v.walls, "boundary").changed();
             });
             ui.end_row();
+            ui.label("Boundary colour");
+            changed |= ui
+                .checkbox(&mut self.display.colour_walls, "by the field")
+                .on_hover_text("off: walls and the plate in grey, apart from the soil")
+                .changed();
+            ui.end_row();
             if self.view.dim == 3 {
                 let c = &mut self.display.clip;
                 ui.label("Clipping plane");
@@ -462,7 +478,7 @@ impl TanahApp {
         if changed {
             self.send_display();
         }
-        if self.display != before {
+        if self.display != before || rescale {
             self.refresh_range();
         }
         if let RunState::Diverged(m) = &self.status.state {

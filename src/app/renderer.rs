@@ -143,7 +143,15 @@ pub struct ParticleCallback {
     pub shade: bool,
     /// Round sprites; squares otherwise (small 2D sprites, which then tile without moiré).
     pub round: bool,
+    /// Paint the top of the range (t >= [`MARKER_FROM`]) in [`MARKER`]: the yield ratio's
+    /// yielding points.
+    pub marker_top: bool,
 }
+
+/// The colour of marked values (yielding points): a red no sequential map reaches.
+pub const MARKER: [f32; 3] = [0.90, 0.10, 0.12];
+/// Marked from this fraction of the range up (a yield ratio of 0.99).
+pub const MARKER_FROM: f32 = 0.99;
 
 impl CallbackTrait for ParticleCallback {
     fn prepare(
@@ -170,6 +178,12 @@ impl CallbackTrait for ParticleCallback {
         let (lo, hi) = self.range;
         let span = if hi > lo { hi - lo } else { 1.0 };
         let mut lut = self.map.table();
+        if self.marker_top {
+            let n = lut.len();
+            for c in lut.iter_mut().skip(((MARKER_FROM * n as f32) as usize).min(n - 1)) {
+                c[..3].copy_from_slice(&MARKER);
+            }
+        }
         if gpu.srgb_target {
             for c in lut.iter_mut() {
                 for x in c.iter_mut().take(3) {

@@ -58,6 +58,8 @@ pub struct DisplaySpec {
     pub field: Field,
     /// The kinds of particle included (water, soil, walls).
     pub visible: Visible,
+    /// Walls and the plate take the field's colour (else the neutral grey).
+    pub colour_walls: bool,
 }
 
 /// Positions and the shown field of the particles at one step.
@@ -316,7 +318,11 @@ impl Worker {
             sim: None,
             scene: None,
             running: false,
-            display: DisplaySpec { field: Field::Pressure, visible: Visible { walls: false, ..Visible::ALL } },
+            display: DisplaySpec {
+                field: Field::Pressure,
+                visible: Visible { walls: false, ..Visible::ALL },
+                colour_walls: false,
+            },
             generation: 0,
             published: None,
             series: None,
@@ -606,7 +612,7 @@ impl Worker {
         }
         let points = Arc::get_mut(&mut frame.points).expect("unique after the check");
         with_sim!(sim, s => {
-            fill_points(s, self.display.field, self.display.visible, points);
+            fill_points(s, self.display.field, self.display.visible, self.display.colour_walls, points);
             frame.time = s.time;
             frame.step = s.step;
             frame.dim = dim_of(s);

@@ -41,9 +41,36 @@ pub struct Display {
     pub visible: Visible,
     /// 3D clipping plane.
     pub clip: Clip,
+    /// Walls and the plate take the field's colour (else a neutral grey).
+    pub colour_walls: bool,
+    /// The colour range only widens while the run goes on (Rescale fits it anew).
+    pub hold_range: bool,
+}
+
+/// The range mode a field starts with: percentiles for stresses and plastic strain (a few
+/// plate-corner or toe particles would set the ends), 0 ... 1 for the yield ratio (1 is
+/// yielding, drawn in the marker colour), min ... max otherwise.
+pub fn default_range(field: Field) -> RangeMode {
+    match field {
+        Field::Pressure
+        | Field::SigmaXx
+        | Field::SigmaYy
+        | Field::SigmaZz
+        | Field::SigmaXy
+        | Field::SqrtJ2
+        | Field::PlasticStrain
+        | Field::PorePressure => RangeMode::Percentile(2.0),
+        Field::YieldRatio => RangeMode::Fixed(0.0, 1.0),
+        _ => RangeMode::Auto,
+    }
 }
 
 impl Display {
+    /// What the solver's frames must carry.
+    pub fn spec(&self) -> DisplaySpec {
+        DisplaySpec { field: self.field, visible: self.visible, colour_walls: self.colour_walls }
+    }
+
     /// The colour map in use.
     pub fn colormap(&self) -> ColorMap {
         self.map.unwrap_or(match self.field.class() {
@@ -102,6 +129,8 @@ pub struct TanahApp {
     draw_version: u64,
     resort: bool,
     pub(super) range: (f32, f32),
+    /// The next frame sets the colour range afresh (field, mode or scene changed, Rescale).
+    range_fresh: bool,
     gpu: bool,
     pub(super) status: Status,
     /// Per material name: why the last edit was not applied.
@@ -129,13 +158,15 @@ impl TanahApp {
         let display = Display {
             field: opts.field,
             map: None,
-            range: RangeMode::Auto,
+            range: default_range(opts.field),
             point_size: 1.15,
             // in 3D the walls enclose the soil and would hide it
             visible: Visible { walls: scene.dimension == 2, ..Visible::ALL },
             clip: Clip::default(),
+            colour_walls: false,
+            hold_range: true,
         };
-        solver.send(Command::Display(DisplaySpec { field: display.field, visible: display.visible }));
+        solver.send(Command::Display(display.spec()));
         if opts.run {
             solver.send(Command::Run);
         }
@@ -160,6 +191,7 @@ impl TanahApp {
             draw_version: 0,
             resort: false,
             range: (0.0, 1.0),
+            range_fresh: true,
             gpu,
             material_errors: Default::default(),
             log: Vec::new(),
@@ -183,6 +215,16 @@ impl TanahApp {
     /// The solver thread (tests read its status).
     pub fn solver(&self) -> &SolverHandle {
         &self.solver
+    }
+
+    /// What is drawn and how.
+    pub fn display(&self) -> &Display {
+        &self.display
+    }
+
+    /// The field the last frame from the solver carries.
+    pub fn frame_field(&self) -> Option<Field> {
+        self.frame.as_ref().and_then(|f| f.field)
     }
 
     /// The scene as edited.
@@ -233,9 +275,23 @@ impl TanahApp {
 
     /// Colours by another field (what the Display panel's menu does).
     pub fn set_field(&mut self, field: Field) {
+        if self.display.field != field {
+            self.display.range = default_range(field);
+        }
         self.display.field = field;
         self.send_display();
+        self.rescale();
+    }
+
+    /// Fits the colour range to the current frame (it then widens only, while held).
+    pub fn rescale(&mut self) {
+        self.range_fresh = true;
         self.update_range();
+    }
+
+    /// The colour range drawn (low, high).
+    pub fn colour_range(&self) -> (f32, f32) {
+        self.range
     }
 
     /// True when the wgpu particle renderer is set up.
@@ -253,7 +309,7 @@ impl TanahApp {
 
     /// Tells the solver what the frames must carry.
     pub(super) fn send_display(&self) {
-        self.solver.send(Command::Display(DisplaySpec { field: self.display.field, visible: self.display.visible }));
+        self.solver.send(Command::Display(self.display.spec()));
     }
 
     /// Rebuilds the simulation from the edited scene (checked first).
@@ -317,6 +373,7 @@ impl TanahApp {
         if let Some(f) = self.solver.take_frame() {
             if self.frame.as_ref().is_none_or(|old| old.generation != f.generation) {
                 self.need_fit = true;
+                self.range_fresh = true;
                 self.view.dim = f.dim;
                 // a new case may not have the field shown (plastic strain of water, ...)
                 if !self.display.field.available(self.status.kinds) && self.status.generation == f.generation {
@@ -336,24 +393,28 @@ impl TanahApp {
         self.need_fit = true;
     }
 
-    /// Recomputes the colour range (after a change of the range mode or field).
+    /// Recomputes the colour range afresh (after a change of the range mode or field).
     pub(super) fn refresh_range(&mut self) {
-        self.update_range();
+        self.rescale();
     }
 
-    /// Colour range of the current frame under the range mode.
+    /// Colour range of the current frame under the range mode; while held, a new frame only
+    /// widens it, so that colours keep their meaning as the run goes on.
     fn update_range(&mut self) {
         let Some(f) = &self.frame else { return };
         if f.field != Some(self.display.field) {
             return;
         }
         let class = self.display.field.class();
-        self.range = match self.display.range {
+        let (lo, hi) = match self.display.range {
             _ if class == FieldClass::Category => (-0.5, 255.5),
             RangeMode::Fixed(a, b) => (a, b),
             RangeMode::Auto => data_range(&f.points, 0.0, class == FieldClass::Signed),
             RangeMode::Percentile(p) => data_range(&f.points, p, class == FieldClass::Signed),
         };
+        let widen = self.display.hold_range && !self.range_fresh && !matches!(self.display.range, RangeMode::Fixed(..));
+        self.range = if widen { (self.range.0.min(lo), self.range.1.max(hi)) } else { (lo, hi) };
+        self.range_fresh = false;
     }
 
     /// The points in drawing order: as they come in 2D, far to near in 3D.
@@ -437,6 +498,7 @@ impl TanahApp {
                 view: self.view.matrix(size),
                 range: self.range,
                 map: self.display.colormap(),
+                marker_top: self.display.field == Field::YieldRatio,
                 point_size,
                 size: [size.x, size.y],
                 clip,
@@ -505,7 +567,25 @@ impl TanahApp {
                         RangeMode::Fixed(..) => "fixed".to_string(),
                     };
                     let span = hi - lo;
-                    ui.label(format!("{} … {}  ({mode})", fmt_value(lo, span), fmt_value(hi, span)));
+                    if span <= f32::EPSILON * hi.abs().max(1e-30) {
+                        ui.label(format!("uniform: {}", fmt_value(hi, hi.abs().max(1e-30))));
+                    } else {
+                        let held = if self.display.hold_range && !matches!(self.display.range, RangeMode::Fixed(..)) {
+                            ", held"
+                        } else {
+                            ""
+                        };
+                        ui.label(format!("{} … {}  ({mode}{held})", fmt_value(lo, span), fmt_value(hi, span)));
+                    }
+                    if self.display.field == Field::YieldRatio {
+                        ui.label(RichText::new("red: yielding (ratio ≥ 0.99, on the yield surface)").color(
+                            Color32::from_rgb(
+                                (renderer::MARKER[0] * 255.0) as u8,
+                                (renderer::MARKER[1] * 255.0) as u8,
+                                (renderer::MARKER[2] * 255.0) as u8,
+                            ),
+                        ));
+                    }
                 }
             });
         });
@@ -538,8 +618,7 @@ impl TanahApp {
                 ui.separator();
                 let n = s.warnings.len();
                 let text = if n == 1 { "1 warning".to_string() } else { format!("{n} warnings") };
-                ui.label(RichText::new(format!("⚠ {text}")).color(Color32::ORANGE).strong())
-                    .on_hover_text(s.warnings.join("\n"));
+                ui.label(RichText::new(text).color(Color32::ORANGE).strong()).on_hover_text(s.warnings.join("\n"));
                 ui.label(RichText::new(last).color(Color32::ORANGE).small());
             }
             ui.separator();
@@ -684,12 +763,8 @@ pub fn data_range(points: &[[f32; 4]], percent: f32, signed: bool) -> (f32, f32)
     } else {
         (lo, hi)
     };
-    if hi - lo <= f32::EPSILON * hi.abs().max(1e-30) {
-        let pad = if hi == 0.0 { 1.0 } else { 0.5 * hi.abs() };
-        (lo - pad, hi + pad)
-    } else {
-        (lo, hi)
-    }
+    // a uniform field keeps its value as both ends (the legend then says "uniform")
+    (lo, hi)
 }
 
 /// A legend number: about 4 significant digits, exponent form for large or small values,
@@ -735,9 +810,12 @@ mod tests {
     }
 
     #[test]
-    fn a_constant_field_gets_a_non_empty_range() {
+    fn a_constant_field_keeps_its_value_as_both_ends() {
+        // the legend then says "uniform: 5", not a made-up -1 ... 1 around it
         let pts = vec![[0.0, 0.0, 0.0, 5.0]; 3];
-        let (lo, hi) = data_range(&pts, 0.0, false);
-        assert!(lo < 5.0 && hi > 5.0);
+        assert_eq!(data_range(&pts, 0.0, false), (5.0, 5.0));
+        let zero = vec![[0.0, 0.0, 0.0, 0.0]; 3];
+        assert_eq!(data_range(&zero, 0.0, true), (0.0, 0.0));
+        assert_eq!(data_range(&[], 0.0, false), (0.0, 1.0));
     }
 }
