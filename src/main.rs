@@ -178,9 +178,9 @@ struct AppArgs {
     measure: Option<f64>,
     /// Field to colour by at the start: pressure, sxx, syy, szz, sxy, sqrt_j2, yield_ratio,
     /// plastic_strain, displacement, ux, uy, uz, speed, density, material, pore_pressure,
-    /// seepage_velocity, porosity.
-    #[arg(long, default_value = "pressure")]
-    field: String,
+    /// seepage_velocity, porosity [default: plastic_strain for the demo, else pressure].
+    #[arg(long)]
+    field: Option<String>,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1400x850", value_parser = parse_size)]
     size: [f32; 2],
@@ -209,11 +209,17 @@ fn app(a: AppArgs) -> Result<bool> {
             anyhow::bail!("{name} {v}: must be a number of seconds >= 0");
         }
     }
-    let field = tanah::app::fields::Field::from_key(&a.field).map_err(anyhow::Error::msg)?;
+    let demo = a.case.is_none() && tanah::app::default_case() == "plate_load";
+    let field = a.field.as_deref().unwrap_or(if demo { "plastic_strain" } else { "pressure" });
+    let field = tanah::app::fields::Field::from_key(field).map_err(anyhow::Error::msg)?;
     let defaults = tanah::app::AppOptions::default();
+    let overrides = match demo {
+        true => tanah::app::DEMO_OVERRIDES.iter().map(|s| s.to_string()).chain(a.set).collect(),
+        false => a.set,
+    };
     tanah::app::run(tanah::app::AppOptions {
         case: a.case.unwrap_or(defaults.case),
-        overrides: a.set,
+        overrides,
         out: a.out,
         threads: a.threads,
         run: a.run,

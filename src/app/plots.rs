@@ -32,8 +32,10 @@ impl TanahApp {
         let kerr = Prediction::from_scene(self.scene());
         let impact = self.scene().plate.as_ref().is_some_and(|p| p.mode == PlateModeSpec::Impact);
         let with = if kerr.is_some() { " (SPH and Kerr)" } else { "" };
+        let start = self.scene().plate.as_ref().map_or(0.0, |p| p.start);
         let sph: Vec<[f64; 2]> = self.solver().with_history(|h| {
-            let rows = h.plate.iter().filter(|s| s.time > 0.0);
+            // from the plate's start: the settling before it would draw a line at zero settlement
+            let rows = h.plate.iter().filter(|s| s.time > 0.0 && s.time >= start);
             if impact {
                 rows.map(|s| [s.time, 1e3 * s.settlement]).collect()
             } else {
@@ -83,7 +85,16 @@ impl TanahApp {
         if has_plate {
             let c = self.plate_curves();
             ui.label(RichText::new(&c.title).strong());
-            let mut plot = Plot::new("plate_load").height(h).x_axis_label(c.x_label).y_axis_label(c.y_label);
+            if let Some(phase) = self.phase() {
+                ui.label(RichText::new(phase).color(egui::Color32::from_rgb(255, 214, 102)));
+            }
+            // empty plots start at the origin, not at negative ranges
+            let mut plot = Plot::new("plate_load")
+                .height(h)
+                .x_axis_label(c.x_label)
+                .y_axis_label(c.y_label)
+                .include_x(0.0)
+                .include_y(0.0);
             if !c.kerr.is_empty() {
                 plot = plot.legend(Legend::default());
             }
@@ -98,6 +109,8 @@ impl TanahApp {
         let unit = if self.scene.dimension == 2 { "J/m" } else { "J" };
         Plot::new("kinetic_energy")
             .height(h)
+            .include_x(0.0)
+            .include_y(0.0)
             .x_axis_label("t (s)")
             .y_axis_label(format!("kinetic energy ({unit})"))
             .legend(Legend::default())

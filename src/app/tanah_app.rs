@@ -100,9 +100,25 @@ pub(super) struct Timing {
     pub frames: u64,
     /// Measurement window: (start instant, solver step at start).
     pub window: Option<(Instant, u64)>,
+    /// When the last frames were drawn (the last two seconds), for the frame rate shown.
+    pub stamps: std::collections::VecDeque<Instant>,
 }
 
 impl Timing {
+    /// Frames drawn per second over the last two seconds (None before two frames).
+    pub fn fps(&self) -> Option<f64> {
+        let (first, last) = (self.stamps.front()?, self.stamps.back()?);
+        let span = last.duration_since(*first).as_secs_f64();
+        (self.stamps.len() >= 2 && span > 0.0).then(|| (self.stamps.len() - 1) as f64 / span)
+    }
+
+    fn stamp(&mut self, now: Instant) {
+        self.stamps.push_back(now);
+        while self.stamps.front().is_some_and(|t| now.duration_since(*t) > Duration::from_secs(2)) {
+            self.stamps.pop_front();
+        }
+    }
+
     fn push(v: &mut Vec<f64>, x: f64) {
         if v.len() >= 600 {
             v.remove(0);
@@ -220,6 +236,19 @@ impl TanahApp {
     /// What is drawn and how.
     pub fn display(&self) -> &Display {
         &self.display
+    }
+
+    /// What the run is doing before its plate starts ("settling under gravity until 0.20 s,
+    /// then the plate moves"), None once it moves or without a plate.
+    pub fn phase(&self) -> Option<String> {
+        let plate = self.scene.plate.as_ref()?;
+        (self.status.time < plate.start).then(|| {
+            let then = match plate.mode {
+                crate::case::scene::PlateModeSpec::Impact => "then the block is released",
+                _ => "then the plate moves",
+            };
+            format!("settling under gravity until {:.2} s, {then} (t = {:.3} s)", plate.start, self.status.time)
+        })
     }
 
     /// The field the last frame from the solver carries.
@@ -515,6 +544,15 @@ impl TanahApp {
                 Color32::LIGHT_RED,
             );
         }
+        if let Some(phase) = self.phase() {
+            ui.painter().text(
+                rect.left_top() + Vec2::new(12.0, 12.0),
+                egui::Align2::LEFT_TOP,
+                phase,
+                egui::FontId::proportional(18.0),
+                Color32::from_rgb(255, 214, 102),
+            );
+        }
         if let RunState::Diverged(m) | RunState::Failed(m) = &self.status.state {
             let banner = egui::Rect::from_min_size(rect.min + Vec2::new(8.0, 8.0), Vec2::new(rect.width() - 16.0, 0.0));
             ui.scope_builder(egui::UiBuilder::new().max_rect(banner.with_max_y(rect.max.y)), |ui| {
@@ -600,7 +638,7 @@ impl TanahApp {
             ui.separator();
             ui.label(format!("dt = {:.3e} s", s.dt));
             ui.separator();
-            ui.label(format!("{:.0} steps/s", s.steps_per_second));
+            ui.label(format!("solver {:.0} steps/s", s.steps_per_second));
             ui.separator();
             ui.label(format!("{} particles ({} free)", s.particles, s.free_particles));
             ui.separator();
@@ -622,10 +660,9 @@ impl TanahApp {
                 ui.label(RichText::new(last).color(Color32::ORANGE).small());
             }
             ui.separator();
-            let n = self.timing.ui.len().min(60);
-            if n > 0 {
-                let mean = self.timing.ui[self.timing.ui.len() - n..].iter().sum::<f64>() / n as f64;
-                ui.label(format!("UI {:.2} ms/frame", mean * 1e3));
+            // what the window really draws, not the UI's own CPU time per frame
+            if let Some(fps) = self.timing.fps() {
+                ui.label(format!("{fps:.1} frames/s drawn"));
             }
         });
         if let Some(m) = self.log.last() {
@@ -690,6 +727,7 @@ impl TanahApp {
 impl eframe::App for TanahApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let t0 = Instant::now();
+        self.timing.stamp(t0);
         let ctx = ui.ctx().clone();
         if let Some(cpu) = frame.info().cpu_usage {
             Timing::push(&mut self.timing.frame, cpu as f64);
