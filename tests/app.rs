@@ -148,6 +148,43 @@ fn a_cohesion_typed_into_the_panel_reaches_the_running_simulation() {
     assert!(k_c(h.state()) > 0.0, "a soil without strength was not sent");
 }
 
+/// A value being typed does not reach the solver until Enter; then it applies, says so and
+/// leaves a marker on the plots; a value outside the field's range is refused, the field keeps
+/// what the solver runs and the reason shows next to it.
+#[test]
+fn typed_values_apply_on_enter_with_a_marker_and_refusals_revert() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("column_collapse", tmp.path(), &["solver.dx=0.005"]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    let k_c = |a: &TanahApp| {
+        a.solver().status().materials[0].solid().and_then(|s| s.yield_surface.as_ref()).map(|y| y.k_c).unwrap()
+    };
+    h.get_by_label("Run").click();
+    until(&mut h, "running", |a| a.solver().status().step > 5);
+    h.get_by_label("Cohesion c (kPa)").click();
+    h.run_steps(3);
+    h.get_by_label("Cohesion c (kPa)").type_text("3");
+    for _ in 0..20 {
+        h.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert_eq!(k_c(h.state()), 0.0, "a value being typed must not reach the solver");
+    assert!(h.state().change_markers().is_empty());
+    h.key_press(egui::Key::Enter);
+    until(&mut h, "the change on Enter", |a| k_c(a) > 0.0);
+    assert_eq!(h.state().scene().materials["bars"].cohesion, Some(3000.0));
+    until(&mut h, "the marker", |a| !a.change_markers().is_empty());
+    let (t, _, label) = h.state().change_markers()[0].clone();
+    assert!(t > 0.0 && label.contains("bars"), "{label}");
+    until(&mut h, "the message", |a| a.messages().iter().any(|m| m.contains("applied at t =")));
+
+    // ν = 0.6 is outside [0, 0.499]: refused, not clamped; the field shows what runs
+    h.get_by_label("Poisson's ratio ν").set_value_accesskit(0.6);
+    h.run_steps(3);
+    assert_eq!(h.state().scene().materials["bars"].poisson_ratio, Some(0.3));
+    assert!(h.query_by_label_contains("0.6 refused: must be in [0, 0.499]").is_some(), "the reason shows");
+}
+
 fn h_has_error(a: &TanahApp) -> bool {
     a.material_error("bars").is_some_and(|e| e.contains("materials.bars.cohesion") && e.contains("no strength"))
 }

@@ -22,9 +22,57 @@ use eframe::egui::{self, Color32, DragValue, RichText};
 /// A labelled number in a two-column grid; true when the user changed it.
 fn number(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64, range: std::ops::RangeInclusive<f64>) -> bool {
     let l = ui.label(label);
-    let changed = ui.add(DragValue::new(value).speed(speed).range(range).max_decimals(6)).labelled_by(l.id).changed();
+    // Edits go to a copy: a typed value applies on Enter or when the field loses focus, never
+    // per keystroke (the "0" of "0.5" must not reach the solver); a drag applies as it moves.
+    let mut v = *value;
+    let r = ui.add(DragValue::new(&mut v).speed(speed).max_decimals(6)).labelled_by(l.id);
     ui.end_row();
-    changed
+    let id = l.id.with("refused");
+    let pending = l.id.with("typed");
+    let show_refusal = |ui: &mut egui::Ui| {
+        if let Some(why) = ui.data(|d| d.get_temp::<String>(id)) {
+            ui.label("");
+            ui.label(RichText::new(why).color(Color32::LIGHT_RED).small());
+            ui.end_row();
+        }
+    };
+    if r.has_focus() {
+        // being typed: keep the latest value, apply it when the field lets go
+        if r.changed() {
+            ui.data_mut(|d| d.insert_temp(pending, v));
+        }
+        show_refusal(ui);
+        return false;
+    }
+    let typed = if r.lost_focus() { ui.data_mut(|d| d.remove_temp::<f64>(pending)) } else { None };
+    let Some(v) = typed.or(r.changed().then_some(v)).filter(|x| *x != *value) else {
+        show_refusal(ui);
+        return false;
+    };
+    if !(v.is_finite() && range.contains(&v)) {
+        // refused, not clamped: the field keeps what the solver runs and says why
+        let why = format!(
+            "{} refused: must be in [{}, {}]",
+            fmt_number(v),
+            fmt_number(*range.start()),
+            fmt_number(*range.end())
+        );
+        ui.data_mut(|d| d.insert_temp(id, why));
+        return false;
+    }
+    ui.data_mut(|d| d.remove::<String>(id));
+    *value = v;
+    true
+}
+
+/// A tidy number for messages: up to 6 significant digits, no trailing zeros.
+fn fmt_number(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
+        format!("{v:.3e}")
+    } else {
+        let s = format!("{v:.6}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    }
 }
 
 /// A number shown in `unit` (value = shown × factor), e.g. E in MPa.
@@ -203,14 +251,21 @@ impl TanahApp {
                         let model = material_model(spec, dim);
                         self.solver.send(Command::Change(Change::Material { index, model }));
                         self.material_errors.remove(name);
+                        self.applied_specs.insert(name.clone(), spec.clone());
                     }
                     Err(e) => {
+                        // back to what the solver runs, with the reason under the material
+                        if let Some(running) = self.applied_specs.get(name) {
+                            *spec = running.clone();
+                        }
                         self.material_errors.insert(name.clone(), e);
                     }
                 }
             }
             if let Some(e) = self.material_errors.get(name) {
-                ui.label(RichText::new(format!("not applied: {e}")).color(Color32::LIGHT_RED));
+                ui.label(
+                    RichText::new(format!("not applied (the field shows what runs): {e}")).color(Color32::LIGHT_RED),
+                );
             }
             ui.add_space(6.0);
         }

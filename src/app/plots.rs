@@ -7,7 +7,7 @@ use super::tanah_app::TanahApp;
 use crate::case::scene::PlateModeSpec;
 use crate::kerr::Prediction;
 use eframe::egui::{self, RichText};
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
 
 /// The plate plot's data: title, axis labels, the SPH curve and the Kerr curve (empty
 /// without `[kerr]`).
@@ -77,8 +77,15 @@ impl TanahApp {
         }
     }
 
+    /// The live changes applied so far: (time, settlement, label), for the plots' markers.
+    pub fn change_markers(&self) -> Vec<(f64, Option<f64>, String)> {
+        self.solver().with_history(|h| h.markers.iter().map(|m| (m.time, m.settlement, m.label.clone())).collect())
+    }
+
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
         let ke: Vec<[f64; 2]> = self.solver.with_history(|h| h.kinetic_energy.clone());
+        let markers = self.change_markers();
+        let marker_colour = egui::Color32::from_rgb(255, 214, 102);
         let has_plate = self.status.plate;
         let total = ui.available_height() - 50.0;
         let h = if has_plate { (total / 2.0 - 20.0).max(120.0) } else { total.max(120.0) };
@@ -98,10 +105,18 @@ impl TanahApp {
             if !c.kerr.is_empty() {
                 plot = plot.legend(Legend::default());
             }
+            let impact = c.x_label.starts_with("t ");
             plot.show(ui, |p| {
                 p.line(Line::new("SPH", PlotPoints::from(c.sph)));
                 if !c.kerr.is_empty() {
                     p.line(Line::new("Kerr", PlotPoints::from(c.kerr)));
+                }
+                // each live change where it happened: at its time (impact) or settlement
+                for (t, w, label) in &markers {
+                    let x = if impact { Some(*t) } else { *w };
+                    if let Some(x) = x {
+                        p.vline(VLine::new(label.as_str(), x).color(marker_colour));
+                    }
                 }
             });
         }
@@ -114,6 +129,11 @@ impl TanahApp {
             .x_axis_label("t (s)")
             .y_axis_label(format!("kinetic energy ({unit})"))
             .legend(Legend::default())
-            .show(ui, |p| p.line(Line::new("kinetic energy", PlotPoints::from(ke))));
+            .show(ui, |p| {
+                p.line(Line::new("kinetic energy", PlotPoints::from(ke)));
+                for (t, _, label) in &markers {
+                    p.vline(VLine::new(label.as_str(), *t).color(marker_colour));
+                }
+            });
     }
 }

@@ -158,6 +158,19 @@ pub struct History {
     pub plate: Vec<PlateState>,
     /// Changes with every rebuilt simulation.
     pub generation: u64,
+    /// Live changes applied to the running simulation, in order.
+    pub markers: Vec<Marker>,
+}
+
+/// A live change, marked on the plots where it happened.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marker {
+    /// Simulated time of the change (s).
+    pub time: f64,
+    /// The plate's settlement then (m), if the scene has a plate.
+    pub settlement: Option<f64>,
+    /// What changed, e.g. "upper: material" or "plate speed 0.1 m/s".
+    pub label: String,
 }
 
 /// Most samples kept per series; beyond it every second one is dropped.
@@ -416,12 +429,31 @@ impl Worker {
                 self.reset(*scene);
             }
             Command::Change(change) => {
+                let label = match &change {
+                    Change::Material { index, .. } => {
+                        let name = self
+                            .sim
+                            .as_ref()
+                            .and_then(|sim| with_sim!(sim, s => s.materials.get(*index).map(|m| m.name.clone())));
+                        format!("{}: material values", name.unwrap_or_else(|| format!("material {index}")))
+                    }
+                    Change::DampingSoil(d) => format!("soil damping {} until {} s", d.coefficient, d.until),
+                    Change::DampingWater(d) => format!("water damping {} until {} s", d.coefficient, d.until),
+                    Change::Cfl(c) => format!("cfl {c}"),
+                    Change::PlateSpeed(v) => format!("plate speed {v} m/s"),
+                };
                 let r = match &mut self.sim {
-                    Some(sim) => with_sim!(sim, s => s.apply(change)),
+                    Some(sim) => {
+                        with_sim!(sim, s => s.apply(change).map(|_| (s.time, s.plate_state().map(|p| p.settlement))))
+                    }
                     None => Err("no simulation".into()),
                 };
-                if let Err(e) = r {
-                    self.say(format!("change refused: {e}"));
+                match r {
+                    Ok((time, settlement)) => {
+                        lock(&self.shared.history).markers.push(Marker { time, settlement, label: label.clone() });
+                        self.say(format!("applied at t = {time:.3} s: {label}"));
+                    }
+                    Err(e) => self.say(format!("change refused: {e}")),
                 }
             }
             Command::SaveSnapshot(path) => {

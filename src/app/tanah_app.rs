@@ -151,6 +151,8 @@ pub struct TanahApp {
     pub(super) status: Status,
     /// Per material name: why the last edit was not applied.
     pub(super) material_errors: std::collections::BTreeMap<String, String>,
+    /// Per material name: the spec last sent to the solver (a refused edit reverts to it).
+    pub(super) applied_specs: std::collections::BTreeMap<String, crate::case::scene::MaterialSpec>,
     pub(super) log: Vec<String>,
     seen_message: u64,
     pub(super) events_tx: Sender<UiEvent>,
@@ -210,6 +212,7 @@ impl TanahApp {
             range_fresh: true,
             gpu,
             material_errors: Default::default(),
+            applied_specs: Default::default(),
             log: Vec::new(),
             seen_message: 0,
             events_tx,
@@ -225,6 +228,7 @@ impl TanahApp {
         if let Some(e) = preset_error {
             app.say(e);
         }
+        app.applied_specs = app.scene.materials.clone();
         app
     }
 
@@ -349,6 +353,7 @@ impl TanahApp {
                 self.reset_pending = false;
                 self.need_fit = true;
                 self.material_errors.clear();
+                self.applied_specs = self.scene.materials.clone();
             }
             Err(e) => self.say(format!("not reset: {e}")),
         }
