@@ -185,6 +185,24 @@ fn typed_values_apply_on_enter_with_a_marker_and_refusals_revert() {
     assert!(h.query_by_label_contains("0.6 refused: must be in [0, 0.499]").is_some(), "the reason shows");
 }
 
+/// The load plot of a driven plate carries the bearing capacity of the layer under it as a
+/// reference line: plate_load's top layer (c = 2 kPa, φ = 30°, 1834.9 kg/m³) under its 2 m
+/// plate; none for an impact plate.
+#[test]
+fn the_load_plot_has_the_bearing_capacity_reference_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let h = harness("plate_load", tmp.path(), &["solver.dx=0.2"]);
+    let (q, text) = h.state().bearing_reference().expect("a reference on plate_load");
+    let expected = tanah::validate::reference::strip_bearing_capacity(2e3, 30.0, 1834.9 * 9.81, 2.0) / 1e3;
+    assert!((q - expected).abs() < 1e-9 * expected && text.contains("N_c"), "{q} vs {expected}: {text}");
+    let h = harness("impact", tmp.path(), &[]);
+    assert!(h.state().bearing_reference().is_none(), "settlement against time has no load line");
+    assert_eq!(
+        tanah::app::plots::tick_label(egui_plot::GridMark { value: 0.004, step_size: 0.002 }, &(0.0..=0.01)),
+        "0.004"
+    );
+}
+
 fn h_has_error(a: &TanahApp) -> bool {
     a.material_error("bars").is_some_and(|e| e.contains("materials.bars.cohesion") && e.contains("no strength"))
 }

@@ -7,7 +7,22 @@ use super::tanah_app::TanahApp;
 use crate::case::scene::PlateModeSpec;
 use crate::kerr::Prediction;
 use eframe::egui::{self, RichText};
-use egui_plot::{Legend, Line, Plot, PlotPoints, VLine};
+use egui_plot::{AxisHints, GridMark, HLine, Legend, Line, Plot, PlotPoints, VLine};
+
+/// A tick label with as many decimals as the tick spacing needs (0.002, 0.004, ... rather
+/// than 0.0, 0.0, ...), in plain notation.
+pub fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let step = mark.step_size.abs().max(1e-12);
+    let decimals = (-step.log10().floor()).clamp(0.0, 9.0) as usize;
+    let v = if mark.value.abs() < 1e-3 * step { 0.0 } else { mark.value };
+    format!("{v:.decimals$}")
+}
+
+/// The x axis of the side plots: labelled ticks every 30 points or more (egui_plot's 60 leaves
+/// a 250-point plot with "0" alone).
+fn x_axis<'a>(label: &'a str) -> Vec<AxisHints<'a>> {
+    vec![AxisHints::new_x().label(label).formatter(tick_label).label_spacing(30.0..=45.0)]
+}
 
 /// The plate plot's data: title, axis labels, the SPH curve and the Kerr curve (empty
 /// without `[kerr]`).
@@ -77,6 +92,41 @@ impl TanahApp {
         }
     }
 
+    /// The load plot's reference line for a driven strip plate on soil (2D): the bearing
+    /// pressure q_u = c N_c + ½ γ B N_γ of the layer right under the plate's middle, with the
+    /// plate's width B (Terzaghi's superposition, Prandtl-Reissner N_c, Vesić N_γ; a surface
+    /// footing on that layer alone, so a stronger or weaker layer below moves the real
+    /// plateau). Returns (q_u in kPa, legend text); None for impact plates, 3D, or no soil.
+    pub fn bearing_reference(&self) -> Option<(f64, String)> {
+        use crate::case::scene::{MaterialType, Shape};
+        let scene = self.scene();
+        let plate = scene.plate.as_ref()?;
+        if scene.dimension != 2 || plate.mode == PlateModeSpec::Impact {
+            return None;
+        }
+        let Shape::Box { min, max } = &plate.shape else { return None };
+        let (x, y) = (0.5 * (min[0] + max[0]), min[1] - 0.5 * scene.solver.dx);
+        let b = max[0] - min[0];
+        let inside = |shape: &Shape| match shape {
+            Shape::Box { min, max } => min[0] <= x && x <= max[0] && min[1] <= y && y <= max[1],
+            Shape::Polygon { points } => crate::case::scene::inside_polygon(points, x, y),
+            Shape::Container { .. } => false,
+        };
+        let region = scene.regions.iter().find(|r| inside(&r.shape))?;
+        let (name, m) = scene.materials.get_key_value(&region.material)?;
+        if m.kind != MaterialType::Soil {
+            return None;
+        }
+        let (c, phi) = (m.cohesion?, m.friction_angle.unwrap_or(0.0));
+        let g = scene.solver.gravity.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let q = crate::validate::reference::strip_bearing_capacity(c, phi, m.density * g, b) / 1e3;
+        let text = format!(
+            "bearing capacity of `{name}` (c = {:.1} kPa, φ = {phi:.0}°, B = {b} m): q_u = c N_c + ½γB N_γ = {q:.0} kPa",
+            c / 1e3
+        );
+        Some((q, text))
+    }
+
     /// The live changes applied so far: (time, settlement, label), for the plots' markers.
     pub fn change_markers(&self) -> Vec<(f64, Option<f64>, String)> {
         self.solver().with_history(|h| h.markers.iter().map(|m| (m.time, m.settlement, m.label.clone())).collect())
@@ -98,18 +148,28 @@ impl TanahApp {
             // empty plots start at the origin, not at negative ranges
             let mut plot = Plot::new("plate_load")
                 .height(h)
-                .x_axis_label(c.x_label)
+                .custom_x_axes(x_axis(c.x_label))
                 .y_axis_label(c.y_label)
                 .include_x(0.0)
-                .include_y(0.0);
+                .include_y(0.0)
+                .y_axis_formatter(tick_label);
             if !c.kerr.is_empty() {
                 plot = plot.legend(Legend::default());
             }
             let impact = c.x_label.starts_with("t ");
+            let reference = self.bearing_reference();
+            if let Some((_, text)) = &reference {
+                plot = plot.legend(Legend::default());
+                ui.label(RichText::new(text).small().color(egui::Color32::from_rgb(120, 200, 255)));
+            }
             plot.show(ui, |p| {
                 p.line(Line::new("SPH", PlotPoints::from(c.sph)));
                 if !c.kerr.is_empty() {
                     p.line(Line::new("Kerr", PlotPoints::from(c.kerr)));
+                }
+                if let Some((q, _)) = &reference {
+                    let name = format!("q_u {q:.0} kPa");
+                    p.hline(HLine::new(name, *q).color(egui::Color32::from_rgb(120, 200, 255)));
                 }
                 // each live change where it happened: at its time (impact) or settlement
                 for (t, w, label) in &markers {
@@ -126,7 +186,8 @@ impl TanahApp {
             .height(h)
             .include_x(0.0)
             .include_y(0.0)
-            .x_axis_label("t (s)")
+            .custom_x_axes(x_axis("t (s)"))
+            .y_axis_formatter(tick_label)
             .y_axis_label(format!("kinetic energy ({unit})"))
             .legend(Legend::default())
             .show(ui, |p| {

@@ -149,9 +149,31 @@ pub fn bearing_capacity_nc(phi_deg: f64) -> f64 {
     (nq - 1.0) / phi.tan()
 }
 
+/// Ultimate bearing pressure of a rough rigid strip footing of width `b` on the surface of a
+/// uniform c-φ soil of unit weight `gamma` (Terzaghi's superposition, no surcharge):
+/// q_u = c N_c + ½ γ B N_γ, with Prandtl-Reissner's N_c (see [`bearing_capacity_nc`]) and
+/// Vesić's (1973) N_γ = 2 (N_q + 1) tan φ. Pa, with c in Pa and γ in N/m³; φ in degrees.
+pub fn strip_bearing_capacity(c: f64, phi_deg: f64, gamma: f64, b: f64) -> f64 {
+    let phi = phi_deg.to_radians();
+    let nq = (std::f64::consts::PI * phi.tan()).exp() * (std::f64::consts::FRAC_PI_4 + 0.5 * phi).tan().powi(2);
+    let n_gamma = 2.0 * (nq + 1.0) * phi.tan();
+    c * bearing_capacity_nc(phi_deg) + 0.5 * gamma * b * n_gamma
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn strip_bearing_capacity_uses_the_tabulated_factors() {
+        // Tresca: (2 + π) c whatever γ
+        assert!((strip_bearing_capacity(10e3, 0.0, 18e3, 2.0) - (2.0 + std::f64::consts::PI) * 10e3).abs() < 1e-6);
+        // φ = 30°: N_c = 30.14, N_γ = 22.40 (Vesić's table)
+        let q = strip_bearing_capacity(1.0, 30.0, 0.0, 1.0);
+        assert!((q - 30.14).abs() < 0.01, "{q}");
+        let q = strip_bearing_capacity(0.0, 30.0, 2.0, 1.0);
+        assert!((q - 22.40).abs() < 0.01, "{q}");
+    }
 
     #[test]
     fn poiseuille_matches_the_published_centre_line_fractions() {
