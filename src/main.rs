@@ -181,6 +181,9 @@ struct AppArgs {
     /// seepage_velocity, porosity [default: plastic_strain for the demo, else pressure].
     #[arg(long)]
     field: Option<String>,
+    /// Start at the presentation scale (text and panels 1.5x; P toggles it).
+    #[arg(long)]
+    projector: bool,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1400x850", value_parser = parse_size)]
     size: [f32; 2],
@@ -230,6 +233,7 @@ fn app(a: AppArgs) -> Result<bool> {
         dialogs: true,
         size: a.size,
         field,
+        projector: a.projector,
     })?;
     Ok(true)
 }

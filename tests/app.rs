@@ -215,7 +215,7 @@ fn switching_the_colour_field_changes_the_legend_and_the_frame() {
     assert!(h.query_by_label(&Field::Pressure.title()).is_some(), "legend shows the pressure");
     h.state_mut().set_field(Field::SigmaXx);
     until(&mut h, "a frame of σxx", |a| a.frame().is_some_and(|f| f.field == Some(Field::SigmaXx)));
-    assert!(h.query_by_label("σxx (Pa)").is_some(), "legend shows σxx");
+    assert!(h.query_by_label("σxx (kPa)").is_some(), "legend shows σxx in kPa");
     assert!(h.query_by_label(&Field::Pressure.title()).is_none(), "and no longer the pressure");
     let (lo, hi) = h.state().range();
     assert!(lo < 0.0 && hi > 0.0 && (lo + hi).abs() < 1e-3 * hi, "diverging range centred on zero: {lo} {hi}");
@@ -225,7 +225,7 @@ fn switching_the_colour_field_changes_the_legend_and_the_frame() {
     h.run_steps(2);
     h.get_by_label(Field::SigmaYy.name()).click();
     until(&mut h, "a frame of σyy", |a| a.frame().is_some_and(|f| f.field == Some(Field::SigmaYy)));
-    assert!(h.query_by_label("σyy (Pa)").is_some(), "legend shows σyy");
+    assert!(h.query_by_label("σyy (kPa)").is_some(), "legend shows σyy in kPa");
 }
 
 #[test]
@@ -622,7 +622,7 @@ fn the_plate_plot_draws_the_kerr_curve_beside_the_sph_one() {
         harness("plate_load", tmp.path(), &["solver.dx=0.2", "plate.start=0.0", "kerr.preset=\"karawang_silt\""]);
     until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
     h.get_by_label("Run").click();
-    until(&mut h, "some settlement", |a| a.plate_curves().sph.iter().any(|p| p[0] > 0.005));
+    until(&mut h, "some settlement", |a| a.plate_curves().sph.iter().any(|p| p[0] > 5.0));
     h.get_by_label("Pause").click();
     h.run_steps(2);
     let c = h.state().plate_curves();
@@ -630,5 +630,6 @@ fn the_plate_plot_draws_the_kerr_curve_beside_the_sph_one() {
     assert!(h.query_by_label(&c.title).is_some());
     let p = tanah::kerr::Prediction::from_scene(h.state().scene()).unwrap();
     let [_, end] = [c.kerr[0], *c.kerr.last().unwrap()];
-    assert!((end[1] - p.stiffness * end[0] / p.width / 1e3).abs() < 1e-9 * end[1].abs(), "kPa = K w / B");
+    // x in mm, y in kPa: kPa = K w / B with w in m
+    assert!((end[1] - p.stiffness * 1e-3 * end[0] / p.width / 1e3).abs() < 1e-9 * end[1].abs(), "kPa = K w / B");
 }

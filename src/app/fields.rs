@@ -222,9 +222,18 @@ impl Field {
         Field::ALL.into_iter().filter(|f| f.available(k)).collect()
     }
 
-    /// Legend title: name and unit.
+    /// The unit values are shown in (stresses and pressures in kPa) and the factor from SI.
+    pub fn shown_unit(self) -> (&'static str, f32) {
+        match self.unit() {
+            "Pa" => ("kPa", 1e-3),
+            u => (u, 1.0),
+        }
+    }
+
+    /// Legend title: name and the unit shown.
     pub fn title(self) -> String {
-        if self.unit().is_empty() { self.name().to_string() } else { format!("{} ({})", self.name(), self.unit()) }
+        let unit = self.shown_unit().0;
+        if unit.is_empty() { self.name().to_string() } else { format!("{} ({unit})", self.name()) }
     }
 }
 

@@ -59,6 +59,8 @@ pub struct AppOptions {
     pub size: [f32; 2],
     /// Field to colour by at the start.
     pub field: fields::Field,
+    /// Start at the presentation scale (text and panels 1.5x).
+    pub projector: bool,
 }
 
 /// What `tanah` with no case opens: the default case made quick enough for a lecture hall on
@@ -82,6 +84,7 @@ impl Default for AppOptions {
             dialogs: true,
             size: [1400.0, 850.0],
             field: fields::Field::Pressure,
+            projector: false,
         }
     }
 }

@@ -65,6 +65,25 @@ fn number(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64, range: st
     true
 }
 
+/// A kernel's name for people.
+fn kernel_name(k: KernelKind) -> &'static str {
+    match k {
+        KernelKind::CubicSpline => "cubic spline",
+        KernelKind::Quadratic => "quadratic",
+        KernelKind::WendlandC2 => "Wendland C2",
+        KernelKind::Gaussian => "Gaussian",
+        KernelKind::QuinticSpline => "quintic spline",
+    }
+}
+
+/// A scheme's name for people.
+fn scheme_name(s: Scheme) -> &'static str {
+    match s {
+        Scheme::Verlet => "Verlet",
+        Scheme::Leapfrog => "leapfrog",
+    }
+}
+
 /// A tidy number for messages: up to 6 significant digits, no trailing zeros.
 fn fmt_number(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e6 || v.abs() < 1e-3) {
@@ -110,6 +129,31 @@ impl TanahApp {
             }
             if ui.button("Fit view").on_hover_text("F").clicked() {
                 self.request_fit();
+            }
+            ui.separator();
+            // the field selector where the room can see it, not below the fold of a panel
+            let fields = Field::available_in(self.status.kinds);
+            let mut field = self.display.field;
+            egui::ComboBox::from_id_salt("field_toolbar")
+                .selected_text(field.name())
+                .show_ui(ui, |ui| {
+                    for f in &fields {
+                        ui.selectable_value(&mut field, *f, f.name());
+                    }
+                })
+                .response
+                .on_hover_text("colour by");
+            if field != self.display.field {
+                self.set_field(field);
+            }
+            ui.toggle_value(&mut self.show_controls, "Controls").on_hover_text("show or hide the panels on the left");
+            let mut projector = self.projector();
+            if ui
+                .toggle_value(&mut projector, "Projector")
+                .on_hover_text("P: text and panels 1.5x for a lecture hall")
+                .changed()
+            {
+                self.set_projector(ui.ctx(), projector);
             }
             ui.separator();
             self.output_buttons(ui);
@@ -331,10 +375,16 @@ impl TanahApp {
             self.reset_pending = true;
         }
         if let Some(s) = self.solver.with_history(|h| h.plate.last().copied()) {
-            let unit = if self.scene.dimension == 2 { "N/m" } else { "N" };
+            let unit = if self.scene.dimension == 2 { "kN/m" } else { "kN" };
+            // tidy engineering numbers; -0.0 shows as 0
+            let tidy =
+                |v: f64, d: usize| format!("{:.d$}", if v.abs() < 0.5 * 10f64.powi(-(d as i32)) { 0.0 } else { v });
             ui.label(format!(
-                "settlement {:.4} m, force {:.4e} {unit}, pressure {:.4e} Pa, speed {:.3} m/s",
-                s.settlement, s.force, s.pressure, s.speed
+                "settlement {} mm, force {} {unit}, pressure {} kPa, speed {} m/s",
+                tidy(1e3 * s.settlement, 1),
+                tidy(s.force / 1e3, 1),
+                tidy(s.pressure / 1e3, 1),
+                tidy(s.speed, 3)
             ));
         }
         if ui.button("Export plate.csv").clicked() {
@@ -373,10 +423,10 @@ impl TanahApp {
         egui::Grid::new("solver").num_columns(2).show(ui, |ui| {
             let l = ui.label("Kernel");
             egui::ComboBox::from_id_salt("kernel")
-                .selected_text(format!("{:?}", sv.kernel))
+                .selected_text(kernel_name(sv.kernel))
                 .show_ui(ui, |ui| {
                     for k in KernelKind::ALL {
-                        pending |= ui.selectable_value(&mut sv.kernel, k, format!("{k:?}")).changed();
+                        pending |= ui.selectable_value(&mut sv.kernel, k, kernel_name(k)).changed();
                     }
                 })
                 .response
@@ -384,10 +434,10 @@ impl TanahApp {
             ui.end_row();
             let l = ui.label("Scheme");
             egui::ComboBox::from_id_salt("scheme")
-                .selected_text(format!("{:?}", sv.scheme))
+                .selected_text(scheme_name(sv.scheme))
                 .show_ui(ui, |ui| {
                     for s in [Scheme::Verlet, Scheme::Leapfrog] {
-                        pending |= ui.selectable_value(&mut sv.scheme, s, format!("{s:?}")).changed();
+                        pending |= ui.selectable_value(&mut sv.scheme, s, scheme_name(s)).changed();
                     }
                 })
                 .response
@@ -400,9 +450,10 @@ impl TanahApp {
             }
             let max = std::thread::available_parallelism().map_or(64, |n| n.get().max(64));
             let l = ui.label("Threads");
-            let mut t = self.threads as f64;
-            if ui.add(DragValue::new(&mut t).range(1.0..=max as f64).speed(0.05)).labelled_by(l.id).changed() {
-                self.threads = t as usize;
+            let mut t = self.threads;
+            // a whole number ("Threads 2", not "2.00")
+            if ui.add(DragValue::new(&mut t).range(1..=max).speed(0.05)).labelled_by(l.id).changed() {
+                self.threads = t;
                 self.solver.send(Command::Threads(self.threads));
             }
             ui.end_row();
@@ -530,6 +581,9 @@ impl TanahApp {
                 ui.end_row();
             }
         });
+        if self.display.field != before.field {
+            self.display.range = super::tanah_app::default_range(self.display.field);
+        }
         if changed {
             self.send_display();
         }

@@ -18,10 +18,10 @@ pub fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> Str
     format!("{v:.decimals$}")
 }
 
-/// The x axis of the side plots: labelled ticks every 30 points or more (egui_plot's 60 leaves
-/// a 250-point plot with "0" alone).
+/// The x axis of the side plots: labelled ticks every 18 points or more (egui_plot's 60 leaves
+/// a 250-point plot with "0" alone; a label that does not fit its spacing is still skipped).
 fn x_axis<'a>(label: &'a str) -> Vec<AxisHints<'a>> {
-    vec![AxisHints::new_x().label(label).formatter(tick_label).label_spacing(30.0..=45.0)]
+    vec![AxisHints::new_x().label(label).formatter(tick_label).label_spacing(18.0..=30.0)]
 }
 
 /// The plate plot's data: title, axis labels, the SPH curve and the Kerr curve (empty
@@ -42,7 +42,7 @@ pub struct PlateCurves {
 
 impl TanahApp {
     /// The plate curves of the history so far: settlement (mm) against time for an impact
-    /// plate, mean contact pressure (kPa) against settlement (m) for a driven one.
+    /// plate, mean contact pressure (kPa) against settlement (mm) for a driven one.
     pub fn plate_curves(&self) -> PlateCurves {
         let kerr = Prediction::from_scene(self.scene());
         let impact = self.scene().plate.as_ref().is_some_and(|p| p.mode == PlateModeSpec::Impact);
@@ -54,7 +54,7 @@ impl TanahApp {
             if impact {
                 rows.map(|s| [s.time, 1e3 * s.settlement]).collect()
             } else {
-                rows.map(|s| [s.settlement, s.pressure / 1e3]).collect()
+                rows.map(|s| [1e3 * s.settlement, s.pressure / 1e3]).collect()
             }
         });
         let kerr_curve = match &kerr {
@@ -68,8 +68,8 @@ impl TanahApp {
                     .collect()
             }
             Some(k) => {
-                let w = sph.iter().map(|p| p[0]).fold(0.0, f64::max);
-                vec![[0.0, 0.0], [w, k.value(0.0, w) / k.width / 1e3]]
+                let w = 1e-3 * sph.iter().map(|p| p[0]).fold(0.0, f64::max);
+                vec![[0.0, 0.0], [1e3 * w, k.value(0.0, w) / k.width / 1e3]]
             }
             None => Vec::new(),
         };
@@ -84,7 +84,7 @@ impl TanahApp {
         } else {
             PlateCurves {
                 title: format!("Plate: load against settlement{with}"),
-                x_label: "settlement (m)",
+                x_label: "settlement (mm)",
                 y_label: "mean contact pressure (kPa)",
                 sph,
                 kerr: kerr_curve,
@@ -173,7 +173,7 @@ impl TanahApp {
                 }
                 // each live change where it happened: at its time (impact) or settlement
                 for (t, w, label) in &markers {
-                    let x = if impact { Some(*t) } else { *w };
+                    let x = if impact { Some(*t) } else { w.map(|w| 1e3 * w) };
                     if let Some(x) = x {
                         p.vline(VLine::new(label.as_str(), x).color(marker_colour));
                     }

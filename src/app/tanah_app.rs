@@ -147,6 +147,10 @@ pub struct TanahApp {
     pub(super) range: (f32, f32),
     /// The next frame sets the colour range afresh (field, mode or scene changed, Rescale).
     range_fresh: bool,
+    /// The presentation scale is on.
+    projector: bool,
+    /// The left control panels are shown (the projector hides them at first).
+    pub(super) show_controls: bool,
     gpu: bool,
     pub(super) status: Status,
     /// Per material name: why the last edit was not applied.
@@ -210,6 +214,8 @@ impl TanahApp {
             resort: false,
             range: (0.0, 1.0),
             range_fresh: true,
+            projector: false,
+            show_controls: true,
             gpu,
             material_errors: Default::default(),
             applied_specs: Default::default(),
@@ -229,6 +235,9 @@ impl TanahApp {
             app.say(e);
         }
         app.applied_specs = app.scene.materials.clone();
+        if app.opts.projector {
+            app.set_projector(&cc.egui_ctx, true);
+        }
         app
     }
 
@@ -253,6 +262,19 @@ impl TanahApp {
             };
             format!("settling under gravity until {:.2} s, {then} (t = {:.3} s)", plate.start, self.status.time)
         })
+    }
+
+    /// Is the presentation scale on?
+    pub fn projector(&self) -> bool {
+        self.projector
+    }
+
+    /// The presentation scale: everything (text, legend, panels) 1.5x for a lecture hall.
+    pub fn set_projector(&mut self, ctx: &egui::Context, on: bool) {
+        self.projector = on;
+        // the room sees the particles and the plots; the controls come back with their button
+        self.show_controls = !on;
+        ctx.set_zoom_factor(if on { PROJECTOR_ZOOM } else { 1.0 });
     }
 
     /// The field the last frame from the solver carries.
@@ -481,6 +503,9 @@ impl TanahApp {
         let (space, s, r, f) = ctx.input(|i| {
             (i.key_pressed(Key::Space), i.key_pressed(Key::S), i.key_pressed(Key::R), i.key_pressed(Key::F))
         });
+        if ctx.input(|i| i.key_pressed(Key::P)) {
+            self.set_projector(ctx, !self.projector);
+        }
         if space {
             self.toggle_run();
         }
@@ -571,7 +596,7 @@ impl TanahApp {
     }
 
     fn legend(&self, ui: &mut egui::Ui, view: egui::Rect) {
-        let w = 240.0;
+        let w = 240.0f32.min(view.width() - 20.0).max(120.0);
         let area = egui::Rect::from_min_size(egui::pos2(view.max.x - w - 10.0, view.min.y + 10.0), Vec2::new(w, 90.0));
         ui.scope_builder(egui::UiBuilder::new().max_rect(area), |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
@@ -609,6 +634,8 @@ impl TanahApp {
                         RangeMode::Percentile(p) => format!("{p}-{}% percentiles", 100.0 - p),
                         RangeMode::Fixed(..) => "fixed".to_string(),
                     };
+                    let k = self.display.field.shown_unit().1;
+                    let (lo, hi) = (lo * k, hi * k);
                     let span = hi - lo;
                     if span <= f32::EPSILON * hi.abs().max(1e-30) {
                         ui.label(format!("uniform: {}", fmt_value(hi, hi.abs().max(1e-30))));
@@ -741,9 +768,11 @@ impl eframe::App for TanahApp {
         self.keyboard(&ctx);
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
-        egui::Panel::left("controls").resizable(true).default_size(330.0).show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| self.side_panels(ui));
-        });
+        if self.show_controls {
+            egui::Panel::left("controls").resizable(true).default_size(330.0).show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| self.side_panels(ui));
+            });
+        }
         egui::Panel::right("plots").resizable(true).default_size(290.0).show(ui, |ui| self.plots(ui));
         egui::CentralPanel::default().show(ui, |ui| self.particle_view(ui));
         self.scripted(&ctx);
@@ -771,6 +800,9 @@ impl eframe::App for TanahApp {
         }
     }
 }
+
+/// The presentation scale's zoom factor.
+pub const PROJECTOR_ZOOM: f32 = 1.5;
 
 /// Shortest time between two frames asked of the solver (60 Hz).
 const FRAME_INTERVAL: Duration = Duration::from_micros(16_667);
