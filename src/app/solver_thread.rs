@@ -82,6 +82,36 @@ pub struct Frame {
     pub dim: usize,
     /// Initial particle spacing.
     pub dx: f64,
+    /// What the view fits: all particles across, and up to the top of the free particles and
+    /// the plate (not the empty upper part of a container). None without particles.
+    pub focus: Option<([f32; 3], [f32; 3])>,
+}
+
+/// The view's fit box of a simulation: the bounding box of every particle across, its top cut
+/// to the highest free particle or plate particle (with one spacing of margin).
+pub fn focus_box<V: Vector>(s: &Simulation<V>) -> Option<([f32; 3], [f32; 3])> {
+    let p = &s.particles;
+    let up = V::DIM - 1;
+    let plate = s.plate.as_ref().map(|pl| pl.wall as u16);
+    let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+    let mut top = f32::MIN;
+    for i in 0..p.len() {
+        let x = p.pos[i].to_array3();
+        for k in 0..3 {
+            lo[k] = lo[k].min(x[k] as f32);
+            hi[k] = hi[k].max(x[k] as f32);
+        }
+        if p.kind[i].is_free() || Some(p.group[i]) == plate {
+            top = top.max(x[up] as f32);
+        }
+    }
+    if lo[0] > hi[0] {
+        return None;
+    }
+    if top > f32::MIN {
+        hi[up] = hi[up].min(top + s.settings.dx as f32);
+    }
+    Some((lo, hi))
 }
 
 /// What the solver is doing.
@@ -649,6 +679,9 @@ impl Worker {
             frame.step = s.step;
             frame.dim = dim_of(s);
             frame.dx = s.settings.dx;
+            if frame.step == 0 || frame.focus.is_none() {
+                frame.focus = focus_box(s);
+            }
         });
         frame.field = Some(self.display.field);
         frame.visible = self.display.visible;

@@ -530,7 +530,10 @@ impl TanahApp {
             && !f.points.is_empty()
         {
             self.view.dim = f.dim;
-            self.view.fit(&f.points, size);
+            match f.focus {
+                Some((lo, hi)) => self.view.fit_box(lo, hi, size),
+                None => self.view.fit(&f.points, size),
+            }
             self.need_fit = false;
             self.resort = true;
         }

@@ -94,6 +94,11 @@ impl View {
     /// Centres the points' bounding box and zooms so that it fills 90 % of the view.
     pub fn fit(&mut self, points: &[[f32; 4]], size: Vec2) {
         let Some((lo, hi)) = bounds(points) else { return };
+        self.fit_box(lo, hi, size);
+    }
+
+    /// Centres and scales the view on the box [lo, hi].
+    pub fn fit_box(&mut self, lo: [f32; 3], hi: [f32; 3], size: Vec2) {
         self.target = std::array::from_fn(|k| 0.5 * (lo[k] + hi[k]));
         let r = self.rotation();
         let (mut ext_x, mut ext_y) = (0.0f32, 0.0f32);
