@@ -409,6 +409,26 @@ fn the_colour_range_holds_still_while_running_until_rescaled() {
     assert!(fresh.0 >= last.0 && fresh.1 <= last.1 + 1e-6 * last.1.abs() + 1e-3, "{fresh:?} inside {last:?}");
 }
 
+/// The deformation exaggeration draws particles at x0 + f u.
+#[test]
+fn deformation_is_drawn_exaggerated_when_asked() {
+    let sim = tanah::case::build(&load("cohesive_block", &["solver.dx=0.05".into()]).unwrap()).unwrap();
+    let tanah::case::AnySimulation::D2(mut s) = sim else { panic!("2D") };
+    for _ in 0..200 {
+        s.step().unwrap();
+    }
+    let mut out = Vec::new();
+    fill_points(&s, Field::Displacement, Visible::ALL, true, 10.0, &mut out);
+    let p = &s.particles;
+    let moved = (0..p.len())
+        .max_by(|&a, &b| (p.pos[a] - p.pos0[a]).length().total_cmp(&(p.pos[b] - p.pos0[b]).length()))
+        .unwrap();
+    let u = p.pos[moved] - p.pos0[moved];
+    assert!(u.length() > 1e-6, "the block settled a little");
+    let want = p.pos0[moved] + u * 10.0;
+    assert!((out[moved][0] as f64 - want.x).abs() < 1e-5 && (out[moved][1] as f64 - want.y).abs() < 1e-5);
+}
+
 /// Walls and the plate are drawn in the neutral grey (no field value) unless asked.
 #[test]
 fn walls_are_drawn_in_the_neutral_colour() {
@@ -416,10 +436,10 @@ fn walls_are_drawn_in_the_neutral_colour() {
     tanah::with_sim!(&sim, s => {
         let walls = (0..s.particles.len()).filter(|&i| s.particles.kind[i] == Kind::Wall).count();
         let mut out = Vec::new();
-        fill_points(s, Field::Pressure, Visible::ALL, false, &mut out);
+        fill_points(s, Field::Pressure, Visible::ALL, false, 1.0, &mut out);
         assert!(walls > 0);
         assert_eq!(out.iter().filter(|p| p[3] == NO_VALUE).count(), walls, "every wall grey, no soil");
-        fill_points(s, Field::Pressure, Visible::ALL, true, &mut out);
+        fill_points(s, Field::Pressure, Visible::ALL, true, 1.0, &mut out);
         assert_eq!(out.iter().filter(|p| p[3] == NO_VALUE).count(), 0, "coloured by the field when asked");
     });
     let tmp = tempfile::tempdir().unwrap();
@@ -497,11 +517,11 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         let mut out = Vec::new();
 
         // everything
-        fill_points(s, Field::PorePressure, Visible::ALL, true, &mut out);
+        fill_points(s, Field::PorePressure, Visible::ALL, true, 1.0, &mut out);
         assert_eq!(out.len(), p.len());
 
         // water hidden, walls shown: the soil and wall particles, in particle order
-        fill_points(s, Field::PorePressure, Visible { water: false, ..Visible::ALL }, true, &mut out);
+        fill_points(s, Field::PorePressure, Visible { water: false, ..Visible::ALL }, true, 1.0, &mut out);
         assert_eq!(out.len(), soil + walls);
         let shown: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] != Kind::Fluid).collect();
         let mut pore = Vec::new();
@@ -521,7 +541,7 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         assert!(hi > 15e3 && lo < 10e3 && lo > 0.0, "soil pore pressure from {lo} to {hi} Pa");
 
         // soil only: no water and no walls
-        fill_points(s, Field::PorePressure, Visible { water: false, solid: true, walls: false }, true, &mut out);
+        fill_points(s, Field::PorePressure, Visible { water: false, solid: true, walls: false }, true, 1.0, &mut out);
         assert_eq!(out.len(), soil);
         let soil_ids: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
         for (pt, &i) in out.iter().zip(&soil_ids) {
@@ -530,13 +550,13 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         }
 
         // water only: the water's own pressure; the seepage fields there too
-        fill_points(s, Field::PorePressure, Visible { water: true, solid: false, walls: false }, true, &mut out);
+        fill_points(s, Field::PorePressure, Visible { water: true, solid: false, walls: false }, true, 1.0, &mut out);
         assert_eq!(out.len(), water);
         let water_ids: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
         for (pt, &i) in out.iter().zip(&water_ids) {
             assert_eq!(pt[3], p.pressure[i] as f32, "water particle {i}");
         }
-        fill_points(s, Field::SeepageSpeed, Visible::ALL, true, &mut out);
+        fill_points(s, Field::SeepageSpeed, Visible::ALL, true, 1.0, &mut out);
         for (i, pt) in out.iter().enumerate() {
             let expected = if p.kind[i] == Kind::Wall { NO_VALUE } else { seepage.seepage_velocity[i].length() as f32 };
             assert_eq!(pt[3], expected, "seepage speed of particle {i}");
@@ -547,7 +567,7 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
     let dry = tanah::case::build(&load("geostatic", &[]).unwrap()).unwrap();
     tanah::with_sim!(&dry, s => {
         let mut out = Vec::new();
-        fill_points(s, Field::PorePressure, Visible { walls: false, ..Visible::ALL }, true, &mut out);
+        fill_points(s, Field::PorePressure, Visible { walls: false, ..Visible::ALL }, true, 1.0, &mut out);
         assert!(!out.is_empty() && out.iter().all(|p| p[3] == NO_VALUE));
     });
 }

@@ -357,12 +357,15 @@ pub fn fill_points<V: Vector>(
     field: Field,
     visible: Visible,
     colour_walls: bool,
+    exaggeration: f64,
     out: &mut Vec<[f32; 4]>,
 ) {
     let p = &sim.particles;
     out.clear();
     let point = |i: usize| {
-        let x = p.pos[i].to_array3();
+        // drawn at x0 + f u: small settlements made visible (f = 1: where they are)
+        let x = if exaggeration == 1.0 { p.pos[i] } else { p.pos0[i] + (p.pos[i] - p.pos0[i]) * exaggeration };
+        let x = x.to_array3();
         // walls and the plate in the neutral colour, so that they stand apart from the soil
         let v = if colour_walls || p.kind[i].is_free() { value(sim, field, i) } else { NO_VALUE };
         [x[0] as f32, x[1] as f32, x[2] as f32, v]

@@ -94,7 +94,9 @@ impl Default for AppOptions {
 pub fn checked_scene(scene: &Scene) -> Result<Scene, String> {
     let text = toml::to_string(scene).map_err(|e| format!("cannot write the scene as TOML: {e}"))?;
     let src = CaseSource { file: format!("(edited) {}", scene.name), text };
-    let checked = load_scene(&src, &[]).map_err(|e| e.to_string())?;
+    let mut checked = load_scene(&src, &[]).map_err(|e| e.to_string())?;
+    // still the case file it came from (for the builder's messages)
+    checked.file = scene.file.clone();
     crate::case::build::check_spacing(&checked)?;
     Ok(checked)
 }

@@ -566,6 +566,13 @@ impl TanahApp {
                 .on_hover_text("off: walls and the plate in grey, apart from the soil")
                 .changed();
             ui.end_row();
+            let l = ui.label("Deformation × (drawn)");
+            changed |= ui
+                .add(DragValue::new(&mut self.display.exaggeration).range(1.0..=1000.0).speed(0.2))
+                .labelled_by(l.id)
+                .on_hover_text("positions drawn at x0 + f u: 10 makes a 15 mm settlement look like 15 cm")
+                .changed();
+            ui.end_row();
             if self.view.dim == 3 {
                 let c = &mut self.display.clip;
                 ui.label("Clipping plane");

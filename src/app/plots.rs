@@ -152,6 +152,8 @@ impl TanahApp {
                 .y_axis_label(c.y_label)
                 .include_x(0.0)
                 .include_y(0.0)
+                .include_x(if c.sph.len() < 2 { 1.0 } else { 0.0 })
+                .include_y(if c.sph.len() < 2 { 10.0 } else { 0.0 })
                 .y_axis_formatter(tick_label);
             if !c.kerr.is_empty() {
                 plot = plot.legend(Legend::default());
@@ -188,6 +190,9 @@ impl TanahApp {
             .include_y(0.0)
             .custom_x_axes(x_axis("t (s)"))
             .y_axis_formatter(tick_label)
+            // before the first samples: 0 ... 0.1 s and 0 ... 1, not -0.5 ... 0.5
+            .include_x(if ke.len() < 2 { 0.1 } else { 0.0 })
+            .include_y(if ke.len() < 2 { 1.0 } else { 0.0 })
             .y_axis_label(format!("kinetic energy ({unit})"))
             .legend(Legend::default())
             .show(ui, |p| {

@@ -60,6 +60,8 @@ pub struct DisplaySpec {
     pub visible: Visible,
     /// Walls and the plate take the field's colour (else the neutral grey).
     pub colour_walls: bool,
+    /// Positions drawn at x0 + f u (1: as they are).
+    pub exaggeration: f32,
 }
 
 /// Positions and the shown field of the particles at one step.
@@ -365,6 +367,7 @@ impl Worker {
                 field: Field::Pressure,
                 visible: Visible { walls: false, ..Visible::ALL },
                 colour_walls: false,
+                exaggeration: 1.0,
             },
             generation: 0,
             published: None,
@@ -674,7 +677,8 @@ impl Worker {
         }
         let points = Arc::get_mut(&mut frame.points).expect("unique after the check");
         with_sim!(sim, s => {
-            fill_points(s, self.display.field, self.display.visible, self.display.colour_walls, points);
+            let d = &self.display;
+            fill_points(s, d.field, d.visible, d.colour_walls, d.exaggeration as f64, points);
             frame.time = s.time;
             frame.step = s.step;
             frame.dim = dim_of(s);

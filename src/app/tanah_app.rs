@@ -45,6 +45,8 @@ pub struct Display {
     pub colour_walls: bool,
     /// The colour range only widens while the run goes on (Rescale fits it anew).
     pub hold_range: bool,
+    /// Deformation drawn f times its size (positions at x0 + f u), for small settlements.
+    pub exaggeration: f32,
 }
 
 /// The range mode a field starts with: percentiles for stresses and plastic strain (a few
@@ -52,15 +54,8 @@ pub struct Display {
 /// yielding, drawn in the marker colour), min ... max otherwise.
 pub fn default_range(field: Field) -> RangeMode {
     match field {
-        Field::Pressure
-        | Field::SigmaXx
-        | Field::SigmaYy
-        | Field::SigmaZz
-        | Field::SigmaXy
-        | Field::SqrtJ2
-        | Field::PlasticStrain
-        | Field::PorePressure => RangeMode::Percentile(2.0),
         Field::YieldRatio => RangeMode::Fixed(0.0, 1.0),
+        f if f.unit() == "Pa" || f == Field::PlasticStrain => RangeMode::Percentile(2.0),
         _ => RangeMode::Auto,
     }
 }
@@ -68,7 +63,12 @@ pub fn default_range(field: Field) -> RangeMode {
 impl Display {
     /// What the solver's frames must carry.
     pub fn spec(&self) -> DisplaySpec {
-        DisplaySpec { field: self.field, visible: self.visible, colour_walls: self.colour_walls }
+        DisplaySpec {
+            field: self.field,
+            visible: self.visible,
+            colour_walls: self.colour_walls,
+            exaggeration: self.exaggeration,
+        }
     }
 
     /// The colour map in use.
@@ -187,6 +187,7 @@ impl TanahApp {
             clip: Clip::default(),
             colour_walls: false,
             hold_range: true,
+            exaggeration: 1.0,
         };
         solver.send(Command::Display(display.spec()));
         if opts.run {
