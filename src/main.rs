@@ -82,7 +82,7 @@ enum Command {
     /// A case's stability map: the largest stable time-step factor per scheme and kernel
     /// (bisection), and the artificial viscosity, artificial stress and stiffness swept; each
     /// run stable, unphysical (the monitor warned), diverged or refused. Writes
-    /// stability.json and stability.md.
+    /// stability.json, stability.md and stability.png.
     Stability {
         /// A case file, or the name of a built-in case.
         case: String,
@@ -200,9 +200,6 @@ fn parse_size(s: &str) -> Result<[f32; 2], String> {
 
 #[cfg(feature = "app")]
 fn app(a: AppArgs) -> Result<bool> {
-    if a.threads == Some(0) {
-        anyhow::bail!("--threads 0: must be at least 1");
-    }
     for (name, v) in
         [("--exit-after", a.exit_after), ("--measure", a.measure), ("--screenshot-delay", Some(a.screenshot_delay))]
     {

@@ -595,7 +595,7 @@ impl TanahApp {
             self.send_display();
         }
         if self.display != before || rescale {
-            self.refresh_range();
+            self.rescale();
         }
         if let RunState::Diverged(m) = &self.status.state {
             ui.label(RichText::new(m).color(Color32::LIGHT_RED));

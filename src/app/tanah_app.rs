@@ -450,11 +450,6 @@ impl TanahApp {
         self.need_fit = true;
     }
 
-    /// Recomputes the colour range afresh (after a change of the range mode or field).
-    pub(super) fn refresh_range(&mut self) {
-        self.rescale();
-    }
-
     /// Colour range of the current frame under the range mode; while held, a new frame only
     /// widens it, so that colours keep their meaning as the run goes on.
     fn update_range(&mut self) {
