@@ -184,6 +184,9 @@ struct AppArgs {
     /// Start at the presentation scale (text and panels 1.5x; P toggles it).
     #[arg(long)]
     projector: bool,
+    /// Start with stresses and pressures shown kernel-averaged (display only).
+    #[arg(long)]
+    smooth: bool,
     /// Window size in points, WIDTHxHEIGHT.
     #[arg(long, default_value = "1400x850", value_parser = parse_size)]
     size: [f32; 2],
@@ -231,6 +234,7 @@ fn app(a: AppArgs) -> Result<bool> {
         size: a.size,
         field,
         projector: a.projector,
+        smooth: a.smooth,
     })?;
     Ok(true)
 }

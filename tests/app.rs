@@ -7,7 +7,7 @@ use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use std::time::{Duration, Instant};
-use tanah::app::fields::{Field, NO_VALUE, SceneKinds, Visible, fill_points};
+use tanah::app::fields::{DisplaySpec, Field, NO_VALUE, SceneKinds, Visible, fill_points};
 use tanah::app::solver_thread::RunState;
 use tanah::app::{AppOptions, TanahApp};
 use tanah::case::load;
@@ -418,7 +418,7 @@ fn deformation_is_drawn_exaggerated_when_asked() {
         s.step().unwrap();
     }
     let mut out = Vec::new();
-    fill_points(&s, Field::Displacement, Visible::ALL, true, 10.0, &mut out);
+    fill_points(&s, &DisplaySpec { exaggeration: 10.0, ..DisplaySpec::plain(Field::Displacement) }, &mut out);
     let p = &s.particles;
     let moved = (0..p.len())
         .max_by(|&a, &b| (p.pos[a] - p.pos0[a]).length().total_cmp(&(p.pos[b] - p.pos0[b]).length()))
@@ -436,10 +436,10 @@ fn walls_are_drawn_in_the_neutral_colour() {
     tanah::with_sim!(&sim, s => {
         let walls = (0..s.particles.len()).filter(|&i| s.particles.kind[i] == Kind::Wall).count();
         let mut out = Vec::new();
-        fill_points(s, Field::Pressure, Visible::ALL, false, 1.0, &mut out);
+        fill_points(s, &DisplaySpec { colour_walls: false, ..DisplaySpec::plain(Field::Pressure) }, &mut out);
         assert!(walls > 0);
         assert_eq!(out.iter().filter(|p| p[3] == NO_VALUE).count(), walls, "every wall grey, no soil");
-        fill_points(s, Field::Pressure, Visible::ALL, true, 1.0, &mut out);
+        fill_points(s, &DisplaySpec::plain(Field::Pressure), &mut out);
         assert_eq!(out.iter().filter(|p| p[3] == NO_VALUE).count(), 0, "coloured by the field when asked");
     });
     let tmp = tempfile::tempdir().unwrap();
@@ -517,11 +517,11 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         let mut out = Vec::new();
 
         // everything
-        fill_points(s, Field::PorePressure, Visible::ALL, true, 1.0, &mut out);
+        fill_points(s, &DisplaySpec::plain(Field::PorePressure), &mut out);
         assert_eq!(out.len(), p.len());
 
         // water hidden, walls shown: the soil and wall particles, in particle order
-        fill_points(s, Field::PorePressure, Visible { water: false, ..Visible::ALL }, true, 1.0, &mut out);
+        fill_points(s, &DisplaySpec { visible: Visible { water: false, ..Visible::ALL }, ..DisplaySpec::plain(Field::PorePressure) }, &mut out);
         assert_eq!(out.len(), soil + walls);
         let shown: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] != Kind::Fluid).collect();
         let mut pore = Vec::new();
@@ -541,7 +541,7 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         assert!(hi > 15e3 && lo < 10e3 && lo > 0.0, "soil pore pressure from {lo} to {hi} Pa");
 
         // soil only: no water and no walls
-        fill_points(s, Field::PorePressure, Visible { water: false, solid: true, walls: false }, true, 1.0, &mut out);
+        fill_points(s, &DisplaySpec { visible: Visible { water: false, solid: true, walls: false }, ..DisplaySpec::plain(Field::PorePressure) }, &mut out);
         assert_eq!(out.len(), soil);
         let soil_ids: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).collect();
         for (pt, &i) in out.iter().zip(&soil_ids) {
@@ -550,13 +550,13 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
         }
 
         // water only: the water's own pressure; the seepage fields there too
-        fill_points(s, Field::PorePressure, Visible { water: true, solid: false, walls: false }, true, 1.0, &mut out);
+        fill_points(s, &DisplaySpec { visible: Visible { water: true, solid: false, walls: false }, ..DisplaySpec::plain(Field::PorePressure) }, &mut out);
         assert_eq!(out.len(), water);
         let water_ids: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
         for (pt, &i) in out.iter().zip(&water_ids) {
             assert_eq!(pt[3], p.pressure[i] as f32, "water particle {i}");
         }
-        fill_points(s, Field::SeepageSpeed, Visible::ALL, true, 1.0, &mut out);
+        fill_points(s, &DisplaySpec::plain(Field::SeepageSpeed), &mut out);
         for (i, pt) in out.iter().enumerate() {
             let expected = if p.kind[i] == Kind::Wall { NO_VALUE } else { seepage.seepage_velocity[i].length() as f32 };
             assert_eq!(pt[3], expected, "seepage speed of particle {i}");
@@ -567,7 +567,7 @@ fn hiding_the_water_leaves_the_soil_with_its_pore_pressure() {
     let dry = tanah::case::build(&load("geostatic", &[]).unwrap()).unwrap();
     tanah::with_sim!(&dry, s => {
         let mut out = Vec::new();
-        fill_points(s, Field::PorePressure, Visible { walls: false, ..Visible::ALL }, true, 1.0, &mut out);
+        fill_points(s, &DisplaySpec { visible: Visible { walls: false, ..Visible::ALL }, ..DisplaySpec::plain(Field::PorePressure) }, &mut out);
         assert!(!out.is_empty() && out.iter().all(|p| p[3] == NO_VALUE));
     });
 }
@@ -652,4 +652,154 @@ fn the_plate_plot_draws_the_kerr_curve_beside_the_sph_one() {
     let [_, end] = [c.kerr[0], *c.kerr.last().unwrap()];
     // x in mm, y in kPa: kPa = K w / B with w in m
     assert!((end[1] - p.stiffness * 1e-3 * end[0] / p.width / 1e3).abs() < 1e-9 * end[1].abs(), "kPa = K w / B");
+}
+
+/// Background pixels enclosed by particles closer than `k` pixels on the left and right and
+/// above and below: black cracks between sprites inside the soil.
+fn cracks(img: &image::RgbaImage, rect: egui::Rect, k: u32) -> (usize, usize) {
+    let bg = |x: u32, y: u32| img.get_pixel(x, y).0[..3].iter().all(|&c| c.abs_diff(24) <= 3);
+    let (x0, x1) = (rect.min.x as u32 + k, (rect.max.x as u32).min(img.width()) - k);
+    let (y0, y1) = (rect.min.y as u32 + k, (rect.max.y as u32).min(img.height()) - k);
+    let (mut holes, mut drawn) = (0, 0);
+    for y in y0..y1 {
+        for x in x0..x1 {
+            if !bg(x, y) {
+                drawn += 1;
+                continue;
+            }
+            let hit =
+                |dx: i64, dy: i64| (1..=k as i64).any(|s| !bg((x as i64 + s * dx) as u32, (y as i64 + s * dy) as u32));
+            if hit(-1, 0) && hit(1, 0) && hit(0, -1) && hit(0, 1) {
+                holes += 1;
+            }
+        }
+    }
+    (holes, drawn)
+}
+
+/// Sprites cover the particle spacing: after the collapse has sheared the column, the default
+/// sprites leave no black cracks inside the soil, where sprites one spacing wide do.
+#[test]
+fn sprites_cover_the_sheared_soil_without_cracks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("column_collapse", tmp.path(), &["solver.dx=0.005"]);
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    h.get_by_label("Run").click();
+    until(&mut h, "the column has collapsed", |a| a.solver().status().time > 0.12);
+    h.get_by_label("Pause").click();
+    until(&mut h, "paused", |a| a.solver().status().state == RunState::Paused);
+    let rect = h.state().view_rect().unwrap();
+    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, rect.min.y + 110.0), rect.max);
+    let scale = h.state().view().scale;
+    let count = |size: f32, h: &mut Harness<'static, TanahApp>| {
+        h.state_mut().set_drawing(size, false, Default::default());
+        h.run_steps(2);
+        let img = h.render().expect("renders");
+        let k = (size * 0.005 * scale).ceil() as u32;
+        if let Ok(dir) = std::env::var("TANAH_SCREENSHOT_DIR") {
+            img.save(std::path::Path::new(&dir).join(format!("app_sprites_{size}.png"))).unwrap();
+        }
+        cracks(&img, below_legend, k.max(2))
+    };
+    let (thin, drawn) = count(1.0, &mut h);
+    let (default, _) = count(tanah::app::default_point_size(2), &mut h);
+    assert!(drawn > 5000, "particles drawn: {drawn}");
+    assert!(thin > 50, "sprites one spacing wide leave cracks in the sheared soil: {thin}");
+    // what is left are real openings at the toe, wider than a sprite's overlap
+    assert!(
+        default * 10 < thin && default * 200 < drawn,
+        "{default} crack pixels of {drawn} with the default sprites ({thin} at 1 dx)"
+    );
+}
+
+/// The kernel-averaged display: every smoothed value is a weighted mean of its neighbours
+/// (inside their range), a particle-scale checkerboard laid on the stress is averaged away,
+/// walls stay grey.
+#[test]
+fn smoothed_stresses_are_neighbour_averages() {
+    let sim = tanah::case::build(&load("plate_load", &["solver.dx=0.2".into()]).unwrap()).unwrap();
+    let tanah::case::AnySimulation::D2(mut s) = sim else { panic!("2D") };
+    s.step().unwrap();
+    // a checkerboard of +-1 kPa in the mean stress, on the lattice of the initial positions
+    let dx = s.settings.dx;
+    let parity: Vec<f64> = (0..s.particles.len())
+        .map(|i| {
+            let x = s.particles.pos0[i];
+            if ((x.x / dx).round() + (x.y / dx).round()) as i64 % 2 == 0 { 1.0 } else { -1.0 }
+        })
+        .collect();
+    for (i, sign) in parity.iter().enumerate() {
+        if s.particles.kind[i] == Kind::Solid {
+            for c in 0..3 {
+                s.particles.stress[i][c] += 1e3 * sign;
+            }
+        }
+    }
+    let spec = DisplaySpec { colour_walls: false, ..DisplaySpec::plain(Field::Pressure) };
+    let (mut raw, mut smooth) = (Vec::new(), Vec::new());
+    fill_points(&s, &spec, &mut raw);
+    fill_points(&s, &DisplaySpec { smooth: true, ..spec }, &mut smooth);
+    let p = &s.particles;
+    let support2 = s.grid.support2();
+    let near: Vec<Vec<usize>> = (0..p.len())
+        .map(|i| {
+            (0..p.len())
+                .filter(|&j| p.kind[j] == p.kind[i] && (p.pos[i] - p.pos[j]).length_squared() < support2)
+                .collect()
+        })
+        .collect();
+    let full = near.iter().map(Vec::len).max().unwrap();
+    let (mut board_raw, mut board_smooth, mut interior) = (0.0f64, 0.0f64, 0);
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Wall {
+            assert_eq!(smooth[i][3], NO_VALUE, "walls stay grey");
+            continue;
+        }
+        let lo = near[i].iter().map(|&j| raw[j][3]).fold(f32::MAX, f32::min);
+        let hi = near[i].iter().map(|&j| raw[j][3]).fold(f32::MIN, f32::max);
+        let v = smooth[i][3];
+        assert!(v >= lo - 1e-3 * hi.abs() && v <= hi + 1e-3 * hi.abs(), "particle {i}: {v} outside {lo} .. {hi}");
+        if near[i].len() == full {
+            // the checkerboard's amplitude: the parity-weighted mean (the smooth geostatic
+            // part cancels between the two colours of the board)
+            board_raw += parity[i] * raw[i][3] as f64;
+            board_smooth += parity[i] * smooth[i][3] as f64;
+            interior += 1;
+        }
+    }
+    assert!(interior > 100, "{interior} particles with full neighbourhoods");
+    let (board_raw, board_smooth) = (board_raw / interior as f64, board_smooth / interior as f64);
+    assert!((board_raw + 1e3).abs() < 100.0, "the board is in the raw field: {board_raw}");
+    // one pass of the kernel average keeps about a tenth of the board (the kernel's response
+    // at the lattice's shortest wavelength); at most a fifth is asked
+    assert!(board_smooth.abs() < 0.2 * board_raw.abs(), "smoothed board {board_smooth} vs raw {board_raw}");
+}
+
+/// A 3D clip hides the half toward the viewer and draws the cut; the view keeps its floor
+/// grid and axes (kept as a picture with TANAH_SCREENSHOT_DIR).
+#[test]
+fn the_3d_clip_shows_the_cut_face() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("column_collapse_3d", tmp.path(), &["solver.dx=0.025"]);
+    until(&mut h, "a first frame", |a| a.frame().is_some_and(|f| !f.points.is_empty()));
+    h.run_steps(2);
+    let rect = h.state().view_rect().unwrap();
+    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, rect.min.y + 110.0), rect.max);
+    let before = h.render().unwrap();
+    let whole = coloured_pixels(&before, below_legend);
+    let size = tanah::app::default_point_size(3);
+    h.state_mut().set_drawing(size, false, tanah::app::view::Clip { enabled: true, axis: 1, fraction: 0.5 });
+    h.run_steps(2);
+    let img = h.render().unwrap();
+    let cut = coloured_pixels(&img, below_legend);
+    assert!(whole > 2000 && cut > whole / 10, "coloured pixels {whole} whole, {cut} cut");
+    let changed = img
+        .pixels()
+        .zip(before.pixels())
+        .filter(|(a, b)| a.0[..3].iter().zip(&b.0[..3]).any(|(x, y)| x.abs_diff(*y) > 30))
+        .count();
+    assert!(changed > 1000, "the clip changed {changed} pixels");
+    if let Ok(dir) = std::env::var("TANAH_SCREENSHOT_DIR") {
+        img.save(std::path::Path::new(&dir).join("app_clip.png")).unwrap();
+    }
 }

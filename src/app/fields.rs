@@ -230,6 +230,11 @@ impl Field {
         }
     }
 
+    /// Stresses and pressures: the fields a kernel average may smooth for display.
+    pub fn smoothable(self) -> bool {
+        self.unit() == "Pa"
+    }
+
     /// Legend title: name and the unit shown.
     pub fn title(self) -> String {
         let unit = self.shown_unit().0;
@@ -349,31 +354,83 @@ impl Default for Visible {
     }
 }
 
+/// What a frame holds: the field, which particles are included and how they are drawn.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DisplaySpec {
+    /// The field of the fourth component.
+    pub field: Field,
+    /// The kinds of particle included (water, soil, walls).
+    pub visible: Visible,
+    /// Walls and the plate take the field's colour (else the neutral grey).
+    pub colour_walls: bool,
+    /// Positions drawn at x0 + f u (1: as they are).
+    pub exaggeration: f32,
+    /// Stresses and pressures shown kernel-averaged ([`Field::smoothable`]).
+    pub smooth: bool,
+}
+
+impl DisplaySpec {
+    /// A field of every particle, walls coloured by it, as they are (tests and tools).
+    pub fn plain(field: Field) -> Self {
+        DisplaySpec { field, visible: Visible::ALL, colour_walls: true, exaggeration: 1.0, smooth: false }
+    }
+}
+
 /// Fills `out` with one `[x, y, z, value]` per shown particle (those of the `visible` kinds),
 /// in particle order, reusing its allocation. This is the one copy of the state per displayed
 /// frame.
-pub fn fill_points<V: Vector>(
-    sim: &Simulation<V>,
-    field: Field,
-    visible: Visible,
-    colour_walls: bool,
-    exaggeration: f64,
-    out: &mut Vec<[f32; 4]>,
-) {
+pub fn fill_points<V: Vector>(sim: &Simulation<V>, spec: &DisplaySpec, out: &mut Vec<[f32; 4]>) {
     let p = &sim.particles;
-    out.clear();
+    let (field, visible, exaggeration) = (spec.field, spec.visible, spec.exaggeration as f64);
+    // walls and the plate in the neutral colour, so that they stand apart from the soil
+    let raw = |i: usize| if spec.colour_walls || p.kind[i].is_free() { value(sim, field, i) } else { NO_VALUE };
+    let smoothed: Option<Vec<f32>> = (spec.smooth && field.smoothable()).then(|| {
+        let raw: Vec<f32> = (0..p.len()).into_par_iter().with_min_len(4096).map(raw).collect();
+        kernel_average(sim, &raw)
+    });
     let point = |i: usize| {
         // drawn at x0 + f u: small settlements made visible (f = 1: where they are)
         let x = if exaggeration == 1.0 { p.pos[i] } else { p.pos0[i] + (p.pos[i] - p.pos0[i]) * exaggeration };
         let x = x.to_array3();
-        // walls and the plate in the neutral colour, so that they stand apart from the soil
-        let v = if colour_walls || p.kind[i].is_free() { value(sim, field, i) } else { NO_VALUE };
+        let v = smoothed.as_ref().map_or_else(|| raw(i), |s| s[i]);
         [x[0] as f32, x[1] as f32, x[2] as f32, v]
     };
+    out.clear();
     if visible == Visible::ALL {
         (0..p.len()).into_par_iter().with_min_len(4096).map(point).collect_into_vec(out);
     } else {
         let shown = |i: &usize| visible.shows(p.kind[*i]);
         out.par_extend((0..p.len()).into_par_iter().with_min_len(4096).filter(shown).map(point));
     }
+}
+
+/// The Shepard (kernel-normalised) average of `values` over each particle's neighbours of its
+/// own kind, v̄_i = Σ_j V_j W_ij v_j / Σ_j V_j W_ij with V_j = m_j/ρ_j (display only: it hides
+/// the particle-scale checkerboard of stress fields, not a solver quantity). Particles without
+/// a value ([`NO_VALUE`]) neither get nor give one; before the first step (no grid yet) the
+/// values are returned as they are.
+fn kernel_average<V: Vector>(sim: &Simulation<V>, values: &[f32]) -> Vec<f32> {
+    let p = &sim.particles;
+    let (kernel, grid) = (&sim.kernel, &sim.grid);
+    let w0 = kernel.w(0.0);
+    (0..p.len())
+        .into_par_iter()
+        .with_min_len(1024)
+        .map(|i| {
+            if values[i] == NO_VALUE || !grid.holds(p.pos[i]) {
+                return values[i];
+            }
+            let vi = p.mass[i] / p.rho[i] * w0;
+            let (mut sum, mut weight) = (vi * values[i] as f64, vi);
+            grid.for_each_neighbour(&p.pos, i, |j, _, r2| {
+                if j == i || p.kind[j] != p.kind[i] || values[j] == NO_VALUE {
+                    return;
+                }
+                let w = p.mass[j] / p.rho[j] * kernel.w(r2.sqrt());
+                sum += w * values[j] as f64;
+                weight += w;
+            });
+            (sum / weight) as f32
+        })
+        .collect()
 }

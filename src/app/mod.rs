@@ -16,7 +16,7 @@ mod tanah_app;
 pub mod view;
 
 pub use dialogs::write_png;
-pub use tanah_app::{Display, RangeMode, TanahApp, data_range};
+pub use tanah_app::{Display, RangeMode, TanahApp, data_range, default_point_size};
 
 use crate::case::load::{CaseSource, load_scene};
 use crate::case::{Scene, build, builtin, load};
@@ -61,6 +61,8 @@ pub struct AppOptions {
     pub field: fields::Field,
     /// Start at the presentation scale (text and panels 1.5x).
     pub projector: bool,
+    /// Start with stresses and pressures shown kernel-averaged.
+    pub smooth: bool,
 }
 
 /// What `tanah` with no case opens: the default case made quick enough for a lecture hall on
@@ -85,6 +87,7 @@ impl Default for AppOptions {
             size: [1400.0, 850.0],
             field: fields::Field::Pressure,
             projector: false,
+            smooth: false,
         }
     }
 }

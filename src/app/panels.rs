@@ -573,6 +573,14 @@ impl TanahApp {
                 .on_hover_text("positions drawn at x0 + f u: 10 makes a 15 mm settlement look like 15 cm")
                 .changed();
             ui.end_row();
+            if self.display.field.smoothable() {
+                ui.label("Smoothing");
+                changed |= ui
+                    .checkbox(&mut self.display.smooth, "kernel average")
+                    .on_hover_text("stresses and pressures drawn as the kernel average of each particle's neighbours (display only): hides the particle-scale checkerboard")
+                    .changed();
+                ui.end_row();
+            }
             if self.view.dim == 3 {
                 let c = &mut self.display.clip;
                 ui.label("Clipping plane");

@@ -7,7 +7,8 @@ struct Uniforms {
     range: vec4<f32>,
     // clip plane: particles with dot(n, x) > w are not drawn
     clip: vec4<f32>,
-    // x: clip on, y: shade as spheres (3D), z: round sprites (else squares that tile in 2D)
+    // x: clip on, y: shade as spheres (3D), z: round sprites (else squares that tile in 2D),
+    // w: depth behind the clip plane drawn flat (the cut face)
     flags: vec4<f32>,
     lut: array<vec4<f32>, 256>,
 };
@@ -18,6 +19,8 @@ struct VOut {
     @builtin(position) pos: vec4<f32>,
     @location(0) uv: vec2<f32>,
     @location(1) color: vec4<f32>,
+    // 1 on the cut face of a clip: drawn flat, as a section
+    @location(2) flat_face: f32,
 };
 
 @vertex
@@ -26,10 +29,17 @@ fn vs_main(@builtin(vertex_index) vi: u32, @location(0) p: vec3<f32>, @location(
     let c = vec2<f32>(f32(vi & 1u), f32(vi >> 1u)) * 2.0 - 1.0;
     var out: VOut;
     out.uv = c;
-    if (u.flags.x > 0.5 && dot(u.clip.xyz, p) > u.clip.w) {
-        out.pos = vec4<f32>(4.0, 4.0, 0.5, 1.0); // outside the view: clipped
-        out.color = vec4<f32>(0.0);
-        return out;
+    out.flat_face = 0.0;
+    if (u.flags.x > 0.5) {
+        let d = dot(u.clip.xyz, p) - u.clip.w;
+        if (d > 0.0) {
+            out.pos = vec4<f32>(4.0, 4.0, 0.5, 1.0); // outside the view: clipped
+            out.color = vec4<f32>(0.0);
+            return out;
+        }
+        if (d > -u.flags.w) {
+            out.flat_face = 1.0;
+        }
     }
     let centre = u.view * vec4<f32>(p, 1.0);
     out.pos = vec4<f32>(centre.xy + c * u.range.zw, 0.5, 1.0);
@@ -50,7 +60,7 @@ fn fs_main(in: VOut) -> @location(0) vec4<f32> {
         discard;
     }
     var shade = 1.0;
-    if (u.flags.y > 0.5) {
+    if (u.flags.y > 0.5 && in.flat_face < 0.5) {
         shade = 0.55 + 0.45 * sqrt(max(1.0 - r2, 0.0));
     }
     return vec4<f32>(in.color.rgb * shade, 1.0);

@@ -139,9 +139,11 @@ pub struct ParticleCallback {
     pub size: [f32; 2],
     /// Clip plane (n, w): hide dot(n, x) > w.
     pub clip: Option<[f32; 4]>,
+    /// Particles this close behind the clip plane are drawn flat (unshaded): the cut face.
+    pub cut_depth: f32,
     /// Shade sprites as spheres.
     pub shade: bool,
-    /// Round sprites; squares otherwise (small 2D sprites, which then tile without moiré).
+    /// Round sprites (3D spheres); squares otherwise (2D, which tile the lattice).
     pub round: bool,
     /// Paint the top of the range (t >= [`MARKER_FROM`]) in [`MARKER`]: the yield ratio's
     /// yielding points.
@@ -199,7 +201,7 @@ impl CallbackTrait for ParticleCallback {
                 f32::from(self.clip.is_some() as u8),
                 f32::from(self.shade as u8),
                 f32::from(self.round as u8),
-                0.0,
+                self.cut_depth,
             ],
             lut,
         };

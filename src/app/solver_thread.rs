@@ -7,7 +7,7 @@
 //! positions and the shown field into a recycled buffer and puts it in the mailbox. So the
 //! state is copied at most once per displayed frame, and never while the UI draws.
 
-use super::fields::{Field, SceneKinds, Visible, fill_points};
+use super::fields::{DisplaySpec, Field, SceneKinds, Visible, fill_points};
 use crate::case::{AnySimulation, Scene, build};
 use crate::kerr::Prediction;
 use crate::output::plate_log;
@@ -49,19 +49,6 @@ pub enum Command {
     Display(DisplaySpec),
     /// End the thread.
     Quit,
-}
-
-/// What a frame holds: the field and which particles are included.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DisplaySpec {
-    /// The field of the fourth component.
-    pub field: Field,
-    /// The kinds of particle included (water, soil, walls).
-    pub visible: Visible,
-    /// Walls and the plate take the field's colour (else the neutral grey).
-    pub colour_walls: bool,
-    /// Positions drawn at x0 + f u (1: as they are).
-    pub exaggeration: f32,
 }
 
 /// Positions and the shown field of the particles at one step.
@@ -368,6 +355,7 @@ impl Worker {
                 visible: Visible { walls: false, ..Visible::ALL },
                 colour_walls: false,
                 exaggeration: 1.0,
+                smooth: false,
             },
             generation: 0,
             published: None,
@@ -678,7 +666,7 @@ impl Worker {
         let points = Arc::get_mut(&mut frame.points).expect("unique after the check");
         with_sim!(sim, s => {
             let d = &self.display;
-            fill_points(s, d.field, d.visible, d.colour_walls, d.exaggeration as f64, points);
+            fill_points(s, d, points);
             frame.time = s.time;
             frame.step = s.step;
             frame.dim = dim_of(s);

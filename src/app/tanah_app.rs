@@ -2,10 +2,10 @@
 //! legend, the status bar and the keyboard.
 
 use super::colormap::ColorMap;
-use super::fields::{Field, FieldClass, NO_VALUE, Visible};
+use super::fields::{DisplaySpec, Field, FieldClass, NO_VALUE, Visible};
 use super::renderer::{self, ParticleCallback};
-use super::solver_thread::{Command, DisplaySpec, Frame, RunState, SolverHandle, Status};
-use super::view::{Clip, View, bounds};
+use super::solver_thread::{Command, Frame, RunState, SolverHandle, Status};
+use super::view::{Clip, View, bounds, floor_grid};
 use super::{AppOptions, dialogs};
 use crate::case::Scene;
 use eframe::egui::{self, Color32, Key, RichText, Sense, Vec2};
@@ -47,6 +47,16 @@ pub struct Display {
     pub hold_range: bool,
     /// Deformation drawn f times its size (positions at x0 + f u), for small settlements.
     pub exaggeration: f32,
+    /// Stresses and pressures kernel-averaged for display (the particle-scale checkerboard
+    /// hidden).
+    pub smooth: bool,
+}
+
+/// The sprite size a view starts with, in particle spacings. 2D: squares of 1.45 dx, which
+/// cover a lattice sheared or opened by up to 45 % without black cracks between particles (a
+/// lattice needs 1, a disc would need sqrt 2); 3D: shaded spheres slightly larger than dx.
+pub fn default_point_size(dim: usize) -> f32 {
+    if dim == 2 { 1.45 } else { 1.15 }
 }
 
 /// The range mode a field starts with: percentiles for stresses and plastic strain (a few
@@ -68,6 +78,7 @@ impl Display {
             visible: self.visible,
             colour_walls: self.colour_walls,
             exaggeration: self.exaggeration,
+            smooth: self.smooth,
         }
     }
 
@@ -181,13 +192,14 @@ impl TanahApp {
             field: opts.field,
             map: None,
             range: default_range(opts.field),
-            point_size: 1.15,
+            point_size: default_point_size(scene.dimension),
             // in 3D the walls enclose the soil and would hide it
             visible: Visible { walls: scene.dimension == 2, ..Visible::ALL },
             clip: Clip::default(),
             colour_walls: false,
             hold_range: true,
             exaggeration: 1.0,
+            smooth: opts.smooth,
         };
         solver.send(Command::Display(display.spec()));
         if opts.run {
@@ -339,6 +351,17 @@ impl TanahApp {
         self.rescale();
     }
 
+    /// Sets the sprite size in particle spacings and the kernel-averaged stress display, and
+    /// the 3D clipping plane (what the Display panel's controls do).
+    pub fn set_drawing(&mut self, point_size: f32, smooth: bool, clip: Clip) {
+        self.display.point_size = point_size;
+        self.display.clip = clip;
+        if self.display.smooth != smooth {
+            self.display.smooth = smooth;
+            self.send_display();
+        }
+    }
+
     /// Fits the colour range to the current frame (it then widens only, while held).
     pub fn rescale(&mut self) {
         self.range_fresh = true;
@@ -348,6 +371,11 @@ impl TanahApp {
     /// The colour range drawn (low, high).
     pub fn colour_range(&self) -> (f32, f32) {
         self.range
+    }
+
+    /// The camera.
+    pub fn view(&self) -> &View {
+        &self.view
     }
 
     /// True when the wgpu particle renderer is set up.
@@ -539,15 +567,16 @@ impl TanahApp {
         self.prepare_draw();
         let dx = self.frame.as_ref().map_or(0.01, |f| f.dx) as f32;
         let clip = (self.view.dim == 3 && self.display.clip.enabled)
-            .then(|| {
-                let c = self.display.clip;
-                let (lo, hi) = bounds(&self.draw)?;
-                let mut plane = [0.0; 4];
-                plane[c.axis] = 1.0;
-                plane[3] = lo[c.axis] + c.fraction * (hi[c.axis] - lo[c.axis]);
-                Some(plane)
-            })
+            .then(|| bounds(&self.draw).map(|(lo, hi)| self.view.clip_plane(self.display.clip, lo, hi)))
             .flatten();
+        let floor = (self.view.dim == 3).then(|| self.frame.as_ref().and_then(|f| f.focus)).flatten();
+        if let Some((lo, hi)) = floor {
+            // under the particles: painted before them
+            let stroke = egui::Stroke::new(1.0, Color32::from_gray(70));
+            for [a, b] in floor_grid(lo, hi).0 {
+                ui.painter().line_segment([self.view.to_screen(rect, a), self.view.to_screen(rect, b)], stroke);
+            }
+        }
         if self.gpu {
             let point_size = (self.display.point_size * dx * self.view.scale).max(1.5);
             let cb = ParticleCallback {
@@ -560,8 +589,10 @@ impl TanahApp {
                 point_size,
                 size: [size.x, size.y],
                 clip,
+                cut_depth: dx,
                 shade: self.view.dim == 3,
-                round: self.view.dim == 3 || point_size > 8.0,
+                // 2D squares tile the lattice; discs would leave gaps at their corners
+                round: self.view.dim == 3,
             };
             ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, cb));
         } else {
@@ -591,7 +622,36 @@ impl TanahApp {
                 });
             });
         }
+        if let Some((lo, hi)) = floor {
+            self.axes_triad(ui, rect, floor_grid(lo, hi).1);
+        }
         self.legend(ui, rect);
+    }
+
+    /// The 3D view's axes triad (x red, y green, z blue, z up) and the floor grid's spacing,
+    /// in the view's lower left corner.
+    fn axes_triad(&self, ui: &egui::Ui, rect: egui::Rect, grid_step: f32) {
+        let origin = rect.left_bottom() + Vec2::new(60.0, -70.0);
+        let colours = [Color32::from_rgb(230, 80, 80), Color32::from_rgb(90, 200, 90), Color32::from_rgb(90, 140, 255)];
+        let painter = ui.painter();
+        for (k, d) in self.view.axis_directions().into_iter().enumerate() {
+            let tip = origin + d * 40.0;
+            painter.line_segment([origin, tip], egui::Stroke::new(3.0, colours[k]));
+            painter.text(
+                origin + d * 54.0,
+                egui::Align2::CENTER_CENTER,
+                ["x", "y", "z"][k],
+                egui::FontId::proportional(18.0),
+                colours[k],
+            );
+        }
+        painter.text(
+            origin + Vec2::new(-40.0, 52.0),
+            egui::Align2::LEFT_BOTTOM,
+            format!("floor grid {}", fmt_length(grid_step)),
+            egui::FontId::proportional(15.0),
+            Color32::from_gray(170),
+        );
     }
 
     fn legend(&self, ui: &mut egui::Ui, view: egui::Rect) {
@@ -853,6 +913,13 @@ pub fn fmt_value(v: f32, span: f32) -> String {
     }
     let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
     format!("{v:.decimals$}")
+}
+
+/// A round length for labels: "0.2 m", "5 mm".
+fn fmt_length(x: f32) -> String {
+    let (v, unit) = if x < 0.01 { (x * 1000.0, "mm") } else { (x, "m") };
+    let s = format!("{v:.3}");
+    format!("{} {unit}", s.trim_end_matches('0').trim_end_matches('.'))
 }
 
 #[cfg(test)]

@@ -113,6 +113,32 @@ impl View {
         self.scale = 0.9 * sx.min(sy);
     }
 
+    /// Screen position of a world point in the view rectangle `rect`.
+    pub fn to_screen(&self, rect: Rect, p: [f32; 3]) -> egui::Pos2 {
+        let v = self.to_view(&self.rotation(), p);
+        rect.center() + Vec2::new(v[0], -v[1]) * self.scale
+    }
+
+    /// Screen direction (unit length, egui's y down) of each world axis: the axes triad.
+    pub fn axis_directions(&self) -> [Vec2; 3] {
+        let r = self.rotation();
+        std::array::from_fn(|k| Vec2::new(r[0][k], -r[1][k]))
+    }
+
+    /// The plane `(n, w)` of a clip: particles with dot(n, x) > w are hidden. The hidden half
+    /// is the one toward the viewer, so that the cut face looks at the camera (hiding the far
+    /// half would show the body's outside, not the cut). `lo`/`hi`: the particles' extent.
+    pub fn clip_plane(&self, clip: Clip, lo: [f32; 3], hi: [f32; 3]) -> [f32; 4] {
+        let a = clip.axis.min(2);
+        let at = lo[a] + clip.fraction * (hi[a] - lo[a]);
+        // row 2 of the rotation is the world direction toward the viewer
+        let sign = if self.rotation()[2][a] >= 0.0 { 1.0 } else { -1.0 };
+        let mut plane = [0.0; 4];
+        plane[a] = sign;
+        plane[3] = sign * at;
+        plane
+    }
+
     /// Mouse input over the view. 2D: drag pans, wheel zooms at the cursor. 3D: drag orbits,
     /// right/middle drag (or shift-drag) pans, wheel zooms. Returns true when the view moved.
     pub fn handle_input(&mut self, ui: &egui::Ui, response: &Response, rect: Rect) -> bool {
@@ -157,6 +183,36 @@ impl View {
             *t += r[0][k] * dx + r[1][k] * dy;
         }
     }
+}
+
+/// A floor grid under a 3D box: lines at a round spacing (1, 2 or 5 x 10^k m, about ten across
+/// the larger side) on the plane z = lo\[2\], as world-space segments, and the spacing.
+pub fn floor_grid(lo: [f32; 3], hi: [f32; 3]) -> (Vec<[[f32; 3]; 2]>, f32) {
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
+    let step = nice_step(span / 10.0);
+    let (mut lines, z) = (Vec::new(), lo[2]);
+    for axis in 0..2 {
+        let other = 1 - axis;
+        let first = (lo[axis] / step - 1e-4).ceil() as i64;
+        let last = (hi[axis] / step + 1e-4).floor() as i64;
+        for k in first..=last.min(first + 200) {
+            let c = k as f32 * step;
+            let mut a = [0.0, 0.0, z];
+            let mut b = [0.0, 0.0, z];
+            a[axis] = c;
+            b[axis] = c;
+            a[other] = lo[other];
+            b[other] = hi[other];
+            lines.push([a, b]);
+        }
+    }
+    (lines, step)
+}
+
+/// The round number (1, 2 or 5 x 10^k) nearest above `x`.
+pub fn nice_step(x: f32) -> f32 {
+    let p = 10f32.powf(x.max(1e-12).log10().floor());
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|s| *s >= x * 0.999).unwrap_or(10.0 * p)
 }
 
 /// Bounding box of the points (None when empty).
@@ -205,6 +261,34 @@ mod tests {
         let after = apply(&v.matrix(size), [0.3, 0.2, 0.0]);
         assert!((after[0] - before[0] - 10.0 * 2.0 / 200.0).abs() < 1e-5);
         assert!((after[1] - before[1] - 20.0 * 2.0 / 100.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn the_clip_hides_the_half_toward_the_viewer() {
+        let lo = [0.0, 0.0, 0.0];
+        let hi = [1.0, 2.0, 1.0];
+        let clip = Clip { enabled: true, axis: 1, fraction: 0.5 };
+        for yaw in [-0.5f32, 0.5, 2.5, -2.5] {
+            let v = View { dim: 3, yaw, pitch: 0.3, ..View::default() };
+            let pl = v.clip_plane(clip, lo, hi);
+            let toward = v.rotation()[2];
+            // a point a little toward the viewer from the plane's centre is hidden
+            let c = [0.5, 1.0, 0.5];
+            let p: [f32; 3] = std::array::from_fn(|k| c[k] + 0.1 * toward[k]);
+            let d = pl[0] * p[0] + pl[1] * p[1] + pl[2] * p[2];
+            assert!(d > pl[3], "yaw {yaw}: the near half is hidden ({pl:?})");
+            assert!((pl[1].abs() - 1.0).abs() < 1e-6 && (pl[3].abs() - 1.0).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn the_floor_grid_uses_round_spacings_across_the_box() {
+        let near = |a: f32, b: f32| (a - b).abs() < 1e-6 * b;
+        assert!(near(nice_step(0.13), 0.2) && near(nice_step(0.03), 0.05) && near(nice_step(1.0), 1.0));
+        let (lines, step) = floor_grid([0.0, 0.0, -0.1], [2.0, 1.0, 1.0]);
+        assert!(near(step, 0.2), "{step}");
+        assert_eq!(lines.len(), 11 + 6, "x = 0, 0.2 .. 2 and y = 0 .. 1");
+        assert!(lines.iter().all(|l| l[0][2] == -0.1 && l[1][2] == -0.1), "on the floor");
     }
 
     #[test]

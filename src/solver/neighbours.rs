@@ -158,6 +158,13 @@ impl Grid {
         (out, k)
     }
 
+    /// Is the grid built, and is `x` inside its cells? (Searches from outside it are not
+    /// defined: callers outside the step, such as the display, check first.)
+    pub fn holds<V: Vector>(&self, x: V) -> bool {
+        let c = self.coord(x);
+        !self.cell_start.is_empty() && (0..V::DIM).all(|a| (0..self.n[a] as i64).contains(&c[a]))
+    }
+
     /// Calls `f(j, x_ij, r2)` for every neighbour j != i of particle i within the support,
     /// where x_ij = x_i - x_j (periodic image) and r2 = |x_ij|^2. The order of j is fixed by
     /// the grid, so sums over neighbours are reproducible.
