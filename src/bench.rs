@@ -33,6 +33,12 @@ pub struct BenchRun {
     pub particle_steps_per_second: f64,
     /// Where the time of the timed blocks went, pass by pass, in pipeline order.
     pub passes: Vec<PassTime>,
+    /// Particles with a neighbour list at the end (free particles and the walls near them).
+    pub listed: usize,
+    /// Mean neighbours per listed particle.
+    pub neighbours: f64,
+    /// Bytes of the neighbour list per particle.
+    pub list_bytes_per_particle: f64,
 }
 
 /// The share of one pipeline pass in a measured configuration.
@@ -130,8 +136,9 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
                 }
                 blocks.push(t0.elapsed().as_secs_f64());
             }
-            s.pass_times()
+            (s.pass_times(), s.neighbour_list.listed(), s.neighbour_list.pairs(), s.neighbour_list.memory_bytes())
         });
+        let (times, listed, pairs, list_bytes) = times;
         let total: f64 = times.iter().map(|(_, t)| t).sum::<f64>().max(f64::MIN_POSITIVE);
         let passes = times
             .iter()
@@ -149,6 +156,9 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
             wall_seconds: median,
             particle_steps_per_second: n as f64 * steps as f64 / median,
             passes,
+            listed,
+            neighbours: pairs as f64 / listed.max(1) as f64,
+            list_bytes_per_particle: list_bytes as f64 / n.max(1) as f64,
         })
     })
 }
@@ -188,6 +198,10 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
                 r.case, r.dimension, r.dx, r.particles, r.threads, r.steps, r.wall_seconds, r.particle_steps_per_second
             );
             if show_passes {
+                println!(
+                    "    {} of {} particles listed, {:.1} neighbours each, list {:.0} bytes per particle",
+                    r.listed, r.particles, r.neighbours, r.list_bytes_per_particle
+                );
                 for p in &r.passes {
                     println!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);
                 }

@@ -15,7 +15,7 @@
 
 use super::fluid::{FluidModel, PairInputs};
 use super::kernel::Kernel;
-use super::neighbours::Grid;
+use super::neighbours::{Grid, Neighbours};
 use super::particles::{Kind, Particles};
 use super::soil::{SolidInputs, Sym3, reflect};
 use super::vector::Vector;
@@ -67,9 +67,9 @@ impl<V: Vector> WallModel<V> {
 /// apparent n ρ, so the hydrostatic term takes the intrinsic ρ/n. The velocities seen by the
 /// water and by the soil are averaged over each phase alone.
 #[allow(clippy::too_many_arguments)]
-pub fn interpolate_walls<V: Vector>(
+pub fn interpolate_walls<V: Vector, N: Neighbours>(
     p: &mut Particles<V>,
-    grid: &Grid,
+    grid: &N,
     kernel: &Kernel,
     walls: &[WallModel<V>],
     fluid: Option<&FluidModel>,

@@ -144,9 +144,9 @@ pub struct FluidPass<V: Vector> {
 /// `damping[material]` is the coefficient D of a -= D v (0 = off). With seepage, `porosity`
 /// holds each water particle's porosity n (empty otherwise): the density diffusion then acts
 /// on the intrinsic density ρ/n, which is continuous across the soil's surface.
-pub fn fluid_rates<V: Vector>(
+pub fn fluid_rates<V: Vector, N: super::neighbours::Neighbours>(
     p: &mut Particles<V>,
-    grid: &super::neighbours::Grid,
+    grid: &N,
     inputs: &PairInputs,
     models: &[FluidModel],
     pass: &FluidPass<V>,

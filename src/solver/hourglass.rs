@@ -22,7 +22,7 @@
 //! terms are equal and opposite (momentum is conserved) and dissipative.
 
 use super::kernel::Kernel;
-use super::neighbours::Grid;
+use super::neighbours::Neighbours;
 use super::particles::{Kind, Particles};
 use super::soil::SolidModel;
 use super::vector::Vector;
@@ -61,9 +61,9 @@ fn mean_gradient_times<V: Vector>(li: &[f64; 9], lj: &[f64; 9], x: V) -> V {
 
 /// Adds the hourglass-control acceleration to every updated solid particle whose material
 /// has `hourglass > 0` (gather over solid neighbours; thread-count independent).
-pub fn hourglass_forces<V: Vector>(
+pub fn hourglass_forces<V: Vector, N: Neighbours>(
     p: &mut Particles<V>,
-    grid: &Grid,
+    grid: &N,
     kernel: &Kernel,
     models: &[SolidModel],
     vel_grad: &[[f64; 9]],

@@ -6,6 +6,7 @@ pub mod hourglass;
 pub mod integrate;
 pub mod kernel;
 pub mod monitor;
+pub mod neighbour_list;
 pub mod neighbours;
 pub mod particles;
 pub mod pipeline;

@@ -24,6 +24,22 @@ pub struct Grid {
     keys: Vec<u32>,
 }
 
+/// What visits each particle's neighbours within the kernel support: the cell grid itself, or
+/// the step's [`NeighbourList`](super::neighbour_list::NeighbourList) built from it. Both call
+/// `f(j, x_ij, r2)` with the same pairs in the same order, so a pass gives bitwise the same
+/// result on either.
+pub trait Neighbours: Sync {
+    /// Calls `f(j, x_ij, r2)` for every neighbour j != i of particle i within the support.
+    fn for_each_neighbour<V: Vector, F: FnMut(usize, V, f64)>(&self, pos: &[V], i: usize, f: F);
+}
+
+impl Neighbours for Grid {
+    #[inline(always)]
+    fn for_each_neighbour<V: Vector, F: FnMut(usize, V, f64)>(&self, pos: &[V], i: usize, f: F) {
+        Grid::for_each_neighbour(self, pos, i, f)
+    }
+}
+
 /// A particle outside the grid: index and position.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutsideGrid {
@@ -171,6 +187,25 @@ impl Grid {
     #[inline(always)]
     pub fn for_each_neighbour<V: Vector, F: FnMut(usize, V, f64)>(&self, pos: &[V], i: usize, mut f: F) {
         let xi = pos[i];
+        self.for_each_range(xi, |start, end, shift, _| {
+            let xs = xi - shift;
+            for (j, &xj) in pos.iter().enumerate().take(end).skip(start) {
+                let xij = xs - xj;
+                let r2 = xij.length_squared();
+                if r2 < self.support2 && j != i {
+                    f(j, xij, r2);
+                }
+            }
+        });
+    }
+
+    /// Calls `f(start, end, shift, image)` for each contiguous run of candidate particles
+    /// around the point `xi` (a row of up to three cells, or one wrapped cell), in the fixed
+    /// order of [`Grid::for_each_neighbour`]: the candidates' periodic image is x_j + shift,
+    /// and `image` encodes the shift's sign per axis (base 3: 0 = -period, 1 = none, 2 = +period;
+    /// x first).
+    #[inline(always)]
+    pub fn for_each_range<V: Vector, F: FnMut(usize, usize, V, u8)>(&self, xi: V, mut f: F) {
         let c = self.coord(xi);
         let (zs, nz) = if V::DIM == 3 { self.axis_neighbours(2, c[2]) } else { ([(0, 0.0); 3], 1) };
         let (ys, ny) = self.axis_neighbours(1, c[1]);
@@ -189,6 +224,15 @@ impl Grid {
         } else {
             None
         };
+        let sign = |s: f64| {
+            if s > 0.0 {
+                2u8
+            } else if s < 0.0 {
+                0
+            } else {
+                1
+            }
+        };
         for &(cz, sz) in &zs[..nz] {
             for &(cy, sy) in &ys[..ny] {
                 let row = (cz as usize * self.n[1] + cy as usize) * self.n[0];
@@ -197,32 +241,24 @@ impl Grid {
                 if V::DIM == 3 {
                     shift.set(2, sz);
                 }
+                let image = 3 * sign(sy) + 9 * sign(sz);
                 let start = self.cell_start[row + x_lo as usize] as usize;
                 let end = self.cell_start[row + x_hi as usize + 1] as usize;
-                let xs = xi - shift;
-                for (j, &xj) in pos.iter().enumerate().take(end).skip(start) {
-                    let xij = xs - xj;
-                    let r2 = xij.length_squared();
-                    if r2 < self.support2 && j != i {
-                        f(j, xij, r2);
-                    }
-                }
+                f(start, end, shift, image + 1);
                 if let Some((cx, sx)) = wrap {
                     let mut s = shift;
                     s.set(0, sx);
-                    let xs = xi - s;
                     let start = self.cell_start[row + cx as usize] as usize;
                     let end = self.cell_start[row + cx as usize + 1] as usize;
-                    for (j, &xj) in pos.iter().enumerate().take(end).skip(start) {
-                        let xij = xs - xj;
-                        let r2 = xij.length_squared();
-                        if r2 < self.support2 && j != i {
-                            f(j, xij, r2);
-                        }
-                    }
+                    f(start, end, s, image + sign(sx));
                 }
             }
         }
+    }
+
+    /// The period of each axis (0 on axes that are not periodic).
+    pub fn period(&self) -> [f64; 3] {
+        self.period
     }
 
     /// Wraps a position into the period on periodic axes.

@@ -8,6 +8,9 @@ use std::fmt;
 pub enum Pass {
     /// Rebuild the cell grid and re-order the particles by cell.
     SortByCell,
+    /// The step's neighbour list from the grid, read by every pair pass before Integrate
+    /// (`solver/neighbour_list.rs`).
+    NeighbourList,
     /// Choose the time step (CFL, viscous and force limits, or fixed).
     TimeStep,
     /// Seepage: the skeleton's porosity at the water particles and the soil's own.
@@ -94,6 +97,9 @@ impl Pipeline {
     /// Assembles the passes a scene needs.
     pub fn assemble(f: Features) -> Self {
         let mut passes = vec![Pass::SortByCell];
+        if f.fluid || f.updated_solid {
+            passes.push(Pass::NeighbourList);
+        }
         let seepage = f.seepage && f.fluid && f.updated_solid;
         if seepage {
             passes.push(Pass::Porosity);
@@ -210,6 +216,8 @@ mod tests {
         for p in [&dry, &alone, &water_only, &soil, &tl] {
             assert!(seepage_passes.iter().all(|&s| !p.has(s)));
         }
+        assert!(tl.passes[1] != Pass::NeighbourList && soil.passes[1] == Pass::NeighbourList);
+        assert!(water_only.passes[1] == Pass::NeighbourList);
         let nothing = Pipeline::assemble(Features::default());
         assert!(!nothing.has(Pass::EquationOfState));
         assert!(!nothing.has(Pass::FluidForces));

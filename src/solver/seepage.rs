@@ -28,7 +28,7 @@
 
 use super::fluid::FluidModel;
 use super::kernel::Kernel;
-use super::neighbours::Grid;
+use super::neighbours::Neighbours;
 use super::particles::{Kind, Particles};
 use super::soil::SolidModel;
 use super::vector::Vector;
@@ -152,7 +152,14 @@ struct Pair<V: Vector> {
 }
 
 impl<V: Vector> PairList<V> {
-    fn build(&mut self, p: &Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel], permeable: Option<u16>) {
+    fn build<N: Neighbours>(
+        &mut self,
+        p: &Particles<V>,
+        grid: &N,
+        kernel: &Kernel,
+        models: &[SolidModel],
+        permeable: Option<u16>,
+    ) {
         const WATER: u8 = 1;
         const SOIL: u8 = 2;
         const WALL: u8 = 4;
@@ -269,7 +276,7 @@ impl<V: Vector> Seepage<V> {
     /// porosity of the water next to a wall is not raised by the missing soil. It depends on
     /// the soil alone: a fraction that fell as water gathered at a wall would lower the water's
     /// pressure there and draw more water in.
-    pub fn porosity_pass(&mut self, p: &Particles<V>, grid: &Grid, kernel: &Kernel, models: &[SolidModel]) {
+    pub fn porosity_pass<N: Neighbours>(&mut self, p: &Particles<V>, grid: &N, kernel: &Kernel, models: &[SolidModel]) {
         self.pairs.build(p, grid, kernel, models, self.permeable_wall);
         let grid = &self.pairs;
         let (kind, group, vel, rho, mass) = (&p.kind, &p.group, &p.vel, &p.rho, &p.mass);

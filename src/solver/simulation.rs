@@ -6,6 +6,7 @@ use super::hourglass::hourglass_forces;
 use super::integrate::{Scheme, advance, stable_dt};
 use super::kernel::Kernel;
 use super::monitor::{self, Monitor, Probe, Warning};
+use super::neighbour_list::NeighbourList;
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::pipeline::{Features, Pass, Pipeline};
@@ -237,6 +238,9 @@ pub struct Simulation<V: Vector> {
     monitor: Monitor,
     /// Per step: the smoothed stress the artificial stress is taken from.
     art_stress: Vec<Sym3>,
+    /// Per step: every free particle's neighbours (and the active walls'), built after the
+    /// sort and read by the pair passes before Integrate.
+    pub neighbour_list: NeighbourList,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -293,6 +297,7 @@ impl<V: Vector> Simulation<V> {
             pass_seconds: Vec::new(),
             monitor: Monitor::default(),
             art_stress: Vec::new(),
+            neighbour_list: NeighbourList::default(),
         };
         if sim.pipeline.has(Pass::Porosity)
             && let Some(water) = sim.wall_fluid.clone()
@@ -580,7 +585,7 @@ impl<V: Vector> Simulation<V> {
         if self.settings.gradient_correction {
             gradient_correction(
                 &self.particles,
-                &self.grid,
+                &self.neighbour_list,
                 &self.kernel,
                 &self.solid_models,
                 &mut self.solid_inputs.correction,
@@ -590,7 +595,7 @@ impl<V: Vector> Simulation<V> {
         if art_on {
             stress_for_artificial_stress(
                 &self.particles,
-                &self.grid,
+                &self.neighbour_list,
                 &self.kernel,
                 &self.solid_models,
                 &mut self.art_stress,
@@ -773,11 +778,12 @@ impl<V: Vector> Simulation<V> {
                         self.solid_inputs.wall_vel.resize(n, V::ZERO);
                     }
                 }
+                Pass::NeighbourList => self.neighbour_list.build(&self.grid, &self.particles.pos, &self.particles.kind),
                 Pass::TimeStep => self.choose_dt()?,
                 Pass::Porosity => {
                     if let Some(s) = self.seepage.as_mut() {
                         s.resize(self.particles.len());
-                        s.porosity_pass(&self.particles, &self.grid, &self.kernel, &self.solid_models);
+                        s.porosity_pass(&self.particles, &self.neighbour_list, &self.kernel, &self.solid_models);
                     }
                 }
                 Pass::PorePressure => {
@@ -795,7 +801,7 @@ impl<V: Vector> Simulation<V> {
                 Pass::SolidPrep => self.solid_prep(),
                 Pass::WallInterpolation => interpolate_walls(
                     &mut self.particles,
-                    &self.grid,
+                    &self.neighbour_list,
                     &self.kernel,
                     &self.walls,
                     self.wall_fluid.as_ref(),
@@ -819,7 +825,7 @@ impl<V: Vector> Simulation<V> {
                     let porosity = self.seepage.as_ref().map_or(&[][..], |s| &s.porosity);
                     fluid_rates(
                         &mut self.particles,
-                        &self.grid,
+                        &self.neighbour_list,
                         &self.inputs,
                         &self.fluid_models,
                         &pass,
@@ -845,7 +851,7 @@ impl<V: Vector> Simulation<V> {
                     let damping = self.damping_coefficients();
                     solid_rates(
                         &mut self.particles,
-                        &self.grid,
+                        &self.neighbour_list,
                         &self.solid_inputs,
                         &self.solid_models,
                         &pass,
@@ -854,9 +860,13 @@ impl<V: Vector> Simulation<V> {
                         &mut self.vel_grad,
                     );
                 }
-                Pass::Hourglass => {
-                    hourglass_forces(&mut self.particles, &self.grid, &self.kernel, &self.solid_models, &self.vel_grad)
-                }
+                Pass::Hourglass => hourglass_forces(
+                    &mut self.particles,
+                    &self.neighbour_list,
+                    &self.kernel,
+                    &self.solid_models,
+                    &self.vel_grad,
+                ),
                 Pass::TotalLagrangian => {
                     let damping = self.damping_coefficients();
                     if let Some(tl) = self.tl.as_mut() {

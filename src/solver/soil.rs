@@ -25,7 +25,7 @@
 //!   plate with only the normal part of v_ji); the strain rate keeps the particle velocity v_i.
 
 use super::kernel::Kernel;
-use super::neighbours::Grid;
+use super::neighbours::Neighbours;
 use super::particles::{Kind, Particles};
 use super::vector::Vector;
 use rayon::prelude::*;
@@ -331,9 +331,9 @@ pub fn artificial_stress(s: &Sym3, rho: f64, eps: f64, dim: usize) -> Sym3 {
 /// growing mode (a block at 0.3 of its critical height yielded inside; the monitor saw the
 /// energy grow). The average of an alternating field is near zero, that of a smooth one
 /// itself. Particles of materials without artificial stress keep their own stress.
-pub fn stress_for_artificial_stress<V: Vector>(
+pub fn stress_for_artificial_stress<V: Vector, N: Neighbours>(
     p: &Particles<V>,
-    grid: &Grid,
+    grid: &N,
     kernel: &Kernel,
     models: &[SolidModel],
     out: &mut Vec<Sym3>,
@@ -408,9 +408,9 @@ pub(crate) fn invert(m: &[f64; 9], dim: usize) -> [f64; 9] {
 
 /// Computes the gradient correction L_i of every solid particle from its solid and wall
 /// neighbours (not of the total-Lagrangian ones, which keep their own).
-pub fn gradient_correction<V: Vector>(
+pub fn gradient_correction<V: Vector, N: Neighbours>(
     p: &Particles<V>,
-    grid: &Grid,
+    grid: &N,
     kernel: &Kernel,
     models: &[SolidModel],
     out: &mut [[f64; 9]],
@@ -499,9 +499,9 @@ impl ArtTable {
 /// acceleration due to the plate's particles (zero for non-solids). `vel_grad[i]` receives
 /// the velocity gradient ∂v_a/∂x_b (row-major 3x3) the strain rate and spin came from.
 #[allow(clippy::too_many_arguments)]
-pub fn solid_rates<V: Vector>(
+pub fn solid_rates<V: Vector, N: Neighbours>(
     p: &mut Particles<V>,
-    grid: &Grid,
+    grid: &N,
     inputs: &SolidInputs<V>,
     models: &[SolidModel],
     pass: &SolidPass<V>,
