@@ -71,7 +71,7 @@ const TARGETS: &[Target] = &[
     Target { case: "embankment", target: 18_600 },
 ];
 
-fn count(case: &str, dx: f64) -> Result<(usize, usize)> {
+pub(crate) fn count(case: &str, dx: f64) -> Result<(usize, usize)> {
     let scene = load(case, &[format!("solver.dx={dx}")])?;
     let sim = build(&scene).map_err(anyhow::Error::msg)?;
     Ok((with_sim!(&sim, s => s.particles.len()), scene.dimension))
@@ -92,7 +92,7 @@ fn spacing_for(case: &str, target: usize) -> Result<f64> {
 
 /// The spacing closest to `dx` of the form L/n, L the shortest box edge of the case, for
 /// which every box holds a whole number of spacings.
-fn snap(case: &str, dx: f64) -> Result<f64> {
+pub(crate) fn snap(case: &str, dx: f64) -> Result<f64> {
     let scene = load(case, &[])?;
     let l_min = scene
         .regions

@@ -13,6 +13,7 @@ pub mod case;
 pub mod kerr;
 pub mod output;
 pub mod plot;
+pub mod precision;
 pub mod runner;
 pub mod solver;
 pub mod stability;

@@ -110,7 +110,14 @@ enum Command {
         /// Print where each run's time goes, pass by pass.
         #[arg(long)]
         passes: bool,
-        /// Only the scenes of these cases (default: all).
+        /// Run time against error: each validation case on a ladder of resolutions (and
+        /// kernels and schemes where they matter); writes precision.json, .csv and PNGs.
+        #[arg(long, conflicts_with = "passes")]
+        precision: bool,
+        /// With --precision: the two-rung CI ladders; fails unless the error falls.
+        #[arg(long, requires = "precision")]
+        quick: bool,
+        /// Only the scenes (with --precision: the validation cases) of these cases (default: all).
         cases: Vec<String>,
     },
 }
@@ -527,7 +534,10 @@ fn main() -> ExitCode {
         Command::Validate { names, out, threads, set } => {
             with_threads(threads, || tanah::validate::run_validation(&names, &out, &set)).and_then(|r| r)
         }
-        Command::Bench { out, steps, passes, cases } => {
+        Command::Bench { out, precision: true, quick, cases, .. } => {
+            tanah::precision::run_precision(&out, &cases, quick).map(|_| true)
+        }
+        Command::Bench { out, steps, passes, cases, .. } => {
             tanah::bench::run_bench(&out, steps, &cases, passes).map(|_| true)
         }
     };

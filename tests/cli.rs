@@ -181,6 +181,46 @@ fn bench_of_one_scene_reports_its_passes() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a benchmark scene"));
 }
 
+/// `tanah bench --precision --quick`: two rungs each of poiseuille and couette; the error
+/// falls with refinement at an observed order above 0.8; precision.json has the runs' keys
+/// and the orders, precision.csv a line per run, and there is a figure per case.
+#[test]
+fn bench_precision_quick_shows_the_error_falling() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().to_str().unwrap();
+    let o = tanah(&["bench", "--precision", "--quick", "--out", out]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("precision.json")).unwrap()).unwrap();
+    let runs = json["runs"].as_array().unwrap();
+    for case in ["poiseuille", "couette"] {
+        let mine: Vec<&serde_json::Value> = runs.iter().filter(|r| r["case"] == case).collect();
+        assert_eq!(mine.len(), 2, "{case}: two rungs");
+        for r in &mine {
+            for key in ["case", "dx", "kernel", "scheme", "error", "wall_seconds", "particles", "steps"] {
+                assert!(r.get(key).is_some(), "{case}: a run lacks {key}");
+            }
+            assert!(r["steps"].as_u64().unwrap() > 0 && r["particles"].as_u64().unwrap() > 0);
+        }
+        let mut rungs: Vec<(f64, f64)> =
+            mine.iter().map(|r| (r["dx"].as_f64().unwrap(), r["error"].as_f64().unwrap())).collect();
+        rungs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert!(rungs[0].1 < rungs[1].1, "{case}: the finer rung has the smaller error: {rungs:?}");
+        let order = json["orders"].as_array().unwrap().iter().find(|o| o["case"] == case).expect("an order");
+        let p = order["order"].as_f64().unwrap();
+        let want = (rungs[1].1 / rungs[0].1).ln() / (rungs[1].0 / rungs[0].0).ln();
+        assert!((p - want).abs() < 1e-9 && p > 0.8, "{case}: order {p} (two rungs: {want})");
+        assert!(tmp.path().join(format!("precision_{case}.png")).exists(), "{case}: its figure");
+    }
+    let csv = std::fs::read_to_string(tmp.path().join("precision.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + runs.len());
+    let o = tanah(&["bench", "--precision", "--quick", "no_such_case", "--out", out]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no precision ladder"));
+    let o = tanah(&["bench", "--quick", "--out", out]);
+    assert!(!o.status.success(), "--quick needs --precision");
+}
+
 /// An output interval of 0 ("only the first and the last snapshot") or one far below the
 /// time step must not hang the plate log or the series writer.
 #[test]

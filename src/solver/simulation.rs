@@ -23,6 +23,7 @@ use super::vector::Vector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 /// Solver settings that apply to the whole scene.
@@ -189,6 +190,18 @@ pub struct DynamicState<V: Vector> {
     /// The unphysical-state monitor.
     pub monitor: Monitor,
 }
+
+/// Steps and particle-steps taken by every simulation of the process: benchmarks read the
+/// difference around a run whose simulations they do not see (a validation case's).
+pub struct Work {
+    /// Steps.
+    pub steps: AtomicU64,
+    /// Particle-steps (all particles, walls included).
+    pub particle_steps: AtomicU64,
+}
+
+/// The process's [`Work`] counters.
+pub static WORK: Work = Work { steps: AtomicU64::new(0), particle_steps: AtomicU64::new(0) };
 
 /// A running simulation; the same object runs in tests, the CLI and the app.
 #[derive(Clone, Debug)]
@@ -921,6 +934,8 @@ impl<V: Vector> Simulation<V> {
         }
         self.time += self.dt;
         self.step += 1;
+        WORK.steps.fetch_add(1, Ordering::Relaxed);
+        WORK.particle_steps.fetch_add(self.particles.len() as u64, Ordering::Relaxed);
         Ok(())
     }
 
