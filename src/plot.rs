@@ -16,3 +16,25 @@ pub fn fonts() -> Result<(), String> {
     })
     .clone()
 }
+
+/// Draws the series labels in the upper right corner (the figures' one legend style) and
+/// writes the picture.
+pub fn legend_and_present<'a, DB, CT>(
+    chart: &mut plotters::chart::ChartContext<'a, DB, CT>,
+    root: &plotters::drawing::DrawingArea<DB, plotters::coord::Shift>,
+) -> Result<(), String>
+where
+    DB: plotters::prelude::DrawingBackend + 'a,
+    CT: plotters::coord::CoordTranslate,
+{
+    use plotters::prelude::*;
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .label_font((FONT, 14))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK.mix(0.3))
+        .draw()
+        .map_err(|x| x.to_string())?;
+    root.present().map_err(|x| x.to_string())
+}

@@ -555,15 +555,7 @@ fn draw(case: &str, runs: &[&PrecisionRun], path: &Path) -> Result<(), String> {
         .map_err(|x| e(&x))?
         .label(format!("bound {bound}"))
         .legend(|(x, y)| PathElement::new([(x, y), (x + 18, y)], BLACK.stroke_width(2)));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((font, 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .draw()
-        .map_err(|x| e(&x))?;
-    root.present().map_err(|x| e(&x))
+    crate::plot::legend_and_present(&mut chart, &root)
 }
 
 #[cfg(test)]

@@ -364,13 +364,5 @@ pub fn draw_map(map: &Map, path: &Path) -> Result<(), String> {
             .label(name)
             .legend(move |(x, y)| Circle::new((x + 8, y), 6, RGBColor(cr, cg, cb).filled()));
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
-        .label_font((font, 14))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.3))
-        .draw()
-        .map_err(|x| e(&x))?;
-    root.present().map_err(|x| e(&x))
+    crate::plot::legend_and_present(&mut chart, &root)
 }
