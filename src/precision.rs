@@ -250,7 +250,8 @@ fn rung(case: &str, target: f64) -> Result<(f64, Vec<String>)> {
         })
         .fold(f64::MAX, f64::min);
     if l_min == f64::MAX {
-        return Ok((snap(case, target)?, vec![format!("solver.dx={}", snap(case, target)?)]));
+        let dx = snap(case, target)?;
+        return Ok((dx, vec![format!("solver.dx={dx}")]));
     }
     let n0 = (l_min / target).round().max(1.0) as i64;
     for k in 0..n0.max(8) {

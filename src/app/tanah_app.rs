@@ -569,11 +569,14 @@ impl TanahApp {
         let clip = (self.view.dim == 3 && self.display.clip.enabled)
             .then(|| bounds(&self.draw).map(|(lo, hi)| self.view.clip_plane(self.display.clip, lo, hi)))
             .flatten();
-        let floor = (self.view.dim == 3).then(|| self.frame.as_ref().and_then(|f| f.focus)).flatten();
-        if let Some((lo, hi)) = floor {
+        let floor = (self.view.dim == 3)
+            .then(|| self.frame.as_ref().and_then(|f| f.focus))
+            .flatten()
+            .map(|(lo, hi)| floor_grid(lo, hi));
+        if let Some((lines, _)) = &floor {
             // under the particles: painted before them
             let stroke = egui::Stroke::new(1.0, Color32::from_gray(70));
-            for [a, b] in floor_grid(lo, hi).0 {
+            for &[a, b] in lines {
                 ui.painter().line_segment([self.view.to_screen(rect, a), self.view.to_screen(rect, b)], stroke);
             }
         }
@@ -622,8 +625,8 @@ impl TanahApp {
                 });
             });
         }
-        if let Some((lo, hi)) = floor {
-            self.axes_triad(ui, rect, floor_grid(lo, hi).1);
+        if let Some((_, step)) = floor {
+            self.axes_triad(ui, rect, step);
         }
         self.legend(ui, rect);
     }

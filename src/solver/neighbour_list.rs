@@ -33,6 +33,15 @@ pub struct NeighbourList {
     listed: usize,
 }
 
+/// What one chunk of the parallel build found: neighbour counts per particle, the neighbours,
+/// their image codes, and how many of its particles have a list.
+struct Chunk {
+    counts: Vec<u32>,
+    js: Vec<u32>,
+    images: Vec<u8>,
+    listed: usize,
+}
+
 /// Particles per chunk of the parallel build.
 const CHUNK: usize = 512;
 
@@ -52,13 +61,14 @@ impl NeighbourList {
             free_before.push(count);
         }
         let support2 = grid.support2();
-        let chunks: Vec<(Vec<u32>, Vec<u32>, Vec<u8>)> = (0..n.div_ceil(CHUNK))
+        let chunks: Vec<Chunk> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let range = c * CHUNK..((c + 1) * CHUNK).min(n);
                 let mut counts = Vec::with_capacity(range.len());
                 let mut js = Vec::with_capacity(range.len() * 24);
                 let mut images = Vec::new();
+                let mut listed = 0;
                 for i in range {
                     let before = js.len();
                     let xi = pos[i];
@@ -85,9 +95,11 @@ impl NeighbourList {
                             js.truncate(kept);
                         });
                     }
-                    counts.push((js.len() - before) as u32);
+                    let count = js.len() - before;
+                    listed += usize::from(kind[i].is_free() || count > 0);
+                    counts.push(count as u32);
                 }
-                (counts, js, images)
+                Chunk { counts, js, images, listed }
             })
             .collect();
         self.offsets.clear();
@@ -97,7 +109,8 @@ impl NeighbourList {
         self.images.clear();
         let mut total = 0u32;
         self.listed = 0;
-        for (counts, js, images) in &chunks {
+        for Chunk { counts, js, images, listed } in &chunks {
+            self.listed += listed;
             for &k in counts {
                 total += k;
                 self.offsets.push(total);
@@ -105,7 +118,6 @@ impl NeighbourList {
             self.js.extend_from_slice(js);
             self.images.extend_from_slice(images);
         }
-        self.listed = (0..n).filter(|&i| kind[i].is_free() || self.offsets[i + 1] > self.offsets[i]).count();
         self.period = grid.period();
     }
 
