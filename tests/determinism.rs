@@ -1,15 +1,21 @@
-//! Gather-style parallelism: results are bitwise identical for any number of threads.
+//! Gather-style parallelism: results are bitwise identical for any number of threads, and on
+//! every instruction set of the lane passes (portable, AVX2, AVX-512).
 
 use tanah::case::{AnySimulation, build, load};
 use tanah::runner::with_threads;
 use tanah::with_sim;
 
 fn run(case: &str, set: &[&str], steps: usize, threads: usize) -> Vec<u64> {
+    run_on(case, set, steps, threads, Isa::detect())
+}
+
+fn run_on(case: &str, set: &[&str], steps: usize, threads: usize, isa: Isa) -> Vec<u64> {
     let o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
     let scene = load(case, &o).unwrap();
     with_threads(Some(threads), || {
         let mut sim: AnySimulation = build(&scene).unwrap();
         with_sim!(&mut sim, s => {
+            s.simd = isa;
             for _ in 0..steps {
                 s.step().unwrap();
             }
@@ -30,6 +36,34 @@ fn run(case: &str, set: &[&str], steps: usize, threads: usize) -> Vec<u64> {
 }
 
 use tanah::solver::Vector;
+use tanah::solver::lanes::Isa;
+
+/// Water with density diffusion and XSPH, a periodic channel with laminar viscosity, soil with
+/// artificial stress, the seepage scene and a 3D tank: the same bits on every instruction set
+/// this CPU has.
+#[test]
+fn every_instruction_set_gives_the_same_bits() {
+    let cases: [(&str, &[&str], usize); 6] = [
+        (
+            "dam_break",
+            &["solver.dx=0.04", "solver.scheme=leapfrog", "solver.density_diffusion=0.1", "solver.xsph=0.3"],
+            80,
+        ),
+        ("poiseuille", &[], 60),
+        ("column_collapse", &["solver.dx=0.01"], 60),
+        ("submerged_column", &[], 40),
+        ("embankment_quick", &[], 20),
+        ("dam_break_3d", &["solver.dx=0.1"], 20),
+    ];
+    let isas = Isa::available();
+    assert!(isas.contains(&Isa::Portable));
+    for (case, set, steps) in cases {
+        let reference = run_on(case, set, steps, 2, Isa::Portable);
+        for &isa in &isas[1..] {
+            assert!(run_on(case, set, steps, 2, isa) == reference, "{case}: {isa:?} differs from the portable lanes");
+        }
+    }
+}
 
 #[test]
 fn dam_break_2d_is_bitwise_identical_on_1_and_2_threads() {

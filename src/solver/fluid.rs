@@ -16,6 +16,8 @@
 //!   (j below i is denser by ρ0 g Δz / c²).
 
 use super::kernel::Kernel;
+use super::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sub_vec, sum_vec};
+use super::neighbour_list::NeighbourList;
 use super::particles::{Kind, Particles};
 use super::vector::Vector;
 use rayon::prelude::*;
@@ -144,88 +146,216 @@ pub struct FluidPass<V: Vector> {
 /// `damping[material]` is the coefficient D of a -= D v (0 = off). With seepage, `porosity`
 /// holds each water particle's porosity n (empty otherwise): the density diffusion then acts
 /// on the intrinsic density ρ/n, which is continuous across the soil's surface.
-pub fn fluid_rates<V: Vector, N: super::neighbours::Neighbours>(
+///
+/// The neighbours go through the pair terms eight at a time ([`super::lanes`]): the same
+/// result on every instruction set `isa`.
+#[allow(clippy::too_many_arguments)]
+pub fn fluid_rates<V: Vector>(
     p: &mut Particles<V>,
-    grid: &N,
+    list: &NeighbourList,
     inputs: &PairInputs,
     models: &[FluidModel],
     pass: &FluidPass<V>,
     damping: &[f64],
     porosity: &[f64],
+    isa: Isa,
 ) {
     let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, .. } = p;
-    let (kind, group, pos, vel, rho, mass, visc_vel) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*visc_vel);
-    let pressure = &*pressure;
-    let h = pass.kernel.h;
-    let eta2 = 0.01 * h * h;
+    // what a neighbour is to the fluid: 0 water, 1 wall, 2 not seen (soil, a permeable plate)
+    let class: Vec<f64> = kind
+        .par_iter()
+        .zip(group.par_iter())
+        .with_min_len(4096)
+        .map(|(&k, &g)| match k {
+            Kind::Fluid => 0.0,
+            Kind::Wall if Some(g) != pass.permeable_wall => 1.0,
+            _ => 2.0,
+        })
+        .collect();
+    let c = FluidRow {
+        kind,
+        group,
+        pos,
+        vel,
+        rho,
+        mass,
+        pressure,
+        visc_vel,
+        class: &class,
+        inputs,
+        models,
+        pass,
+        damping,
+        porosity,
+        list,
+    };
     acc.par_iter_mut().zip(drho.par_iter_mut()).zip(xsph.par_iter_mut()).enumerate().with_min_len(128).for_each(
         |(i, ((a_out, d_out), x_out))| {
-            if kind[i] != Kind::Fluid {
-                return;
+            if kind[i] == Kind::Fluid {
+                (*a_out, *d_out, *x_out) = run(isa, FluidRates(&c, i));
             }
-            let m = &models[group[i] as usize];
-            let (vi, rhoi, pri, ci, mui, vvi) =
-                (vel[i], rho[i], inputs.p_rho2[i], inputs.cs[i], inputs.mu[i], visc_vel[i]);
-            let mut a = V::ZERO;
-            let mut d = 0.0;
-            let mut xs = V::ZERO;
-            let mut diffusion = 0.0;
-            let inv_c2 = 1.0 / (ci * ci);
-            let (mi, voli, pi) = (mass[i], mass[i] / rhoi, pressure[i]);
-            let ni = if porosity.is_empty() { 1.0 } else { porosity[i] };
-            let rho_wi = rhoi / ni;
-            grid.for_each_neighbour(pos, i, |j, xij, r2| {
-                let wall = kind[j] == Kind::Wall;
-                if kind[j] == Kind::Solid || (wall && Some(group[j]) == pass.permeable_wall) {
-                    return;
-                }
-                let r = r2.sqrt();
-                let grad = xij * pass.kernel.grad_factor(r);
-                let vij = vi - vel[j];
-                // a wall particle keeps its nominal volume m/ρ0 in the volume form
-                let volj = if wall && pass.volume_form { mass[j] / m.rho0 } else { mass[j] / rho[j] };
-                // volume form: a wall particle stands for its volume of water at i's density
-                let (mj, rhoj) = if wall && pass.volume_form { (volj * rhoi, rhoi) } else { (mass[j], rho[j]) };
-                let vg = vij.dot(grad);
-                d += match (pass.continuity, pass.volume_form) {
-                    (_, true) => rhoi * volj * vg,
-                    (ContinuityForm::Standard, false) => mj * vg,
-                    (ContinuityForm::DensityRatio, false) => rhoi * mj / rhoj * vg,
-                };
-                let mut coef = if pass.volume_form {
-                    // Hu & Adams (2006): m_i a_i = -Σ (V_i² + V_j²) p̄_ij ∇W, p̄_ij = (p_i + p_j)/2
-                    (voli * voli + volj * volj) * 0.5 * (pi + pressure[j]) / (mi * mj)
-                } else {
-                    pri + inputs.p_rho2[j]
-                };
-                let vr = vij.dot(xij);
-                if vr < 0.0 && (m.alpha > 0.0 || m.beta > 0.0) {
-                    let mu_ij = h * vr / (r2 + eta2);
-                    let c_mean = 0.5 * (ci + inputs.cs[j]);
-                    let rho_mean = 0.5 * (rhoi + rhoj);
-                    coef += (-m.alpha * c_mean * mu_ij + m.beta * mu_ij * mu_ij) / rho_mean;
-                }
-                a -= grad * (mj * coef);
-                if pass.laminar {
-                    let f = mj * (mui + inputs.mu[j]) * xij.dot(grad) / (rhoi * rhoj * (r2 + eta2));
-                    a += (vvi - visc_vel[j]) * f;
-                }
-                if pass.delta > 0.0 && kind[j] == Kind::Fluid {
-                    // hydrostatic part of ρ_j - ρ_i
-                    let rho_h = -m.rho0 * pass.gravity.dot(xij) * inv_c2;
-                    let rho_wj = if porosity.is_empty() { rhoj } else { rhoj / porosity[j] };
-                    let psi = (rho_wj - rho_wi) - rho_h;
-                    diffusion += psi * (-xij.dot(grad)) / (r2 + eta2) * (mj / rhoj);
-                }
-                if pass.xsph > 0.0 && kind[j] == Kind::Fluid {
-                    xs += (vel[j] - vi) * (mj / (0.5 * (rhoi + rhoj)) * pass.kernel.w(r));
-                }
-            });
-            *a_out = a + pass.gravity - vi * damping[group[i] as usize];
-            *d_out = d + 2.0 * pass.delta * h * ci * diffusion * ni;
-            *x_out = xs * pass.xsph;
         },
     );
+}
+
+/// What the fluid pair terms of one particle read.
+struct FluidRow<'a, V: Vector> {
+    kind: &'a [Kind],
+    group: &'a [u16],
+    pos: &'a [V],
+    vel: &'a [V],
+    rho: &'a [f64],
+    mass: &'a [f64],
+    pressure: &'a [f64],
+    visc_vel: &'a [V],
+    class: &'a [f64],
+    inputs: &'a PairInputs,
+    models: &'a [FluidModel],
+    pass: &'a FluidPass<V>,
+    damping: &'a [f64],
+    porosity: &'a [f64],
+    list: &'a NeighbourList,
+}
+
+/// The rates of one fluid particle, as a lane computation.
+struct FluidRates<'a, V: Vector>(&'a FluidRow<'a, V>, usize);
+
+impl<V: Vector> LaneFn for FluidRates<'_, V> {
+    type Output = (V, f64, V);
+    #[inline(always)]
+    fn call<L: Lanes>(self) -> Self::Output {
+        self.0.rates::<L>(self.1)
+    }
+}
+
+impl<V: Vector> FluidRow<'_, V> {
+    /// (dv/dt, dρ/dt, XSPH drift) of fluid particle i.
+    #[inline(always)]
+    fn rates<L: Lanes>(&self, i: usize) -> (V, f64, V) {
+        let (pass, inputs) = (self.pass, self.inputs);
+        debug_assert_eq!(self.kind[i], Kind::Fluid);
+        let m = &self.models[self.group[i] as usize];
+        let h = pass.kernel.h;
+        let eta2 = L::splat(0.01 * h * h);
+        let (vi, rhoi, ci) = (self.vel[i], self.rho[i], inputs.cs[i]);
+        let (mi, pi) = (self.mass[i], self.pressure[i]);
+        let voli = mi / rhoi;
+        let inv_c2 = 1.0 / (ci * ci);
+        let ni = if self.porosity.is_empty() { 1.0 } else { self.porosity[i] };
+        let rho_wi = rhoi / ni;
+        let viscous = m.alpha > 0.0 || m.beta > 0.0;
+        let (xi, vi_l, vvi) =
+            (splat_vec::<L, V>(self.pos[i]), splat_vec::<L, V>(vi), splat_vec::<L, V>(self.visc_vel[i]));
+        let (rhoi_l, pri, ci_l, mui) =
+            (L::splat(rhoi), L::splat(inputs.p_rho2[i]), L::splat(ci), L::splat(inputs.mu[i]));
+        let (half, zero, not_seen) = (L::splat(0.5), L::zero(), L::splat(1.5));
+        let mut a = [zero; 3];
+        let mut xs = [zero; 3];
+        let (mut d, mut diffusion) = (zero, zero);
+        for g in self.list.groups::<L, V>(i) {
+            let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
+            // SAFETY: the list holds indices of particles, the padding is i itself
+            let (xj, vj, class, massj, rhoj_own) = unsafe {
+                (
+                    gather_vec::<L, V>(self.pos, idx_v),
+                    gather_vec::<L, V>(self.vel, idx_v),
+                    L::gather(self.class.as_ptr(), idx),
+                    L::gather(self.mass.as_ptr(), idx),
+                    L::gather(self.rho.as_ptr(), idx),
+                )
+            };
+            let mut xij = [zero; 3];
+            for axis in 0..V::DIM {
+                let xs_i = match &g.shift {
+                    Some(s) => xi[axis].sub(s[axis]),
+                    None => xi[axis],
+                };
+                xij[axis] = xs_i.sub(xj[axis]);
+            }
+            let r2 = dot_vec::<L, V>(&xij, &xij);
+            let r = r2.sqrt();
+            let seen = L::and(g.valid, class.lt(not_seen));
+            let wall = half.lt(class);
+            let water = class.lt(half);
+            let f = L::select(seen, pass.kernel.grad_factor_lanes(r), zero);
+            let mut grad = [zero; 3];
+            for axis in 0..V::DIM {
+                grad[axis] = xij[axis].mul(f);
+            }
+            let vij = sub_vec::<L, V>(&vi_l, &vj);
+            let vg = dot_vec::<L, V>(&vij, &grad);
+            let (volj, mj, rhoj) = if pass.volume_form {
+                // a wall particle keeps its nominal volume m/ρ0 and stands for that volume of
+                // water at i's density
+                let volj = L::select(wall, massj.div(L::splat(m.rho0)), massj.div(rhoj_own));
+                (volj, L::select(wall, volj.mul(rhoi_l), massj), L::select(wall, rhoi_l, rhoj_own))
+            } else {
+                (massj.div(rhoj_own), massj, rhoj_own)
+            };
+            d = d.add(match (pass.continuity, pass.volume_form) {
+                (_, true) => rhoi_l.mul(volj).mul(vg),
+                (ContinuityForm::Standard, false) => mj.mul(vg),
+                (ContinuityForm::DensityRatio, false) => rhoi_l.mul(mj).div(rhoj).mul(vg),
+            });
+            let mut coef = if pass.volume_form {
+                // Hu & Adams (2006): m_i a_i = -Σ (V_i² + V_j²) p̄_ij ∇W, p̄_ij = (p_i + p_j)/2
+                let pj = unsafe { L::gather(self.pressure.as_ptr(), idx) };
+                let vol2 = L::splat(voli * voli).add(volj.mul(volj));
+                vol2.mul(half).mul(L::splat(pi).add(pj)).div(L::splat(mi).mul(mj))
+            } else {
+                pri.add(unsafe { L::gather(inputs.p_rho2.as_ptr(), idx) })
+            };
+            let r2_eta = r2.add(eta2);
+            if viscous {
+                let vr = dot_vec::<L, V>(&vij, &xij);
+                let mu_ij = L::splat(h).mul(vr).div(r2_eta);
+                let csj = unsafe { L::gather(inputs.cs.as_ptr(), idx) };
+                let c_mean = half.mul(ci_l.add(csj));
+                let rho_mean = half.mul(rhoi_l.add(rhoj));
+                let pi_ij = L::splat(-m.alpha).mul(c_mean).mul(mu_ij).add(L::splat(m.beta).mul(mu_ij).mul(mu_ij));
+                coef = coef.add_where(vr.lt(zero), pi_ij.div(rho_mean));
+            }
+            let mc = mj.mul(coef);
+            for axis in 0..V::DIM {
+                a[axis] = a[axis].sub(grad[axis].mul(mc));
+            }
+            let xg = dot_vec::<L, V>(&xij, &grad);
+            if pass.laminar {
+                let (muj, vvj) =
+                    unsafe { (L::gather(inputs.mu.as_ptr(), idx), gather_vec::<L, V>(self.visc_vel, idx_v)) };
+                let lam = mj.mul(mui.add(muj)).mul(xg).div(rhoi_l.mul(rhoj).mul(r2_eta));
+                for axis in 0..V::DIM {
+                    a[axis] = a[axis].add(vvi[axis].sub(vvj[axis]).mul(lam));
+                }
+            }
+            if pass.delta > 0.0 {
+                // ψ = (ρ_j - ρ_i) less its hydrostatic part, between water particles only
+                let g_x = dot_vec::<L, V>(&splat_vec::<L, V>(pass.gravity), &xij);
+                let rho_h = L::splat(-m.rho0).mul(g_x).mul(L::splat(inv_c2));
+                let rho_wj = if self.porosity.is_empty() {
+                    rhoj
+                } else {
+                    rhoj.div(unsafe { L::gather(self.porosity.as_ptr(), idx) })
+                };
+                let psi = rho_wj.sub(L::splat(rho_wi)).sub(rho_h);
+                let term = psi.mul(zero.sub(xg)).div(r2_eta).mul(mj.div(rhoj));
+                diffusion = diffusion.add_where(water, term);
+            }
+            if pass.xsph > 0.0 {
+                let w = L::select(L::and(seen, water), pass.kernel.w_lanes(r), zero);
+                let s = mj.div(half.mul(rhoi_l.add(rhoj))).mul(w);
+                for axis in 0..V::DIM {
+                    xs[axis] = xs[axis].add(vj[axis].sub(vi_l[axis]).mul(s));
+                }
+            }
+        }
+        let (a, xs) = (sum_vec::<L, V>(&a), sum_vec::<L, V>(&xs));
+        (
+            a + pass.gravity - vi * self.damping[self.group[i] as usize],
+            d.sum() + 2.0 * pass.delta * h * ci * diffusion.sum() * ni,
+            xs * pass.xsph,
+        )
+    }
 }
 
 /// Shepard density filter: ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij over the fluid particles

@@ -14,6 +14,7 @@
 //! finite at r = 0 for every kernel except the quadratic one, whose cusp is given zero
 //! gradient there (a pair never sits at zero distance).
 
+use super::lanes::Lanes;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
@@ -213,6 +214,84 @@ impl Kernel {
     }
 }
 
+impl Kernel {
+    /// [`Kernel::w`] on eight distances at once: the same operations lane by lane, so each
+    /// lane is bitwise the scalar value.
+    #[inline(always)]
+    pub fn w_lanes<L: Lanes>(&self, r: L) -> L {
+        let q = r.mul(L::splat(self.inv_h));
+        let one = L::splat(1.0);
+        let two = L::splat(2.0);
+        let zero = L::zero();
+        let f = match self.kind {
+            KernelKind::CubicSpline => {
+                let inner = one.sub(L::splat(1.5).mul(q).mul(q)).add(L::splat(0.75).mul(q).mul(q).mul(q));
+                let t = two.sub(q);
+                let outer = L::splat(0.25).mul(t).mul(t).mul(t);
+                L::select(q.lt(one), inner, L::select(q.lt(two), outer, zero))
+            }
+            KernelKind::Quadratic => {
+                let f = L::splat(0.1875).mul(q).mul(q).sub(L::splat(0.75).mul(q)).add(L::splat(0.75));
+                L::select(q.lt(two), f, zero)
+            }
+            KernelKind::WendlandC2 => {
+                let t = one.sub(L::splat(0.5).mul(q));
+                let t2 = t.mul(t);
+                L::select(q.lt(two), t2.mul(t2).mul(two.mul(q).add(one)), zero)
+            }
+            KernelKind::Gaussian => q.map(|q| if q < 3.0 { (-q * q).exp() } else { 0.0 }),
+            KernelKind::QuinticSpline => {
+                #[inline(always)]
+                fn p5<L: Lanes>(t: L) -> L {
+                    let t2 = t.mul(t);
+                    L::select(t.gt(L::zero()), t2.mul(t2).mul(t), L::zero())
+                }
+                p5(L::splat(3.0).sub(q)).sub(L::splat(6.0).mul(p5(two.sub(q)))).add(L::splat(15.0).mul(p5(one.sub(q))))
+            }
+        };
+        L::splat(self.w_norm).mul(f)
+    }
+
+    /// [`Kernel::grad_factor`] on eight distances at once, bitwise the scalar value per lane.
+    #[inline(always)]
+    pub fn grad_factor_lanes<L: Lanes>(&self, r: L) -> L {
+        let q = r.mul(L::splat(self.inv_h));
+        let one = L::splat(1.0);
+        let two = L::splat(2.0);
+        let zero = L::zero();
+        let g = match self.kind {
+            KernelKind::CubicSpline => {
+                let inner = L::splat(-3.0).add(L::splat(2.25).mul(q));
+                let t = two.sub(q);
+                let outer = L::splat(-0.75).mul(t).mul(t).div(q);
+                L::select(q.lt(one), inner, L::select(q.lt(two), outer, zero))
+            }
+            KernelKind::Quadratic => {
+                let g = L::splat(0.375).sub(L::splat(0.75).div(q));
+                L::select(L::and(q.gt(zero), q.lt(two)), g, zero)
+            }
+            KernelKind::WendlandC2 => {
+                let t = one.sub(L::splat(0.5).mul(q));
+                L::select(q.lt(two), L::splat(-5.0).mul(t).mul(t).mul(t), zero)
+            }
+            KernelKind::Gaussian => q.map(|q| if q < 3.0 { -2.0 * (-q * q).exp() } else { 0.0 }),
+            KernelKind::QuinticSpline => {
+                #[inline(always)]
+                fn p4<L: Lanes>(t: L) -> L {
+                    let t2 = t.mul(t);
+                    L::select(t.gt(L::zero()), t2.mul(t2), L::zero())
+                }
+                let sum = p4(L::splat(3.0).sub(q))
+                    .sub(L::splat(6.0).mul(p4(two.sub(q))))
+                    .add(L::splat(15.0).mul(p4(one.sub(q))));
+                let g = L::splat(-5.0).mul(sum).div(q);
+                L::select(q.lt(L::splat(1e-8)), L::splat(-120.0), g)
+            }
+        };
+        L::splat(self.f_norm).mul(g)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -261,6 +340,41 @@ mod tests {
                     let scale = k.w(0.0) / k.h;
                     assert!((fd - an).abs() < 1e-6 * scale, "{kind:?} {dim}D at r={r}: fd {fd} analytic {an}");
                     r += 0.0137;
+                }
+            }
+        }
+    }
+
+    /// The lane forms give the scalar values bit for bit, on every implementation.
+    #[test]
+    fn lane_forms_are_the_scalar_kernel_bit_for_bit() {
+        use crate::solver::lanes::{Isa, LaneFn, WIDTH, run};
+        struct Both<'a>(&'a Kernel, [f64; WIDTH]);
+        impl LaneFn for Both<'_> {
+            type Output = ([f64; WIDTH], [f64; WIDTH]);
+            #[inline(always)]
+            fn call<L: Lanes>(self) -> Self::Output {
+                let r = L::from_array(self.1);
+                (self.0.w_lanes(r).to_array(), self.0.grad_factor_lanes(r).to_array())
+            }
+        }
+        for kind in KernelKind::ALL {
+            for dim in [2, 3] {
+                let k = Kernel::new(kind, 0.7, dim);
+                for isa in Isa::available() {
+                    for start in 0..40 {
+                        let r: [f64; WIDTH] = std::array::from_fn(|l| (start * WIDTH + l) as f64 * k.support / 300.0);
+                        let (w, g) = run(isa, Both(&k, r));
+                        for l in 0..WIDTH {
+                            assert_eq!(w[l].to_bits(), k.w(r[l]).to_bits(), "{kind:?} {dim}D {isa:?} w({})", r[l]);
+                            assert_eq!(
+                                g[l].to_bits(),
+                                k.grad_factor(r[l]).to_bits(),
+                                "{kind:?} {dim}D {isa:?} F({})",
+                                r[l]
+                            );
+                        }
+                    }
                 }
             }
         }

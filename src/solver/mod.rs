@@ -5,6 +5,7 @@ pub mod fluid;
 pub mod hourglass;
 pub mod integrate;
 pub mod kernel;
+pub mod lanes;
 pub mod monitor;
 pub mod neighbour_list;
 pub mod neighbours;

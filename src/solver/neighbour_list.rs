@@ -12,6 +12,7 @@
 //! none within the support (the cells are one support wide), and every pass that reads a
 //! wall's neighbours reads only its free ones.
 
+use super::lanes::{Isa, LaneFn, Lanes, WIDTH, run};
 use super::neighbours::{Grid, Neighbours};
 use super::particles::Kind;
 use super::vector::Vector;
@@ -31,6 +32,8 @@ pub struct NeighbourList {
     period: [f64; 3],
     /// Particles with a list.
     listed: usize,
+    /// Scratch: the positions by axis (contiguous lanes for the distance test).
+    coords: [Vec<f64>; 3],
 }
 
 /// What one chunk of the parallel build found: neighbour counts per particle, the neighbours,
@@ -42,13 +45,85 @@ struct Chunk {
     listed: usize,
 }
 
+/// One chunk of the parallel build, as a lane computation: the candidates of each run go
+/// through the distance test eight at a time.
+struct BuildChunk<'a, V> {
+    grid: &'a Grid,
+    pos: &'a [V],
+    /// The positions by axis, padded by WIDTH zeros.
+    coords: &'a [Vec<f64>; 3],
+    kind: &'a [Kind],
+    free_before: &'a [u32],
+    range: std::ops::Range<usize>,
+    periodic: bool,
+}
+
+impl<V: Vector> LaneFn for BuildChunk<'_, V> {
+    type Output = Chunk;
+    #[inline(always)]
+    fn call<L: Lanes>(self) -> Chunk {
+        let BuildChunk { grid, pos, coords, kind, free_before, range, periodic } = self;
+        let support2 = L::splat(grid.support2());
+        let mut counts = Vec::with_capacity(range.len());
+        let mut js: Vec<u32> = Vec::with_capacity(range.len() * 24);
+        let mut images = Vec::new();
+        let mut listed = 0;
+        for i in range {
+            let before = js.len();
+            let xi = pos[i];
+            let (runs, nruns) = grid.runs(xi);
+            let runs = &runs[..nruns];
+            // a wall needs a list only with a free particle in its cells: a run [a, b) holds
+            // one when free_before[b] > free_before[a]
+            let needed = kind[i].is_free() || runs.iter().any(|r| free_before[r.end] > free_before[r.start]);
+            if needed {
+                for r in runs {
+                    let xs = xi - r.shift;
+                    let xs: [L; 3] =
+                        std::array::from_fn(|axis| L::splat(if axis < V::DIM { xs.get(axis) } else { 0.0 }));
+                    js.reserve(r.end - r.start + WIDTH);
+                    let mut start = r.start;
+                    while start < r.end {
+                        let n = (r.end - start).min(WIDTH);
+                        // x_ij = (x_i - shift) - x_j and r2 as the grid computes them
+                        let mut r2 = L::zero();
+                        for (axis, c) in coords.iter().enumerate().take(V::DIM) {
+                            // SAFETY: the coordinate arrays are padded by WIDTH past the last particle
+                            let d = xs[axis].sub(unsafe { L::load(c.as_ptr().add(start)) });
+                            r2 = if axis == 0 { d.mul(d) } else { r2.add(d.mul(d)) };
+                        }
+                        let mut bits = L::bits(r2.lt(support2)) & (0xffu16 >> (WIDTH - n)) as u8;
+                        if (start..start + n).contains(&i) {
+                            bits &= !(1u8 << (i - start));
+                        }
+                        let cand: [u32; WIDTH] = std::array::from_fn(|l| (start + l) as u32);
+                        // SAFETY: WIDTH slots were reserved past the end
+                        unsafe {
+                            let kept = L::compress(&cand, bits, js.as_mut_ptr().add(js.len()));
+                            js.set_len(js.len() + kept);
+                        }
+                        start += n;
+                    }
+                    if periodic {
+                        images.resize(js.len(), r.image);
+                    }
+                }
+            }
+            let count = js.len() - before;
+            listed += usize::from(kind[i].is_free() || count > 0);
+            counts.push(count as u32);
+        }
+        Chunk { counts, js, images, listed }
+    }
+}
+
 /// Particles per chunk of the parallel build.
 const CHUNK: usize = 512;
 
 impl NeighbourList {
     /// Builds the list from `grid` (just built on `pos`): every free particle, and every wall
     /// particle with a free particle in its neighbour cells.
-    pub fn build<V: Vector>(&mut self, grid: &Grid, pos: &[V], kind: &[Kind]) {
+    pub fn build<V: Vector>(&mut self, grid: &Grid, pos: &[V], kind: &[Kind], isa: Isa) {
         let n = pos.len();
         let periodic = grid.any_periodic();
         // free particles before each index: a candidate run [a, b) holds a free one when
@@ -60,46 +135,17 @@ impl NeighbourList {
             count += u32::from(k.is_free());
             free_before.push(count);
         }
-        let support2 = grid.support2();
+        for (axis, c) in self.coords.iter_mut().enumerate().take(V::DIM) {
+            c.clear();
+            c.extend(pos.iter().map(|x| x.get(axis)));
+            c.resize(n + WIDTH, 0.0);
+        }
+        let coords = &self.coords;
         let chunks: Vec<Chunk> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-                let mut counts = Vec::with_capacity(range.len());
-                let mut js = Vec::with_capacity(range.len() * 24);
-                let mut images = Vec::new();
-                let mut listed = 0;
-                for i in range {
-                    let before = js.len();
-                    let xi = pos[i];
-                    let needed = kind[i].is_free() || {
-                        let mut near_free = false;
-                        grid.for_each_range(xi, |a, b, _, _| near_free |= free_before[b] > free_before[a]);
-                        near_free
-                    };
-                    if needed {
-                        grid.for_each_range(xi, |a, b, shift, image| {
-                            let xs = xi - shift;
-                            // branch-free compaction: every candidate is written, the count
-                            // moves on only for those within the support
-                            let mut kept = js.len();
-                            js.resize(kept + (b - a), 0);
-                            for (j, &xj) in pos.iter().enumerate().take(b).skip(a) {
-                                let xij = xs - xj;
-                                js[kept] = j as u32;
-                                kept += usize::from((xij.length_squared() < support2) & (j != i));
-                            }
-                            if periodic {
-                                images.resize(kept, image);
-                            }
-                            js.truncate(kept);
-                        });
-                    }
-                    let count = js.len() - before;
-                    listed += usize::from(kind[i].is_free() || count > 0);
-                    counts.push(count as u32);
-                }
-                Chunk { counts, js, images, listed }
+                run(isa, BuildChunk { grid, pos, coords, kind, free_before: &free_before, range, periodic })
             })
             .collect();
         self.offsets.clear();
@@ -133,7 +179,73 @@ impl NeighbourList {
 
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
-        4 * (self.offsets.capacity() + self.js.capacity()) + self.images.capacity()
+        4 * (self.offsets.capacity() + self.js.capacity())
+            + self.images.capacity()
+            + 8 * self.coords.iter().map(Vec::capacity).sum::<usize>()
+    }
+}
+
+/// One group of up to eight neighbours of a particle, for the lane passes: indices padded
+/// with the particle itself, the count of real ones, and each lane's periodic shift
+/// (x_ij = (x_i - shift) - x_j).
+pub struct Group<L: Lanes> {
+    /// Neighbour indices (the padding lanes hold i).
+    pub js: [u32; WIDTH],
+    /// Real neighbours among them (the first `n`).
+    pub n: usize,
+    /// Lanes below `n`.
+    pub valid: L::Mask,
+    /// Per-axis periodic shift of each lane (`None` without periodic axes).
+    pub shift: Option<[L; 3]>,
+}
+
+impl NeighbourList {
+    /// The neighbours of `i` in groups of eight, in the list's order. (An iterator, not a
+    /// callback, so that the loop body is compiled in the lane pass's own function.)
+    #[inline(always)]
+    pub fn groups<L: Lanes, V: Vector>(&self, i: usize) -> Groups<'_, L, V> {
+        Groups {
+            list: self,
+            i,
+            start: self.offsets[i] as usize,
+            end: self.offsets[i + 1] as usize,
+            _lanes: std::marker::PhantomData,
+        }
+    }
+}
+
+/// Iterator of [`NeighbourList::groups`].
+pub struct Groups<'a, L, V> {
+    list: &'a NeighbourList,
+    i: usize,
+    start: usize,
+    end: usize,
+    _lanes: std::marker::PhantomData<(L, V)>,
+}
+
+impl<L: Lanes, V: Vector> Iterator for Groups<'_, L, V> {
+    type Item = Group<L>;
+    #[inline(always)]
+    fn next(&mut self) -> Option<Group<L>> {
+        if self.start >= self.end {
+            return None;
+        }
+        let (start, list) = (self.start, self.list);
+        let n = (self.end - start).min(WIDTH);
+        let mut js = [self.i as u32; WIDTH];
+        js[..n].copy_from_slice(&list.js[start..start + n]);
+        let shift = (!list.images.is_empty()).then(|| {
+            let mut s = [[0.0; WIDTH]; 3];
+            for (l, &image) in list.images[start..start + n].iter().enumerate() {
+                let v = image_shift::<V>(list.period, image);
+                for (axis, sa) in s.iter_mut().enumerate().take(V::DIM) {
+                    sa[l] = v.get(axis);
+                }
+            }
+            s.map(L::from_array)
+        });
+        self.start += n;
+        Some(Group { js, n, valid: L::first(n), shift })
     }
 }
 
@@ -204,7 +316,7 @@ mod tests {
             let pos: Vec<DVec2> = order.iter().map(|&i| pos[i as usize]).collect();
             let kind: Vec<Kind> = order.iter().map(|&i| kind[i as usize]).collect();
             let mut list = NeighbourList::default();
-            list.build(&grid, &pos, &kind);
+            list.build(&grid, &pos, &kind, Isa::detect());
             let mut idle = 0;
             for i in 0..pos.len() {
                 let from_list = pairs_of(&list, &pos, i);

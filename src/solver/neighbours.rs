@@ -40,6 +40,21 @@ impl Neighbours for Grid {
     }
 }
 
+/// A contiguous run of candidate neighbours `start..end` whose periodic image is x_j + `shift`;
+/// `image` encodes the shift's sign per axis (base 3: 0 = -period, 1 = none, 2 = +period;
+/// x first).
+#[derive(Clone, Copy, Debug)]
+pub struct Run<V> {
+    /// First candidate.
+    pub start: usize,
+    /// One past the last candidate.
+    pub end: usize,
+    /// Shift of the candidates' image.
+    pub shift: V,
+    /// Image code of the shift.
+    pub image: u8,
+}
+
 /// A particle outside the grid: index and position.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutsideGrid {
@@ -200,12 +215,22 @@ impl Grid {
     }
 
     /// Calls `f(start, end, shift, image)` for each contiguous run of candidate particles
-    /// around the point `xi` (a row of up to three cells, or one wrapped cell), in the fixed
-    /// order of [`Grid::for_each_neighbour`]: the candidates' periodic image is x_j + shift,
-    /// and `image` encodes the shift's sign per axis (base 3: 0 = -period, 1 = none, 2 = +period;
-    /// x first).
+    /// around the point `xi`, in the order of [`Grid::runs`].
     #[inline(always)]
     pub fn for_each_range<V: Vector, F: FnMut(usize, usize, V, u8)>(&self, xi: V, mut f: F) {
+        let (runs, n) = self.runs(xi);
+        for r in &runs[..n] {
+            f(r.start, r.end, r.shift, r.image);
+        }
+    }
+
+    /// The contiguous runs of candidate particles around the point `xi` (a row of up to three
+    /// cells, or one wrapped cell), in the fixed order of [`Grid::for_each_neighbour`]: at most
+    /// 18 (nine rows in 3D, each with one wrapped cell on a periodic x edge).
+    #[inline(always)]
+    pub fn runs<V: Vector>(&self, xi: V) -> ([Run<V>; 18], usize) {
+        let mut out = [Run { start: 0, end: 0, shift: V::ZERO, image: 0 }; 18];
+        let mut k = 0;
         let c = self.coord(xi);
         let (zs, nz) = if V::DIM == 3 { self.axis_neighbours(2, c[2]) } else { ([(0, 0.0); 3], 1) };
         let (ys, ny) = self.axis_neighbours(1, c[1]);
@@ -244,16 +269,19 @@ impl Grid {
                 let image = 3 * sign(sy) + 9 * sign(sz);
                 let start = self.cell_start[row + x_lo as usize] as usize;
                 let end = self.cell_start[row + x_hi as usize + 1] as usize;
-                f(start, end, shift, image + 1);
+                out[k] = Run { start, end, shift, image: image + 1 };
+                k += 1;
                 if let Some((cx, sx)) = wrap {
                     let mut s = shift;
                     s.set(0, sx);
                     let start = self.cell_start[row + cx as usize] as usize;
                     let end = self.cell_start[row + cx as usize + 1] as usize;
-                    f(start, end, s, image + sign(sx));
+                    out[k] = Run { start, end, shift: s, image: image + sign(sx) };
+                    k += 1;
                 }
             }
         }
+        (out, k)
     }
 
     /// The period of each axis (0 on axes that are not periodic).

@@ -5,6 +5,7 @@ use super::fluid::{ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rate
 use super::hourglass::hourglass_forces;
 use super::integrate::{Scheme, advance, stable_dt};
 use super::kernel::Kernel;
+use super::lanes::Isa;
 use super::monitor::{self, Monitor, Probe, Warning};
 use super::neighbour_list::NeighbourList;
 use super::neighbours::Grid;
@@ -254,6 +255,8 @@ pub struct Simulation<V: Vector> {
     /// Per step: every free particle's neighbours (and the active walls'), built after the
     /// sort and read by the pair passes before Integrate.
     pub neighbour_list: NeighbourList,
+    /// The instruction set of the lane passes (bitwise the same results on each).
+    pub simd: Isa,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -311,6 +314,7 @@ impl<V: Vector> Simulation<V> {
             monitor: Monitor::default(),
             art_stress: Vec::new(),
             neighbour_list: NeighbourList::default(),
+            simd: Isa::detect(),
         };
         if sim.pipeline.has(Pass::Porosity)
             && let Some(water) = sim.wall_fluid.clone()
@@ -791,7 +795,9 @@ impl<V: Vector> Simulation<V> {
                         self.solid_inputs.wall_vel.resize(n, V::ZERO);
                     }
                 }
-                Pass::NeighbourList => self.neighbour_list.build(&self.grid, &self.particles.pos, &self.particles.kind),
+                Pass::NeighbourList => {
+                    self.neighbour_list.build(&self.grid, &self.particles.pos, &self.particles.kind, self.simd)
+                }
                 Pass::TimeStep => self.choose_dt()?,
                 Pass::Porosity => {
                     if let Some(s) = self.seepage.as_mut() {
@@ -844,6 +850,7 @@ impl<V: Vector> Simulation<V> {
                         &pass,
                         &damping,
                         porosity,
+                        self.simd,
                     );
                 }
                 Pass::SolidForces => {
