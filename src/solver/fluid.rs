@@ -161,6 +161,10 @@ pub fn fluid_rates<V: Vector>(
     isa: Isa,
 ) {
     let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, .. } = p;
+    // the lanes gather from these for any neighbour
+    let n = kind.len();
+    assert!(inputs.p_rho2.len() >= n && inputs.cs.len() >= n && inputs.mu.len() >= n && visc_vel.len() >= n);
+    assert!(porosity.is_empty() || porosity.len() >= n);
     // what a neighbour is to the fluid: 0 water, 1 wall, 2 not seen (soil, a permeable plate)
     let class: Vec<f64> = kind
         .par_iter()

@@ -22,7 +22,8 @@
 //! terms are equal and opposite (momentum is conserved) and dissipative.
 
 use super::kernel::Kernel;
-use super::neighbours::Neighbours;
+use super::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sum_vec};
+use super::neighbour_list::NeighbourList;
 use super::particles::{Kind, Particles};
 use super::soil::SolidModel;
 use super::vector::Vector;
@@ -45,8 +46,9 @@ pub fn stable_dt(models: &[SolidModel], h: f64) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// ½ (L_i + L_j) x_ij for row-major 3x3 gradients.
-#[inline(always)]
+/// ½ (L_i + L_j) x_ij for row-major 3x3 gradients: the scalar form of what
+/// [`HourglassRates`] computes in lanes (the test checks that it explains smooth fields).
+#[cfg(test)]
 fn mean_gradient_times<V: Vector>(li: &[f64; 9], lj: &[f64; 9], x: V) -> V {
     let mut out = V::ZERO;
     for a in 0..V::DIM {
@@ -60,42 +62,114 @@ fn mean_gradient_times<V: Vector>(li: &[f64; 9], lj: &[f64; 9], x: V) -> V {
 }
 
 /// Adds the hourglass-control acceleration to every updated solid particle whose material
-/// has `hourglass > 0` (gather over solid neighbours; thread-count independent).
-pub fn hourglass_forces<V: Vector, N: Neighbours>(
+/// has `hourglass > 0` (gather over solid neighbours, eight at a time on the lanes of `isa`;
+/// thread-count and instruction-set independent).
+pub fn hourglass_forces<V: Vector>(
     p: &mut Particles<V>,
-    grid: &N,
+    list: &NeighbourList,
     kernel: &Kernel,
     models: &[SolidModel],
     vel_grad: &[[f64; 9]],
+    isa: Isa,
 ) {
     let h = kernel.h;
-    let eta2 = 0.01 * h * h;
     // ν ρ of each material (0 where off, or for total-Lagrangian solids)
     let nu_rho: Vec<f64> = models
         .iter()
         .map(|m| if m.total_lagrangian { 0.0 } else { m.hourglass * m.p_wave_speed() * h / 8.0 * m.rho0 })
         .collect();
     let Particles { kind, group, pos, vel, rho, mass, acc, .. } = p;
-    let (kind, group, pos, vel, rho, mass) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass);
+    let (kind, group) = (&*kind, &*group);
+    assert!(vel_grad.len() >= kind.len(), "the lanes gather the velocity gradient of any neighbour");
+    // per particle: ν ρ scaled to its density for updated solids, -1 for the particles the
+    // term does not see (water, walls, total-Lagrangian solids)
+    let nu: Vec<f64> = (0..kind.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|j| {
+            let g = group[j] as usize;
+            if kind[j] == Kind::Solid && !models[g].total_lagrangian {
+                nu_rho[g] * rho[j] / models[g].rho0
+            } else {
+                -1.0
+            }
+        })
+        .collect();
+    let row = HourglassRow { pos, vel, rho, mass, nu: &nu, vel_grad, kernel, list };
     acc.par_iter_mut().enumerate().with_min_len(128).for_each(|(i, a_out)| {
         if kind[i] != Kind::Solid || nu_rho[group[i] as usize] == 0.0 {
             return;
         }
-        // the material's ν ρ scaled to the particle's density
-        let mi = &models[group[i] as usize];
-        let ni = nu_rho[group[i] as usize] * rho[i] / mi.rho0;
-        let mut a = V::ZERO;
-        grid.for_each_neighbour(pos, i, |j, xij, r2| {
-            if kind[j] != Kind::Solid || models[group[j] as usize].total_lagrangian {
-                return;
-            }
-            let nj = nu_rho[group[j] as usize] * rho[j] / models[group[j] as usize].rho0;
-            let e = (vel[i] - vel[j]) - mean_gradient_times(&vel_grad[i], &vel_grad[j], xij);
-            let f = r2 * kernel.grad_factor(r2.sqrt()) / (r2 + eta2);
-            a += e * (mass[j] * (ni + nj) / (rho[i] * rho[j]) * f);
-        });
-        *a_out += a;
+        *a_out += run(isa, HourglassRates(&row, i));
     });
+}
+
+/// What the hourglass pair terms of one particle read.
+struct HourglassRow<'a, V: Vector> {
+    pos: &'a [V],
+    vel: &'a [V],
+    rho: &'a [f64],
+    mass: &'a [f64],
+    nu: &'a [f64],
+    vel_grad: &'a [[f64; 9]],
+    kernel: &'a Kernel,
+    list: &'a NeighbourList,
+}
+
+/// The hourglass acceleration of one particle, as a lane computation.
+struct HourglassRates<'a, V: Vector>(&'a HourglassRow<'a, V>, usize);
+
+impl<V: Vector> LaneFn for HourglassRates<'_, V> {
+    type Output = V;
+    #[inline(always)]
+    fn call<L: Lanes>(self) -> V {
+        let (c, i) = (self.0, self.1);
+        let (zero, half) = (L::zero(), L::splat(0.5));
+        let h = c.kernel.h;
+        let eta2 = L::splat(0.01 * h * h);
+        let (xi, vi) = (splat_vec::<L, V>(c.pos[i]), splat_vec::<L, V>(c.vel[i]));
+        let (ni, rhoi) = (L::splat(c.nu[i]), L::splat(c.rho[i]));
+        let li = &c.vel_grad[i];
+        let mut a = [zero; 3];
+        for g in c.list.groups::<L, V>(i) {
+            let (idx, idx_v, idx_g) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32), L::index(&g.js, 9));
+            // SAFETY: the list holds particle indices, the padding is i
+            let (xj, vj, nj, rhoj, mj) = unsafe {
+                (
+                    gather_vec::<L, V>(c.pos, idx_v),
+                    gather_vec::<L, V>(c.vel, idx_v),
+                    L::gather(c.nu.as_ptr(), idx),
+                    L::gather(c.rho.as_ptr(), idx),
+                    L::gather(c.mass.as_ptr(), idx),
+                )
+            };
+            let mut xij = [zero; 3];
+            for axis in 0..V::DIM {
+                let xs_i = match &g.shift {
+                    Some(s) => xi[axis].sub(s[axis]),
+                    None => xi[axis],
+                };
+                xij[axis] = xs_i.sub(xj[axis]);
+            }
+            let r2 = dot_vec::<L, V>(&xij, &xij);
+            let seen = L::and(g.valid, L::splat(-0.5).lt(nj));
+            let f = L::select(seen, r2.mul(c.kernel.grad_factor_lanes(r2.sqrt())).div(r2.add(eta2)), zero);
+            let s = mj.mul(ni.add(nj)).div(rhoi.mul(rhoj)).mul(f);
+            for axis in 0..V::DIM {
+                // e_ij = v_ij - ½ (L_i + L_j) x_ij
+                let mut lx = zero;
+                for b in 0..V::DIM {
+                    let k = axis * 3 + b;
+                    // SAFETY: as above (stride 9)
+                    let lj = unsafe { L::gather(c.vel_grad.as_ptr().cast::<f64>().add(k), idx_g) };
+                    lx = lx.add(L::splat(li[k]).add(lj).mul(xij[b]));
+                }
+                let e = vi[axis].sub(vj[axis]).sub(half.mul(lx));
+                a[axis] = a[axis].add(e.mul(s));
+            }
+        }
+        sum_vec::<L, V>(&a)
+    }
 }
 
 #[cfg(test)]

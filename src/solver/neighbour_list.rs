@@ -234,7 +234,9 @@ impl<L: Lanes, V: Vector> Iterator for Groups<'_, L, V> {
         let n = (self.end - start).min(WIDTH);
         let mut js = [self.i as u32; WIDTH];
         js[..n].copy_from_slice(&list.js[start..start + n]);
-        let shift = (!list.images.is_empty()).then(|| {
+        let shift = if list.images.is_empty() {
+            None
+        } else {
             let mut s = [[0.0; WIDTH]; 3];
             for (l, &image) in list.images[start..start + n].iter().enumerate() {
                 let v = image_shift::<V>(list.period, image);
@@ -242,8 +244,8 @@ impl<L: Lanes, V: Vector> Iterator for Groups<'_, L, V> {
                     sa[l] = v.get(axis);
                 }
             }
-            s.map(L::from_array)
-        });
+            Some([L::from_array(s[0]), L::from_array(s[1]), L::from_array(s[2])])
+        };
         self.start += n;
         Some(Group { js, n, valid: L::first(n), shift })
     }

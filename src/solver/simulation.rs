@@ -606,6 +606,7 @@ impl<V: Vector> Simulation<V> {
                 &self.kernel,
                 &self.solid_models,
                 &mut self.solid_inputs.correction,
+                self.simd,
             );
         }
         let art_on = self.solid_models.iter().any(|m| m.art_eps > 0.0);
@@ -878,6 +879,7 @@ impl<V: Vector> Simulation<V> {
                         &damping,
                         &mut self.plate_acc,
                         &mut self.vel_grad,
+                        self.simd,
                     );
                 }
                 Pass::Hourglass => hourglass_forces(
@@ -886,6 +888,7 @@ impl<V: Vector> Simulation<V> {
                     &self.kernel,
                     &self.solid_models,
                     &self.vel_grad,
+                    self.simd,
                 ),
                 Pass::TotalLagrangian => {
                     let damping = self.damping_coefficients();

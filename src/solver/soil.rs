@@ -25,6 +25,8 @@
 //!   plate with only the normal part of v_ji); the strain rate keeps the particle velocity v_i.
 
 use super::kernel::Kernel;
+use super::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sum_vec};
+use super::neighbour_list::NeighbourList;
 use super::neighbours::Neighbours;
 use super::particles::{Kind, Particles};
 use super::vector::Vector;
@@ -408,36 +410,80 @@ pub(crate) fn invert(m: &[f64; 9], dim: usize) -> [f64; 9] {
 
 /// Computes the gradient correction L_i of every solid particle from its solid and wall
 /// neighbours (not of the total-Lagrangian ones, which keep their own).
-pub fn gradient_correction<V: Vector, N: Neighbours>(
+pub fn gradient_correction<V: Vector>(
     p: &Particles<V>,
-    grid: &N,
+    list: &NeighbourList,
     kernel: &Kernel,
     models: &[SolidModel],
     out: &mut [[f64; 9]],
+    isa: Isa,
 ) {
-    let (kind, group, pos, rho, mass) = (&p.kind, &p.group, &p.pos, &p.rho, &p.mass);
+    let (kind, group) = (&p.kind, &p.group);
+    // V_j for the particles the correction sums over (solids and walls), 0 for water
+    let vol: Vec<f64> = (0..p.len())
+        .into_par_iter()
+        .with_min_len(4096)
+        .map(|j| if kind[j] == Kind::Fluid { 0.0 } else { p.mass[j] / p.rho[j] })
+        .collect();
+    let row = CorrectionRow { pos: &p.pos, vol: &vol, kernel, list };
     out.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, l)| {
         if kind[i] != Kind::Solid || models[group[i] as usize].total_lagrangian {
             return;
         }
-        let mut n = [0.0; 9];
-        grid.for_each_neighbour(pos, i, |j, xij, r2| {
-            if kind[j] == Kind::Fluid {
-                return;
-            }
-            let grad = xij * kernel.grad_factor(r2.sqrt());
-            let vol = mass[j] / rho[j];
-            for d in 0..V::DIM {
-                for c in 0..V::DIM {
-                    n[d * 3 + c] -= vol * grad.get(d) * xij.get(c);
-                }
-            }
-        });
+        let mut n = run(isa, CorrectionMoment(&row, i));
         if V::DIM == 2 {
             n[8] = 1.0;
         }
         *l = invert(&n, V::DIM);
     });
+}
+
+/// What the gradient correction of one particle reads.
+struct CorrectionRow<'a, V: Vector> {
+    pos: &'a [V],
+    vol: &'a [f64],
+    kernel: &'a Kernel,
+    list: &'a NeighbourList,
+}
+
+/// -Σ_j V_j ∇W_ij ⊗ x_ij of one particle (row-major 3x3), as a lane computation.
+struct CorrectionMoment<'a, V: Vector>(&'a CorrectionRow<'a, V>, usize);
+
+impl<V: Vector> LaneFn for CorrectionMoment<'_, V> {
+    type Output = [f64; 9];
+    #[inline(always)]
+    fn call<L: Lanes>(self) -> [f64; 9] {
+        let (c, i) = (self.0, self.1);
+        let zero = L::zero();
+        let xi = splat_vec::<L, V>(c.pos[i]);
+        let mut n = [zero; 9];
+        for g in c.list.groups::<L, V>(i) {
+            let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
+            // SAFETY: the list holds particle indices, the padding is i
+            let (xj, vol) = unsafe { (gather_vec::<L, V>(c.pos, idx_v), L::gather(c.vol.as_ptr(), idx)) };
+            let mut xij = [zero; 3];
+            for axis in 0..V::DIM {
+                let xs_i = match &g.shift {
+                    Some(s) => xi[axis].sub(s[axis]),
+                    None => xi[axis],
+                };
+                xij[axis] = xs_i.sub(xj[axis]);
+            }
+            let r2 = dot_vec::<L, V>(&xij, &xij);
+            let f = L::select(g.valid, c.kernel.grad_factor_lanes(r2.sqrt()), zero).mul(vol);
+            for d in 0..V::DIM {
+                let vg = f.mul(xij[d]);
+                for e in 0..V::DIM {
+                    n[d * 3 + e] = n[d * 3 + e].sub(vg.mul(xij[e]));
+                }
+            }
+        }
+        let mut out = [0.0; 9];
+        for (o, l) in out.iter_mut().zip(&n) {
+            *o = l.sum();
+        }
+        out
+    }
 }
 
 /// Constants of the solid pair pass.
@@ -493,131 +539,63 @@ impl ArtTable {
 
 /// Computes acceleration, density rate, stress rate and the plastic multiplier of every solid
 /// particle (except the total-Lagrangian ones, see `total_lagrangian`), summing over solid
-/// and wall neighbours (gather; thread-count independent).
+/// and wall neighbours (gather; thread-count independent), eight neighbours at a time
+/// ([`super::lanes`]; the same result on every instruction set `isa`).
 /// `damping[material]` is the coefficient D of the geostatic damping a -= D v (0 = off).
 /// With a plate (`pass.plate_wall`), `plate_acc[i]` receives the part of particle i's
 /// acceleration due to the plate's particles (zero for non-solids). `vel_grad[i]` receives
 /// the velocity gradient ∂v_a/∂x_b (row-major 3x3) the strain rate and spin came from.
 #[allow(clippy::too_many_arguments)]
-pub fn solid_rates<V: Vector, N: Neighbours>(
+pub fn solid_rates<V: Vector>(
     p: &mut Particles<V>,
-    grid: &N,
+    list: &NeighbourList,
     inputs: &SolidInputs<V>,
     models: &[SolidModel],
     pass: &SolidPass<V>,
     damping: &[f64],
     plate_acc: &mut Vec<V>,
     vel_grad: &mut Vec<[f64; 9]>,
+    isa: Isa,
 ) {
     let Particles { kind, group, pos, vel, rho, mass, acc, drho, stress, dstress, plastic_rate, xsph, normal, .. } = p;
-    let normal = &*normal;
-    let (kind, group, pos, vel, rho, mass, stress) = (&*kind, &*group, &*pos, &*vel, &*rho, &*mass, &*stress);
-    let h = pass.kernel.h;
-    let eta2 = 0.01 * h * h;
+    debug_assert!(pass.smooth_plate_wall.is_none() || pass.smooth_plate_wall == pass.plate_wall);
+    // the lanes gather from these for any neighbour
+    let n = kind.len();
+    assert!(inputs.sig_rho2.len() >= n && inputs.wall_vel.len() >= n && normal.len() >= n);
+    assert!(!pass.artificial_stress || inputs.art.len() >= n);
     let art_tables: Vec<ArtTable> = models
         .iter()
         .map(|m| if pass.artificial_stress && m.art_eps > 0.0 { ArtTable::new(pass, m.art_n) } else { ArtTable::EMPTY })
         .collect();
-    // Rates of particle i: (acceleration, acceleration from the plate, dρ/dt, dσ/dt, λ̇, XSPH
-    // drift, velocity gradient).
-    let rates = |i: usize| -> (V, V, f64, Sym3, f64, V, [f64; 9]) {
-        let m = &models[group[i] as usize];
-        let (vi, rhoi) = (vel[i], rho[i]);
-        let si = inputs.sig_rho2[i];
-        let ri = inputs.art[i];
-        let ci = m.bulk_speed();
-        let use_art = pass.artificial_stress && m.art_eps > 0.0;
-        let mut a = V::ZERO;
-        let mut a_plate = V::ZERO;
-        let mut d = 0.0;
-        let mut eps: Sym3 = [0.0; 6];
-        let mut om = [0.0; 3];
-        let mut xs = V::ZERO;
-        grid.for_each_neighbour(pos, i, |j, xij, r2| {
-            if kind[j] == Kind::Fluid {
-                return;
-            }
-            let r = r2.sqrt();
-            let grad = xij * pass.kernel.grad_factor(r);
-            let own_density = pass.walls_take_solid_density && kind[j] == Kind::Wall;
-            let (mj, rhoj) = if own_density { (mass[j] / rho[j] * rhoi, rhoi) } else { (mass[j], rho[j]) };
-            let vj = if kind[j] == Kind::Wall { inputs.wall_vel[j] } else { vel[j] };
-            let vij = vi - vj;
-            if pass.xsph > 0.0 {
-                // XSPH among the solid particles and the walls as the solid sees them
-                let vji = if kind[j] == Kind::Wall && Some(group[j]) == pass.smooth_plate_wall {
-                    normal[j] * (-vij.dot(normal[j]))
-                } else {
-                    -vij
-                };
-                xs += vji * (mj / (0.5 * (rhoi + rhoj)) * pass.kernel.w(r));
-            }
-            d += mj * vij.dot(grad);
-            // strain rate and spin from v_ji = -v_ij
-            let vol = mj / rhoj;
-            let cg = &inputs.correction[i];
-            let (gx, gy) = if V::DIM == 2 {
-                (cg[0] * grad.get(0) + cg[1] * grad.get(1), cg[3] * grad.get(0) + cg[4] * grad.get(1))
-            } else {
-                (
-                    cg[0] * grad.get(0) + cg[1] * grad.get(1) + cg[2] * grad.get(2),
-                    cg[3] * grad.get(0) + cg[4] * grad.get(1) + cg[5] * grad.get(2),
-                )
-            };
-            let (ux, uy) = (-vij.get(0) * vol, -vij.get(1) * vol);
-            eps[0] += ux * gx;
-            eps[1] += uy * gy;
-            eps[3] += 0.5 * (ux * gy + uy * gx);
-            om[0] += 0.5 * (ux * gy - uy * gx);
-            if V::DIM == 3 {
-                let gz = cg[6] * grad.get(0) + cg[7] * grad.get(1) + cg[8] * grad.get(2);
-                let uz = -vij.get(2) * vol;
-                eps[2] += uz * gz;
-                eps[4] += 0.5 * (uy * gz + uz * gy);
-                eps[5] += 0.5 * (ux * gz + uz * gx);
-                om[1] += 0.5 * (uy * gz - uz * gy);
-                om[2] += 0.5 * (ux * gz - uz * gx);
-            }
-            let sj = if own_density { stress[j].map(|c| c / (rhoi * rhoi)) } else { inputs.sig_rho2[j] };
-            let mut sum: Sym3 =
-                [si[0] + sj[0], si[1] + sj[1], si[2] + sj[2], si[3] + sj[3], si[4] + sj[4], si[5] + sj[5]];
-            let vr = vij.dot(xij);
-            if vr < 0.0 && (m.alpha > 0.0 || m.beta > 0.0) {
-                let mu = h * vr / (r2 + eta2);
-                let pi = (-m.alpha * ci * mu + m.beta * mu * mu) / (0.5 * (rhoi + rhoj));
-                sum[0] -= pi;
-                sum[1] -= pi;
-                sum[2] -= pi;
-            }
-            if use_art {
-                let f = art_tables[group[i] as usize].at(r);
-                let rj = inputs.art[j];
-                for k in 0..6 {
-                    sum[k] += (ri[k] + rj[k]) * f;
-                }
-            }
-            let aij = mul_vec(&sum, grad) * mj;
-            a += aij;
-            if kind[j] == Kind::Wall && Some(group[j]) == pass.plate_wall {
-                a_plate += aij;
-            }
-        });
-        let damp = damping[group[i] as usize];
-        let (rate, lambda) = m.stress_rate(&stress[i], &eps, &om);
-        // ∂v_a/∂x_b = ε̇_ab + ω_ab (ω_xy = om[0], ω_yz = om[1], ω_xz = om[2])
-        let grad = [
-            eps[0],
-            eps[3] + om[0],
-            eps[5] + om[2],
-            eps[3] - om[0],
-            eps[1],
-            eps[4] + om[1],
-            eps[5] - om[2],
-            eps[4] - om[1],
-            eps[2],
-        ];
-        (a + pass.gravity - vi * damp, a_plate, d, rate, lambda, xs * pass.xsph, grad)
+    // what a neighbour is to the soil: 0 solid, 1 wall, 2 the plate's wall, 3 not seen (water)
+    let class: Vec<f64> = kind
+        .par_iter()
+        .zip(group.par_iter())
+        .with_min_len(4096)
+        .map(|(&k, &g)| match k {
+            Kind::Solid => 0.0,
+            Kind::Wall if Some(g) == pass.plate_wall => 2.0,
+            Kind::Wall => 1.0,
+            Kind::Fluid => 3.0,
+        })
+        .collect();
+    let row = SolidRow {
+        group,
+        pos,
+        vel,
+        rho,
+        mass,
+        stress,
+        normal,
+        class: &class,
+        inputs,
+        models,
+        pass,
+        damping,
+        art_tables: &art_tables,
+        list,
     };
+    let rates = |i: usize| run(isa, SolidRates(&row, i));
     vel_grad.resize(kind.len(), [0.0; 9]);
     let outputs = acc
         .par_iter_mut()
@@ -626,6 +604,7 @@ pub fn solid_rates<V: Vector, N: Neighbours>(
         .zip(plastic_rate.par_iter_mut())
         .zip(xsph.par_iter_mut())
         .zip(vel_grad.par_iter_mut());
+    let kind = &*kind;
     if pass.plate_wall.is_some() {
         plate_acc.resize(kind.len(), V::ZERO);
         outputs.zip(plate_acc.par_iter_mut()).enumerate().with_min_len(128).for_each(
@@ -642,6 +621,242 @@ pub fn solid_rates<V: Vector, N: Neighbours>(
                 (*a_out, *d_out, *s_out, *l_out, *x_out, *g_out) = (a, d, s, l, x, g);
             }
         });
+    }
+}
+
+/// What the solid pair terms of one particle read.
+struct SolidRow<'a, V: Vector> {
+    group: &'a [u16],
+    pos: &'a [V],
+    vel: &'a [V],
+    rho: &'a [f64],
+    mass: &'a [f64],
+    stress: &'a [Sym3],
+    normal: &'a [V],
+    class: &'a [f64],
+    inputs: &'a SolidInputs<V>,
+    models: &'a [SolidModel],
+    pass: &'a SolidPass<V>,
+    damping: &'a [f64],
+    art_tables: &'a [ArtTable],
+    list: &'a NeighbourList,
+}
+
+/// The rates of one solid particle, as a lane computation.
+struct SolidRates<'a, V: Vector>(&'a SolidRow<'a, V>, usize);
+
+/// (acceleration, acceleration from the plate, dρ/dt, dσ/dt, λ̇, XSPH drift, velocity gradient)
+type SolidOut<V> = (V, V, f64, Sym3, f64, V, [f64; 9]);
+
+/// Component `k` of `v[js]` for arrays of Sym3 (stride 6).
+///
+/// # Safety
+/// The indices of `idx` (stride 6) must be below `v.len()`.
+#[inline(always)]
+unsafe fn gather_sym<L: Lanes>(v: &[Sym3], idx: L::Index, k: usize) -> L {
+    unsafe { L::gather(v.as_ptr().cast::<f64>().add(k), idx) }
+}
+
+/// Row `row` of the corrected gradient L_i ∇W (L_i row-major 3x3).
+#[inline(always)]
+fn corrected<L: Lanes, V: Vector>(cg: &[f64; 9], row: usize, grad: &[L; 3]) -> L {
+    let mut s = L::splat(cg[3 * row]).mul(grad[0]);
+    for (axis, g) in grad.iter().enumerate().take(V::DIM).skip(1) {
+        s = s.add(L::splat(cg[3 * row + axis]).mul(*g));
+    }
+    s
+}
+
+/// The Sym3 components a pair term in `dim` dimensions uses: xx, yy, xy in 2D (σ_zz enters
+/// no 2D force), all six in 3D.
+const fn sym_components(dim: usize) -> &'static [usize] {
+    if dim == 2 { &[0, 1, 3] } else { &[0, 1, 2, 3, 4, 5] }
+}
+
+impl<V: Vector> LaneFn for SolidRates<'_, V> {
+    type Output = SolidOut<V>;
+    #[inline(always)]
+    fn call<L: Lanes>(self) -> SolidOut<V> {
+        let (c, i) = (self.0, self.1);
+        let (pass, inputs) = (c.pass, c.inputs);
+        let m = &c.models[c.group[i] as usize];
+        let h = pass.kernel.h;
+        let (vi, rhoi) = (c.vel[i], c.rho[i]);
+        let si = inputs.sig_rho2[i];
+        let ri = inputs.art[i];
+        let ci = m.bulk_speed();
+        let use_art = pass.artificial_stress && m.art_eps > 0.0;
+        let viscous = m.alpha > 0.0 || m.beta > 0.0;
+        let cg = &inputs.correction[i];
+        let comps = sym_components(V::DIM);
+        let (zero, half) = (L::zero(), L::splat(0.5));
+        let (xi, vi_l, rhoi_l) = (splat_vec::<L, V>(c.pos[i]), splat_vec::<L, V>(vi), L::splat(rhoi));
+        let smooth_plate = pass.smooth_plate_wall.is_some();
+        let mut a = [zero; 3];
+        let mut a_plate = [zero; 3];
+        let mut xs = [zero; 3];
+        let mut d = zero;
+        let mut eps = [zero; 6];
+        let mut om = [zero; 3];
+        for g in c.list.groups::<L, V>(i) {
+            let (idx, idx_v, idx_s) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32), L::index(&g.js, 6));
+            // SAFETY (every gather below): the list holds particle indices, the padding is i
+            let (xj, class, massj, rhoj_own) = unsafe {
+                (
+                    gather_vec::<L, V>(c.pos, idx_v),
+                    L::gather(c.class.as_ptr(), idx),
+                    L::gather(c.mass.as_ptr(), idx),
+                    L::gather(c.rho.as_ptr(), idx),
+                )
+            };
+            let mut xij = [zero; 3];
+            for axis in 0..V::DIM {
+                let xs_i = match &g.shift {
+                    Some(s) => xi[axis].sub(s[axis]),
+                    None => xi[axis],
+                };
+                xij[axis] = xs_i.sub(xj[axis]);
+            }
+            let r2 = dot_vec::<L, V>(&xij, &xij);
+            let r = r2.sqrt();
+            let seen = L::and(g.valid, class.lt(L::splat(2.5)));
+            let wall = half.lt(class);
+            let plate = L::splat(1.5).lt(class);
+            let f = L::select(seen, pass.kernel.grad_factor_lanes(r), zero);
+            let mut grad = [zero; 3];
+            for axis in 0..V::DIM {
+                grad[axis] = xij[axis].mul(f);
+            }
+            let (mj, rhoj) = if pass.walls_take_solid_density {
+                (L::select(wall, massj.div(rhoj_own).mul(rhoi_l), massj), L::select(wall, rhoi_l, rhoj_own))
+            } else {
+                (massj, rhoj_own)
+            };
+            let (vel_j, wall_vel_j) =
+                unsafe { (gather_vec::<L, V>(c.vel, idx_v), gather_vec::<L, V>(&inputs.wall_vel, idx_v)) };
+            let mut vij = [zero; 3];
+            for axis in 0..V::DIM {
+                vij[axis] = vi_l[axis].sub(L::select(wall, wall_vel_j[axis], vel_j[axis]));
+            }
+            if pass.xsph > 0.0 {
+                // XSPH among the solid particles and the walls as the solid sees them
+                let w = L::select(seen, pass.kernel.w_lanes(r), zero);
+                let s = mj.div(half.mul(rhoi_l.add(rhoj))).mul(w);
+                let mut vji = [zero; 3];
+                for axis in 0..V::DIM {
+                    vji[axis] = zero.sub(vij[axis]);
+                }
+                if smooth_plate {
+                    let n = unsafe { gather_vec::<L, V>(c.normal, idx_v) };
+                    let along = zero.sub(dot_vec::<L, V>(&vij, &n));
+                    for axis in 0..V::DIM {
+                        vji[axis] = L::select(plate, n[axis].mul(along), vji[axis]);
+                    }
+                }
+                for axis in 0..V::DIM {
+                    xs[axis] = xs[axis].add(vji[axis].mul(s));
+                }
+            }
+            d = d.add(mj.mul(dot_vec::<L, V>(&vij, &grad)));
+            // strain rate and spin from v_ji = -v_ij, with the corrected gradient L_i ∇W
+            let vol = mj.div(rhoj);
+            let (gx, gy) = (corrected::<L, V>(cg, 0, &grad), corrected::<L, V>(cg, 1, &grad));
+            let (ux, uy) = (zero.sub(vij[0]).mul(vol), zero.sub(vij[1]).mul(vol));
+            eps[0] = eps[0].add(ux.mul(gx));
+            eps[1] = eps[1].add(uy.mul(gy));
+            eps[3] = eps[3].add(half.mul(ux.mul(gy).add(uy.mul(gx))));
+            om[0] = om[0].add(half.mul(ux.mul(gy).sub(uy.mul(gx))));
+            if V::DIM == 3 {
+                let gz = corrected::<L, V>(cg, 2, &grad);
+                let uz = zero.sub(vij[2]).mul(vol);
+                eps[2] = eps[2].add(uz.mul(gz));
+                eps[4] = eps[4].add(half.mul(uy.mul(gz).add(uz.mul(gy))));
+                eps[5] = eps[5].add(half.mul(ux.mul(gz).add(uz.mul(gx))));
+                om[1] = om[1].add(half.mul(uy.mul(gz).sub(uz.mul(gy))));
+                om[2] = om[2].add(half.mul(ux.mul(gz).sub(uz.mul(gx))));
+            }
+            // σ_i/ρ_i² + σ_j/ρ_j² (a wall seen at i's density: σ_j/ρ_i²), less Π on the diagonal,
+            // plus the artificial stress
+            let mut sum = [zero; 6];
+            for &k in comps {
+                let sj = unsafe { gather_sym::<L>(&inputs.sig_rho2, idx_s, k) };
+                let sj = if pass.walls_take_solid_density {
+                    let own = unsafe { gather_sym::<L>(c.stress, idx_s, k) };
+                    L::select(wall, own.div(L::splat(rhoi * rhoi)), sj)
+                } else {
+                    sj
+                };
+                sum[k] = L::splat(si[k]).add(sj);
+            }
+            if viscous {
+                let vr = dot_vec::<L, V>(&vij, &xij);
+                let mu = L::splat(h).mul(vr).div(r2.add(L::splat(0.01 * h * h)));
+                let pi = L::splat(-m.alpha)
+                    .mul(L::splat(ci))
+                    .mul(mu)
+                    .add(L::splat(m.beta).mul(mu).mul(mu))
+                    .div(half.mul(rhoi_l.add(rhoj)));
+                let pi = L::select(vr.lt(zero), pi, zero);
+                for k in [0, 1, 2] {
+                    sum[k] = sum[k].sub(pi);
+                }
+            }
+            if use_art {
+                let table = &c.art_tables[c.group[i] as usize];
+                let fr = r.map(|r| table.at(r));
+                for &k in comps {
+                    let rj = unsafe { gather_sym::<L>(&inputs.art, idx_s, k) };
+                    sum[k] = sum[k].add(L::splat(ri[k]).add(rj).mul(fr));
+                }
+            }
+            // a_ij = m_j (Σ) ∇W
+            let aij: [L; 3] = if V::DIM == 2 {
+                [
+                    sum[0].mul(grad[0]).add(sum[3].mul(grad[1])).mul(mj),
+                    sum[3].mul(grad[0]).add(sum[1].mul(grad[1])).mul(mj),
+                    zero,
+                ]
+            } else {
+                [
+                    sum[0].mul(grad[0]).add(sum[3].mul(grad[1])).add(sum[5].mul(grad[2])).mul(mj),
+                    sum[3].mul(grad[0]).add(sum[1].mul(grad[1])).add(sum[4].mul(grad[2])).mul(mj),
+                    sum[5].mul(grad[0]).add(sum[4].mul(grad[1])).add(sum[2].mul(grad[2])).mul(mj),
+                ]
+            };
+            for axis in 0..V::DIM {
+                a[axis] = a[axis].add(aij[axis]);
+            }
+            if pass.plate_wall.is_some() {
+                for axis in 0..V::DIM {
+                    a_plate[axis] = a_plate[axis].add_where(plate, aij[axis]);
+                }
+            }
+        }
+        let (a, a_plate, xs) = (sum_vec::<L, V>(&a), sum_vec::<L, V>(&a_plate), sum_vec::<L, V>(&xs));
+        let mut eps_sum: Sym3 = [0.0; 6];
+        for (e, l) in eps_sum.iter_mut().zip(&eps) {
+            *e = l.sum();
+        }
+        let mut om_sum = [0.0; 3];
+        for (o, l) in om_sum.iter_mut().zip(&om) {
+            *o = l.sum();
+        }
+        let (eps, om) = (eps_sum, om_sum);
+        let damp = c.damping[c.group[i] as usize];
+        let (rate, lambda) = m.stress_rate(&c.stress[i], &eps, &om);
+        // ∂v_a/∂x_b = ε̇_ab + ω_ab (ω_xy = om[0], ω_yz = om[1], ω_xz = om[2])
+        let grad = [
+            eps[0],
+            eps[3] + om[0],
+            eps[5] + om[2],
+            eps[3] - om[0],
+            eps[1],
+            eps[4] + om[1],
+            eps[5] - om[2],
+            eps[4] - om[1],
+            eps[2],
+        ];
+        (a + pass.gravity - vi * damp, a_plate, d.sum(), rate, lambda, xs * pass.xsph, grad)
     }
 }
 
