@@ -158,11 +158,11 @@ impl<V: Vector> LaneFn for HourglassRates<'_, V> {
             for axis in 0..V::DIM {
                 // e_ij = v_ij - ½ (L_i + L_j) x_ij
                 let mut lx = zero;
-                for b in 0..V::DIM {
+                for (b, x) in xij.iter().enumerate().take(V::DIM) {
                     let k = axis * 3 + b;
                     // SAFETY: as above (stride 9)
                     let lj = unsafe { L::gather(c.vel_grad.as_ptr().cast::<f64>().add(k), idx_g) };
-                    lx = lx.add(L::splat(li[k]).add(lj).mul(xij[b]));
+                    lx = lx.add(L::splat(li[k]).add(lj).mul(*x));
                 }
                 let e = vi[axis].sub(vj[axis]).sub(half.mul(lx));
                 a[axis] = a[axis].add(e.mul(s));
