@@ -125,8 +125,10 @@ pub struct Seepage<V: Vector> {
 /// of every neighbour in the cell grid (DESIGN: a water-soil contact relation).
 #[derive(Clone, Debug, Default)]
 struct PairList<V: Vector> {
-    /// Per particle: its cross-phase pairs in the grid's order.
-    lists: Vec<Vec<Pair<V>>>,
+    /// Per chunk of [`PAIR_CHUNK`] particles: `offsets[k]..offsets[k + 1]` index the pairs of
+    /// its k-th particle in `pairs` (grid order). Kept per chunk: joining them would copy
+    /// every pair once more per step.
+    chunks: Vec<PairChunk<V>>,
     /// Per particle: 1 water, 2 porous soil, 4 wall the water sees, 0 none of these.
     class: Vec<u8>,
 }
@@ -150,6 +152,16 @@ struct Pair<V: Vector> {
     w: f64,
     grad: f64,
 }
+
+/// The cross-phase pairs of one chunk of particles.
+#[derive(Clone, Debug, Default)]
+struct PairChunk<V: Vector> {
+    offsets: Vec<u32>,
+    pairs: Vec<Pair<V>>,
+}
+
+/// Particles per chunk of the parallel pair-list build.
+const PAIR_CHUNK: usize = 512;
 
 impl<V: Vector> PairList<V> {
     fn build<N: Neighbours>(
@@ -175,28 +187,45 @@ impl<V: Vector> PairList<V> {
             };
         });
         let class = &self.class;
-        self.lists.resize_with(p.len(), Vec::new);
-        self.lists.par_iter_mut().enumerate().with_min_len(128).for_each(|(i, list)| {
-            list.clear();
-            let accept = match class[i] {
-                WATER => SOIL | WALL,
-                SOIL => WATER | WALL,
-                WALL => SOIL,
-                _ => return,
-            };
-            grid.for_each_neighbour(pos, i, |j, xij, r2| {
-                if class[j] & accept != 0 {
-                    let r = r2.sqrt();
-                    list.push(Pair { j: j as u32, x: xij, w: kernel.w(r), grad: kernel.grad_factor(r) });
+        // chunks of particles in parallel, each with its pairs (reusing last step's buffers)
+        self.chunks.resize_with(p.len().div_ceil(PAIR_CHUNK), PairChunk::default);
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+            let range = c * PAIR_CHUNK..((c + 1) * PAIR_CHUNK).min(p.len());
+            chunk.offsets.clear();
+            chunk.offsets.push(0);
+            chunk.pairs.clear();
+            for i in range {
+                let accept = match class[i] {
+                    WATER => SOIL | WALL,
+                    SOIL => WATER | WALL,
+                    WALL => SOIL,
+                    _ => 0,
+                };
+                if accept != 0 {
+                    grid.for_each_neighbour(pos, i, |j, xij, r2| {
+                        if class[j] & accept != 0 {
+                            let r = r2.sqrt();
+                            chunk.pairs.push(Pair { j: j as u32, x: xij, w: kernel.w(r), grad: kernel.grad_factor(r) });
+                        }
+                    });
                 }
-            });
+                chunk.offsets.push(chunk.pairs.len() as u32);
+            }
         });
+    }
+
+    /// The cross-phase pairs of i.
+    #[inline(always)]
+    fn of(&self, i: usize) -> &[Pair<V>] {
+        let chunk = &self.chunks[i / PAIR_CHUNK];
+        let k = i % PAIR_CHUNK;
+        &chunk.pairs[chunk.offsets[k] as usize..chunk.offsets[k + 1] as usize]
     }
 
     /// Calls `f(j, x_ij, W, ∇W/x_ij)` for the cross-phase neighbours of i.
     #[inline(always)]
     fn for_each_neighbour<F: FnMut(usize, V, f64, f64)>(&self, i: usize, mut f: F) {
-        for pair in &self.lists[i] {
+        for pair in self.of(i) {
             f(pair.j as usize, pair.x, pair.w, pair.grad);
         }
     }
