@@ -39,6 +39,11 @@ pub struct BenchRun {
     pub neighbours: f64,
     /// Bytes of the neighbour list per particle.
     pub list_bytes_per_particle: f64,
+    /// Growth of the process's resident memory over building and running the scene, per
+    /// particle (0 where /proc/self/statm is missing).
+    pub memory_bytes_per_particle: f64,
+    /// The instruction set of the lane passes (`portable`, `avx2`, `avx512`; `TANAH_SIMD`).
+    pub simd: String,
 }
 
 /// The share of one pipeline pass in a measured configuration.
@@ -63,6 +68,8 @@ const TARGETS: &[Target] = &[
     Target { case: "dam_break", target: 21_000 },
     Target { case: "dam_break", target: 40_000 },
     Target { case: "dam_break", target: 160_000 },
+    // linear to a million: the same per-particle throughput as at 160k
+    Target { case: "dam_break", target: 1_000_000 },
     Target { case: "dam_break_3d", target: 50_000 },
     Target { case: "column_collapse", target: 20_000 },
     Target { case: "column_collapse", target: 80_000 },
@@ -117,11 +124,20 @@ pub(crate) fn snap(case: &str, dx: f64) -> Result<f64> {
     Ok(scene.solver.dx)
 }
 
+/// Resident memory of this process (bytes), from /proc/self/statm.
+fn resident_bytes() -> Option<u64> {
+    let statm = std::fs::read_to_string("/proc/self/statm").ok()?;
+    let pages: u64 = statm.split_whitespace().nth(1)?.parse().ok()?;
+    Some(pages * 4096)
+}
+
 fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> {
     let scene = load(case, &[format!("solver.dx={dx}")])?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
+    let rss_before = resident_bytes();
     pool.install(|| {
         let mut sim: AnySimulation = build(&scene).map_err(anyhow::Error::msg)?;
+        let simd = with_sim!(&sim, s => s.simd.name().to_string());
         let n = with_sim!(&sim, s => s.particles.len());
         let mut blocks = Vec::new();
         let times = with_sim!(&mut sim, s => {
@@ -139,6 +155,10 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
             (s.pass_times(), s.neighbour_list.listed(), s.neighbour_list.pairs(), s.neighbour_list.memory_bytes())
         });
         let (times, listed, pairs, list_bytes) = times;
+        let memory = match (rss_before, resident_bytes()) {
+            (Some(a), Some(b)) => b.saturating_sub(a) as f64 / n.max(1) as f64,
+            _ => 0.0,
+        };
         let total: f64 = times.iter().map(|(_, t)| t).sum::<f64>().max(f64::MIN_POSITIVE);
         let passes = times
             .iter()
@@ -159,6 +179,8 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
             listed,
             neighbours: pairs as f64 / listed.max(1) as f64,
             list_bytes_per_particle: list_bytes as f64 / n.max(1) as f64,
+            memory_bytes_per_particle: memory,
+            simd,
         })
     })
 }
@@ -199,8 +221,9 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
             );
             if show_passes {
                 println!(
-                    "    {} of {} particles listed, {:.1} neighbours each, list {:.0} bytes per particle",
-                    r.listed, r.particles, r.neighbours, r.list_bytes_per_particle
+                    "    {} of {} particles listed, {:.1} neighbours each, list {:.0} bytes per particle, \
+                     {:.0} bytes per particle in all, lanes {}",
+                    r.listed, r.particles, r.neighbours, r.list_bytes_per_particle, r.memory_bytes_per_particle, r.simd
                 );
                 for p in &r.passes {
                     println!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);

@@ -175,6 +175,10 @@ fn bench_of_one_scene_reports_its_passes() {
         let share: f64 = passes.iter().map(|p| p["share"].as_f64().unwrap()).sum();
         assert!((share - 1.0).abs() < 1e-9, "shares sum to one: {share}");
         assert!(passes.iter().any(|p| p["pass"] == "Porosity" && p["seconds_per_step"].as_f64().unwrap() > 0.0));
+        assert!(["portable", "avx2", "avx512"].contains(&r["simd"].as_str().unwrap()), "{}", r["simd"]);
+        // the scene's own arrays alone are hundreds of bytes per particle
+        let memory = r["memory_bytes_per_particle"].as_f64().unwrap();
+        assert!(!cfg!(target_os = "linux") || memory > 100.0, "memory per particle {memory}");
     }
     let o = tanah(&["bench", "no_such_scene", "--out", out]);
     assert_eq!(o.status.code(), Some(2));

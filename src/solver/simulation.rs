@@ -512,7 +512,11 @@ impl<V: Vector> Simulation<V> {
     fn sort(&mut self) -> Result<(), Divergence> {
         match self.grid.build(&self.particles.pos) {
             Ok(order) => {
-                self.particles.permute(&order, self.has_solids);
+                // most steps of slow soil move no particle to another cell: nothing to permute
+                let moved = order.par_iter().with_min_len(4096).enumerate().any(|(k, &o)| o as usize != k);
+                if moved {
+                    self.particles.permute(&order, self.has_solids);
+                }
                 // The grid's cell ranges now refer to the permuted order.
                 Ok(())
             }
