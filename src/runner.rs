@@ -57,6 +57,9 @@ pub struct Summary {
     pub particle_steps_per_second: f64,
     /// Threads used.
     pub threads: usize,
+    /// Instruction set of the lane passes (`portable`, `avx2`, `avx512`): the results are
+    /// the same on each.
+    pub simd: String,
     /// VTK snapshots written.
     pub snapshots: usize,
     /// "completed" or "diverged".
@@ -376,6 +379,7 @@ fn run_dim<V: Vector>(
         wall_seconds: wall,
         particle_steps_per_second: n as f64 * sim.step as f64 / wall.max(1e-9),
         threads: rayon::current_num_threads(),
+        simd: sim.simd.name().to_string(),
         snapshots: series.count(),
         status: match (&failure, stopped_by_signal) {
             (Some(_), _) => "diverged".into(),

@@ -40,6 +40,7 @@ fn every_built_in_case_runs_and_writes_its_series() {
         }
         assert_eq!(s["case"], case);
         assert_eq!(s["status"], "completed");
+        assert!(["portable", "avx2", "avx512"].contains(&s["simd"].as_str().unwrap()), "{case}: simd {}", s["simd"]);
         assert!(s["simulated_time"].as_f64().unwrap() >= until.parse::<f64>().unwrap());
         let pvd = std::fs::read_to_string(out.join(format!("{case}.pvd"))).unwrap();
         let n = s["snapshots"].as_u64().unwrap() as usize;
