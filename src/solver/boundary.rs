@@ -87,10 +87,68 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
         vf: V,
         vs: V,
     }
+    /// A wall particle's interpolated values: the viscous velocity, (p, ρ, p/ρ², c, μ) with
+    /// water, (velocity seen by the soil, σ, σ/ρ²) with soil.
+    struct Finished<V> {
+        visc_vel: V,
+        fluid: Option<(f64, f64, f64, f64, f64)>,
+        solid: Option<(V, Sym3, Sym3)>,
+    }
     let Particles { kind, group, pos, vel, rho, pressure, visc_vel, stress, normal, .. } = p;
     let (kind, group, pos, vel, normal) = (&*kind, &*group, &*pos, &*vel, &*normal);
     let (pres_in, rho_in, stress_in): (&[f64], &[f64], &[Sym3]) = (pressure, rho, stress);
-    let results: Vec<Option<Gathered<V>>> = (0..pos.len())
+    let with_solids = !solid_inputs.sig_rho2.is_empty();
+    // the wall's values from what it gathered
+    let finish = |g: Gathered<V>, w: usize| -> Finished<V> {
+        let wall = &walls[group[w] as usize];
+        // the velocity the water's viscous term sees (from the solids in a scene without water)
+        let v_visc = if g.wf > 0.0 { g.vf } else { g.vs };
+        let visc_vel = match wall.slip {
+            Slip::NoSlip => vel[w] * 2.0 - v_visc,
+            Slip::FreeSlip => {
+                // tangential velocity of the free particles, normal velocity mirrored
+                let n = normal[w];
+                v_visc + n * (2.0 * vel[w].dot(n) - 2.0 * v_visc.dot(n))
+            }
+        };
+        let fluid = fluid.map(|fluid| {
+            let pw = if g.wf > 0.0 { g.pf / g.wf } else { 0.0 };
+            let rw = fluid.density(pw);
+            (pw, rw, pw / (rw * rw), fluid.sound_speed(rw), fluid.mu)
+        });
+        // the density the solids see: the fluid's interpolated one, else the wall's own
+        let rho_w = fluid.map_or(rho_in[w], |f| f.1);
+        let solid = with_solids.then(|| {
+            let mut s = if g.ws > 0.0 { g.sig.map(|c| c / g.ws) } else { [0.0; 6] };
+            let n = normal[w];
+            let wall_vel = match (wall.slip, wall.rigid_body) {
+                (Slip::FreeSlip, false) => {
+                    // an axis-aligned wall: mirror the stress across each face the particle
+                    // belongs to (two at an edge, three at a corner) and, along those faces'
+                    // normals, mirror the soil's velocity (2 v_w - v): holding it at v_w
+                    // only, flowing cohesionless soil at zero stress sank through the floor
+                    let mut v = g.vs;
+                    for a in (0..V::DIM).filter(|&a| n.get(a).abs() > FACE) {
+                        let mut e = [0.0; 3];
+                        e[a] = 1.0;
+                        s = reflect(&s, e);
+                        v.set(a, 2.0 * vel[w].get(a) - g.vs.get(a));
+                    }
+                    v
+                }
+                (Slip::FreeSlip, true) => {
+                    // the smooth plate: no shear traction across its own-shape normal
+                    s = reflect(&s, n.to_array3());
+                    vel[w]
+                }
+                (Slip::NoSlip, _) => vel[w],
+            };
+            let r2 = rho_w * rho_w;
+            (wall_vel, s, s.map(|c| c / r2))
+        });
+        Finished { visc_vel, fluid, solid }
+    };
+    let results: Vec<Option<Finished<V>>> = (0..pos.len())
         .into_par_iter()
         .with_min_len(128)
         .map(|w| {
@@ -126,58 +184,24 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
             });
             let vf = if wf > 0.0 { vf * (1.0 / wf) } else { vel[w] };
             let vs = if ws > 0.0 { vs * (1.0 / ws) } else { vel[w] };
-            Some(Gathered { wf, pf, ws, sig, vf, vs })
+            Some(finish(Gathered { wf, pf, ws, sig, vf, vs }, w))
         })
         .collect();
-    for (w, g) in results.into_iter().enumerate() {
-        let Some(g) = g else { continue };
-        let wall = &walls[group[w] as usize];
-        // the velocity the water's viscous term sees (from the solids in a scene without water)
-        let v_visc = if g.wf > 0.0 { g.vf } else { g.vs };
-        visc_vel[w] = match wall.slip {
-            Slip::NoSlip => vel[w] * 2.0 - v_visc,
-            Slip::FreeSlip => {
-                // tangential velocity of the free particles, normal velocity mirrored
-                let n = normal[w];
-                v_visc + n * (2.0 * vel[w].dot(n) - 2.0 * v_visc.dot(n))
-            }
-        };
-        if let Some(fluid) = fluid {
-            let pw = if g.wf > 0.0 { g.pf / g.wf } else { 0.0 };
+    // the finished values are computed in parallel above; here they are only stored
+    for (w, f) in results.into_iter().enumerate() {
+        let Some(f) = f else { continue };
+        visc_vel[w] = f.visc_vel;
+        if let Some((pw, rw, p_rho2, cs, mu)) = f.fluid {
             pressure[w] = pw;
-            rho[w] = fluid.density(pw);
-            inputs.p_rho2[w] = pw / (rho[w] * rho[w]);
-            inputs.cs[w] = fluid.sound_speed(rho[w]);
-            inputs.mu[w] = fluid.mu;
+            rho[w] = rw;
+            inputs.p_rho2[w] = p_rho2;
+            inputs.cs[w] = cs;
+            inputs.mu[w] = mu;
         }
-        if !solid_inputs.sig_rho2.is_empty() {
-            let mut s = if g.ws > 0.0 { g.sig.map(|c| c / g.ws) } else { [0.0; 6] };
-            let n = normal[w];
-            solid_inputs.wall_vel[w] = match (wall.slip, wall.rigid_body) {
-                (Slip::FreeSlip, false) => {
-                    // an axis-aligned wall: mirror the stress across each face the particle
-                    // belongs to (two at an edge, three at a corner) and, along those faces'
-                    // normals, mirror the soil's velocity (2 v_w - v): holding it at v_w
-                    // only, flowing cohesionless soil at zero stress sank through the floor
-                    let mut v = g.vs;
-                    for a in (0..V::DIM).filter(|&a| n.get(a).abs() > FACE) {
-                        let mut e = [0.0; 3];
-                        e[a] = 1.0;
-                        s = reflect(&s, e);
-                        v.set(a, 2.0 * vel[w].get(a) - g.vs.get(a));
-                    }
-                    v
-                }
-                (Slip::FreeSlip, true) => {
-                    // the smooth plate: no shear traction across its own-shape normal
-                    s = reflect(&s, n.to_array3());
-                    vel[w]
-                }
-                (Slip::NoSlip, _) => vel[w],
-            };
+        if let Some((wall_vel, s, sig_rho2)) = f.solid {
+            solid_inputs.wall_vel[w] = wall_vel;
             stress[w] = s;
-            let r2 = rho[w] * rho[w];
-            solid_inputs.sig_rho2[w] = s.map(|c| c / r2);
+            solid_inputs.sig_rho2[w] = sig_rho2;
         }
     }
 }

@@ -2,7 +2,6 @@
 
 use super::soil::Sym3;
 use super::vector::Vector;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// What a particle is; fixed for its life.
@@ -118,33 +117,59 @@ impl<V: Vector> Particles<V> {
     /// Re-orders every array so that new index `k` holds the particle that was at `order[k]`.
     /// The stress arrays are left alone in a scene without solids (they are all zero there).
     pub fn permute(&mut self, order: &[u32], solids: bool) {
-        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32]) {
-            let new: Vec<T> = order.par_iter().with_min_len(4096).map(|&k| v[k as usize]).collect();
-            *v = new;
+        // one task per array (a single fork-join for the whole sort, instead of one per array)
+        fn apply<'s, T: Copy + Send + Sync>(scope: &rayon::Scope<'s>, v: &'s mut Vec<T>, order: &'s [u32]) {
+            scope.spawn(move |_| *v = order.iter().map(|&k| v[k as usize]).collect());
         }
-        apply(&mut self.id, order);
-        apply(&mut self.kind, order);
-        apply(&mut self.group, order);
-        apply(&mut self.pos, order);
-        apply(&mut self.vel, order);
-        apply(&mut self.rho, order);
-        apply(&mut self.mass, order);
-        apply(&mut self.pressure, order);
-        apply(&mut self.pos0, order);
-        apply(&mut self.vel_aux, order);
-        apply(&mut self.rho_aux, order);
-        apply(&mut self.acc, order);
-        apply(&mut self.drho, order);
-        apply(&mut self.visc_vel, order);
-        apply(&mut self.xsph, order);
-        if solids {
-            apply(&mut self.stress, order);
-            apply(&mut self.stress_aux, order);
-            apply(&mut self.dstress, order);
-            apply(&mut self.plastic_rate, order);
-            apply(&mut self.plastic, order);
-        }
-        apply(&mut self.normal, order);
+        let Particles {
+            id,
+            kind,
+            group,
+            pos,
+            vel,
+            rho,
+            mass,
+            pressure,
+            pos0,
+            vel_aux,
+            rho_aux,
+            acc,
+            drho,
+            visc_vel,
+            xsph,
+            stress,
+            stress_aux,
+            dstress,
+            plastic_rate,
+            plastic,
+            normal,
+            ..
+        } = self;
+        rayon::scope(|s| {
+            apply(s, id, order);
+            apply(s, kind, order);
+            apply(s, group, order);
+            apply(s, pos, order);
+            apply(s, vel, order);
+            apply(s, rho, order);
+            apply(s, mass, order);
+            apply(s, pressure, order);
+            apply(s, pos0, order);
+            apply(s, vel_aux, order);
+            apply(s, rho_aux, order);
+            apply(s, acc, order);
+            apply(s, drho, order);
+            apply(s, visc_vel, order);
+            apply(s, xsph, order);
+            if solids {
+                apply(s, stress, order);
+                apply(s, stress_aux, order);
+                apply(s, dstress, order);
+                apply(s, plastic_rate, order);
+                apply(s, plastic, order);
+            }
+            apply(s, normal, order);
+        });
     }
 
     /// Number of particles of a kind.
