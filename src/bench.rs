@@ -40,7 +40,9 @@ pub struct BenchRun {
     /// Bytes of the neighbour list per particle.
     pub list_bytes_per_particle: f64,
     /// Growth of the process's resident memory over building and running the scene, per
-    /// particle (0 where /proc/self/statm is missing).
+    /// particle (0 where /proc/self/statm is missing). Meaningful for a process's first run
+    /// and for large scenes (whose arrays are fresh mappings); a small scene after others may
+    /// reuse memory the allocator kept and show less.
     pub memory_bytes_per_particle: f64,
     /// The instruction set of the lane passes (`portable`, `avx2`, `avx512`; `TANAH_SIMD`).
     pub simd: String,

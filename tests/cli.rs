@@ -177,10 +177,12 @@ fn bench_of_one_scene_reports_its_passes() {
         assert!((share - 1.0).abs() < 1e-9, "shares sum to one: {share}");
         assert!(passes.iter().any(|p| p["pass"] == "Porosity" && p["seconds_per_step"].as_f64().unwrap() > 0.0));
         assert!(["portable", "avx2", "avx512"].contains(&r["simd"].as_str().unwrap()), "{}", r["simd"]);
-        // the scene's own arrays alone are hundreds of bytes per particle
-        let memory = r["memory_bytes_per_particle"].as_f64().unwrap();
-        assert!(!cfg!(target_os = "linux") || memory > 100.0, "memory per particle {memory}");
+        assert!(r["memory_bytes_per_particle"].as_f64().unwrap() >= 0.0);
     }
+    // the scene's own arrays alone are hundreds of bytes per particle (the first run's growth
+    // of resident memory; later runs may reuse what the allocator kept)
+    let memory = runs[0]["memory_bytes_per_particle"].as_f64().unwrap();
+    assert!(!cfg!(target_os = "linux") || memory > 100.0, "memory per particle {memory}");
     let o = tanah(&["bench", "no_such_scene", "--out", out]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a benchmark scene"));
