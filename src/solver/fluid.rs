@@ -259,24 +259,15 @@ impl<V: Vector> FluidRow<'_, V> {
         for g in self.list.groups::<L, V>(i) {
             let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
             // SAFETY: the list holds indices of particles, the padding is i itself
-            let (xj, vj, class, massj, rhoj_own) = unsafe {
+            let (vj, class, massj, rhoj_own) = unsafe {
                 (
-                    gather_vec::<L, V>(self.pos, idx_v),
                     gather_vec::<L, V>(self.vel, idx_v),
                     L::gather(self.class.as_ptr(), idx),
                     L::gather(self.mass.as_ptr(), idx),
                     L::gather(self.rho.as_ptr(), idx),
                 )
             };
-            let mut xij = [zero; 3];
-            for axis in 0..V::DIM {
-                let xs_i = match &g.shift {
-                    Some(s) => xi[axis].sub(s[axis]),
-                    None => xi[axis],
-                };
-                xij[axis] = xs_i.sub(xj[axis]);
-            }
-            let r2 = dot_vec::<L, V>(&xij, &xij);
+            let (xij, r2) = g.separation::<V>(&xi, self.pos, idx_v);
             let r = r2.sqrt();
             let seen = L::and(g.valid, class.lt(not_seen));
             let wall = half.lt(class);

@@ -22,7 +22,7 @@
 //! terms are equal and opposite (momentum is conserved) and dissipative.
 
 use super::kernel::Kernel;
-use super::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sum_vec};
+use super::lanes::{Isa, LaneFn, Lanes, gather_vec, run, splat_vec, sum_vec};
 use super::neighbour_list::NeighbourList;
 use super::particles::{Kind, Particles};
 use super::soil::SolidModel;
@@ -134,24 +134,15 @@ impl<V: Vector> LaneFn for HourglassRates<'_, V> {
         for g in c.list.groups::<L, V>(i) {
             let (idx, idx_v, idx_g) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32), L::index(&g.js, 9));
             // SAFETY: the list holds particle indices, the padding is i
-            let (xj, vj, nj, rhoj, mj) = unsafe {
+            let (vj, nj, rhoj, mj) = unsafe {
                 (
-                    gather_vec::<L, V>(c.pos, idx_v),
                     gather_vec::<L, V>(c.vel, idx_v),
                     L::gather(c.nu.as_ptr(), idx),
                     L::gather(c.rho.as_ptr(), idx),
                     L::gather(c.mass.as_ptr(), idx),
                 )
             };
-            let mut xij = [zero; 3];
-            for axis in 0..V::DIM {
-                let xs_i = match &g.shift {
-                    Some(s) => xi[axis].sub(s[axis]),
-                    None => xi[axis],
-                };
-                xij[axis] = xs_i.sub(xj[axis]);
-            }
-            let r2 = dot_vec::<L, V>(&xij, &xij);
+            let (xij, r2) = g.separation::<V>(&xi, c.pos, idx_v);
             let seen = L::and(g.valid, L::splat(-0.5).lt(nj));
             let f = L::select(seen, r2.mul(c.kernel.grad_factor_lanes(r2.sqrt())).div(r2.add(eta2)), zero);
             let s = mj.mul(ni.add(nj)).div(rhoi.mul(rhoj)).mul(f);

@@ -12,7 +12,7 @@
 //! none within the support (the cells are one support wide), and every pass that reads a
 //! wall's neighbours reads only its free ones.
 
-use super::lanes::{Isa, LaneFn, Lanes, WIDTH, run};
+use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, gather_vec, run};
 use super::neighbours::{Grid, Neighbours};
 use super::particles::Kind;
 use super::vector::Vector;
@@ -197,6 +197,26 @@ pub struct Group<L: Lanes> {
     pub valid: L::Mask,
     /// Per-axis periodic shift of each lane (`None` without periodic axes).
     pub shift: Option<[L; 3]>,
+}
+
+impl<L: Lanes> Group<L> {
+    /// x_ij = (x_i - shift) - x_j and r² = |x_ij|² in the group's lanes, from `xi` (x_i in
+    /// every lane) and the positions at the offsets `idx_v` (stride `V::DIM`) of the group's
+    /// indices.
+    #[inline(always)]
+    pub fn separation<V: Vector>(&self, xi: &LaneVec<L>, pos: &[V], idx_v: L::Index) -> (LaneVec<L>, L) {
+        // SAFETY: the group holds particle indices (the padding is the particle itself)
+        let xj = unsafe { gather_vec::<L, V>(pos, idx_v) };
+        let mut xij = [L::zero(); 3];
+        for axis in 0..V::DIM {
+            let xs_i = match &self.shift {
+                Some(s) => xi[axis].sub(s[axis]),
+                None => xi[axis],
+            };
+            xij[axis] = xs_i.sub(xj[axis]);
+        }
+        (xij, dot_vec::<L, V>(&xij, &xij))
+    }
 }
 
 impl NeighbourList {

@@ -460,16 +460,8 @@ impl<V: Vector> LaneFn for CorrectionMoment<'_, V> {
         for g in c.list.groups::<L, V>(i) {
             let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
             // SAFETY: the list holds particle indices, the padding is i
-            let (xj, vol) = unsafe { (gather_vec::<L, V>(c.pos, idx_v), L::gather(c.vol.as_ptr(), idx)) };
-            let mut xij = [zero; 3];
-            for axis in 0..V::DIM {
-                let xs_i = match &g.shift {
-                    Some(s) => xi[axis].sub(s[axis]),
-                    None => xi[axis],
-                };
-                xij[axis] = xs_i.sub(xj[axis]);
-            }
-            let r2 = dot_vec::<L, V>(&xij, &xij);
+            let vol = unsafe { L::gather(c.vol.as_ptr(), idx) };
+            let (xij, r2) = g.separation::<V>(&xi, c.pos, idx_v);
             let f = L::select(g.valid, c.kernel.grad_factor_lanes(r2.sqrt()), zero).mul(vol);
             for d in 0..V::DIM {
                 let vg = f.mul(xij[d]);
@@ -701,23 +693,10 @@ impl<V: Vector> LaneFn for SolidRates<'_, V> {
         for g in c.list.groups::<L, V>(i) {
             let (idx, idx_v, idx_s) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32), L::index(&g.js, 6));
             // SAFETY (every gather below): the list holds particle indices, the padding is i
-            let (xj, class, massj, rhoj_own) = unsafe {
-                (
-                    gather_vec::<L, V>(c.pos, idx_v),
-                    L::gather(c.class.as_ptr(), idx),
-                    L::gather(c.mass.as_ptr(), idx),
-                    L::gather(c.rho.as_ptr(), idx),
-                )
+            let (class, massj, rhoj_own) = unsafe {
+                (L::gather(c.class.as_ptr(), idx), L::gather(c.mass.as_ptr(), idx), L::gather(c.rho.as_ptr(), idx))
             };
-            let mut xij = [zero; 3];
-            for axis in 0..V::DIM {
-                let xs_i = match &g.shift {
-                    Some(s) => xi[axis].sub(s[axis]),
-                    None => xi[axis],
-                };
-                xij[axis] = xs_i.sub(xj[axis]);
-            }
-            let r2 = dot_vec::<L, V>(&xij, &xij);
+            let (xij, r2) = g.separation::<V>(&xi, c.pos, idx_v);
             let r = r2.sqrt();
             let seen = L::and(g.valid, class.lt(L::splat(2.5)));
             let wall = half.lt(class);
