@@ -499,6 +499,10 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
+    if let Err(e) = tanah::solver::lanes::Isa::requested() {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
     // no subcommand: the app with its defaults, as `tanah app` parses them
     let command = match Cli::parse().command {
         Some(c) => c,

@@ -183,6 +183,13 @@ fn bench_of_one_scene_reports_its_passes() {
     // of resident memory; later runs may reuse what the allocator kept)
     let memory = runs[0]["memory_bytes_per_particle"].as_f64().unwrap();
     assert!(!cfg!(target_os = "linux") || memory > 100.0, "memory per particle {memory}");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_tanah"))
+        .args(["bench", "embankment", "--steps", "1", "--out", out])
+        .env("TANAH_SIMD", "sse9")
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("TANAH_SIMD=sse9: allowed are portable, avx2, avx512"));
     let o = tanah(&["bench", "no_such_scene", "--out", out]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("not a benchmark scene"));

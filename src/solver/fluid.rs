@@ -177,7 +177,6 @@ pub fn fluid_rates<V: Vector>(
         })
         .collect();
     let c = FluidRow {
-        kind,
         group,
         pos,
         vel,
@@ -204,7 +203,6 @@ pub fn fluid_rates<V: Vector>(
 
 /// What the fluid pair terms of one particle read.
 struct FluidRow<'a, V: Vector> {
-    kind: &'a [Kind],
     group: &'a [u16],
     pos: &'a [V],
     vel: &'a [V],
@@ -237,7 +235,6 @@ impl<V: Vector> FluidRow<'_, V> {
     #[inline(always)]
     fn rates<L: Lanes>(&self, i: usize) -> (V, f64, V) {
         let (pass, inputs) = (self.pass, self.inputs);
-        debug_assert_eq!(self.kind[i], Kind::Fluid);
         let m = &self.models[self.group[i] as usize];
         let h = pass.kernel.h;
         let eta2 = L::splat(0.01 * h * h);

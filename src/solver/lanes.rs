@@ -34,10 +34,24 @@ impl Isa {
     /// `TANAH_SIMD` names one (`portable`, `avx2`, `avx512`; one the CPU lacks falls back).
     pub fn detect() -> Isa {
         let best = Isa::best();
-        match std::env::var("TANAH_SIMD").ok().as_deref() {
-            Some("portable") => Isa::Portable,
-            Some("avx2") if best != Isa::Portable => Isa::Avx2,
+        match Isa::requested() {
+            Ok(Some(Isa::Portable)) => Isa::Portable,
+            Ok(Some(Isa::Avx2)) if best != Isa::Portable => Isa::Avx2,
             _ => best,
+        }
+    }
+
+    /// The implementation `TANAH_SIMD` names (None when unset), or an error naming the
+    /// allowed values.
+    pub fn requested() -> Result<Option<Isa>, String> {
+        match std::env::var("TANAH_SIMD").ok().as_deref() {
+            None => Ok(None),
+            Some("portable") => Ok(Some(Isa::Portable)),
+            Some("avx2") => Ok(Some(Isa::Avx2)),
+            Some("avx512") => Ok(Some(Isa::Avx512)),
+            Some(other) => {
+                Err(format!("TANAH_SIMD={other}: allowed are portable, avx2, avx512 (or unset: the CPU's best)"))
+            }
         }
     }
 
@@ -309,10 +323,7 @@ impl Lanes for Avx2 {
     }
     #[inline(always)]
     fn index(js: &[u32; WIDTH], stride: u32) -> Self::Index {
-        unsafe {
-            let j = _mm256_loadu_si256(js.as_ptr().cast());
-            _mm256_mullo_epi32(j, _mm256_set1_epi32(stride as i32))
-        }
+        unsafe { offsets8(js, stride) }
     }
     #[inline(always)]
     unsafe fn gather(base: *const f64, idx: Self::Index) -> Self {
@@ -338,6 +349,13 @@ impl Lanes for Avx2 {
     fn bits(m: Self::Mask) -> u8 {
         unsafe { (_mm256_movemask_pd(m.0) | (_mm256_movemask_pd(m.1) << 4)) as u8 }
     }
+}
+
+/// The eight gather offsets `js[k] * stride` in one register (both AVX lane types).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn offsets8(js: &[u32; WIDTH], stride: u32) -> __m256i {
+    unsafe { _mm256_mullo_epi32(_mm256_loadu_si256(js.as_ptr().cast()), _mm256_set1_epi32(stride as i32)) }
 }
 
 /// (s0 + s2) + (s1 + s3) of four lanes.
@@ -440,10 +458,7 @@ impl Lanes for Avx512 {
     }
     #[inline(always)]
     fn index(js: &[u32; WIDTH], stride: u32) -> Self::Index {
-        unsafe {
-            let j = _mm256_loadu_si256(js.as_ptr().cast());
-            _mm256_mullo_epi32(j, _mm256_set1_epi32(stride as i32))
-        }
+        unsafe { offsets8(js, stride) }
     }
     #[inline(always)]
     unsafe fn gather(base: *const f64, idx: Self::Index) -> Self {
