@@ -6,6 +6,7 @@ use crate::case::build::check_spacing;
 use crate::case::scene::Shape;
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
+use crate::solver::pipeline::Skipped;
 use crate::with_sim;
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -59,11 +60,38 @@ pub struct PassTime {
     pub share: f64,
 }
 
+/// What leaving out work that a scene does not need saves: the scene as assembled against
+/// the same scene with that work forced back in ([`Simulation::force`](crate::solver::Simulation::force)),
+/// the two measured back to back.
+#[derive(Clone, Debug, Serialize)]
+pub struct SkippedRun {
+    /// Built-in case.
+    pub case: String,
+    /// All particles.
+    pub particles: usize,
+    /// Threads.
+    pub threads: usize,
+    /// The work forced back in (`idle_walls`, `fluid_passes`, `solid_passes`, `move_walls`).
+    pub skipped: String,
+    /// Particle-steps per second as assembled (the scene's own pipeline).
+    pub assembled: f64,
+    /// Particle-steps per second with the work forced in.
+    pub forced: f64,
+    /// Fraction of the forced step's time that leaving the work out saves.
+    pub saving: f64,
+    /// Particles with a neighbour list, forced (as assembled: the matching run's `listed`).
+    pub listed: usize,
+}
+
 /// A benchmark scene: a built-in case scaled to about `target` particles.
 struct Target {
     case: &'static str,
     target: usize,
 }
+
+/// The scenes whose skipped work is measured too (one size each).
+const SKIPPED_AT: &[(&str, usize)] =
+    &[("dam_break", 21_000), ("dam_break_3d", 50_000), ("column_collapse", 20_000), ("embankment", 18_600)];
 
 const TARGETS: &[Target] = &[
     Target { case: "dam_break", target: 10_000 },
@@ -133,12 +161,15 @@ fn resident_bytes() -> Option<u64> {
     Some(pages * 4096)
 }
 
-fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> {
+fn measure(case: &str, dx: f64, threads: usize, steps: u64, force: Option<Skipped>) -> Result<BenchRun> {
     let scene = load(case, &[format!("solver.dx={dx}")])?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build()?;
     let rss_before = resident_bytes();
     pool.install(|| {
         let mut sim: AnySimulation = build(&scene).map_err(anyhow::Error::msg)?;
+        if let Some(what) = force {
+            with_sim!(&mut sim, s => s.force(what));
+        }
         let simd = with_sim!(&sim, s => s.simd.name().to_string());
         let n = with_sim!(&sim, s => s.particles.len());
         let mut blocks = Vec::new();
@@ -187,9 +218,17 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64) -> Result<BenchRun> 
     })
 }
 
+/// The kinds of skipped work that the scene `case` leaves out.
+fn skipped_in(case: &str, dx: f64) -> Result<Vec<Skipped>> {
+    let scene = load(case, &[format!("solver.dx={dx}")])?;
+    let sim = build(&scene).map_err(anyhow::Error::msg)?;
+    Ok(Skipped::ALL.into_iter().filter(|&w| with_sim!(&mut sim.clone(), s => s.force(w))).collect())
+}
+
 /// Runs the benchmark scenes (all, or those of the named cases) on one thread and on all
-/// cores; prints a table (and with `show_passes` each run's per-pass breakdown) and writes
-/// `out/bench.json`.
+/// cores, and for the scenes of `SKIPPED_AT` each kind of skipped work forced back in; prints
+/// the tables (and with `show_passes` each run's per-pass breakdown) and writes
+/// `out/bench.json` (`runs`, `skipped`).
 pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) -> Result<Vec<BenchRun>> {
     if steps == 0 {
         anyhow::bail!("--steps 0: must be at least 1");
@@ -212,11 +251,12 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
         "case", "dim", "dx", "particles", "threads", "steps", "median s", "particle-steps/s"
     );
     let mut runs = Vec::new();
+    let mut skipped = Vec::new();
     for t in TARGETS.iter().filter(|t| cases.is_empty() || cases.iter().any(|c| c == t.case)) {
         let dx = spacing_for(t.case, t.target)?;
         for &th in &threads {
             let steps = (steps as f64 * (40_000.0 / t.target as f64).clamp(0.25, 4.0)).ceil() as u64;
-            let r = measure(t.case, dx, th, steps)?;
+            let r = measure(t.case, dx, th, steps, None)?;
             println!(
                 "{:<14} {:>3} {:>9.5} {:>10} {:>7} {:>7} {:>9.3} {:>14.3e}",
                 r.case, r.dimension, r.dx, r.particles, r.threads, r.steps, r.wall_seconds, r.particle_steps_per_second
@@ -231,15 +271,53 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
                     println!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);
                 }
             }
+            if SKIPPED_AT.contains(&(t.case, t.target)) {
+                for what in skipped_in(t.case, dx)? {
+                    // the pair measured back to back, so that both see the same machine
+                    let a = measure(t.case, dx, th, steps, None)?;
+                    let f = measure(t.case, dx, th, steps, Some(what))?;
+                    skipped.push(SkippedRun {
+                        case: t.case.to_string(),
+                        particles: f.particles,
+                        threads: th,
+                        skipped: what.name().to_string(),
+                        assembled: a.particle_steps_per_second,
+                        forced: f.particle_steps_per_second,
+                        saving: 1.0 - f.particle_steps_per_second / a.particle_steps_per_second,
+                        listed: f.listed,
+                    });
+                }
+            }
             runs.push(r);
+        }
+    }
+    if !skipped.is_empty() {
+        println!("\nwork the scenes skip, forced back in (particle-steps/s):");
+        println!(
+            "{:<14} {:>10} {:>7} {:<13} {:>11} {:>11} {:>7} {:>9}",
+            "case", "particles", "threads", "forced", "assembled", "forced", "saving", "listed"
+        );
+        for k in &skipped {
+            println!(
+                "{:<14} {:>10} {:>7} {:<13} {:>11.3e} {:>11.3e} {:>6.1}% {:>9}",
+                k.case,
+                k.particles,
+                k.threads,
+                k.skipped,
+                k.assembled,
+                k.forced,
+                100.0 * k.saving,
+                k.listed
+            );
         }
     }
     #[derive(Serialize)]
     struct Report<'a> {
         cores: usize,
         runs: &'a [BenchRun],
+        skipped: &'a [SkippedRun],
     }
-    let json = serde_json::to_string_pretty(&Report { cores: all, runs: &runs })?;
+    let json = serde_json::to_string_pretty(&Report { cores: all, runs: &runs, skipped: &skipped })?;
     write_atomic(&out.join("bench.json"), json.as_bytes())?;
     Ok(runs)
 }

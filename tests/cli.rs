@@ -179,6 +179,24 @@ fn bench_of_one_scene_reports_its_passes() {
         assert!(["portable", "avx2", "avx512"].contains(&r["simd"].as_str().unwrap()), "{}", r["simd"]);
         assert!(r["memory_bytes_per_particle"].as_f64().unwrap() >= 0.0);
     }
+    // the work the scene skips, forced back in: idle walls (the tank's far walls get a list
+    // then) and the moving-wall pass (its walls stand still); not the fluid or solid passes,
+    // which the scene has
+    let skipped = json["skipped"].as_array().unwrap();
+    let names: Vec<&str> = skipped.iter().map(|k| k["skipped"].as_str().unwrap()).collect();
+    assert_eq!(names.len(), 2 * runs.len(), "{names:?}");
+    assert!(names.iter().all(|n| ["idle_walls", "move_walls"].contains(n)), "{names:?}");
+    for k in skipped {
+        assert!(k["assembled"].as_f64().unwrap() > 0.0 && k["forced"].as_f64().unwrap() > 0.0);
+        let listed = k["listed"].as_u64().unwrap();
+        let own = runs[0]["listed"].as_u64().unwrap();
+        if k["skipped"] == "idle_walls" {
+            assert!(listed > own && listed == k["particles"].as_u64().unwrap(), "{listed} vs {own}");
+        } else {
+            assert_eq!(listed, own);
+        }
+    }
+    assert!(stdout.contains("forced back in"), "{stdout}");
     // the scene's own arrays alone are hundreds of bytes per particle (the first run's growth
     // of resident memory; later runs may reuse what the allocator kept)
     let memory = runs[0]["memory_bytes_per_particle"].as_f64().unwrap();

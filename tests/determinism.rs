@@ -10,12 +10,20 @@ fn run(case: &str, set: &[&str], steps: usize, threads: usize) -> Vec<u64> {
 }
 
 fn run_on(case: &str, set: &[&str], steps: usize, threads: usize, isa: Isa) -> Vec<u64> {
+    run_forced(case, set, steps, threads, isa, None)
+}
+
+/// The state's bits after `steps` steps, with the skipped work `force` forced back in.
+fn run_forced(case: &str, set: &[&str], steps: usize, threads: usize, isa: Isa, force: Option<Skipped>) -> Vec<u64> {
     let o: Vec<String> = set.iter().map(|s| s.to_string()).collect();
     let scene = load(case, &o).unwrap();
     with_threads(Some(threads), || {
         let mut sim: AnySimulation = build(&scene).unwrap();
         with_sim!(&mut sim, s => {
             s.simd = isa;
+            if let Some(what) = force {
+                assert!(s.force(what), "{case}: {what:?} is not skipped");
+            }
             for _ in 0..steps {
                 s.step().unwrap();
             }
@@ -37,6 +45,36 @@ fn run_on(case: &str, set: &[&str], steps: usize, threads: usize, isa: Isa) -> V
 
 use tanah::solver::Vector;
 use tanah::solver::lanes::Isa;
+use tanah::solver::pipeline::Skipped;
+
+/// Work that the pipeline leaves out (idle walls, passes of an absent material, a moving-wall
+/// pass with still walls), forced back in for the benchmark, changes no bit of the result.
+#[test]
+fn forced_skipped_work_changes_no_result() {
+    let cases: [(&str, &[&str], usize, &[Skipped]); 4] = [
+        (
+            "dam_break",
+            &["solver.dx=0.04", "solver.scheme=leapfrog", "solver.density_diffusion=0.1"],
+            60,
+            &[Skipped::IdleWalls, Skipped::SolidPasses, Skipped::MoveWalls],
+        ),
+        ("column_collapse", &["solver.dx=0.01"], 60, &[Skipped::IdleWalls, Skipped::FluidPasses, Skipped::MoveWalls]),
+        ("dam_break_3d", &["solver.dx=0.1"], 20, &[Skipped::IdleWalls, Skipped::SolidPasses]),
+        ("embankment_quick", &[], 20, &[Skipped::IdleWalls, Skipped::MoveWalls]),
+    ];
+    for (case, set, steps, forced) in cases {
+        let reference = run_on(case, set, steps, 2, Isa::detect());
+        for &what in forced {
+            let got = run_forced(case, set, steps, 2, Isa::detect(), Some(what));
+            assert!(got == reference, "{case}: forcing {what:?} changed the result");
+        }
+    }
+    // a scene that does the work anyway is not forced
+    for (case, what) in [("couette", Skipped::MoveWalls), ("column_collapse", Skipped::SolidPasses)] {
+        let mut sim: AnySimulation = build(&load(case, &[]).unwrap()).unwrap();
+        with_sim!(&mut sim, s => assert!(!s.force(what), "{case} does {what:?} anyway"));
+    }
+}
 
 /// Water with density diffusion and XSPH, a periodic channel with laminar viscosity, soil with
 /// artificial stress, the seepage scene and a 3D tank: the same bits on every instruction set

@@ -34,6 +34,8 @@ pub struct NeighbourList {
     listed: usize,
     /// Scratch: the positions by axis (contiguous lanes for the distance test).
     coords: [Vec<f64>; 3],
+    /// List every wall particle, idle ones too (for the benchmark of what skipping them saves).
+    pub every_wall: bool,
 }
 
 /// What one chunk of the parallel build found: neighbour counts per particle, the neighbours,
@@ -56,13 +58,14 @@ struct BuildChunk<'a, V> {
     free_before: &'a [u32],
     range: std::ops::Range<usize>,
     periodic: bool,
+    every_wall: bool,
 }
 
 impl<V: Vector> LaneFn for BuildChunk<'_, V> {
     type Output = Chunk;
     #[inline(always)]
     fn call<L: Lanes>(self) -> Chunk {
-        let BuildChunk { grid, pos, coords, kind, free_before, range, periodic } = self;
+        let BuildChunk { grid, pos, coords, kind, free_before, range, periodic, every_wall } = self;
         let support2 = L::splat(grid.support2());
         let mut counts = Vec::with_capacity(range.len());
         let mut js: Vec<u32> = Vec::with_capacity(range.len() * 24);
@@ -75,7 +78,8 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
             let runs = &runs[..nruns];
             // a wall needs a list only with a free particle in its cells: a run [a, b) holds
             // one when free_before[b] > free_before[a]
-            let needed = kind[i].is_free() || runs.iter().any(|r| free_before[r.end] > free_before[r.start]);
+            let needed =
+                every_wall || kind[i].is_free() || runs.iter().any(|r| free_before[r.end] > free_before[r.start]);
             if needed {
                 for r in runs {
                     let xs = xi - r.shift;
@@ -140,12 +144,12 @@ impl NeighbourList {
             c.extend(pos.iter().map(|x| x.get(axis)));
             c.resize(n + WIDTH, 0.0);
         }
-        let coords = &self.coords;
+        let (coords, every_wall) = (&self.coords, self.every_wall);
         let chunks: Vec<Chunk> = (0..n.div_ceil(CHUNK))
             .into_par_iter()
             .map(|c| {
                 let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-                run(isa, BuildChunk { grid, pos, coords, kind, free_before: &free_before, range, periodic })
+                run(isa, BuildChunk { grid, pos, coords, kind, free_before: &free_before, range, periodic, every_wall })
             })
             .collect();
         self.offsets.clear();

@@ -156,6 +156,58 @@ impl Pipeline {
     }
 }
 
+/// Work that a scene does not need and the pipeline leaves out, forced back in by
+/// [`Simulation::force`](super::Simulation::force) for the benchmark rows that measure what
+/// leaving it out saves (`tanah bench`). Forced work changes no result (test).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Skipped {
+    /// List and interpolate every wall particle, also those with no free particle within a
+    /// support (idle walls: 25 % of a 2D and most of a 3D tank's particles).
+    IdleWalls,
+    /// The equation of state and the fluid forces in a scene without water.
+    FluidPasses,
+    /// The solid preparation, forces and hourglass control in a scene without soil.
+    SolidPasses,
+    /// The moving-wall pass in a scene whose walls stand still.
+    MoveWalls,
+}
+
+impl Skipped {
+    /// Every kind of skipped work, in the order the benchmark prints them.
+    pub const ALL: [Skipped; 4] = [Skipped::IdleWalls, Skipped::FluidPasses, Skipped::SolidPasses, Skipped::MoveWalls];
+
+    /// Short name (bench.json's `skipped`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Skipped::IdleWalls => "idle_walls",
+            Skipped::FluidPasses => "fluid_passes",
+            Skipped::SolidPasses => "solid_passes",
+            Skipped::MoveWalls => "move_walls",
+        }
+    }
+
+    /// Does a scene with these features leave this work out?
+    pub fn applies(self, f: &Features) -> bool {
+        match self {
+            Skipped::IdleWalls => f.walls && (f.fluid || f.updated_solid),
+            Skipped::FluidPasses => !f.fluid && f.updated_solid,
+            Skipped::SolidPasses => !f.solid && f.fluid,
+            Skipped::MoveWalls => f.walls && !f.moving_walls,
+        }
+    }
+
+    /// The features with this work's passes switched on (the idle walls have no pass of their
+    /// own: the neighbour list decides).
+    pub fn force(self, f: &mut Features) {
+        match self {
+            Skipped::IdleWalls => {}
+            Skipped::FluidPasses => f.fluid = true,
+            Skipped::SolidPasses => (f.updated_solid, f.hourglass) = (true, true),
+            Skipped::MoveWalls => f.moving_walls = true,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

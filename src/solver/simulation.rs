@@ -10,7 +10,7 @@ use super::monitor::{self, Monitor, Probe, Warning};
 use super::neighbour_list::NeighbourList;
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
-use super::pipeline::{Features, Pass, Pipeline};
+use super::pipeline::{Features, Pass, Pipeline, Skipped};
 use super::plate::{Plate, PlateState};
 use super::seepage::Seepage;
 use super::soil::{
@@ -363,6 +363,35 @@ impl<V: Vector> Simulation<V> {
             hourglass: super::hourglass::wanted(solid_models),
             shepard_every: settings.shepard_every,
         }
+    }
+
+    /// Forces work that the scene's pipeline leaves out back into every step, for the
+    /// benchmark rows that measure what leaving it out saves (`tanah bench`). Returns false,
+    /// changing nothing, where the scene does that work anyway. The forced passes find nothing
+    /// to do, so the results stay bitwise the same (test); a later [`Change`] of a material
+    /// re-assembles the scene's own pipeline.
+    pub fn force(&mut self, what: Skipped) -> bool {
+        let mut f =
+            Self::features(&self.particles, &self.walls, &self.settings, &self.solid_models, self.plate.is_some());
+        if !what.applies(&f) {
+            return false;
+        }
+        what.force(&mut f);
+        self.pipeline = Pipeline::assemble(f);
+        let n = self.particles.len();
+        match what {
+            Skipped::IdleWalls => self.neighbour_list.every_wall = true,
+            Skipped::SolidPasses => {
+                self.solid_inputs = SolidInputs {
+                    sig_rho2: vec![[0.0; 6]; n],
+                    art: vec![[0.0; 6]; n],
+                    correction: vec![IDENTITY; n],
+                    wall_vel: vec![V::ZERO; n],
+                }
+            }
+            Skipped::FluidPasses | Skipped::MoveWalls => {}
+        }
+        true
     }
 
     /// Makes the particles of wall entry `plate.wall` a rigid plate. A smooth (free-slip)
