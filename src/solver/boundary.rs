@@ -96,10 +96,9 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
     }
     let Particles { kind, group, pos, vel, rho, pressure, visc_vel, stress, normal, .. } = p;
     let (kind, group, pos, vel, normal) = (&*kind, &*group, &*pos, &*vel, &*normal);
-    let (pres_in, rho_in, stress_in): (&[f64], &[f64], &[Sym3]) = (pressure, rho, stress);
     let with_solids = !solid_inputs.sig_rho2.is_empty();
-    // the wall's values from what it gathered
-    let finish = |g: Gathered<V>, w: usize| -> Finished<V> {
+    // the wall's values from what it gathered (`rho_own`: the wall's own density)
+    let finish = |g: Gathered<V>, w: usize, rho_own: f64| -> Finished<V> {
         let wall = &walls[group[w] as usize];
         // the velocity the water's viscous term sees (from the solids in a scene without water)
         let v_visc = if g.wf > 0.0 { g.vf } else { g.vs };
@@ -117,7 +116,7 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
             (pw, rw, pw / (rw * rw), fluid.sound_speed(rw), fluid.mu)
         });
         // the density the solids see: the fluid's interpolated one, else the wall's own
-        let rho_w = fluid.map_or(rho_in[w], |f| f.1);
+        let rho_w = fluid.map_or(rho_own, |f| f.1);
         let solid = with_solids.then(|| {
             let mut s = if g.ws > 0.0 { g.sig.map(|c| c / g.ws) } else { [0.0; 6] };
             let n = normal[w];
@@ -148,10 +147,57 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
         });
         Finished { visc_vel, fluid, solid }
     };
-    let results: Vec<Option<Finished<V>>> = (0..pos.len())
+    // what a wall with no free particle within its support gathers
+    let nothing = |w: usize| Gathered { wf: 0.0, pf: 0.0, ws: 0.0, sig: [0.0; 6], vf: vel[w], vs: vel[w] };
+    // 1. every wall as if it had no free neighbour: its own data only, written in place
+    {
+        let store = |w: usize, rho_w: &mut f64| -> Option<Finished<V>> {
+            (kind[w] == Kind::Wall).then(|| finish(nothing(w), w, *rho_w))
+        };
+        let fluid_part = |f: &Finished<V>, pr: &mut f64, rh: &mut f64, pr2: &mut f64, cs: &mut f64, mu: &mut f64| {
+            if let Some((pw, rw, p_rho2, c, m)) = f.fluid {
+                (*pr, *rh, *pr2, *cs, *mu) = (pw, rw, p_rho2, c, m);
+            }
+        };
+        let fluid_arrays = visc_vel
+            .par_iter_mut()
+            .zip(pressure.par_iter_mut())
+            .zip(rho.par_iter_mut())
+            .zip(inputs.p_rho2.par_iter_mut())
+            .zip(inputs.cs.par_iter_mut())
+            .zip(inputs.mu.par_iter_mut());
+        if with_solids {
+            fluid_arrays
+                .zip(solid_inputs.wall_vel.par_iter_mut())
+                .zip(stress.par_iter_mut())
+                .zip(solid_inputs.sig_rho2.par_iter_mut())
+                .enumerate()
+                .with_min_len(512)
+                .for_each(|(w, ((((((((vv, pr), rh), pr2), cs), mu), wv), st), sr2))| {
+                    if let Some(f) = store(w, rh) {
+                        *vv = f.visc_vel;
+                        fluid_part(&f, pr, rh, pr2, cs, mu);
+                        if let Some((wall_vel, s, sig_rho2)) = f.solid {
+                            (*wv, *st, *sr2) = (wall_vel, s, sig_rho2);
+                        }
+                    }
+                });
+        } else {
+            fluid_arrays.enumerate().with_min_len(512).for_each(|(w, (((((vv, pr), rh), pr2), cs), mu))| {
+                if let Some(f) = store(w, rh) {
+                    *vv = f.visc_vel;
+                    fluid_part(&f, pr, rh, pr2, cs, mu);
+                }
+            });
+        }
+    }
+    // 2. the walls that have free neighbours: gathered and finished in parallel (the gather
+    // reads only free particles, whose values step 1 did not touch), stored after
+    let (pres_in, rho_in, stress_in): (&[f64], &[f64], &[Sym3]) = (pressure, rho, stress);
+    let active: Vec<(usize, Finished<V>)> = (0..pos.len())
         .into_par_iter()
         .with_min_len(128)
-        .map(|w| {
+        .filter_map(|w| {
             if kind[w] != Kind::Wall {
                 return None;
             }
@@ -182,14 +228,16 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
                     vs += vel[f] * wk;
                 }
             });
+            // nothing gathered (no free neighbour, or all at W = 0): step 1's values hold
+            if wf <= 0.0 && ws <= 0.0 {
+                return None;
+            }
             let vf = if wf > 0.0 { vf * (1.0 / wf) } else { vel[w] };
             let vs = if ws > 0.0 { vs * (1.0 / ws) } else { vel[w] };
-            Some(finish(Gathered { wf, pf, ws, sig, vf, vs }, w))
+            Some((w, finish(Gathered { wf, pf, ws, sig, vf, vs }, w, rho_in[w])))
         })
         .collect();
-    // the finished values are computed in parallel above; here they are only stored
-    for (w, f) in results.into_iter().enumerate() {
-        let Some(f) = f else { continue };
+    for (w, f) in active {
         visc_vel[w] = f.visc_vel;
         if let Some((pw, rw, p_rho2, cs, mu)) = f.fluid {
             pressure[w] = pw;
