@@ -8,9 +8,10 @@
 //! The list keeps the grid's order of neighbours and recomputes x_ij and r2 with the same
 //! operations, so a pass gives bitwise the same result on the list as on the grid.
 //!
-//! Idle walls get no list: a wall particle with no free particle in the cells around it has
-//! none within the support (the cells are one support wide), and every pass that reads a
-//! wall's neighbours reads only its free ones.
+//! A wall's list holds only its free neighbours, since every pass that reads a wall's
+//! neighbours reads only those (the wall interpolation, the seepage pairs); idle walls get no
+//! list: a wall particle with no free particle in the cells around it has none within the
+//! support (the cells are one support wide).
 
 use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, gather_vec, run};
 use super::neighbours::{Grid, Neighbours};
@@ -56,6 +57,8 @@ struct BuildChunk<'a, V> {
     coords: &'a [Vec<f64>; 3],
     kind: &'a [Kind],
     free_before: &'a [u32],
+    /// Bit j % 64 of word j / 64: particle j is free (one word of padding).
+    free_bits: &'a [u64],
     range: std::ops::Range<usize>,
     periodic: bool,
     every_wall: bool,
@@ -65,7 +68,7 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
     type Output = Chunk;
     #[inline(always)]
     fn call<L: Lanes>(self) -> Chunk {
-        let BuildChunk { grid, pos, coords, kind, free_before, range, periodic, every_wall } = self;
+        let BuildChunk { grid, pos, coords, kind, free_before, free_bits, range, periodic, every_wall } = self;
         let support2 = L::splat(grid.support2());
         let mut counts = Vec::with_capacity(range.len());
         let mut js: Vec<u32> = Vec::with_capacity(range.len() * 24);
@@ -80,6 +83,8 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
             // one when free_before[b] > free_before[a]
             let needed =
                 every_wall || kind[i].is_free() || runs.iter().any(|r| free_before[r.end] > free_before[r.start]);
+            // a wall keeps only its free neighbours (all of them when every wall is listed)
+            let only_free = !every_wall && !kind[i].is_free();
             if needed {
                 for r in runs {
                     let xs = xi - r.shift;
@@ -99,6 +104,9 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
                         let mut bits = L::bits(r2.lt(support2)) & (0xffu16 >> (WIDTH - n)) as u8;
                         if (start..start + n).contains(&i) {
                             bits &= !(1u8 << (i - start));
+                        }
+                        if only_free {
+                            bits &= free_lanes(free_bits, start);
                         }
                         let cand: [u32; WIDTH] = std::array::from_fn(|l| (start + l) as u32);
                         // SAFETY: WIDTH slots were reserved past the end
@@ -121,12 +129,21 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
     }
 }
 
+/// Which of the eight candidates from `start` on are free particles, as lane bits.
+#[inline(always)]
+fn free_lanes(free_bits: &[u64], start: usize) -> u8 {
+    let (word, bit) = (start / 64, start % 64);
+    let low = free_bits[word] >> bit;
+    let high = if bit > 64 - WIDTH { free_bits[word + 1] << (64 - bit) } else { 0 };
+    (low | high) as u8
+}
+
 /// Particles per chunk of the parallel build.
 const CHUNK: usize = 512;
 
 impl NeighbourList {
     /// Builds the list from `grid` (just built on `pos`): every free particle, and every wall
-    /// particle with a free particle in its neighbour cells.
+    /// particle with a free particle in its neighbour cells (its free neighbours only).
     pub fn build<V: Vector>(&mut self, grid: &Grid, pos: &[V], kind: &[Kind], isa: Isa) {
         let n = pos.len();
         let periodic = grid.any_periodic();
@@ -134,10 +151,12 @@ impl NeighbourList {
         // free_before[b] > free_before[a]
         let mut free_before = Vec::with_capacity(n + 1);
         free_before.push(0u32);
+        let mut free_bits = vec![0u64; n / 64 + 2];
         let mut count = 0u32;
-        for k in kind {
+        for (j, k) in kind.iter().enumerate() {
             count += u32::from(k.is_free());
             free_before.push(count);
+            free_bits[j / 64] |= u64::from(k.is_free()) << (j % 64);
         }
         for (axis, c) in self.coords.iter_mut().enumerate().take(V::DIM) {
             c.clear();
@@ -149,7 +168,20 @@ impl NeighbourList {
             .into_par_iter()
             .map(|c| {
                 let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-                run(isa, BuildChunk { grid, pos, coords, kind, free_before: &free_before, range, periodic, every_wall })
+                run(
+                    isa,
+                    BuildChunk {
+                        grid,
+                        pos,
+                        coords,
+                        kind,
+                        free_before: &free_before,
+                        free_bits: &free_bits,
+                        range,
+                        periodic,
+                        every_wall,
+                    },
+                )
             })
             .collect();
         self.offsets.clear();
@@ -324,7 +356,7 @@ mod tests {
     }
 
     /// The list gives the grid's pairs, in its order, bit for bit, also across periodic edges;
-    /// idle walls get none.
+    /// walls get their free neighbours only, idle walls none.
     #[test]
     fn the_list_repeats_the_grid_bit_for_bit() {
         for periodic in [[false; 3], [true, false, false], [true, true, false]] {
@@ -347,15 +379,20 @@ mod tests {
             for i in 0..pos.len() {
                 let from_list = pairs_of(&list, &pos, i);
                 let from_grid = pairs_of(&grid, &pos, i);
-                let near_free = from_grid.iter().any(|p| kind[p.0].is_free());
-                if kind[i].is_free() || near_free {
+                if kind[i].is_free() {
                     assert_eq!(from_list, from_grid, "particle {i}, periodic {periodic:?}");
-                } else if from_list.is_empty() {
-                    idle += 1;
                 } else {
-                    // a wall with free particles in its cells but none within the support
-                    assert_eq!(from_list, from_grid, "particle {i}, periodic {periodic:?}");
+                    // a wall: its free neighbours only, in the grid's order
+                    let free: Vec<_> = from_grid.iter().filter(|p| kind[p.0].is_free()).cloned().collect();
+                    assert_eq!(from_list, free, "wall {i}, periodic {periodic:?}");
+                    idle += usize::from(free.is_empty());
                 }
+            }
+            // every wall listed (the benchmark of the idle walls): the grid's pairs for all
+            let mut all = NeighbourList { every_wall: true, ..Default::default() };
+            all.build(&grid, &pos, &kind, Isa::detect());
+            for i in 0..pos.len() {
+                assert_eq!(pairs_of(&all, &pos, i), pairs_of(&grid, &pos, i), "particle {i}, every wall");
             }
             assert!(idle > 50, "walls far from the free particles are idle: {idle}");
             assert!(list.pairs() > 1000 && list.listed() < pos.len());
