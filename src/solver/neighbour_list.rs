@@ -87,6 +87,9 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
             let only_free = !every_wall && !kind[i].is_free();
             if needed {
                 for r in runs {
+                    if only_free && free_before[r.end] == free_before[r.start] {
+                        continue; // a run of walls only
+                    }
                     let xs = xi - r.shift;
                     let xs: [L; 3] =
                         std::array::from_fn(|axis| L::splat(if axis < V::DIM { xs.get(axis) } else { 0.0 }));
@@ -94,6 +97,11 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
                     let mut start = r.start;
                     while start < r.end {
                         let n = (r.end - start).min(WIDTH);
+                        let free = if only_free { free_lanes(free_bits, start) } else { 0xff };
+                        if free == 0 {
+                            start += n; // eight walls
+                            continue;
+                        }
                         // x_ij = (x_i - shift) - x_j and r2 as the grid computes them
                         let mut r2 = L::zero();
                         for (axis, c) in coords.iter().enumerate().take(V::DIM) {
@@ -105,9 +113,7 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
                         if (start..start + n).contains(&i) {
                             bits &= !(1u8 << (i - start));
                         }
-                        if only_free {
-                            bits &= free_lanes(free_bits, start);
-                        }
+                        bits &= free;
                         let cand: [u32; WIDTH] = std::array::from_fn(|l| (start + l) as u32);
                         // SAFETY: WIDTH slots were reserved past the end
                         unsafe {
