@@ -222,7 +222,7 @@ fn measure(case: &str, dx: f64, threads: usize, steps: u64, force: Option<Skippe
 fn skipped_in(case: &str, dx: f64) -> Result<Vec<Skipped>> {
     let scene = load(case, &[format!("solver.dx={dx}")])?;
     let sim = build(&scene).map_err(anyhow::Error::msg)?;
-    Ok(Skipped::ALL.into_iter().filter(|&w| with_sim!(&mut sim.clone(), s => s.force(w))).collect())
+    Ok(with_sim!(&sim, s => s.skipped()))
 }
 
 /// Runs the benchmark scenes (all, or those of the named cases) on one thread and on all

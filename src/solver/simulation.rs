@@ -365,14 +365,24 @@ impl<V: Vector> Simulation<V> {
         }
     }
 
+    /// What the scene contains, as the pipeline sees it.
+    fn scene_features(&self) -> Features {
+        Self::features(&self.particles, &self.walls, &self.settings, &self.solid_models, self.plate.is_some())
+    }
+
+    /// The kinds of work this scene's pipeline leaves out (each can be [`force`](Self::force)d).
+    pub fn skipped(&self) -> Vec<Skipped> {
+        let f = self.scene_features();
+        Skipped::ALL.into_iter().filter(|w| w.applies(&f)).collect()
+    }
+
     /// Forces work that the scene's pipeline leaves out back into every step, for the
     /// benchmark rows that measure what leaving it out saves (`tanah bench`). Returns false,
     /// changing nothing, where the scene does that work anyway. The forced passes find nothing
     /// to do, so the results stay bitwise the same (test); a later [`Change`] of a material
     /// re-assembles the scene's own pipeline.
     pub fn force(&mut self, what: Skipped) -> bool {
-        let mut f =
-            Self::features(&self.particles, &self.walls, &self.settings, &self.solid_models, self.plate.is_some());
+        let mut f = self.scene_features();
         if !what.applies(&f) {
             return false;
         }
@@ -496,14 +506,7 @@ impl<V: Vector> Simulation<V> {
                 }
                 self.materials[index].model = model;
                 // hourglass control switched on or off changes the passes
-                let features = Self::features(
-                    &self.particles,
-                    &self.walls,
-                    &self.settings,
-                    &self.solid_models,
-                    self.plate.is_some(),
-                );
-                self.pipeline = Pipeline::assemble(features);
+                self.pipeline = Pipeline::assemble(self.scene_features());
             }
             Change::DampingSoil(d) => self.settings.damping_soil = d,
             Change::DampingWater(d) => self.settings.damping_water = d,
