@@ -19,30 +19,32 @@ use super::particles::Kind;
 use super::vector::Vector;
 use rayon::prelude::*;
 
-/// Neighbour indices per particle (compressed rows), with periodic image codes where the grid
-/// has periodic axes.
+/// Neighbour indices per particle (compressed rows, in chunks of [`CHUNK`] particles), with
+/// periodic image codes where the grid has periodic axes.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {
-    /// `offsets[i]..offsets[i + 1]` index the neighbours of particle i.
-    offsets: Vec<u32>,
-    /// Neighbour indices.
-    js: Vec<u32>,
-    /// Periodic image code per neighbour (empty without periodic axes).
-    images: Vec<u8>,
+    /// Chunk `i / CHUNK` holds the row of particle i. The chunks are built in parallel and kept
+    /// from step to step, so that their buffers are reused (no concatenation, no regrowth).
+    chunks: Vec<Chunk>,
     /// The grid's periods (for the image shifts).
     period: [f64; 3],
     /// Particles with a list.
     listed: usize,
     /// Scratch: the positions by axis (contiguous lanes for the distance test).
     coords: [Vec<f64>; 3],
+    /// Scratch: free particles before each index.
+    free_before: Vec<u32>,
+    /// Scratch: bit j % 64 of word j / 64 is set when particle j is free.
+    free_bits: Vec<u64>,
     /// List every wall particle, idle ones too (for the benchmark of what skipping them saves).
     pub every_wall: bool,
 }
 
-/// What one chunk of the parallel build found: neighbour counts per particle, the neighbours,
-/// their image codes, and how many of its particles have a list.
+/// The rows of [`CHUNK`] consecutive particles: `offsets[k]..offsets[k + 1]` index the
+/// neighbours (and image codes) of the chunk's k-th particle.
+#[derive(Clone, Debug, Default)]
 struct Chunk {
-    counts: Vec<u32>,
+    offsets: Vec<u32>,
     js: Vec<u32>,
     images: Vec<u8>,
     listed: usize,
@@ -62,20 +64,23 @@ struct BuildChunk<'a, V> {
     range: std::ops::Range<usize>,
     periodic: bool,
     every_wall: bool,
+    /// Where the rows go (its buffers are cleared and refilled).
+    chunk: &'a mut Chunk,
 }
 
 impl<V: Vector> LaneFn for BuildChunk<'_, V> {
-    type Output = Chunk;
+    type Output = ();
     #[inline(always)]
-    fn call<L: Lanes>(self) -> Chunk {
-        let BuildChunk { grid, pos, coords, kind, free_before, free_bits, range, periodic, every_wall } = self;
+    fn call<L: Lanes>(self) {
+        let BuildChunk { grid, pos, coords, kind, free_before, free_bits, range, periodic, every_wall, chunk } = self;
         let support2 = L::splat(grid.support2());
-        let mut counts = Vec::with_capacity(range.len());
-        let mut js: Vec<u32> = Vec::with_capacity(range.len() * 24);
-        let mut images = Vec::new();
-        let mut listed = 0;
+        let Chunk { offsets, js, images, listed } = chunk;
+        offsets.clear();
+        offsets.push(0);
+        js.clear();
+        images.clear();
+        *listed = 0;
         for i in range {
-            let before = js.len();
             let xi = pos[i];
             let (runs, nruns) = grid.runs(xi);
             let runs = &runs[..nruns];
@@ -127,11 +132,10 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
                     }
                 }
             }
-            let count = js.len() - before;
-            listed += usize::from(kind[i].is_free() || count > 0);
-            counts.push(count as u32);
+            let count = js.len() as u32 - offsets[offsets.len() - 1];
+            *listed += usize::from(kind[i].is_free() || count > 0);
+            offsets.push(js.len() as u32);
         }
-        Chunk { counts, js, images, listed }
     }
 }
 
@@ -155,9 +159,12 @@ impl NeighbourList {
         let periodic = grid.any_periodic();
         // free particles before each index: a candidate run [a, b) holds a free one when
         // free_before[b] > free_before[a]
-        let mut free_before = Vec::with_capacity(n + 1);
+        let (free_before, free_bits) = (&mut self.free_before, &mut self.free_bits);
+        free_before.clear();
+        free_before.reserve(n + 1);
         free_before.push(0u32);
-        let mut free_bits = vec![0u64; n / 64 + 2];
+        free_bits.clear();
+        free_bits.resize(n / 64 + 2, 0);
         let mut count = 0u32;
         for (j, k) in kind.iter().enumerate() {
             count += u32::from(k.is_free());
@@ -170,48 +177,29 @@ impl NeighbourList {
             c.resize(n + WIDTH, 0.0);
         }
         let (coords, every_wall) = (&self.coords, self.every_wall);
-        let chunks: Vec<Chunk> = (0..n.div_ceil(CHUNK))
-            .into_par_iter()
-            .map(|c| {
-                let range = c * CHUNK..((c + 1) * CHUNK).min(n);
-                run(
-                    isa,
-                    BuildChunk {
-                        grid,
-                        pos,
-                        coords,
-                        kind,
-                        free_before: &free_before,
-                        free_bits: &free_bits,
-                        range,
-                        periodic,
-                        every_wall,
-                    },
-                )
-            })
-            .collect();
-        self.offsets.clear();
-        self.offsets.reserve(n + 1);
-        self.offsets.push(0);
-        self.js.clear();
-        self.images.clear();
-        let mut total = 0u32;
-        self.listed = 0;
-        for Chunk { counts, js, images, listed } in &chunks {
-            self.listed += listed;
-            for &k in counts {
-                total += k;
-                self.offsets.push(total);
-            }
-            self.js.extend_from_slice(js);
-            self.images.extend_from_slice(images);
-        }
+        let (free_before, free_bits) = (&self.free_before, &self.free_bits);
+        self.chunks.resize_with(n.div_ceil(CHUNK), Chunk::default);
+        self.chunks.par_iter_mut().enumerate().for_each(|(c, chunk)| {
+            let range = c * CHUNK..((c + 1) * CHUNK).min(n);
+            run(isa, BuildChunk { grid, pos, coords, kind, free_before, free_bits, range, periodic, every_wall, chunk })
+        });
+        self.listed = self.chunks.iter().map(|c| c.listed).sum();
         self.period = grid.period();
+    }
+
+    /// The neighbours of particle i and their image codes (empty without periodic axes).
+    #[inline(always)]
+    fn row(&self, i: usize) -> (&[u32], &[u8]) {
+        let chunk = &self.chunks[i / CHUNK];
+        let k = i % CHUNK;
+        let (a, b) = (chunk.offsets[k] as usize, chunk.offsets[k + 1] as usize);
+        let images = if chunk.images.is_empty() { &[][..] } else { &chunk.images[a..b] };
+        (&chunk.js[a..b], images)
     }
 
     /// Number of (ordered) neighbour pairs.
     pub fn pairs(&self) -> usize {
-        self.js.len()
+        self.chunks.iter().map(|c| c.js.len()).sum()
     }
 
     /// Particles that have a list (free particles and the walls near them).
@@ -221,8 +209,11 @@ impl NeighbourList {
 
     /// Bytes held by the list.
     pub fn memory_bytes(&self) -> usize {
-        4 * (self.offsets.capacity() + self.js.capacity())
-            + self.images.capacity()
+        let chunks: usize =
+            self.chunks.iter().map(|c| 4 * (c.offsets.capacity() + c.js.capacity()) + c.images.capacity()).sum();
+        chunks
+            + 4 * self.free_before.capacity()
+            + 8 * self.free_bits.capacity()
             + 8 * self.coords.iter().map(Vec::capacity).sum::<usize>()
     }
 }
@@ -266,22 +257,18 @@ impl NeighbourList {
     /// callback, so that the loop body is compiled in the lane pass's own function.)
     #[inline(always)]
     pub fn groups<L: Lanes, V: Vector>(&self, i: usize) -> Groups<'_, L, V> {
-        Groups {
-            list: self,
-            i,
-            start: self.offsets[i] as usize,
-            end: self.offsets[i + 1] as usize,
-            _lanes: std::marker::PhantomData,
-        }
+        let (js, images) = self.row(i);
+        Groups { js, images, period: self.period, i, _lanes: std::marker::PhantomData }
     }
 }
 
 /// Iterator of [`NeighbourList::groups`].
 pub struct Groups<'a, L, V> {
-    list: &'a NeighbourList,
+    /// The neighbours not yet handed out, and their image codes (empty without periodic axes).
+    js: &'a [u32],
+    images: &'a [u8],
+    period: [f64; 3],
     i: usize,
-    start: usize,
-    end: usize,
     _lanes: std::marker::PhantomData<(L, V)>,
 }
 
@@ -289,26 +276,27 @@ impl<L: Lanes, V: Vector> Iterator for Groups<'_, L, V> {
     type Item = Group<L>;
     #[inline(always)]
     fn next(&mut self) -> Option<Group<L>> {
-        if self.start >= self.end {
+        if self.js.is_empty() {
             return None;
         }
-        let (start, list) = (self.start, self.list);
-        let n = (self.end - start).min(WIDTH);
+        let n = self.js.len().min(WIDTH);
         let mut js = [self.i as u32; WIDTH];
-        js[..n].copy_from_slice(&list.js[start..start + n]);
-        let shift = if list.images.is_empty() {
+        js[..n].copy_from_slice(&self.js[..n]);
+        self.js = &self.js[n..];
+        let shift = if self.images.is_empty() {
             None
         } else {
             let mut s = [[0.0; WIDTH]; 3];
-            for (l, &image) in list.images[start..start + n].iter().enumerate() {
-                let v = image_shift::<V>(list.period, image);
+            let (images, rest) = self.images.split_at(n);
+            self.images = rest;
+            for (l, &image) in images.iter().enumerate() {
+                let v = image_shift::<V>(self.period, image);
                 for (axis, sa) in s.iter_mut().enumerate().take(V::DIM) {
                     sa[l] = v.get(axis);
                 }
             }
             Some([L::from_array(s[0]), L::from_array(s[1]), L::from_array(s[2])])
         };
-        self.start += n;
         Some(Group { js, n, valid: L::first(n), shift })
     }
 }
@@ -334,15 +322,15 @@ impl Neighbours for NeighbourList {
     #[inline(always)]
     fn for_each_neighbour<V: Vector, F: FnMut(usize, V, f64)>(&self, pos: &[V], i: usize, mut f: F) {
         let xi = pos[i];
-        let (a, b) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
-        if self.images.is_empty() {
-            for &j in &self.js[a..b] {
+        let (js, images) = self.row(i);
+        if images.is_empty() {
+            for &j in js {
                 // the grid's arithmetic: (x_i - 0) - x_j
                 let xij = (xi - V::ZERO) - pos[j as usize];
                 f(j as usize, xij, xij.length_squared());
             }
         } else {
-            for (&j, &image) in self.js[a..b].iter().zip(&self.images[a..b]) {
+            for (&j, &image) in js.iter().zip(images) {
                 let xij = (xi - image_shift::<V>(self.period, image)) - pos[j as usize];
                 f(j as usize, xij, xij.length_squared());
             }
