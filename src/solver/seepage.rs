@@ -158,6 +158,9 @@ struct Pair<V: Vector> {
 struct PairChunk<V: Vector> {
     offsets: Vec<u32>,
     pairs: Vec<Pair<V>>,
+    /// The drag coefficient κ of each pair (0 where the pair has no drag), from the drag's
+    /// decay sums for its impulses: each is evaluated once per side.
+    kappa: Vec<f64>,
 }
 
 /// Particles per chunk of the parallel pair-list build.
@@ -495,61 +498,88 @@ impl<V: Vector> Seepage<V> {
             };
             *d = DragPoint { base: v_star[i] - acc[i] * tau, v: v_star[i], a, b, volume };
         });
-        let (grid, points) = (&self.pairs, &self.points);
+        let points = &self.points;
         // the pair coefficient, always evaluated as (soil s, water w) so that both sides agree
-        let pair = |s: usize, w: usize, wk: f64| -> (f64, V, V) {
+        let kappa = |s: usize, w: usize, wk: f64| -> f64 {
             let (ps, pw) = (&points[s], &points[w]);
-            let u0 = pw.base - ps.base;
-            ((ps.a + ps.b * u0.length()) * pw.volume * wk, u0, pw.v - ps.v)
+            (ps.a + ps.b * (pw.base - ps.base).length()) * pw.volume * wk
         };
         // per particle: its total drag K = Σ κ as the decay rate K/m and e^{-τK/m} - 1, so that a
-        // pair's 1 - e^{-x} = 1 - e^{-τλ_s} e^{-τλ_w} = -(a_s + a_w + a_s a_w) needs no exponential
-        self.decay.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, d)| {
-            let mut sum = 0.0;
-            match kind[i] {
-                Kind::Solid if points[i].a > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
-                    if kind[j] == Kind::Fluid {
-                        sum += pair(i, j, w).0;
+        // pair's 1 - e^{-x} = 1 - e^{-τλ_s} e^{-τλ_w} = -(a_s + a_w + a_s a_w) needs no exponential;
+        // each pair's κ is kept for the impulses
+        self.pairs.chunks.par_iter_mut().zip(self.decay.par_chunks_mut(PAIR_CHUNK)).enumerate().for_each(
+            |(c, (chunk, decay))| {
+                let PairChunk { offsets, pairs, kappa: kept } = chunk;
+                kept.clear();
+                for (k, d) in decay.iter_mut().enumerate() {
+                    let i = c * PAIR_CHUNK + k;
+                    let row = &pairs[offsets[k] as usize..offsets[k + 1] as usize];
+                    let mut sum = 0.0;
+                    match kind[i] {
+                        Kind::Solid if points[i].a > 0.0 => kept.extend(row.iter().map(|pair| {
+                            let j = pair.j as usize;
+                            if kind[j] != Kind::Fluid {
+                                return 0.0;
+                            }
+                            let k = kappa(i, j, pair.w);
+                            sum += k;
+                            k
+                        })),
+                        Kind::Fluid => kept.extend(row.iter().map(|pair| {
+                            let j = pair.j as usize;
+                            if points[j].a <= 0.0 {
+                                return 0.0;
+                            }
+                            let k = kappa(j, i, pair.w);
+                            sum += k;
+                            k
+                        })),
+                        _ => kept.extend(row.iter().map(|_| 0.0)),
                     }
-                }),
-                Kind::Fluid => grid.for_each_neighbour(i, |j, _, w, _| {
-                    if points[j].a > 0.0 {
-                        sum += pair(j, i, w).0;
-                    }
-                }),
-                _ => {}
-            }
-            let rate = sum / mass[i];
-            *d = (rate, (-tau * rate).exp_m1());
-        });
+                    let rate = sum / mass[i];
+                    *d = (rate, (-tau * rate).exp_m1());
+                }
+            },
+        );
         let decay = &self.decay;
-        // impulse on soil s from water w (J along u = v_w - v_s)
-        let impulse = |s: usize, w: usize, wk: f64| -> V {
-            let (k, u0, us) = pair(s, w, wk);
+        // impulse on soil s from water w (J along u = v_w - v_s), κ = k of the pair
+        let impulse = |s: usize, w: usize, k: f64| -> V {
             if k == 0.0 {
                 return V::ZERO;
             }
+            let (ps, pw) = (&points[s], &points[w]);
+            let (u0, us) = (pw.base - ps.base, pw.v - ps.v);
             let ((rs, a_s), (rw, a_w)) = (decay[s], decay[w]);
             let x = tau * (rs + rw);
             let (phi, theta) = decay_weights_with(x, -(a_s + a_w + a_s * a_w));
             (u0 * (1.0 - theta) + us * theta) * (k * phi * tau)
         };
-        self.delta_v.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, dv)| {
-            let mut j_sum = V::ZERO;
-            match kind[i] {
-                Kind::Solid if decay[i].0 > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
-                    if kind[j] == Kind::Fluid {
-                        j_sum += impulse(i, j, w);
+        let chunks = &self.pairs.chunks;
+        self.delta_v.par_chunks_mut(PAIR_CHUNK).zip(chunks.par_iter()).enumerate().for_each(|(c, (dv, chunk))| {
+            for (k, dv) in dv.iter_mut().enumerate() {
+                let i = c * PAIR_CHUNK + k;
+                let (a, b) = (chunk.offsets[k] as usize, chunk.offsets[k + 1] as usize);
+                let (row, kept) = (&chunk.pairs[a..b], &chunk.kappa[a..b]);
+                let mut j_sum = V::ZERO;
+                match kind[i] {
+                    Kind::Solid if decay[i].0 > 0.0 => {
+                        for (pair, &k) in row.iter().zip(kept) {
+                            if kind[pair.j as usize] == Kind::Fluid {
+                                j_sum += impulse(i, pair.j as usize, k);
+                            }
+                        }
                     }
-                }),
-                Kind::Fluid if decay[i].0 > 0.0 => grid.for_each_neighbour(i, |j, _, w, _| {
-                    if points[j].a > 0.0 {
-                        j_sum -= impulse(j, i, w);
+                    Kind::Fluid if decay[i].0 > 0.0 => {
+                        for (pair, &k) in row.iter().zip(kept) {
+                            if points[pair.j as usize].a > 0.0 {
+                                j_sum -= impulse(pair.j as usize, i, k);
+                            }
+                        }
                     }
-                }),
-                _ => {}
+                    _ => {}
+                }
+                *dv = j_sum * (1.0 / mass[i]);
             }
-            *dv = j_sum * (1.0 / mass[i]);
         });
         &self.delta_v
     }
