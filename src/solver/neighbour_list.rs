@@ -14,7 +14,7 @@
 //! support (the cells are one support wide).
 
 use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, gather_vec, run};
-use super::neighbours::{Grid, Neighbours};
+use super::neighbours::{Grid, Neighbours, Run};
 use super::particles::Kind;
 use super::vector::Vector;
 use rayon::prelude::*;
@@ -80,9 +80,10 @@ impl<V: Vector> LaneFn for BuildChunk<'_, V> {
         js.clear();
         images.clear();
         *listed = 0;
+        let mut runs = [Run::EMPTY; 18];
         for i in range {
             let xi = pos[i];
-            let (runs, nruns) = grid.runs(xi);
+            let nruns = grid.runs(xi, &mut runs);
             let runs = &runs[..nruns];
             // a wall needs a list only with a free particle in its cells: a run [a, b) holds
             // one when free_before[b] > free_before[a]

@@ -55,6 +55,11 @@ pub struct Run<V> {
     pub image: u8,
 }
 
+impl<V: Vector> Run<V> {
+    /// An empty run (the initial value of a buffer for [`Grid::runs`]).
+    pub const EMPTY: Self = Run { start: 0, end: 0, shift: V::ZERO, image: 0 };
+}
+
 /// A particle outside the grid: index and position.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OutsideGrid {
@@ -218,7 +223,8 @@ impl Grid {
     /// around the point `xi`, in the order of [`Grid::runs`].
     #[inline(always)]
     pub fn for_each_range<V: Vector, F: FnMut(usize, usize, V, u8)>(&self, xi: V, mut f: F) {
-        let (runs, n) = self.runs(xi);
+        let mut runs = [Run::EMPTY; 18];
+        let n = self.runs(xi, &mut runs);
         for r in &runs[..n] {
             f(r.start, r.end, r.shift, r.image);
         }
@@ -226,10 +232,10 @@ impl Grid {
 
     /// The contiguous runs of candidate particles around the point `xi` (a row of up to three
     /// cells, or one wrapped cell), in the fixed order of [`Grid::for_each_neighbour`]: at most
-    /// 18 (nine rows in 3D, each with one wrapped cell on a periodic x edge).
+    /// 18 (nine rows in 3D, each with one wrapped cell on a periodic x edge), written to the
+    /// front of `out` (a buffer the caller keeps from particle to particle); returns how many.
     #[inline(always)]
-    pub fn runs<V: Vector>(&self, xi: V) -> ([Run<V>; 18], usize) {
-        let mut out = [Run { start: 0, end: 0, shift: V::ZERO, image: 0 }; 18];
+    pub fn runs<V: Vector>(&self, xi: V, out: &mut [Run<V>; 18]) -> usize {
         let mut k = 0;
         let c = self.coord(xi);
         let (zs, nz) = if V::DIM == 3 { self.axis_neighbours(2, c[2]) } else { ([(0, 0.0); 3], 1) };
@@ -281,7 +287,7 @@ impl Grid {
                 }
             }
         }
-        (out, k)
+        k
     }
 
     /// The period of each axis (0 on axes that are not periodic).
