@@ -97,6 +97,12 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
     let Particles { kind, group, pos, vel, rho, pressure, visc_vel, stress, normal, .. } = p;
     let (kind, group, pos, vel, normal) = (&*kind, &*group, &*pos, &*vel, &*normal);
     let with_solids = !solid_inputs.sig_rho2.is_empty();
+    // (p, ρ, p/ρ², c, μ) of a wall at pressure p_w
+    let wall_fluid = |fluid: &FluidModel, pw: f64| {
+        let rw = fluid.density(pw);
+        (pw, rw, pw / (rw * rw), fluid.sound_speed(rw), fluid.mu)
+    };
+    let at_rest = fluid.map(|f| wall_fluid(f, 0.0));
     // the wall's values from what it gathered (`rho_own`: the wall's own density)
     let finish = |g: Gathered<V>, w: usize, rho_own: f64| -> Finished<V> {
         let wall = &walls[group[w] as usize];
@@ -112,8 +118,11 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
         };
         let fluid = fluid.map(|fluid| {
             let pw = if g.wf > 0.0 { g.pf / g.wf } else { 0.0 };
-            let rw = fluid.density(pw);
-            (pw, rw, pw / (rw * rw), fluid.sound_speed(rw), fluid.mu)
+            match at_rest {
+                // most walls: no water near them (the same values, without the EOS's powf)
+                Some(rest) if pw.to_bits() == 0 => rest,
+                _ => wall_fluid(fluid, pw),
+            }
         });
         // the density the solids see: the fluid's interpolated one, else the wall's own
         let rho_w = fluid.map_or(rho_own, |f| f.1);
