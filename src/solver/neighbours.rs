@@ -165,13 +165,16 @@ impl Grid {
         Ok(order)
     }
 
-    /// The neighbour cells of cell coordinate `c` along `axis`: up to three (cell, shift)
-    /// pairs, the shift being added to the neighbour's position across a periodic edge.
+    /// The neighbour cells of cell coordinate `c` along `axis`, for a point at `x` on that
+    /// axis: up to three (cell, shift, gap) triples, the shift being added to the neighbour's
+    /// position across a periodic edge, the gap the distance from the point to the nearest
+    /// face of that cell along the axis (0 for its own cell).
     #[inline(always)]
-    fn axis_neighbours(&self, axis: usize, c: i64) -> ([(i64, f64); 3], usize) {
-        let mut out = [(0i64, 0.0); 3];
+    fn axis_neighbours(&self, axis: usize, c: i64, x: f64) -> ([(i64, f64, f64); 3], usize) {
+        let mut out = [(0i64, 0.0, 0.0); 3];
         let mut k = 0;
         let n = self.n[axis] as i64;
+        let local = x - self.origin[axis];
         for d in -1..=1 {
             let mut cc = c + d;
             let mut shift = 0.0;
@@ -188,7 +191,12 @@ impl Grid {
                 cc -= n;
                 shift = self.period[axis];
             }
-            out[k] = (cc, shift);
+            let gap = match d {
+                -1 => local - c as f64 * self.cell[axis],
+                1 => (c + 1) as f64 * self.cell[axis] - local,
+                _ => 0.0,
+            };
+            out[k] = (cc, shift, gap.max(0.0));
             k += 1;
         }
         (out, k)
@@ -238,8 +246,11 @@ impl Grid {
     pub fn runs<V: Vector>(&self, xi: V, out: &mut [Run<V>; 18]) -> usize {
         let mut k = 0;
         let c = self.coord(xi);
-        let (zs, nz) = if V::DIM == 3 { self.axis_neighbours(2, c[2]) } else { ([(0, 0.0); 3], 1) };
-        let (ys, ny) = self.axis_neighbours(1, c[1]);
+        let (zs, nz) = if V::DIM == 3 { self.axis_neighbours(2, c[2], xi.get(2)) } else { ([(0, 0.0, 0.0); 3], 1) };
+        let (ys, ny) = self.axis_neighbours(1, c[1], xi.get(1));
+        // a row whose nearest point is beyond the support holds no neighbour (a corner row
+        // in 3D, about a fifth of the time): skipped, with a margin far above rounding
+        let beyond = self.support2 * (1.0 + 1e-9);
         // x: one contiguous run of cells, plus one wrapped cell on a periodic edge.
         let nx = self.n[0] as i64;
         let x_lo = (c[0] - 1).max(0);
@@ -264,8 +275,11 @@ impl Grid {
                 1
             }
         };
-        for &(cz, sz) in &zs[..nz] {
-            for &(cy, sy) in &ys[..ny] {
+        for &(cz, sz, gz) in &zs[..nz] {
+            for &(cy, sy, gy) in &ys[..ny] {
+                if gy * gy + gz * gz > beyond {
+                    continue;
+                }
                 let row = (cz as usize * self.n[1] + cy as usize) * self.n[0];
                 let mut shift = V::ZERO;
                 shift.set(1, sy);
@@ -389,6 +403,19 @@ mod tests {
     fn matches_brute_force_3d_and_periodic_3d() {
         check::<DVec3>([false; 3], 1500);
         check::<DVec3>([true, false, true], 1500);
+    }
+
+    /// A corner row of cells farther than the support from the point is not a candidate run.
+    #[test]
+    fn rows_beyond_the_support_are_skipped() {
+        let mut grid = Grid::new(3, [0.0; 3], [1.0; 3], [false; 3], 0.1);
+        grid.build(&[DVec3::splat(0.5)]).unwrap();
+        let mut runs = [Run::EMPTY; 18];
+        // mid-cell: all nine rows; near the (+y, +z) corner: the (-y, -z) row is 0.09 * √2 away
+        assert_eq!(grid.runs(DVec3::splat(0.55), &mut runs), 9);
+        assert_eq!(grid.runs(DVec3::new(0.55, 0.59, 0.59), &mut runs), 8);
+        // near the (+y, +z) edge and the x face: still one row skipped (x is a run, not a row)
+        assert_eq!(grid.runs(DVec3::new(0.59, 0.59, 0.59), &mut runs), 8);
     }
 
     #[test]
