@@ -534,7 +534,7 @@ impl<V: Vector> Seepage<V> {
                             sum += k;
                             k
                         })),
-                        _ => kept.extend(row.iter().map(|_| 0.0)),
+                        _ => kept.resize(kept.len() + row.len(), 0.0),
                     }
                     let rate = sum / mass[i];
                     *d = (rate, (-tau * rate).exp_m1());
