@@ -15,7 +15,9 @@
 
 use super::fluid::{FluidModel, PairInputs};
 use super::kernel::Kernel;
-use super::neighbours::{Grid, Neighbours};
+use super::lanes::{Isa, LaneFn, Lanes, WIDTH, dot_vec, gather_vec, run, splat_vec};
+use super::neighbour_list::NeighbourList;
+use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::soil::{SolidInputs, Sym3, reflect};
 use super::vector::Vector;
@@ -56,6 +58,188 @@ impl<V: Vector> WallModel<V> {
     }
 }
 
+/// What a wall particle gathers from its free neighbours: kernel sums of the fluid's
+/// pressure (with the hydrostatic term) and of the solids' stress, and the kernel-weighted
+/// velocity of each phase (averaged by [`WallChunk`] before finishing).
+struct Gathered<V> {
+    wf: f64,
+    pf: f64,
+    ws: f64,
+    sig: Sym3,
+    vf: V,
+    vs: V,
+}
+
+/// A wall particle's interpolated values: the viscous velocity, (p, ρ, p/ρ², c, μ) with
+/// water, (velocity seen by the soil, σ, σ/ρ²) with soil.
+struct Finished<V> {
+    visc_vel: V,
+    fluid: Option<(f64, f64, f64, f64, f64)>,
+    solid: Option<(V, Sym3, Sym3)>,
+}
+
+/// Raw pointers to the per-particle arrays the wall pass writes at wall particles and reads at
+/// free ones. Each wall particle's entries are written only by the thread that handles it, and
+/// no thread reads a wall's entry but its own, so no access overlaps a write of another thread.
+#[derive(Clone, Copy)]
+struct WallArrays<V> {
+    visc_vel: *mut V,
+    pressure: *mut f64,
+    rho: *mut f64,
+    stress: *mut Sym3,
+    p_rho2: *mut f64,
+    cs: *mut f64,
+    mu: *mut f64,
+    /// Null in a scene without solids (as are `sig_rho2`'s).
+    wall_vel: *mut V,
+    sig_rho2: *mut Sym3,
+}
+
+// SAFETY: see the type's comment: the threads write disjoint (wall) entries and read only
+// entries nobody writes during the pass.
+unsafe impl<V> Send for WallArrays<V> {}
+unsafe impl<V> Sync for WallArrays<V> {}
+
+/// Walls `range` of the pass, as a lane computation: each wall's free neighbours are gathered
+/// eight at a time (distances, kernel values and the products with the neighbours' values in
+/// lanes), and the products are summed lane by lane in the list's order, so each sum is
+/// bitwise the scalar loop's. The wall's values are then finished and stored.
+struct WallChunk<'a, V, F> {
+    list: &'a NeighbourList,
+    kernel: &'a Kernel,
+    kind: &'a [Kind],
+    pos: &'a [V],
+    vel: &'a [V],
+    porosity: &'a [f64],
+    gravity: V,
+    arrays: WallArrays<V>,
+    range: std::ops::Range<usize>,
+    finish: &'a F,
+}
+
+impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> WallChunk<'_, V, F> {
+    /// The sums of wall `w` over its free neighbours (None when nothing is gathered: no free
+    /// neighbour, or all at W = 0).
+    #[inline(always)]
+    fn gather<L: Lanes>(&self, w: usize) -> Option<Gathered<V>> {
+        let WallChunk { list, kernel, kind, pos, vel, porosity, gravity, arrays, .. } = *self;
+        let xi = splat_vec::<L, V>(pos[w]);
+        let gv = splat_vec::<L, V>(gravity);
+        let (mut wf, mut pf, mut ws) = (0.0, 0.0, 0.0);
+        let mut sig: Sym3 = [0.0; 6];
+        let (mut vf, mut vs) = (V::ZERO, V::ZERO);
+        for g in list.groups::<L, V>(w) {
+            let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
+            let (xij, r2) = g.separation::<V>(&xi, pos, idx_v);
+            let wk = kernel.w_lanes(r2.sqrt());
+            // g · x_wf, as Vector::dot sums it
+            let gdot = dot_vec::<L, V>(&gv, &xij);
+            // SAFETY: the list holds particle indices (the padding is w itself)
+            let vj = unsafe { gather_vec::<L, V>(vel, idx_v) };
+            let vw: [[f64; WIDTH]; 3] = std::array::from_fn(|a| vj[a].mul(wk).to_array());
+            let kinds: [Kind; WIDTH] = std::array::from_fn(|l| kind[g.js[l] as usize]);
+            let any_fluid = kinds[..g.n].contains(&Kind::Fluid);
+            let any_solid = kinds[..g.n].iter().any(|&k| k != Kind::Fluid && k != Kind::Wall);
+            // SAFETY (the gathers): indices as above; pressure, density and stress are read at
+            // free particles only, which this pass does not write
+            let rho_j =
+                if any_fluid || any_solid { unsafe { L::gather(arrays.rho.cast_const(), idx) } } else { L::zero() };
+            let pw = if any_fluid {
+                let rho_f =
+                    if porosity.is_empty() { rho_j } else { rho_j.div(unsafe { L::gather(porosity.as_ptr(), idx) }) };
+                let p = unsafe { L::gather(arrays.pressure.cast_const(), idx) };
+                p.add(gdot.mul(rho_f)).mul(wk).to_array()
+            } else {
+                [0.0; WIDTH]
+            };
+            let (hydro, sw) = if any_solid {
+                let idx6 = L::index(&g.js, 6);
+                let base = arrays.stress.cast_const().cast::<f64>();
+                let sw: [[f64; WIDTH]; 6] =
+                    std::array::from_fn(|c| unsafe { L::gather(base.add(c), idx6) }.mul(wk).to_array());
+                (gdot.mul(rho_j).mul(wk).to_array(), sw)
+            } else {
+                ([0.0; WIDTH], [[0.0; WIDTH]; 6])
+            };
+            let wk = wk.to_array();
+            for l in 0..g.n {
+                let mut v = V::ZERO;
+                for (a, c) in vw.iter().enumerate().take(V::DIM) {
+                    v.set(a, c[l]);
+                }
+                match kinds[l] {
+                    Kind::Wall => {}
+                    Kind::Fluid => {
+                        wf += wk[l];
+                        pf += pw[l];
+                        vf += v;
+                    }
+                    _ => {
+                        ws += wk[l];
+                        for c in 0..6 {
+                            sig[c] += sw[c][l];
+                        }
+                        for c in sig.iter_mut().take(3) {
+                            *c -= hydro[l];
+                        }
+                        vs += v;
+                    }
+                }
+            }
+        }
+        if wf <= 0.0 && ws <= 0.0 {
+            return None;
+        }
+        let vf = if wf > 0.0 { vf * (1.0 / wf) } else { vel[w] };
+        let vs = if ws > 0.0 { vs * (1.0 / ws) } else { vel[w] };
+        Some(Gathered { wf, pf, ws, sig, vf, vs })
+    }
+}
+
+impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> LaneFn for WallChunk<'_, V, F> {
+    type Output = ();
+    #[inline(always)]
+    fn call<L: Lanes>(self) {
+        let a = self.arrays;
+        for w in self.range.clone() {
+            if self.kind[w] != Kind::Wall {
+                continue;
+            }
+            // SAFETY (every access below): w is a wall particle of this chunk (WallArrays)
+            let rho_own = unsafe { *a.rho.add(w) };
+            // a wall with no free particle within its support keeps its own data only
+            let vel_w = self.vel[w];
+            let g = self.gather::<L>(w).unwrap_or(Gathered {
+                wf: 0.0,
+                pf: 0.0,
+                ws: 0.0,
+                sig: [0.0; 6],
+                vf: vel_w,
+                vs: vel_w,
+            });
+            let f = (self.finish)(g, w, rho_own);
+            unsafe {
+                *a.visc_vel.add(w) = f.visc_vel;
+                if let Some((pw, rw, p_rho2, cs, mu)) = f.fluid {
+                    *a.pressure.add(w) = pw;
+                    *a.rho.add(w) = rw;
+                    *a.p_rho2.add(w) = p_rho2;
+                    *a.cs.add(w) = cs;
+                    *a.mu.add(w) = mu;
+                }
+                if let Some((wall_vel, s, sig_rho2)) = f.solid {
+                    *a.wall_vel.add(w) = wall_vel;
+                    *a.stress.add(w) = s;
+                    *a.sig_rho2.add(w) = sig_rho2;
+                }
+            }
+        }
+    }
+}
+
+/// Wall particles per task of [`interpolate_walls`].
+const WALL_CHUNK: usize = 256;
+
 /// Interpolates pressure and density (from the fluid), stress (from the solids) and the
 /// viscous velocity (from all free particles) onto every wall particle, then fills the wall
 /// entries of the per-particle pair inputs. The wall stress is the kernel average of the
@@ -65,11 +249,12 @@ impl<V: Vector> WallModel<V> {
 ///
 /// With seepage, `porosity` holds each water particle's porosity n: its density is the
 /// apparent n ρ, so the hydrostatic term takes the intrinsic ρ/n. The velocities seen by the
-/// water and by the soil are averaged over each phase alone.
+/// water and by the soil are averaged over each phase alone. One parallel sweep over the
+/// walls in chunks, each gathering on the lanes of `isa` and storing its walls' values.
 #[allow(clippy::too_many_arguments)]
-pub fn interpolate_walls<V: Vector, N: Neighbours>(
+pub fn interpolate_walls<V: Vector>(
     p: &mut Particles<V>,
-    grid: &N,
+    list: &NeighbourList,
     kernel: &Kernel,
     walls: &[WallModel<V>],
     fluid: Option<&FluidModel>,
@@ -77,26 +262,23 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
     inputs: &mut PairInputs,
     solid_inputs: &mut SolidInputs<V>,
     porosity: &[f64],
+    isa: Isa,
 ) {
-    struct Gathered<V> {
-        wf: f64,
-        pf: f64,
-        ws: f64,
-        sig: Sym3,
-        /// kernel-weighted velocity of the fluid neighbours, then of the solid ones
-        vf: V,
-        vs: V,
-    }
-    /// A wall particle's interpolated values: the viscous velocity, (p, ρ, p/ρ², c, μ) with
-    /// water, (velocity seen by the soil, σ, σ/ρ²) with soil.
-    struct Finished<V> {
-        visc_vel: V,
-        fluid: Option<(f64, f64, f64, f64, f64)>,
-        solid: Option<(V, Sym3, Sym3)>,
-    }
     let Particles { kind, group, pos, vel, rho, pressure, visc_vel, stress, normal, .. } = p;
     let (kind, group, pos, vel, normal) = (&*kind, &*group, &*pos, &*vel, &*normal);
+    let n = pos.len();
     let with_solids = !solid_inputs.sig_rho2.is_empty();
+    assert!(
+        rho.len() == n
+            && pressure.len() == n
+            && visc_vel.len() == n
+            && stress.len() == n
+            && inputs.p_rho2.len() >= n
+            && inputs.cs.len() >= n
+            && inputs.mu.len() >= n
+            && (!with_solids || (solid_inputs.sig_rho2.len() >= n && solid_inputs.wall_vel.len() >= n))
+            && (porosity.is_empty() || porosity.len() >= n)
+    );
     // (p, ρ, p/ρ², c, μ) of a wall at pressure p_w
     let wall_fluid = |fluid: &FluidModel, pw: f64| {
         let rw = fluid.density(pw);
@@ -156,111 +338,22 @@ pub fn interpolate_walls<V: Vector, N: Neighbours>(
         });
         Finished { visc_vel, fluid, solid }
     };
-    // what a wall with no free particle within its support gathers
-    let nothing = |w: usize| Gathered { wf: 0.0, pf: 0.0, ws: 0.0, sig: [0.0; 6], vf: vel[w], vs: vel[w] };
-    // 1. every wall as if it had no free neighbour: its own data only, written in place
-    {
-        let store = |w: usize, rho_w: &mut f64| -> Option<Finished<V>> {
-            (kind[w] == Kind::Wall).then(|| finish(nothing(w), w, *rho_w))
-        };
-        let fluid_part = |f: &Finished<V>, pr: &mut f64, rh: &mut f64, pr2: &mut f64, cs: &mut f64, mu: &mut f64| {
-            if let Some((pw, rw, p_rho2, c, m)) = f.fluid {
-                (*pr, *rh, *pr2, *cs, *mu) = (pw, rw, p_rho2, c, m);
-            }
-        };
-        let fluid_arrays = visc_vel
-            .par_iter_mut()
-            .zip(pressure.par_iter_mut())
-            .zip(rho.par_iter_mut())
-            .zip(inputs.p_rho2.par_iter_mut())
-            .zip(inputs.cs.par_iter_mut())
-            .zip(inputs.mu.par_iter_mut());
-        if with_solids {
-            fluid_arrays
-                .zip(solid_inputs.wall_vel.par_iter_mut())
-                .zip(stress.par_iter_mut())
-                .zip(solid_inputs.sig_rho2.par_iter_mut())
-                .enumerate()
-                .with_min_len(512)
-                .for_each(|(w, ((((((((vv, pr), rh), pr2), cs), mu), wv), st), sr2))| {
-                    if let Some(f) = store(w, rh) {
-                        *vv = f.visc_vel;
-                        fluid_part(&f, pr, rh, pr2, cs, mu);
-                        if let Some((wall_vel, s, sig_rho2)) = f.solid {
-                            (*wv, *st, *sr2) = (wall_vel, s, sig_rho2);
-                        }
-                    }
-                });
-        } else {
-            fluid_arrays.enumerate().with_min_len(512).for_each(|(w, (((((vv, pr), rh), pr2), cs), mu))| {
-                if let Some(f) = store(w, rh) {
-                    *vv = f.visc_vel;
-                    fluid_part(&f, pr, rh, pr2, cs, mu);
-                }
-            });
-        }
-    }
-    // 2. the walls that have free neighbours: gathered and finished in parallel (the gather
-    // reads only free particles, whose values step 1 did not touch), stored after
-    let (pres_in, rho_in, stress_in): (&[f64], &[f64], &[Sym3]) = (pressure, rho, stress);
-    let active: Vec<(usize, Finished<V>)> = (0..pos.len())
-        .into_par_iter()
-        .with_min_len(128)
-        .filter_map(|w| {
-            if kind[w] != Kind::Wall {
-                return None;
-            }
-            let (mut wf, mut pf, mut ws) = (0.0, 0.0, 0.0);
-            let mut sig: Sym3 = [0.0; 6];
-            let (mut vf, mut vs) = (V::ZERO, V::ZERO);
-            grid.for_each_neighbour(pos, w, |f, xwf, r2| {
-                let k = kind[f];
-                if k == Kind::Wall {
-                    return;
-                }
-                let wk = kernel.w(r2.sqrt());
-                if k == Kind::Fluid {
-                    let rho_f = if porosity.is_empty() { rho_in[f] } else { rho_in[f] / porosity[f] };
-                    wf += wk;
-                    pf += (pres_in[f] + gravity.dot(xwf) * rho_f) * wk;
-                    vf += vel[f] * wk;
-                } else {
-                    let hydro = gravity.dot(xwf) * rho_in[f];
-                    ws += wk;
-                    let s = &stress_in[f];
-                    for c in 0..6 {
-                        sig[c] += s[c] * wk;
-                    }
-                    for c in sig.iter_mut().take(3) {
-                        *c -= hydro * wk;
-                    }
-                    vs += vel[f] * wk;
-                }
-            });
-            // nothing gathered (no free neighbour, or all at W = 0): step 1's values hold
-            if wf <= 0.0 && ws <= 0.0 {
-                return None;
-            }
-            let vf = if wf > 0.0 { vf * (1.0 / wf) } else { vel[w] };
-            let vs = if ws > 0.0 { vs * (1.0 / ws) } else { vel[w] };
-            Some((w, finish(Gathered { wf, pf, ws, sig, vf, vs }, w, rho_in[w])))
-        })
-        .collect();
-    for (w, f) in active {
-        visc_vel[w] = f.visc_vel;
-        if let Some((pw, rw, p_rho2, cs, mu)) = f.fluid {
-            pressure[w] = pw;
-            rho[w] = rw;
-            inputs.p_rho2[w] = p_rho2;
-            inputs.cs[w] = cs;
-            inputs.mu[w] = mu;
-        }
-        if let Some((wall_vel, s, sig_rho2)) = f.solid {
-            solid_inputs.wall_vel[w] = wall_vel;
-            stress[w] = s;
-            solid_inputs.sig_rho2[w] = sig_rho2;
-        }
-    }
+    let arrays = WallArrays {
+        visc_vel: visc_vel.as_mut_ptr(),
+        pressure: pressure.as_mut_ptr(),
+        rho: rho.as_mut_ptr(),
+        stress: stress.as_mut_ptr(),
+        p_rho2: inputs.p_rho2.as_mut_ptr(),
+        cs: inputs.cs.as_mut_ptr(),
+        mu: inputs.mu.as_mut_ptr(),
+        wall_vel: if with_solids { solid_inputs.wall_vel.as_mut_ptr() } else { std::ptr::null_mut() },
+        sig_rho2: if with_solids { solid_inputs.sig_rho2.as_mut_ptr() } else { std::ptr::null_mut() },
+    };
+    (0..n.div_ceil(WALL_CHUNK)).into_par_iter().for_each(|c| {
+        let range = c * WALL_CHUNK..((c + 1) * WALL_CHUNK).min(n);
+        let chunk = WallChunk { list, kernel, kind, pos, vel, porosity, gravity, arrays, range, finish: &finish };
+        run(isa, chunk);
+    });
 }
 
 /// A wall particle belongs to the face of axis a when its normal's component on a exceeds

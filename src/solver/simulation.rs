@@ -865,6 +865,7 @@ impl<V: Vector> Simulation<V> {
                     &mut self.inputs,
                     &mut self.solid_inputs,
                     self.seepage.as_ref().map_or(&[], |s| &s.porosity),
+                    self.simd,
                 ),
                 Pass::FluidForces => {
                     let pass = FluidPass {
