@@ -22,7 +22,17 @@ pub struct Grid {
     /// `cell_start[c]..cell_start[c + 1]` are the particles of cell c (after sorting).
     cell_start: Vec<u32>,
     keys: Vec<u32>,
+    /// Scratch of the parallel sort: per block of particles, a count (then a slot) per cell.
+    counts: Vec<Vec<u32>>,
 }
+
+/// Particles per task of [`Grid::build`]'s cell keys.
+const SORT_BLOCK: usize = 4096;
+
+/// The sort's output array, written at disjoint slots by the blocks' tasks.
+struct SyncSlots(*mut u32);
+// SAFETY: each task writes only its own (block, cell) slot ranges
+unsafe impl Sync for SyncSlots {}
 
 /// What visits each particle's neighbours within the kernel support: the cell grid itself, or
 /// the step's [`NeighbourList`](super::neighbour_list::NeighbourList) built from it. Both call
@@ -81,6 +91,7 @@ impl Grid {
             support2: support * support,
             cell_start: Vec::new(),
             keys: Vec::new(),
+            counts: Vec::new(),
         };
         for a in 0..dim {
             let len = hi[a] - lo[a];
@@ -128,40 +139,62 @@ impl Grid {
     /// outside the grid.
     pub fn build<V: Vector>(&mut self, pos: &[V]) -> Result<Vec<u32>, OutsideGrid> {
         let ncell = self.n[0] * self.n[1] * self.n[2];
-        let keys: Vec<Option<u32>> = pos
-            .par_iter()
-            .with_min_len(4096)
-            .map(|&x| {
+        let n = pos.len();
+        // every particle's cell (u32::MAX outside the grid), in place and in parallel
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.resize(n, 0);
+        keys.par_chunks_mut(SORT_BLOCK).zip(pos.par_chunks(SORT_BLOCK)).for_each(|(k, x)| {
+            for (k, &x) in k.iter_mut().zip(x) {
                 let c = self.coord(x);
-                if c.iter().zip(&self.n).take(V::DIM).any(|(&ca, &n)| ca < 0 || ca >= n as i64) {
-                    None
-                } else {
-                    Some(self.key(c) as u32)
-                }
-            })
-            .collect();
-        self.keys.clear();
-        for (i, k) in keys.into_iter().enumerate() {
-            match k {
-                Some(k) => self.keys.push(k),
-                None => return Err(OutsideGrid { index: i }),
+                let outside = c.iter().zip(&self.n).take(V::DIM).any(|(&ca, &n)| ca < 0 || ca >= n as i64);
+                *k = if outside { u32::MAX } else { self.key(c) as u32 };
             }
+        });
+        self.keys = keys;
+        let outside = (0..n.div_ceil(SORT_BLOCK))
+            .into_par_iter()
+            .find_map_first(|b| (b * SORT_BLOCK..((b + 1) * SORT_BLOCK).min(n)).find(|&i| self.keys[i] == u32::MAX));
+        if let Some(index) = outside {
+            return Err(OutsideGrid { index });
         }
+        // a stable counting sort over contiguous blocks of particles: each block counts its
+        // cells, block b's particles of cell c go after those of every cell before c and of
+        // the blocks before b in c (the serial sort's order for any number of blocks)
+        let blocks = n.div_ceil(SORT_BLOCK).clamp(1, rayon::current_num_threads());
+        let per = n.div_ceil(blocks).max(1);
+        self.counts.resize(blocks, Vec::new());
+        let keys = &self.keys;
+        self.counts.par_iter_mut().enumerate().for_each(|(b, count)| {
+            count.clear();
+            count.resize(ncell, 0);
+            for &k in &keys[(b * per).min(n)..((b + 1) * per).min(n)] {
+                count[k as usize] += 1;
+            }
+        });
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
-        for &k in &self.keys {
-            self.cell_start[k as usize + 1] += 1;
-        }
+        let mut total = 0u32;
         for c in 0..ncell {
-            self.cell_start[c + 1] += self.cell_start[c];
+            self.cell_start[c] = total;
+            for count in self.counts.iter_mut() {
+                // the count becomes the block's first slot in the cell
+                let m = count[c];
+                count[c] = total;
+                total += m;
+            }
         }
-        let mut next: Vec<u32> = self.cell_start[..ncell].to_vec();
-        let mut order = vec![0u32; pos.len()];
-        for (i, &k) in self.keys.iter().enumerate() {
-            let slot = &mut next[k as usize];
-            order[*slot as usize] = i as u32;
-            *slot += 1;
-        }
+        self.cell_start[ncell] = total;
+        let mut order = vec![0u32; n];
+        let slots = SyncSlots(order.as_mut_ptr());
+        self.counts.par_iter_mut().enumerate().for_each(|(b, next)| {
+            let slots = &slots;
+            for (i, &k) in keys.iter().enumerate().take(((b + 1) * per).min(n)).skip((b * per).min(n)) {
+                let slot = &mut next[k as usize];
+                // SAFETY: the slots of different (block, cell) pairs are disjoint ranges below n
+                unsafe { *slots.0.add(*slot as usize) = i as u32 };
+                *slot += 1;
+            }
+        });
         Ok(order)
     }
 
@@ -423,5 +456,32 @@ mod tests {
         let mut grid = Grid::new(2, [0.0; 3], [1.0; 3], [false; 3], 0.1);
         let pos = vec![DVec2::new(0.5, 0.5), DVec2::new(1.5, 0.5)];
         assert_eq!(grid.build(&pos), Err(OutsideGrid { index: 1 }));
+    }
+
+    /// The sort over blocks of particles gives the serial stable sort's order for any number
+    /// of threads (and the first particle outside, not any).
+    #[test]
+    fn block_sort_is_the_stable_sort_for_any_thread_count() {
+        let n = 3 * SORT_BLOCK + 123;
+        let pos: Vec<DVec2> = (0..n)
+            .map(|k| {
+                let h = (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+                DVec2::new((h >> 40) as f64 / (1u64 << 24) as f64, (h & 0xffff) as f64 / 65536.0)
+            })
+            .collect();
+        let mut grid = Grid::new(2, [0.0; 3], [1.0; 3], [false; 3], 0.05);
+        let key = |x: DVec2| grid.key(grid.coord(x));
+        let mut expected: Vec<u32> = (0..n as u32).collect();
+        expected.sort_by_key(|&i| key(pos[i as usize]));
+        for threads in [1, 2, 3, 5] {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let order = pool.install(|| grid.build(&pos)).unwrap();
+            assert_eq!(order, expected, "{threads} threads");
+            let mut outside = pos.clone();
+            outside[2 * SORT_BLOCK + 7].x = 2.0;
+            outside[3 * SORT_BLOCK + 1].y = -1.0;
+            let err = pool.install(|| grid.build(&outside));
+            assert_eq!(err, Err(OutsideGrid { index: 2 * SORT_BLOCK + 7 }));
+        }
     }
 }

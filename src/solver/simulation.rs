@@ -806,7 +806,13 @@ impl<V: Vector> Simulation<V> {
                 None
             }
         };
-        match (0..p.len()).into_par_iter().find_first(|&i| cause(i).is_some()) {
+        // blocks of particles scanned serially (a task per particle costs more than the test)
+        const BLOCK: usize = 4096;
+        let n = p.len();
+        let first = (0..n.div_ceil(BLOCK))
+            .into_par_iter()
+            .find_map_first(|b| (b * BLOCK..((b + 1) * BLOCK).min(n)).find(|&i| cause(i).is_some()));
+        match first {
             Some(i) => Err(self.divergence(i, cause(i).unwrap_or_default().into())),
             None => Ok(()),
         }
