@@ -129,7 +129,7 @@ impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> WallChunk<'_, V, 
         let mut sig: Sym3 = [0.0; 6];
         let (mut vf, mut vs) = (V::ZERO, V::ZERO);
         for g in list.groups::<L, V>(w) {
-            let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
+            let idx_v = L::index(&g.js, V::DIM as u32);
             let (xij, r2) = g.separation::<V>(&xi, pos, idx_v);
             let wk = kernel.w_lanes(r2.sqrt());
             // g · x_wf, as Vector::dot sums it
@@ -140,8 +140,13 @@ impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> WallChunk<'_, V, 
             let kinds: [Kind; WIDTH] = std::array::from_fn(|l| kind[g.js[l] as usize]);
             let any_fluid = kinds[..g.n].contains(&Kind::Fluid);
             let any_solid = kinds[..g.n].iter().any(|&k| k != Kind::Fluid && k != Kind::Wall);
+            // the lanes of wall neighbours (listed only when every wall is, for the benchmark)
+            // read w's own entries instead: other threads write theirs
+            let free_js: [u32; WIDTH] =
+                std::array::from_fn(|l| if kinds[l] == Kind::Wall { w as u32 } else { g.js[l] });
+            let idx = L::index(&free_js, 1);
             // SAFETY (the gathers): indices as above; pressure, density and stress are read at
-            // free particles only, which this pass does not write
+            // free particles (and at w), which no other thread writes during the pass
             let rho_j =
                 if any_fluid || any_solid { unsafe { L::gather(arrays.rho.cast_const(), idx) } } else { L::zero() };
             let pw = if any_fluid {
@@ -153,7 +158,7 @@ impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> WallChunk<'_, V, 
                 [0.0; WIDTH]
             };
             let (hydro, sw) = if any_solid {
-                let idx6 = L::index(&g.js, 6);
+                let idx6 = L::index(&free_js, 6);
                 let base = arrays.stress.cast_const().cast::<f64>();
                 let sw: [[f64; WIDTH]; 6] =
                     std::array::from_fn(|c| unsafe { L::gather(base.add(c), idx6) }.mul(wk).to_array());
