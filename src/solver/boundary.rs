@@ -118,10 +118,10 @@ struct WallChunk<'a, V, F> {
 }
 
 impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> WallChunk<'_, V, F> {
-    /// The sums of wall `w` over its free neighbours (None when nothing is gathered: no free
-    /// neighbour, or all at W = 0).
+    /// The sums of wall `w` over its free neighbours; a phase with no weight (none of its
+    /// particles within the support) takes the wall's own velocity.
     #[inline(always)]
-    fn gather<L: Lanes>(&self, w: usize) -> Option<Gathered<V>> {
+    fn gather<L: Lanes>(&self, w: usize) -> Gathered<V> {
         let WallChunk { list, kernel, kind, pos, vel, porosity, gravity, arrays, .. } = *self;
         let xi = splat_vec::<L, V>(pos[w]);
         let gv = splat_vec::<L, V>(gravity);
@@ -139,7 +139,7 @@ impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> WallChunk<'_, V, 
             let vw: [[f64; WIDTH]; 3] = std::array::from_fn(|a| vj[a].mul(wk).to_array());
             let kinds: [Kind; WIDTH] = std::array::from_fn(|l| kind[g.js[l] as usize]);
             let any_fluid = kinds[..g.n].contains(&Kind::Fluid);
-            let any_solid = kinds[..g.n].iter().any(|&k| k != Kind::Fluid && k != Kind::Wall);
+            let any_solid = kinds[..g.n].contains(&Kind::Solid);
             // the lanes of wall neighbours (listed only when every wall is, for the benchmark)
             // read w's own entries instead: other threads write theirs
             let free_js: [u32; WIDTH] =
@@ -192,12 +192,9 @@ impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> WallChunk<'_, V, 
                 }
             }
         }
-        if wf <= 0.0 && ws <= 0.0 {
-            return None;
-        }
         let vf = if wf > 0.0 { vf * (1.0 / wf) } else { vel[w] };
         let vs = if ws > 0.0 { vs * (1.0 / ws) } else { vel[w] };
-        Some(Gathered { wf, pf, ws, sig, vf, vs })
+        Gathered { wf, pf, ws, sig, vf, vs }
     }
 }
 
@@ -212,17 +209,7 @@ impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> LaneFn for WallCh
             }
             // SAFETY (every access below): w is a wall particle of this chunk (WallArrays)
             let rho_own = unsafe { *a.rho.add(w) };
-            // a wall with no free particle within its support keeps its own data only
-            let vel_w = self.vel[w];
-            let g = self.gather::<L>(w).unwrap_or(Gathered {
-                wf: 0.0,
-                pf: 0.0,
-                ws: 0.0,
-                sig: [0.0; 6],
-                vf: vel_w,
-                vs: vel_w,
-            });
-            let f = (self.finish)(g, w, rho_own);
+            let f = (self.finish)(self.gather::<L>(w), w, rho_own);
             unsafe {
                 *a.visc_vel.add(w) = f.visc_vel;
                 if let Some((pw, rw, p_rho2, cs, mu)) = f.fluid {

@@ -140,20 +140,27 @@ impl Grid {
     pub fn build<V: Vector>(&mut self, pos: &[V]) -> Result<Vec<u32>, OutsideGrid> {
         let ncell = self.n[0] * self.n[1] * self.n[2];
         let n = pos.len();
-        // every particle's cell (u32::MAX outside the grid), in place and in parallel
+        // every particle's cell, in place and in parallel, and the first particle outside
         let mut keys = std::mem::take(&mut self.keys);
         keys.resize(n, 0);
-        keys.par_chunks_mut(SORT_BLOCK).zip(pos.par_chunks(SORT_BLOCK)).for_each(|(k, x)| {
-            for (k, &x) in k.iter_mut().zip(x) {
-                let c = self.coord(x);
-                let outside = c.iter().zip(&self.n).take(V::DIM).any(|(&ca, &n)| ca < 0 || ca >= n as i64);
-                *k = if outside { u32::MAX } else { self.key(c) as u32 };
-            }
-        });
+        let outside = keys
+            .par_chunks_mut(SORT_BLOCK)
+            .zip(pos.par_chunks(SORT_BLOCK))
+            .enumerate()
+            .filter_map(|(b, (k, x))| {
+                let mut first = None;
+                for (i, (k, &x)) in k.iter_mut().zip(x).enumerate() {
+                    let c = self.coord(x);
+                    if c.iter().zip(&self.n).take(V::DIM).any(|(&ca, &n)| ca < 0 || ca >= n as i64) {
+                        first = first.or(Some(b * SORT_BLOCK + i));
+                    } else {
+                        *k = self.key(c) as u32;
+                    }
+                }
+                first
+            })
+            .min();
         self.keys = keys;
-        let outside = (0..n.div_ceil(SORT_BLOCK))
-            .into_par_iter()
-            .find_map_first(|b| (b * SORT_BLOCK..((b + 1) * SORT_BLOCK).min(n)).find(|&i| self.keys[i] == u32::MAX));
         if let Some(index) = outside {
             return Err(OutsideGrid { index });
         }
@@ -162,12 +169,13 @@ impl Grid {
         // the blocks before b in c (the serial sort's order for any number of blocks)
         let blocks = n.div_ceil(SORT_BLOCK).clamp(1, rayon::current_num_threads());
         let per = n.div_ceil(blocks).max(1);
+        let block = |b: usize| (b * per).min(n)..((b + 1) * per).min(n);
         self.counts.resize(blocks, Vec::new());
         let keys = &self.keys;
         self.counts.par_iter_mut().enumerate().for_each(|(b, count)| {
             count.clear();
             count.resize(ncell, 0);
-            for &k in &keys[(b * per).min(n)..((b + 1) * per).min(n)] {
+            for &k in &keys[block(b)] {
                 count[k as usize] += 1;
             }
         });
@@ -188,7 +196,8 @@ impl Grid {
         let slots = SyncSlots(order.as_mut_ptr());
         self.counts.par_iter_mut().enumerate().for_each(|(b, next)| {
             let slots = &slots;
-            for (i, &k) in keys.iter().enumerate().take(((b + 1) * per).min(n)).skip((b * per).min(n)) {
+            let range = block(b);
+            for (i, &k) in range.clone().zip(&keys[range]) {
                 let slot = &mut next[k as usize];
                 // SAFETY: the slots of different (block, cell) pairs are disjoint ranges below n
                 unsafe { *slots.0.add(*slot as usize) = i as u32 };
