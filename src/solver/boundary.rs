@@ -123,13 +123,14 @@ impl<V: Vector, F: Fn(Gathered<V>, usize, f64) -> Finished<V>> WallChunk<'_, V, 
     #[inline(always)]
     fn gather<L: Lanes>(&self, w: usize) -> Gathered<V> {
         let WallChunk { list, kernel, kind, pos, vel, porosity, gravity, arrays, .. } = *self;
+        let xi = splat_vec::<L, V>(pos[w]);
         let gv = splat_vec::<L, V>(gravity);
         let (mut wf, mut pf, mut ws) = (0.0, 0.0, 0.0);
         let mut sig: Sym3 = [0.0; 6];
         let (mut vf, mut vs) = (V::ZERO, V::ZERO);
         for g in list.groups::<L, V>(w) {
             let idx_v = L::index(&g.js, V::DIM as u32);
-            let (xij, r2) = g.separation::<V>(pos[w], pos, idx_v);
+            let (xij, r2) = g.separation::<V>(&xi, pos, idx_v);
             let wk = kernel.w_lanes(r2.sqrt());
             // g · x_wf, as Vector::dot sums it
             let gdot = dot_vec::<L, V>(&gv, &xij);

@@ -245,7 +245,8 @@ impl<V: Vector> FluidRow<'_, V> {
         let ni = if self.porosity.is_empty() { 1.0 } else { self.porosity[i] };
         let rho_wi = rhoi / ni;
         let viscous = m.alpha > 0.0 || m.beta > 0.0;
-        let (vi_l, vvi) = (splat_vec::<L, V>(vi), splat_vec::<L, V>(self.visc_vel[i]));
+        let (xi, vi_l, vvi) =
+            (splat_vec::<L, V>(self.pos[i]), splat_vec::<L, V>(vi), splat_vec::<L, V>(self.visc_vel[i]));
         let (rhoi_l, pri, ci_l, mui) =
             (L::splat(rhoi), L::splat(inputs.p_rho2[i]), L::splat(ci), L::splat(inputs.mu[i]));
         let (half, zero, not_seen) = (L::splat(0.5), L::zero(), L::splat(1.5));
@@ -263,7 +264,7 @@ impl<V: Vector> FluidRow<'_, V> {
                     L::gather(self.rho.as_ptr(), idx),
                 )
             };
-            let (xij, r2) = g.separation::<V>(self.pos[i], self.pos, idx_v);
+            let (xij, r2) = g.separation::<V>(&xi, self.pos, idx_v);
             let r = r2.sqrt();
             let seen = L::and(g.valid, class.lt(not_seen));
             let wall = half.lt(class);

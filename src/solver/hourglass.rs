@@ -127,7 +127,7 @@ impl<V: Vector> LaneFn for HourglassRates<'_, V> {
         let (zero, half) = (L::zero(), L::splat(0.5));
         let h = c.kernel.h;
         let eta2 = L::splat(0.01 * h * h);
-        let vi = splat_vec::<L, V>(c.vel[i]);
+        let (xi, vi) = (splat_vec::<L, V>(c.pos[i]), splat_vec::<L, V>(c.vel[i]));
         let (ni, rhoi) = (L::splat(c.nu[i]), L::splat(c.rho[i]));
         let li = &c.vel_grad[i];
         let mut a = [zero; 3];
@@ -142,7 +142,7 @@ impl<V: Vector> LaneFn for HourglassRates<'_, V> {
                     L::gather(c.mass.as_ptr(), idx),
                 )
             };
-            let (xij, r2) = g.separation::<V>(c.pos[i], c.pos, idx_v);
+            let (xij, r2) = g.separation::<V>(&xi, c.pos, idx_v);
             let seen = L::and(g.valid, L::splat(-0.5).lt(nj));
             let f = L::select(seen, r2.mul(c.kernel.grad_factor_lanes(r2.sqrt())).div(r2.add(eta2)), zero);
             let s = mj.mul(ni.add(nj)).div(rhoi.mul(rhoj)).mul(f);

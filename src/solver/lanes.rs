@@ -27,9 +27,6 @@ pub enum Isa {
     Avx2,
     /// AVX-512F: one 512-bit register per lane group.
     Avx512,
-    /// Experimental: AVX-512 with the lane arithmetic in f32 (one 256-bit register; the
-    /// state stays f64, values are rounded when they enter the lanes).
-    Avx512F32,
 }
 
 impl Isa {
@@ -40,7 +37,6 @@ impl Isa {
         match Isa::requested() {
             Ok(Some(Isa::Portable)) => Isa::Portable,
             Ok(Some(Isa::Avx2)) if best != Isa::Portable => Isa::Avx2,
-            Ok(Some(Isa::Avx512F32)) if best == Isa::Avx512 => Isa::Avx512F32,
             _ => best,
         }
     }
@@ -53,7 +49,6 @@ impl Isa {
             Some("portable") => Ok(Some(Isa::Portable)),
             Some("avx2") => Ok(Some(Isa::Avx2)),
             Some("avx512") => Ok(Some(Isa::Avx512)),
-            Some("avx512f32") => Ok(Some(Isa::Avx512F32)),
             Some(other) => {
                 Err(format!("TANAH_SIMD={other}: allowed are portable, avx2, avx512 (or unset: the CPU's best)"))
             }
@@ -85,7 +80,6 @@ impl Isa {
             Isa::Portable => "portable",
             Isa::Avx2 => "avx2",
             Isa::Avx512 => "avx512",
-            Isa::Avx512F32 => "avx512f32",
         }
     }
 }
@@ -151,15 +145,6 @@ pub trait Lanes: Copy {
             kept += usize::from((bits >> l) & 1);
         }
         kept
-    }
-    /// Lane k = `x - *base.add(offset k)` (the separation from a particle; the f32 lanes
-    /// subtract in f64 before rounding).
-    ///
-    /// # Safety
-    /// As [`Lanes::gather`].
-    #[inline(always)]
-    unsafe fn sub_gathered(x: f64, base: *const f64, idx: Self::Index) -> Self {
-        Self::splat(x).sub(unsafe { Self::gather(base, idx) })
     }
     /// Sum of the lanes in the fixed tree order.
     fn sum(self) -> f64;
@@ -497,95 +482,6 @@ impl Lanes for Avx512 {
     }
 }
 
-/// Experimental f32 lanes: eight f32 in one 256-bit register, gathered from the f64 state
-/// and rounded; sums are taken in f64.
-#[cfg(target_arch = "x86_64")]
-#[derive(Clone, Copy, Debug)]
-pub struct F32x8(__m256);
-
-// SAFETY (all `unsafe` blocks of this impl): reached only from `run_avx512_f32`, entered when
-// the CPU has AVX-512F (VL is part of every AVX-512 CPU this is chosen on).
-#[cfg(target_arch = "x86_64")]
-impl Lanes for F32x8 {
-    type Mask = __mmask8;
-    type Index = __m256i;
-    #[inline(always)]
-    fn splat(x: f64) -> Self {
-        unsafe { F32x8(_mm256_set1_ps(x as f32)) }
-    }
-    #[inline(always)]
-    fn from_array(a: [f64; WIDTH]) -> Self {
-        unsafe { F32x8(_mm512_cvtpd_ps(_mm512_loadu_pd(a.as_ptr()))) }
-    }
-    #[inline(always)]
-    fn to_array(self) -> [f64; WIDTH] {
-        let mut a = [0.0; WIDTH];
-        unsafe { _mm512_storeu_pd(a.as_mut_ptr(), _mm512_cvtps_pd(self.0)) };
-        a
-    }
-    #[inline(always)]
-    fn add(self, b: Self) -> Self {
-        unsafe { F32x8(_mm256_add_ps(self.0, b.0)) }
-    }
-    #[inline(always)]
-    fn sub(self, b: Self) -> Self {
-        unsafe { F32x8(_mm256_sub_ps(self.0, b.0)) }
-    }
-    #[inline(always)]
-    fn mul(self, b: Self) -> Self {
-        unsafe { F32x8(_mm256_mul_ps(self.0, b.0)) }
-    }
-    #[inline(always)]
-    fn div(self, b: Self) -> Self {
-        unsafe { F32x8(_mm256_div_ps(self.0, b.0)) }
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        unsafe { F32x8(_mm256_sqrt_ps(self.0)) }
-    }
-    #[inline(always)]
-    fn lt(self, b: Self) -> Self::Mask {
-        unsafe { _mm256_cmp_ps_mask::<_CMP_LT_OQ>(self.0, b.0) }
-    }
-    #[inline(always)]
-    fn and(a: Self::Mask, b: Self::Mask) -> Self::Mask {
-        a & b
-    }
-    #[inline(always)]
-    fn select(m: Self::Mask, yes: Self, no: Self) -> Self {
-        unsafe { F32x8(_mm256_mask_blend_ps(m, no.0, yes.0)) }
-    }
-    #[inline(always)]
-    fn index(js: &[u32; WIDTH], stride: u32) -> Self::Index {
-        unsafe { offsets8(js, stride) }
-    }
-    #[inline(always)]
-    unsafe fn gather(base: *const f64, idx: Self::Index) -> Self {
-        unsafe { F32x8(_mm512_cvtpd_ps(_mm512_i32gather_pd::<8>(idx, base))) }
-    }
-    #[inline(always)]
-    unsafe fn sub_gathered(x: f64, base: *const f64, idx: Self::Index) -> Self {
-        unsafe { F32x8(_mm512_cvtpd_ps(_mm512_sub_pd(_mm512_set1_pd(x), _mm512_i32gather_pd::<8>(idx, base)))) }
-    }
-    #[inline(always)]
-    fn sum(self) -> f64 {
-        let d = unsafe { _mm512_cvtps_pd(self.0) };
-        unsafe { sum4(_mm256_add_pd(_mm512_castpd512_pd256(d), _mm512_extractf64x4_pd::<1>(d))) }
-    }
-    #[inline(always)]
-    fn bits(m: Self::Mask) -> u8 {
-        m
-    }
-    #[inline(always)]
-    unsafe fn load(p: *const f64) -> Self {
-        unsafe { F32x8(_mm512_cvtpd_ps(_mm512_loadu_pd(p))) }
-    }
-    #[inline(always)]
-    unsafe fn compress(js: &[u32; WIDTH], bits: u8, out: *mut u32) -> usize {
-        unsafe { compress_avx2(js, bits, out) }
-    }
-}
-
 /// A vector of the simulated space in lanes: the first `V::DIM` components are used.
 pub type LaneVec<L> = [L; 3];
 
@@ -664,8 +560,6 @@ pub fn run<F: LaneFn>(isa: Isa, f: F) -> F::Output {
         Isa::Avx512 => unsafe { run_avx512(f) },
         #[cfg(target_arch = "x86_64")]
         Isa::Avx2 => unsafe { run_avx2(f) },
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512F32 => unsafe { run_avx512_f32(f) },
         _ => f.call::<Portable>(),
     }
 }
@@ -674,12 +568,6 @@ pub fn run<F: LaneFn>(isa: Isa, f: F) -> F::Output {
 #[target_feature(enable = "avx512f,avx2")]
 unsafe fn run_avx512<F: LaneFn>(f: F) -> F::Output {
     f.call::<Avx512>()
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,avx512vl,avx2")]
-unsafe fn run_avx512_f32<F: LaneFn>(f: F) -> F::Output {
-    f.call::<F32x8>()
 }
 
 #[cfg(target_arch = "x86_64")]

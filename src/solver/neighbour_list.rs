@@ -13,7 +13,7 @@
 //! list: a wall particle with no free particle in the cells around it has none within the
 //! support (the cells are one support wide).
 
-use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, run};
+use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, gather_vec, run};
 use super::neighbours::{Grid, Neighbours, Run};
 use super::particles::Kind;
 use super::vector::Vector;
@@ -238,18 +238,16 @@ impl<L: Lanes> Group<L> {
     /// every lane) and the positions at the offsets `idx_v` (stride `V::DIM`) of the group's
     /// indices.
     #[inline(always)]
-    pub fn separation<V: Vector>(&self, xi: V, pos: &[V], idx_v: L::Index) -> (LaneVec<L>, L) {
-        debug_assert_eq!(std::mem::size_of::<V>(), V::DIM * 8);
-        let base = pos.as_ptr().cast::<f64>();
+    pub fn separation<V: Vector>(&self, xi: &LaneVec<L>, pos: &[V], idx_v: L::Index) -> (LaneVec<L>, L) {
+        // SAFETY: the group holds particle indices (the padding is the particle itself)
+        let xj = unsafe { gather_vec::<L, V>(pos, idx_v) };
         let mut xij = [L::zero(); 3];
         for axis in 0..V::DIM {
-            // SAFETY: the group holds particle indices (the padding is the particle itself)
-            xij[axis] = unsafe {
-                match &self.shift {
-                    Some(s) => L::splat(xi.get(axis)).sub(s[axis]).sub(L::gather(base.add(axis), idx_v)),
-                    None => L::sub_gathered(xi.get(axis), base.add(axis), idx_v),
-                }
+            let xs_i = match &self.shift {
+                Some(s) => xi[axis].sub(s[axis]),
+                None => xi[axis],
             };
+            xij[axis] = xs_i.sub(xj[axis]);
         }
         (xij, dot_vec::<L, V>(&xij, &xij))
     }

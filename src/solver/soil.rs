@@ -455,12 +455,13 @@ impl<V: Vector> LaneFn for CorrectionMoment<'_, V> {
     fn call<L: Lanes>(self) -> [f64; 9] {
         let (c, i) = (self.0, self.1);
         let zero = L::zero();
+        let xi = splat_vec::<L, V>(c.pos[i]);
         let mut n = [zero; 9];
         for g in c.list.groups::<L, V>(i) {
             let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
             // SAFETY: the list holds particle indices, the padding is i
             let vol = unsafe { L::gather(c.vol.as_ptr(), idx) };
-            let (xij, r2) = g.separation::<V>(c.pos[i], c.pos, idx_v);
+            let (xij, r2) = g.separation::<V>(&xi, c.pos, idx_v);
             let f = L::select(g.valid, c.kernel.grad_factor_lanes(r2.sqrt()), zero).mul(vol);
             for d in 0..V::DIM {
                 let vg = f.mul(xij[d]);
@@ -681,7 +682,7 @@ impl<V: Vector> LaneFn for SolidRates<'_, V> {
         let cg = &inputs.correction[i];
         let comps = sym_components(V::DIM);
         let (zero, half) = (L::zero(), L::splat(0.5));
-        let (vi_l, rhoi_l) = (splat_vec::<L, V>(vi), L::splat(rhoi));
+        let (xi, vi_l, rhoi_l) = (splat_vec::<L, V>(c.pos[i]), splat_vec::<L, V>(vi), L::splat(rhoi));
         let smooth_plate = pass.smooth_plate_wall.is_some();
         let mut a = [zero; 3];
         let mut a_plate = [zero; 3];
@@ -695,7 +696,7 @@ impl<V: Vector> LaneFn for SolidRates<'_, V> {
             let (class, massj, rhoj_own) = unsafe {
                 (L::gather(c.class.as_ptr(), idx), L::gather(c.mass.as_ptr(), idx), L::gather(c.rho.as_ptr(), idx))
             };
-            let (xij, r2) = g.separation::<V>(c.pos[i], c.pos, idx_v);
+            let (xij, r2) = g.separation::<V>(&xi, c.pos, idx_v);
             let r = r2.sqrt();
             let seen = L::and(g.valid, class.lt(L::splat(2.5)));
             let wall = half.lt(class);
