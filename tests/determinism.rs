@@ -81,7 +81,7 @@ fn forced_skipped_work_changes_no_result() {
 /// this CPU has.
 #[test]
 fn every_instruction_set_gives_the_same_bits() {
-    let cases: [(&str, &[&str], usize); 6] = [
+    let cases: [(&str, &[&str], usize); 7] = [
         (
             "dam_break",
             &["solver.dx=0.04", "solver.scheme=leapfrog", "solver.density_diffusion=0.1", "solver.xsph=0.3"],
@@ -92,6 +92,7 @@ fn every_instruction_set_gives_the_same_bits() {
         ("submerged_column", &[], 40),
         ("embankment_quick", &[], 20),
         ("dam_break_3d", &["solver.dx=0.1"], 20),
+        ("oscillating_plate", &["solver.dx=0.005"], 40),
     ];
     let isas = Isa::available();
     assert!(isas.contains(&Isa::Portable));

@@ -936,7 +936,7 @@ impl<V: Vector> Simulation<V> {
                 Pass::TotalLagrangian => {
                     let damping = self.damping_coefficients();
                     if let Some(tl) = self.tl.as_mut() {
-                        tl.rates(&mut self.particles, &self.kernel, &self.solid_models, gravity, &damping);
+                        tl.rates(&mut self.particles, &self.kernel, &self.solid_models, gravity, &damping, self.simd);
                     }
                 }
                 Pass::Integrate => {

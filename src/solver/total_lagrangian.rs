@@ -26,6 +26,7 @@
 //! clamp): their deformation gradient and stress follow from the body particles near them.
 
 use super::kernel::Kernel;
+use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, gather_vec, run, sum_vec};
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::soil::{SolidModel, Sym3, invert};
@@ -36,8 +37,15 @@ type Mat3 = [[f64; 3]; 3];
 
 const I3: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
+#[inline]
 fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| a[i][k] * b[k][j]).sum()))
+    let mut c = [[0.0; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
+        }
+    }
+    c
 }
 
 fn transpose(a: &Mat3) -> Mat3 {
@@ -68,6 +76,46 @@ struct Pair {
     grad_factor: f64,
     /// Index of the reverse pair (b, a).
     rev: u32,
+}
+
+/// The reference pairs by field, for the lane passes (each array padded by [`WIDTH`] entries,
+/// so that a group of eight read from any pair stays inside).
+#[derive(Clone, Debug, Default)]
+struct PairArrays {
+    /// Member index of the neighbour b (padding: member 0).
+    b: Vec<u32>,
+    /// g̃_ab per axis.
+    g: [Vec<f64>; 3],
+    /// g̃_ba per axis (zero where b does not have a as its neighbour).
+    g_rev: [Vec<f64>; 3],
+    /// X_b - X_a per axis.
+    x0: [Vec<f64>; 3],
+    /// W/|X_ab|², the hourglass weight.
+    w_r2: Vec<f64>,
+    /// W'(r)/r at the reference distance.
+    grad_factor: Vec<f64>,
+}
+
+impl PairArrays {
+    /// The arrays of `pairs` (whose `rev` are set).
+    fn new(pairs: &[Pair]) -> Self {
+        let padded = |f: &dyn Fn(&Pair) -> f64| {
+            let mut v: Vec<f64> = pairs.iter().map(f).collect();
+            v.resize(pairs.len() + WIDTH, 0.0);
+            v
+        };
+        let rev_g = |pr: &Pair, c: usize| if pr.rev == u32::MAX { 0.0 } else { pairs[pr.rev as usize].g[c] };
+        let mut b: Vec<u32> = pairs.iter().map(|pr| pr.b).collect();
+        b.resize(pairs.len() + WIDTH, 0);
+        PairArrays {
+            b,
+            g: std::array::from_fn(|c| padded(&|pr| pr.g[c])),
+            g_rev: std::array::from_fn(|c| padded(&|pr| rev_g(pr, c))),
+            x0: std::array::from_fn(|c| padded(&|pr| pr.x0[c])),
+            w_r2: padded(&|pr| pr.w_r2),
+            grad_factor: padded(&|pr| pr.grad_factor),
+        }
+    }
 }
 
 /// Solves A x = b (n ≤ 9) by Gaussian elimination with partial pivoting; None when singular.
@@ -121,7 +169,8 @@ pub struct TotalLagrangian {
     /// Reference volume V⁰.
     vol0: Vec<f64>,
     start: Vec<u32>,
-    pairs: Vec<Pair>,
+    /// The reference pairs of every member, member by member (`start[a]..start[a + 1]`).
+    pairs: PairArrays,
     /// Member has the quadratic fit (false: too few neighbours, first-order L instead).
     quadratic: Vec<bool>,
     /// Member index of each particle id (u32::MAX: not a member).
@@ -165,6 +214,7 @@ impl TotalLagrangian {
         let mut order: Vec<usize> = (0..n).filter(|&i| is_tl(i) || wall_material[i] != u16::MAX).collect();
         order.sort_by_key(|&i| p.id[i]);
         let mut tl = TotalLagrangian { member_of: vec![u32::MAX; n], ..Default::default() };
+        let mut pairs: Vec<Pair> = Vec::new();
         for (m, &i) in order.iter().enumerate() {
             tl.member_of[p.id[i] as usize] = m as u32;
         }
@@ -177,8 +227,8 @@ impl TotalLagrangian {
         }
         let h = kernel.h;
         for &i in &order {
-            tl.start.push(tl.pairs.len() as u32);
-            let first = tl.pairs.len();
+            tl.start.push(pairs.len() as u32);
+            let first = pairs.len();
             let mut m: Mat3 = [[0.0; 3]; 3];
             let mut moments = [[0.0; 9]; 9];
             grid.for_each_neighbour(&p.pos, i, |j, xij, r2| {
@@ -203,7 +253,7 @@ impl TotalLagrangian {
                     }
                 }
                 // g: the kernel gradient until the weights replace it below
-                tl.pairs.push(Pair { b, g, x0, w_r2: w / r2, grad_factor: kernel.grad_factor(r), rev: u32::MAX });
+                pairs.push(Pair { b, g, x0, w_r2: w / r2, grad_factor: kernel.grad_factor(r), rev: u32::MAX });
             });
             if V::DIM == 2 {
                 m[2][2] = 1.0;
@@ -221,7 +271,7 @@ impl TotalLagrangian {
                 })
                 .collect();
             tl.quadratic.push(rows.is_some());
-            for pr in &mut tl.pairs[first..] {
+            for pr in &mut pairs[first..] {
                 pr.g = match &rows {
                     Some(rows) => {
                         let (q, _) = basis(&pr.x0.map(|v| v / h), V::DIM);
@@ -234,14 +284,15 @@ impl TotalLagrangian {
                 };
             }
         }
-        tl.start.push(tl.pairs.len() as u32);
+        tl.start.push(pairs.len() as u32);
         for a in 0..tl.ids.len() {
             for k in tl.start[a] as usize..tl.start[a + 1] as usize {
-                let b = tl.pairs[k].b as usize;
-                let rev = (tl.start[b] as usize..tl.start[b + 1] as usize).find(|&q| tl.pairs[q].b as usize == a);
-                tl.pairs[k].rev = rev.map_or(u32::MAX, |q| q as u32);
+                let b = pairs[k].b as usize;
+                let rev = (tl.start[b] as usize..tl.start[b + 1] as usize).find(|&q| pairs[q].b as usize == a);
+                pairs[k].rev = rev.map_or(u32::MAX, |q| q as u32);
             }
         }
+        tl.pairs = PairArrays::new(&pairs);
         let members = tl.ids.len();
         tl.pl = vec![[[0.0; 3]; 3]; members];
         tl.f = vec![I3; members];
@@ -253,6 +304,10 @@ impl TotalLagrangian {
     /// Sets the stress and mean stress p of every member (walls included) and the acceleration
     /// and density of the free members: elastic forces,
     /// artificial viscosity, hourglass control, `gravity` and the damping `damping[material]`.
+    ///
+    /// Both pair sums (F, then the forces) take a member's pairs eight at a time
+    /// ([`super::lanes`]): the same result on every instruction set `isa`.
+    #[allow(clippy::too_many_arguments)]
     pub fn rates<V: Vector>(
         &mut self,
         p: &mut Particles<V>,
@@ -260,8 +315,8 @@ impl TotalLagrangian {
         models: &[SolidModel],
         gravity: V,
         damping: &[f64],
+        isa: Isa,
     ) {
-        let dim = V::DIM;
         for (k, &id) in p.id.iter().enumerate() {
             let m = self.member_of[id as usize];
             if m != u32::MAX {
@@ -269,42 +324,36 @@ impl TotalLagrangian {
             }
         }
         let (pos, vel) = (&p.pos, &p.vel);
-        let index = &self.index;
-        let (pairs, start, vol0) = (&self.pairs, &self.start, &self.vol0);
-        let at = |m: u32| index[m as usize] as usize;
+        let c = TlRow {
+            pos,
+            vel,
+            index: &self.index,
+            pairs: &self.pairs,
+            start: &self.start,
+            vol0: &self.vol0,
+            f: &[],
+            pl: &[],
+            kernel,
+        };
         // deformation gradient, first Piola-Kirchhoff and Cauchy stress of every member
         let fields = self.f.par_iter_mut().zip(self.pl.par_iter_mut()).zip(self.sigma.par_iter_mut());
+        let material = &self.material;
         fields.enumerate().with_min_len(256).for_each(|(a, ((f, pl), sig))| {
-            let xa = pos[at(a as u32)];
-            let mut fa: Mat3 = [[0.0; 3]; 3];
-            for pr in &pairs[start[a] as usize..start[a + 1] as usize] {
-                let dx = (pos[at(pr.b)] - xa).to_array3();
-                let g = pr.g;
-                let vb = vol0[pr.b as usize];
-                for (r, row) in fa.iter_mut().enumerate().take(dim) {
-                    for (c, v) in row.iter_mut().enumerate().take(dim) {
-                        *v += vb * dx[r] * g[c];
-                    }
-                }
-            }
-            if dim == 2 {
-                fa[2][2] = 1.0;
-            }
-            let mdl = &models[self.material[a] as usize];
+            let fa = run(isa, Gradient(&c, a));
+            let mdl = &models[material[a] as usize];
             let (lam, mu) = (mdl.k - 2.0 * mdl.g / 3.0, mdl.g);
-            let c = mul(&transpose(&fa), &fa);
-            let e: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| 0.5 * (c[i][j] - I3[i][j])));
+            let cg = mul(&transpose(&fa), &fa);
+            let e: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| 0.5 * (cg[i][j] - I3[i][j])));
             let tr = e[0][0] + e[1][1] + e[2][2];
             let s: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| lam * tr * I3[i][j] + 2.0 * mu * e[i][j]));
             *f = fa;
             *pl = mul(&fa, &s);
             // σ = P Fᵀ / J
-            let c = mul(pl, &transpose(&fa));
-            *sig = [c[0][0], c[1][1], c[2][2], c[0][1], c[1][2], c[0][2]].map(|v| v / det(&fa));
+            let cs = mul(pl, &transpose(&fa));
+            *sig = [cs[0][0], cs[1][1], cs[2][2], cs[0][1], cs[1][2], cs[0][2]].map(|v| v / det(&fa));
         });
-        let (fs, pls, free, material) = (&self.f, &self.pl, &self.free, &self.material);
-        let h = kernel.h;
-        let eta2 = 0.01 * h * h;
+        let c = TlRow { f: &self.f, pl: &self.pl, ..c };
+        let free = &self.free;
         let acc: Vec<V> = (0..self.ids.len())
             .into_par_iter()
             .with_min_len(128)
@@ -312,66 +361,245 @@ impl TotalLagrangian {
                 if !free[a] {
                     return V::ZERO;
                 }
-                let ia = at(a as u32);
-                let (xa, va) = (pos[ia], vel[ia]);
                 let mdl = &models[material[a] as usize];
-                let ca = mdl.bulk_speed();
-                let mut force = [0.0; 3];
-                let mut visc = V::ZERO;
-                let fa = &fs[a];
-                for pr in &pairs[start[a] as usize..start[a + 1] as usize] {
-                    let ib = at(pr.b);
-                    let vb0 = vol0[pr.b as usize];
-                    let pb = &pls[pr.b as usize];
-                    let pa = &pls[a];
-                    let g_ba = if pr.rev == u32::MAX { [0.0; 3] } else { pairs[pr.rev as usize].g };
-                    for (r, fr) in force.iter_mut().enumerate().take(dim) {
-                        *fr += vb0 * (0..dim).map(|c| pa[r][c] * pr.g[c] - pb[r][c] * g_ba[c]).sum::<f64>();
-                    }
-                    let xab = pos[ib] - xa; // x_b - x_a
-                    let vab = va - vel[ib];
-                    let xij = -xab;
-                    let vr = vab.dot(xij);
-                    let grad = xij * pr.grad_factor;
-                    if vr < 0.0 && (mdl.alpha > 0.0 || mdl.beta > 0.0) {
-                        let r2 = xij.length_squared();
-                        let mu = h * vr / (r2 + eta2);
-                        // m_b Π_ab with Π_ab = (-α c μ + β μ²)/ρ0
-                        visc -= grad * (vb0 * (-mdl.alpha * ca * mu + mdl.beta * mu * mu));
-                    }
-                    if mdl.hourglass > 0.0 {
-                        let r = xab.length();
-                        if r > 0.0 {
-                            let e_hat = xab * (1.0 / r);
-                            let pred_a = V::from_slice(&mat_vec(fa, &pr.x0));
-                            let fb = &fs[pr.b as usize];
-                            let x0_ba = [-pr.x0[0], -pr.x0[1], -pr.x0[2]];
-                            let pred_b = V::from_slice(&mat_vec(fb, &x0_ba));
-                            let d_a = (pred_a - xab).dot(e_hat);
-                            let d_b = (pred_b + xab).dot(-e_hat);
-                            let coef = 0.5 * mdl.hourglass * mdl.e * vb0 * pr.w_r2 * (d_a + d_b);
-                            for (k, fr) in force.iter_mut().enumerate().take(dim) {
-                                *fr -= coef * e_hat.get(k);
-                            }
-                        }
-                    }
-                }
-                // m_a = ρ0 V⁰_a
-                V::from_slice(&force) * (1.0 / mdl.rho0) + visc + gravity - va * damping[material[a] as usize]
+                let va = vel[c.index[a] as usize];
+                run(isa, Forces(&c, a, mdl)) + gravity - va * damping[material[a] as usize]
             })
             .collect();
         for (a, (acc, sig)) in acc.into_iter().zip(&self.sigma).enumerate() {
-            let i = at(a as u32);
+            let i = self.index[a] as usize;
             p.stress[i] = *sig;
             p.pressure[i] = -(sig[0] + sig[1] + sig[2]) / 3.0;
-            if free[a] {
-                let rho = models[material[a] as usize].rho0 / det(&fs[a]);
+            if self.free[a] {
+                let rho = models[self.material[a] as usize].rho0 / det(&self.f[a]);
                 (p.rho[i], p.rho_aux[i], p.drho[i]) = (rho, rho, 0.0);
                 p.acc[i] = acc;
                 p.dstress[i] = [0.0; 6];
                 p.plastic_rate[i] = 0.0;
             }
         }
+    }
+}
+
+/// What the two pair sums of the members read.
+#[derive(Clone, Copy)]
+struct TlRow<'a, V> {
+    pos: &'a [V],
+    vel: &'a [V],
+    /// Particle index of each member.
+    index: &'a [u32],
+    pairs: &'a PairArrays,
+    start: &'a [u32],
+    vol0: &'a [f64],
+    /// Deformation gradient and first Piola-Kirchhoff stress of each member (of this step once
+    /// the first sum is done).
+    f: &'a [Mat3],
+    pl: &'a [Mat3],
+    kernel: &'a Kernel,
+}
+
+/// One group of up to eight pairs of a member: its first pair k, the particle and member
+/// offsets of the neighbours, and the lanes that hold a pair.
+struct PairGroup<L: Lanes> {
+    k: usize,
+    /// Offsets of the neighbours' particles (stride 1 and V::DIM) and members (stride 9, the
+    /// matrices).
+    idx: L::Index,
+    idx_v: L::Index,
+    idx_m: L::Index,
+    valid: L::Mask,
+}
+
+impl<V: Vector> TlRow<'_, V> {
+    /// The group of pairs k..min(k + 8, e) (e: the member's last pair + 1).
+    #[inline(always)]
+    fn group<L: Lanes>(&self, k: usize, e: usize) -> PairGroup<L> {
+        let (mut b, mut js) = ([0u32; WIDTH], [0u32; WIDTH]);
+        for l in 0..WIDTH {
+            b[l] = self.pairs.b[k + l];
+            js[l] = self.index[b[l] as usize];
+        }
+        PairGroup {
+            k,
+            idx: L::index(&b, 1),
+            idx_v: L::index(&js, V::DIM as u32),
+            idx_m: L::index(&b, 9),
+            valid: L::first(e - k),
+        }
+    }
+
+    /// A pair field in lanes per axis, from pair k.
+    #[inline(always)]
+    fn field_vec<L: Lanes>(v: &[Vec<f64>; 3], k: usize) -> LaneVec<L> {
+        let mut out = [L::zero(); 3];
+        for axis in 0..V::DIM {
+            out[axis] = Self::field::<L>(&v[axis], k);
+        }
+        out
+    }
+
+    /// Eight consecutive values of a pair field from pair k.
+    #[inline(always)]
+    fn field<L: Lanes>(v: &[f64], k: usize) -> L {
+        assert!(k + WIDTH <= v.len());
+        // SAFETY: k + 8 is within the (padded) array
+        unsafe { L::load(v.as_ptr().add(k)) }
+    }
+
+    /// Component (r, c) of the matrices of the group's members.
+    ///
+    /// # Safety
+    /// `idx_m` must hold member offsets of [`TlRow::groups`].
+    #[inline(always)]
+    unsafe fn matrix<L: Lanes>(m: &[Mat3], idx_m: L::Index, r: usize, c: usize) -> L {
+        unsafe { L::gather(m.as_ptr().cast::<f64>().add(3 * r + c), idx_m) }
+    }
+
+    /// F_a = Σ_b V⁰_b (x_b - x_a) ⊗ g̃_ab (plane strain in 2D: F_zz = 1).
+    #[inline(always)]
+    fn gradient<L: Lanes>(&self, a: usize) -> Mat3 {
+        let dim = V::DIM;
+        let xa = self.pos[self.index[a] as usize];
+        let mut sum = [[L::zero(); 3]; 3];
+        let (mut k, e) = (self.start[a] as usize, self.start[a + 1] as usize);
+        while k < e {
+            let g = self.group::<L>(k, e);
+            k += WIDTH;
+            // SAFETY: the groups hold member and particle indices
+            let (vb, xb) = unsafe { (L::gather(self.vol0.as_ptr(), g.idx), gather_vec::<L, V>(self.pos, g.idx_v)) };
+            let vb = L::select(g.valid, vb, L::zero());
+            let gab = Self::field_vec::<L>(&self.pairs.g, g.k);
+            for (r, row) in sum.iter_mut().enumerate().take(dim) {
+                let vdx = vb.mul(xb[r].sub(L::splat(xa.get(r))));
+                for (s, gc) in row.iter_mut().zip(&gab).take(dim) {
+                    *s = s.add(vdx.mul(*gc));
+                }
+            }
+        }
+        let mut fa: Mat3 = [[0.0; 3]; 3];
+        for r in 0..dim {
+            for c in 0..dim {
+                fa[r][c] = sum[r][c].sum();
+            }
+        }
+        if dim == 2 {
+            fa[2][2] = 1.0;
+        }
+        fa
+    }
+
+    /// (1/ρ0) Σ_b V⁰_b (P_a g̃_ab - P_b g̃_ba) (m_a = ρ0 V⁰_a), the artificial viscosity and the
+    /// hourglass force of free member `a`.
+    #[inline(always)]
+    fn forces<L: Lanes>(&self, a: usize, mdl: &SolidModel) -> V {
+        let dim = V::DIM;
+        let h = self.kernel.h;
+        let zero = L::zero();
+        let eta2 = L::splat(0.01 * h * h);
+        let ia = self.index[a] as usize;
+        let (xa, va) = (self.pos[ia], self.vel[ia]);
+        let (pa, fa) = (&self.pl[a], &self.f[a]);
+        let viscous = mdl.alpha > 0.0 || mdl.beta > 0.0;
+        let (alpha_c, beta) = (L::splat(-mdl.alpha * mdl.bulk_speed()), L::splat(mdl.beta));
+        let hg = L::splat(0.5 * mdl.hourglass * mdl.e);
+        let mut force: LaneVec<L> = [zero; 3];
+        let mut visc: LaneVec<L> = [zero; 3];
+        let (mut next, e) = (self.start[a] as usize, self.start[a + 1] as usize);
+        while next < e {
+            let g = self.group::<L>(next, e);
+            let k = g.k;
+            next += WIDTH;
+            // SAFETY: the groups hold member and particle indices
+            let (vb0, xb, vb) = unsafe {
+                (
+                    L::gather(self.vol0.as_ptr(), g.idx),
+                    gather_vec::<L, V>(self.pos, g.idx_v),
+                    gather_vec::<L, V>(self.vel, g.idx_v),
+                )
+            };
+            let vb0 = L::select(g.valid, vb0, zero);
+            let (gab, gba) = (Self::field_vec::<L>(&self.pairs.g, k), Self::field_vec::<L>(&self.pairs.g_rev, k));
+            for (r, fr) in force.iter_mut().enumerate().take(dim) {
+                let mut t = zero;
+                for c in 0..dim {
+                    // SAFETY: member offsets
+                    let pb = unsafe { Self::matrix::<L>(self.pl, g.idx_m, r, c) };
+                    t = t.add(L::splat(pa[r][c]).mul(gab[c]).sub(pb.mul(gba[c])));
+                }
+                *fr = fr.add(vb0.mul(t));
+            }
+            let mut xab = [zero; 3]; // x_b - x_a
+            for axis in 0..dim {
+                xab[axis] = xb[axis].sub(L::splat(xa.get(axis)));
+            }
+            let mut r2 = xab[0].mul(xab[0]);
+            for x in xab.iter().take(dim).skip(1) {
+                r2 = r2.add(x.mul(*x));
+            }
+            if viscous {
+                // m_b Π_ab ∇W_ab with Π_ab = (-α c μ + β μ²)/ρ0, x_ab = x_a - x_b
+                let mut vr = zero;
+                for axis in 0..dim {
+                    vr = vr.add(L::splat(va.get(axis)).sub(vb[axis]).mul(zero.sub(xab[axis])));
+                }
+                let mu = L::splat(h).mul(vr).div(r2.add(eta2));
+                let pi = vb0.mul(alpha_c.mul(mu).add(beta.mul(mu).mul(mu)));
+                let pi = L::select(L::and(g.valid, vr.lt(zero)), pi, zero);
+                let gf = Self::field::<L>(&self.pairs.grad_factor, k);
+                for axis in 0..dim {
+                    visc[axis] = visc[axis].sub(zero.sub(xab[axis]).mul(gf).mul(pi));
+                }
+            }
+            if mdl.hourglass > 0.0 {
+                // δ_ab + δ_ba along x̂_ab, δ_ab = (F_a X_ab - x_ab)·x̂_ab, δ_ba = (F_b X_ba - x_ba)·x̂_ba
+                let r = r2.sqrt();
+                let inv_r = L::splat(1.0).div(r);
+                let x0 = Self::field_vec::<L>(&self.pairs.x0, k);
+                let (mut d_a, mut d_b) = (zero, zero);
+                for axis in 0..dim {
+                    let mut pred_a = zero;
+                    let mut pred_b = zero;
+                    for c in 0..dim {
+                        // SAFETY: member offsets
+                        let fb = unsafe { Self::matrix::<L>(self.f, g.idx_m, axis, c) };
+                        pred_a = pred_a.add(L::splat(fa[axis][c]).mul(x0[c]));
+                        pred_b = pred_b.sub(fb.mul(x0[c]));
+                    }
+                    let e_hat = xab[axis].mul(inv_r);
+                    d_a = d_a.add(pred_a.sub(xab[axis]).mul(e_hat));
+                    d_b = d_b.sub(pred_b.add(xab[axis]).mul(e_hat));
+                }
+                let w_r2 = Self::field::<L>(&self.pairs.w_r2, k);
+                let coef = hg.mul(vb0).mul(w_r2).mul(d_a.add(d_b)).mul(inv_r);
+                let coef = L::select(L::and(g.valid, r.gt(zero)), coef, zero);
+                for axis in 0..dim {
+                    force[axis] = force[axis].sub(coef.mul(xab[axis]));
+                }
+            }
+        }
+        sum_vec::<L, V>(&force) * (1.0 / mdl.rho0) + sum_vec::<L, V>(&visc)
+    }
+}
+
+/// The deformation gradient of one member, as a lane computation.
+struct Gradient<'a, V>(&'a TlRow<'a, V>, usize);
+
+impl<V: Vector> LaneFn for Gradient<'_, V> {
+    type Output = Mat3;
+    #[inline(always)]
+    fn call<L: Lanes>(self) -> Mat3 {
+        self.0.gradient::<L>(self.1)
+    }
+}
+
+/// The forces of one free member, as a lane computation.
+struct Forces<'a, V>(&'a TlRow<'a, V>, usize, &'a SolidModel);
+
+impl<V: Vector> LaneFn for Forces<'_, V> {
+    type Output = V;
+    #[inline(always)]
+    fn call<L: Lanes>(self) -> V {
+        self.0.forces::<L>(self.1, self.2)
     }
 }
 
@@ -402,7 +630,7 @@ mod tests {
             p.pos[i] = p.pos0[i] + u(p.pos0[i]);
         }
         let models = s.solid_models().to_vec();
-        tl.rates(&mut s.particles, &s.kernel, &models, DVec2::ZERO, &[0.0; 2]);
+        tl.rates(&mut s.particles, &s.kernel, &models, DVec2::ZERO, &[0.0; 2], Isa::detect());
     }
 
     fn members(s: &Simulation<DVec2>, tl: &TotalLagrangian) -> Vec<(usize, DVec2)> {
@@ -501,7 +729,7 @@ mod tests {
         deform(&mut s, &mut tl, u);
         let models = s.solid_models().to_vec();
         let energy = |s: &mut Simulation<DVec2>, tl: &mut TotalLagrangian| -> f64 {
-            tl.rates(&mut s.particles, &s.kernel, &models, DVec2::ZERO, &[0.0; 2]);
+            tl.rates(&mut s.particles, &s.kernel, &models, DVec2::ZERO, &[0.0; 2], Isa::detect());
             (0..tl.ids.len())
                 .map(|a| {
                     let f = &tl.f[a];
@@ -590,7 +818,7 @@ shape = { type = "box", min = [-0.05, 0.0, 0.0], max = [0.0, 0.1, 0.1] }
             s.particles.pos[i] = s.particles.pos0[i] + u(s.particles.pos0[i]);
         }
         let models = s.solid_models().to_vec();
-        tl.rates(&mut s.particles, &s.kernel, &models, DVec3::ZERO, &[0.0; 1]);
+        tl.rates(&mut s.particles, &s.kernel, &models, DVec3::ZERO, &[0.0; 1], Isa::detect());
         let order = s.particles.output_order();
         let checked = check_f(&tl, 3, |a| {
             let x0 = s.particles.pos0[order[tl.ids[a] as usize]];
