@@ -281,8 +281,11 @@ impl<L: Lanes, V: Vector> Iterator for Groups<'_, L, V> {
             return None;
         }
         let n = self.js.len().min(WIDTH);
-        let mut js = [self.i as u32; WIDTH];
-        js[..n].copy_from_slice(&self.js[..n]);
+        // a fixed-size copy for a full group (a variable-length one is a call to memcpy)
+        let js: [u32; WIDTH] = match self.js.first_chunk::<WIDTH>() {
+            Some(full) => *full,
+            None => std::array::from_fn(|l| if l < n { self.js[l] } else { self.i as u32 }),
+        };
         self.js = &self.js[n..];
         let shift = if self.images.is_empty() {
             None
