@@ -174,7 +174,12 @@ pub trait Lanes: Copy {
     /// f applied lane by lane (for functions with no lane form, such as `exp`).
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        Self::from_array(self.to_array().map(f))
+        // a loop, not `[f64; 8]::map`, which is not inlined into the lane pass
+        let mut a = self.to_array();
+        for x in &mut a {
+            *x = f(*x);
+        }
+        Self::from_array(a)
     }
 }
 

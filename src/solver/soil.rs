@@ -651,10 +651,11 @@ unsafe fn gather_sym<L: Lanes>(v: &[Sym3], idx: L::Index, k: usize) -> L {
 
 /// Row `row` of the corrected gradient L_i ∇W (L_i row-major 3x3).
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // an iterator's `skip` is not inlined into the lane pass
 fn corrected<L: Lanes, V: Vector>(cg: &[f64; 9], row: usize, grad: &[L; 3]) -> L {
     let mut s = L::splat(cg[3 * row]).mul(grad[0]);
-    for (axis, g) in grad.iter().enumerate().take(V::DIM).skip(1) {
-        s = s.add(L::splat(cg[3 * row + axis]).mul(*g));
+    for axis in 1..V::DIM {
+        s = s.add(L::splat(cg[3 * row + axis]).mul(grad[axis]));
     }
     s
 }

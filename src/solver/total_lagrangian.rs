@@ -26,7 +26,7 @@
 //! clamp): their deformation gradient and stress follow from the body particles near them.
 
 use super::kernel::Kernel;
-use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, gather_vec, run, sum_vec};
+use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, gather_vec, run, sum_vec};
 use super::neighbours::Grid;
 use super::particles::{Kind, Particles};
 use super::soil::{SolidModel, Sym3, invert};
@@ -532,10 +532,7 @@ impl<V: Vector> TlRow<'_, V> {
             for axis in 0..dim {
                 xab[axis] = xb[axis].sub(L::splat(xa.get(axis)));
             }
-            let mut r2 = xab[0].mul(xab[0]);
-            for x in xab.iter().take(dim).skip(1) {
-                r2 = r2.add(x.mul(*x));
-            }
+            let r2 = dot_vec::<L, V>(&xab, &xab);
             if viscous {
                 // m_b Π_ab ∇W_ab with Π_ab = (-α c μ + β μ²)/ρ0, x_ab = x_a - x_b
                 let mut vr = zero;
