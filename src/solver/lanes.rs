@@ -10,6 +10,9 @@
 //!
 //! A pass written on [`Lanes`] is instantiated once per implementation; the AVX entry points
 //! ([`run`]) carry `#[target_feature]` and are called only after the CPU was checked.
+//! Inside a lane pass, loops are plain `for`/`while` over indices: iterator adapters
+//! (`skip`, `[T; N]::map`, closures handed to a library function) are compiled outside the
+//! entry point, so they are calls per neighbour group and the intrinsics in them calls too.
 
 use super::vector::Vector;
 #[cfg(target_arch = "x86_64")]
