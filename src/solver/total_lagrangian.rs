@@ -324,17 +324,8 @@ impl TotalLagrangian {
             }
         }
         let (pos, vel) = (&p.pos, &p.vel);
-        let c = TlRow {
-            pos,
-            vel,
-            index: &self.index,
-            pairs: &self.pairs,
-            start: &self.start,
-            vol0: &self.vol0,
-            f: &[],
-            pl: &[],
-            kernel,
-        };
+        let c =
+            TlRow { pos, vel, index: &self.index, pairs: &self.pairs, start: &self.start, vol0: &self.vol0, kernel };
         // deformation gradient, first Piola-Kirchhoff and Cauchy stress of every member
         let fields = self.f.par_iter_mut().zip(self.pl.par_iter_mut()).zip(self.sigma.par_iter_mut());
         let material = &self.material;
@@ -352,8 +343,7 @@ impl TotalLagrangian {
             let cs = mul(pl, &transpose(&fa));
             *sig = [cs[0][0], cs[1][1], cs[2][2], cs[0][1], cs[1][2], cs[0][2]].map(|v| v / det(&fa));
         });
-        let c = TlRow { f: &self.f, pl: &self.pl, ..c };
-        let free = &self.free;
+        let (f, pl, free) = (&self.f, &self.pl, &self.free);
         let acc: Vec<V> = (0..self.ids.len())
             .into_par_iter()
             .with_min_len(128)
@@ -363,7 +353,7 @@ impl TotalLagrangian {
                 }
                 let mdl = &models[material[a] as usize];
                 let va = vel[c.index[a] as usize];
-                run(isa, Forces(&c, a, mdl)) + gravity - va * damping[material[a] as usize]
+                run(isa, Forces { row: &c, f, pl, a, mdl }) + gravity - va * damping[material[a] as usize]
             })
             .collect();
         for (a, (acc, sig)) in acc.into_iter().zip(&self.sigma).enumerate() {
@@ -382,7 +372,6 @@ impl TotalLagrangian {
 }
 
 /// What the two pair sums of the members read.
-#[derive(Clone, Copy)]
 struct TlRow<'a, V> {
     pos: &'a [V],
     vel: &'a [V],
@@ -391,10 +380,6 @@ struct TlRow<'a, V> {
     pairs: &'a PairArrays,
     start: &'a [u32],
     vol0: &'a [f64],
-    /// Deformation gradient and first Piola-Kirchhoff stress of each member (of this step once
-    /// the first sum is done).
-    f: &'a [Mat3],
-    pl: &'a [Mat3],
     kernel: &'a Kernel,
 }
 
@@ -489,16 +474,17 @@ impl<V: Vector> TlRow<'_, V> {
     }
 
     /// (1/ρ0) Σ_b V⁰_b (P_a g̃_ab - P_b g̃_ba) (m_a = ρ0 V⁰_a), the artificial viscosity and the
-    /// hourglass force of free member `a`.
+    /// hourglass force of free member `a`, from this step's deformation gradients `f` and
+    /// first Piola-Kirchhoff stresses `pl` of the members.
     #[inline(always)]
-    fn forces<L: Lanes>(&self, a: usize, mdl: &SolidModel) -> V {
+    fn forces<L: Lanes>(&self, f: &[Mat3], pl: &[Mat3], a: usize, mdl: &SolidModel) -> V {
         let dim = V::DIM;
         let h = self.kernel.h;
         let zero = L::zero();
         let eta2 = L::splat(0.01 * h * h);
         let ia = self.index[a] as usize;
         let (xa, va) = (self.pos[ia], self.vel[ia]);
-        let (pa, fa) = (&self.pl[a], &self.f[a]);
+        let (pa, fa) = (&pl[a], &f[a]);
         let viscous = mdl.alpha > 0.0 || mdl.beta > 0.0;
         let (alpha_c, beta) = (L::splat(-mdl.alpha * mdl.bulk_speed()), L::splat(mdl.beta));
         let hg = L::splat(0.5 * mdl.hourglass * mdl.e);
@@ -523,7 +509,7 @@ impl<V: Vector> TlRow<'_, V> {
                 let mut t = zero;
                 for c in 0..dim {
                     // SAFETY: member offsets
-                    let pb = unsafe { Self::matrix::<L>(self.pl, g.idx_m, r, c) };
+                    let pb = unsafe { Self::matrix::<L>(pl, g.idx_m, r, c) };
                     t = t.add(L::splat(pa[r][c]).mul(gab[c]).sub(pb.mul(gba[c])));
                 }
                 *fr = fr.add(vb0.mul(t));
@@ -558,7 +544,7 @@ impl<V: Vector> TlRow<'_, V> {
                     let mut pred_b = zero;
                     for c in 0..dim {
                         // SAFETY: member offsets
-                        let fb = unsafe { Self::matrix::<L>(self.f, g.idx_m, axis, c) };
+                        let fb = unsafe { Self::matrix::<L>(f, g.idx_m, axis, c) };
                         pred_a = pred_a.add(L::splat(fa[axis][c]).mul(x0[c]));
                         pred_b = pred_b.sub(fb.mul(x0[c]));
                     }
@@ -589,14 +575,20 @@ impl<V: Vector> LaneFn for Gradient<'_, V> {
     }
 }
 
-/// The forces of one free member, as a lane computation.
-struct Forces<'a, V>(&'a TlRow<'a, V>, usize, &'a SolidModel);
+/// The forces of one free member `a`, as a lane computation.
+struct Forces<'a, V> {
+    row: &'a TlRow<'a, V>,
+    f: &'a [Mat3],
+    pl: &'a [Mat3],
+    a: usize,
+    mdl: &'a SolidModel,
+}
 
 impl<V: Vector> LaneFn for Forces<'_, V> {
     type Output = V;
     #[inline(always)]
     fn call<L: Lanes>(self) -> V {
-        self.0.forces::<L>(self.1, self.2)
+        self.row.forces::<L>(self.f, self.pl, self.a, self.mdl)
     }
 }
 
