@@ -682,12 +682,18 @@ fn cracks(img: &image::RgbaImage, rect: egui::Rect, k: u32) -> (usize, usize) {
 #[test]
 fn sprites_cover_the_sheared_soil_without_cracks() {
     let tmp = tempfile::tempdir().unwrap();
-    let mut h = harness("column_collapse", tmp.path(), &["solver.dx=0.005"]);
+    // the run pauses itself at the end time: the same step on every machine, however fast
+    let mut h = harness("column_collapse", tmp.path(), &["solver.dx=0.005", "solver.end_time=0.12"]);
     until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
     h.get_by_label("Run").click();
-    until(&mut h, "the column has collapsed", |a| a.solver().status().time > 0.12);
-    h.get_by_label("Pause").click();
-    until(&mut h, "paused", |a| a.solver().status().state == RunState::Paused);
+    until(&mut h, "the column has collapsed", |a| {
+        let s = a.solver().status();
+        s.time >= 0.12 && s.state == RunState::Paused
+    });
+    // this step drawn, its colour range fitted to it alone (held, it would depend on the
+    // frames seen while running)
+    until(&mut h, "the last step drawn", |a| a.frame().is_some_and(|f| f.step == a.solver().status().step));
+    h.state_mut().rescale();
     let rect = h.state().view_rect().unwrap();
     let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, rect.min.y + 110.0), rect.max);
     let scale = h.state().view().scale;
