@@ -209,6 +209,15 @@ fn total_lagrangian_keys_are_checked() {
     // hourglass control applies to updated solids too (soil), with the same range
     let e = load("column_collapse", &["materials.bars.hourglass=200"]);
     assert!(e.contains("materials.bars.hourglass") && e.contains("[0, 100]"), "{e}");
+    // the hourglass stiffness: updated solids only, in [0, 1]
+    for bad in ["-0.1", "1.5", "nan"] {
+        let e = load("column_collapse", &[&format!("materials.bars.hourglass_stiffness={bad}")]);
+        assert!(e.contains("materials.bars.hourglass_stiffness") && e.contains("[0, 1]"), "{bad}: {e}");
+    }
+    let e = load("oscillating_plate", &["materials.plate.hourglass_stiffness=0.02"]);
+    assert!(e.contains("materials.plate.hourglass_stiffness") && e.contains("total_lagrangian"), "{e}");
+    let e = load("dam_break", &["materials.water.hourglass_stiffness=0.02"]);
+    assert!(e.contains("materials.water.hourglass_stiffness") && e.contains("does not apply"), "{e}");
     // an elastic total-Lagrangian block sharing the scene with water
     let mixed = format!(
         "{GOOD}\n[materials.gate]\ntype = \"elastic\"\ndensity = 1000.0\nyoung_modulus = 1e6\npoisson_ratio = 0.3\nformulation = \"total_lagrangian\"\n\n[[regions]]\nmaterial = \"gate\"\nshape = {{ type = \"box\", min = [0.0, 1.0], max = [0.2, 1.4] }}\n"

@@ -1,6 +1,7 @@
 //! Soil behaviour: a cohesive block stands below its critical height and fails above it,
 //! without tensile-instability clumping; soil scenes run only the passes they need and stay
-//! bitwise identical on 1 and 2 threads.
+//! bitwise identical on 1 and 2 threads; the hourglass stiffness acts on the odd-even mode
+//! only.
 
 use glam::DVec2;
 use tanah::case::{AnySimulation, build, load};
@@ -77,9 +78,11 @@ fn soil_scenes_run_no_water_passes_and_water_scenes_no_stress_passes() {
 
 #[test]
 fn soil_is_bitwise_identical_on_1_and_2_threads() {
-    let run = |threads: usize| {
+    // with and without the hourglass stiffness (its displacement updated in parallel)
+    let run = |threads: usize, stiffness: &str| {
         with_threads(Some(threads), || {
-            let mut s = sim2("cohesive_block", &["solver.dx=0.05"]);
+            let set = format!("materials.clay.hourglass_stiffness={stiffness}");
+            let mut s = sim2("cohesive_block", &["solver.dx=0.05", &set]);
             for _ in 0..150 {
                 s.step().unwrap();
             }
@@ -92,7 +95,10 @@ fn soil_is_bitwise_identical_on_1_and_2_threads() {
         })
         .unwrap()
     };
-    assert!(run(1) == run(2));
+    for stiffness in ["0", "0.02"] {
+        assert!(run(1, stiffness) == run(2, stiffness), "hourglass stiffness {stiffness}: 1 and 2 threads differ");
+    }
+    assert!(run(2, "0") != run(2, "0.02"), "the stiffness acts");
 }
 
 /// A live change of cohesion through `Simulation::apply` reaches the running solver: a 3 m
@@ -394,4 +400,82 @@ fn a_body_below_its_limit_comes_to_rest_at_two_resolutions() {
     let (coarse, _, _) = run(0.2);
     let (fine, _, _) = run(0.1);
     assert!(fine < 1.1 * coarse, "the finer cut moved more: {fine} m against {coarse} m");
+}
+
+/// Hourglass stiffness (solver/hourglass.rs): a free block without gravity, its particle
+/// columns started moving up and down in turn (the odd-even mode the SPH strain rate does not
+/// see). With the viscosity alone the columns stay where the mode took them; the stiffness
+/// pulls them back (the mode's displacement falls well below the viscous run's), and either
+/// way the block's momentum stays zero to round-off (the pair terms are equal and opposite).
+#[test]
+fn hourglass_stiffness_pulls_the_odd_even_mode_back() {
+    let run = |stiffness: &str| -> (f64, f64, f64) {
+        let mut s = sim2(
+            "cohesive_block",
+            &["walls=[]", "solver.gravity=[0.0, 0.0]", &format!("materials.clay.hourglass_stiffness={stiffness}")],
+        );
+        let dx = s.settings.dx;
+        let p = &mut s.particles;
+        let sign: Vec<f64> =
+            (0..p.len()).map(|i| if (p.pos0[i].x / dx).floor() as i64 % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let scale = (0..p.len()).map(|i| p.mass[i] * 1e-3).sum::<f64>();
+        for i in 0..p.len() {
+            p.vel[i] = DVec2::new(0.0, 1e-3 * sign[i]);
+            p.vel_aux[i] = p.vel[i];
+        }
+        let mode = |s: &Simulation<DVec2>| {
+            let p = &s.particles;
+            (0..p.len()).map(|i| sign[i] * (p.pos[i].y - p.pos0[i].y)).sum::<f64>() / p.len() as f64
+        };
+        let mut peak = 0.0f64;
+        let mut momentum = 0.0f64;
+        while s.time < 0.1 {
+            s.step().unwrap();
+            peak = peak.max(mode(&s).abs());
+            let p = &s.particles;
+            let m = (0..p.len()).map(|i| p.vel[i] * p.mass[i]).fold(DVec2::ZERO, |a, b| a + b);
+            momentum = momentum.max(m.length() / scale);
+        }
+        eprintln!(
+            "stiffness {stiffness}: mode peak {peak:.3e} m, at the end {:.3e} m; momentum {momentum:.1e}",
+            mode(&s)
+        );
+        (mode(&s).abs(), peak, momentum)
+    };
+    // measured: 2.8e-7 m of a 4.6e-7 m peak kept by the viscosity alone, 2.8e-8 m with the stiffness
+    let (viscous, peak, m0) = run("0");
+    let (stiff, _, m1) = run("0.02");
+    assert!(viscous > 0.4 * peak, "the viscous run keeps the mode's displacement: {viscous} m of {peak} m");
+    assert!(stiff < 0.2 * viscous, "with the stiffness: {stiff} m left of the mode (viscosity alone: {viscous} m)");
+    assert!(m0 < 1e-12 && m1 < 1e-12, "momentum (relative to the mode's): {m0:.1e}, {m1:.1e}");
+}
+
+/// The hourglass displacement sees only what the velocity gradients cannot explain: under a
+/// uniform velocity gradient (a stretch plus a spin) it stays zero to round-off, while the
+/// odd-even mode of the same size moves it by its own step.
+#[test]
+fn hourglass_displacement_ignores_a_linear_velocity_field() {
+    let d_after_one_step = |odd_even: bool| -> f64 {
+        let mut s = sim2(
+            "cohesive_block",
+            &["walls=[]", "solver.gravity=[0.0, 0.0]", "materials.clay.hourglass_stiffness=0.02"],
+        );
+        let dx = s.settings.dx;
+        let p = &mut s.particles;
+        for i in 0..p.len() {
+            let x = p.pos0[i] - DVec2::new(0.5, 0.15);
+            let column = if (p.pos0[i].x / dx).floor() as i64 % 2 == 0 { 1.0 } else { -1.0 };
+            p.vel[i] =
+                if odd_even { DVec2::new(0.0, 1e-3 * column) } else { DVec2::new(2e-3 * x.x - 1e-3 * x.y, 1e-3 * x.x) };
+            p.vel_aux[i] = p.vel[i];
+        }
+        s.step().unwrap();
+        let p = &s.particles;
+        let scale = 1e-3 * s.dt;
+        (0..p.len()).map(|i| p.hourglass_disp[i].length() / scale).fold(0.0, f64::max)
+    };
+    let (linear, mode) = (d_after_one_step(false), d_after_one_step(true));
+    // measured: 4e-16 and 1.46
+    assert!(linear < 1e-9, "a linear velocity field moved d by {linear} of |v| dt");
+    assert!(mode > 0.5, "the odd-even mode moved d by only {mode} of |v| dt");
 }

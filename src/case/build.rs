@@ -711,6 +711,7 @@ fn solid_model(m: &MaterialSpec, dim: usize) -> SolidModel {
         } else {
             UPDATED_HOURGLASS
         }),
+        hourglass_stiffness: m.hourglass_stiffness.unwrap_or(0.0),
         porous: m.porosity.map(|n| {
             let law = m.seepage_law.unwrap_or_default();
             let d = m.grain_size.unwrap_or(0.0);

@@ -498,6 +498,7 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
         ("artificial_stress_n", m.artificial_stress_n.is_some()),
         ("preset", m.preset.is_some()),
         ("hourglass", m.hourglass.is_some()),
+        ("hourglass_stiffness", m.hourglass_stiffness.is_some()),
     ];
     let elastic_keys = [("formulation", m.formulation.is_some())];
     let porous_keys = [
@@ -566,6 +567,14 @@ fn check_material(p: &str, m: &MaterialSpec) -> Check {
                 "in [0.5, 10]",
             )?;
             in_range(&format!("{p}.hourglass"), m.hourglass.unwrap_or(0.0), 0.0, 100.0, "in [0, 100]")?;
+            in_range(&format!("{p}.hourglass_stiffness"), m.hourglass_stiffness.unwrap_or(0.0), 0.0, 1.0, "in [0, 1]")?;
+            if m.formulation == Some(Formulation::TotalLagrangian) && m.hourglass_stiffness.is_some() {
+                return Err((
+                    format!("{p}.hourglass_stiffness"),
+                    "does not apply to formulation = \"total_lagrangian\" (its `hourglass` is a stiffness already)"
+                        .to_string(),
+                ));
+            }
             if m.kind == MaterialType::Soil {
                 let c = m.cohesion.ok_or_else(|| {
                     (format!("{p}.cohesion"), "is required for type = \"soil\" (Pa, >= 0)".to_string())

@@ -312,6 +312,8 @@ pub struct MaterialSpec {
     pub formulation: Option<Formulation>,
     /// Elastic, total Lagrangian: hourglass-control coefficient (default 1; 0 = off).
     pub hourglass: Option<f64>,
+    /// Soil, updated elastic: hourglass stiffness ε_k (default 0 = off).
+    pub hourglass_stiffness: Option<f64>,
     /// Soil, elastic: porosity n, 0 < n < 1. A porous material takes part in seepage: water
     /// regions overlap it and exchange drag with it; its `density` is then the skeleton's dry
     /// bulk density (1 - n) ρ_grain.

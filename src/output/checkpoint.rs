@@ -17,8 +17,9 @@ use std::path::Path;
 pub const FILE: &str = "checkpoint.bin";
 /// The first eight bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"TANAHCKP";
-/// Format version: a checkpoint of another version is refused with both numbers named.
-pub const VERSION: u32 = 1;
+/// Format version: a checkpoint of another version is refused with both numbers named
+/// (2: the particles carry the hourglass displacement).
+pub const VERSION: u32 = 2;
 
 /// What a resumed run rebuilds its scene and options from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

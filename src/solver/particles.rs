@@ -76,6 +76,9 @@ pub struct Particles<V: Vector> {
     pub plastic: Vec<f64>,
     /// Walls: unit normal pointing into the free particles (zero where none are near).
     pub normal: Vec<V>,
+    /// Updated solids with hourglass stiffness: the displacement away from the smooth field
+    /// the neighbours' velocity gradients predict, ∫ (v - v̂) dt (solver/hourglass.rs).
+    pub hourglass_disp: Vec<V>,
 }
 
 impl<V: Vector> Particles<V> {
@@ -112,6 +115,7 @@ impl<V: Vector> Particles<V> {
         self.plastic_rate.push(0.0);
         self.plastic.push(0.0);
         self.normal.push(V::ZERO);
+        self.hourglass_disp.push(V::ZERO);
     }
 
     /// Re-orders every array so that new index `k` holds the particle that was at `order[k]`.
@@ -143,6 +147,7 @@ impl<V: Vector> Particles<V> {
             plastic_rate,
             plastic,
             normal,
+            hourglass_disp,
             ..
         } = self;
         rayon::scope(|s| {
@@ -167,6 +172,7 @@ impl<V: Vector> Particles<V> {
                 apply(s, dstress, order);
                 apply(s, plastic_rate, order);
                 apply(s, plastic, order);
+                apply(s, hourglass_disp, order);
             }
             apply(s, normal, order);
         });

@@ -932,6 +932,7 @@ impl<V: Vector> Simulation<V> {
                     &self.solid_models,
                     &self.vel_grad,
                     self.simd,
+                    self.dt,
                 ),
                 Pass::TotalLagrangian => {
                     let damping = self.damping_coefficients();

@@ -160,6 +160,9 @@ pub struct SolidModel {
     /// Hourglass-control coefficient (0 = off): the total-Lagrangian formulation's stiffness
     /// (Ganzenmüller 2015), or the updated solid's velocity-error viscosity (`hourglass`).
     pub hourglass: f64,
+    /// Updated solids: hourglass stiffness ε_k, κ = ε_k G/ρ on the hourglass displacement
+    /// (0 = off; solver/hourglass.rs).
+    pub hourglass_stiffness: f64,
     /// Pore structure of a porous (seepage) soil; None for a dry skeleton.
     pub porous: Option<super::seepage::Porous>,
 }
