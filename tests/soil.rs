@@ -419,8 +419,8 @@ fn hourglass_stiffness_pulls_the_odd_even_mode_back() {
         let sign: Vec<f64> =
             (0..p.len()).map(|i| if (p.pos0[i].x / dx).floor() as i64 % 2 == 0 { 1.0 } else { -1.0 }).collect();
         let scale = (0..p.len()).map(|i| p.mass[i] * 1e-3).sum::<f64>();
-        for i in 0..p.len() {
-            p.vel[i] = DVec2::new(0.0, 1e-3 * sign[i]);
+        for (i, &sg) in sign.iter().enumerate() {
+            p.vel[i] = DVec2::new(0.0, 1e-3 * sg);
             p.vel_aux[i] = p.vel[i];
         }
         let mode = |s: &Simulation<DVec2>| {
