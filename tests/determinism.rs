@@ -81,7 +81,7 @@ fn forced_skipped_work_changes_no_result() {
 /// this CPU has.
 #[test]
 fn every_instruction_set_gives_the_same_bits() {
-    let cases: [(&str, &[&str], usize); 7] = [
+    let cases: [(&str, &[&str], usize); 8] = [
         (
             "dam_break",
             &["solver.dx=0.04", "solver.scheme=leapfrog", "solver.density_diffusion=0.1", "solver.xsph=0.3"],
@@ -93,6 +93,7 @@ fn every_instruction_set_gives_the_same_bits() {
         ("embankment_quick", &[], 20),
         ("dam_break_3d", &["solver.dx=0.1"], 20),
         ("oscillating_plate", &["solver.dx=0.005"], 40),
+        ("cohesive_block", &["materials.clay.hourglass_stiffness=0.02"], 60),
     ];
     let isas = Isa::available();
     assert!(isas.contains(&Isa::Portable));
