@@ -129,8 +129,8 @@ pub fn hourglass_forces<V: Vector>(
         .map(|j| {
             let g = group[j] as usize;
             if kind[j] == Kind::Solid && updated(&models[g]) {
-                let s = rho[j] / models[g].rho0;
-                [nu_rho[g] * s, kappa_rho[g] * s]
+                let rho0 = models[g].rho0;
+                [nu_rho[g] * rho[j] / rho0, kappa_rho[g] * rho[j] / rho0]
             } else {
                 [-1.0, 0.0]
             }
