@@ -1,5 +1,6 @@
 //! Hourglass control of the updated-Lagrangian solids: a viscosity on the part of each pair's
-//! relative velocity that the two particles' velocity gradients do not explain.
+//! relative velocity that the two particles' velocity gradients do not explain, and an
+//! optional stiffness on the displacement that part has accumulated.
 //!
 //! The SPH strain rate does not see particle-scale modes (neighbouring columns moving up and
 //! down in turn: their contributions to Σ_j V_j v_ji ⊗ ∇W_ij cancel), so the stress does not
@@ -39,7 +40,9 @@
 //!   κ = ε_k G/ρ,
 //!
 //! a Laplacian of d with the shear wave speed's scale: equal and opposite pair terms, a
-//! restoring force on the odd-even modes, none on a smooth displacement.
+//! restoring force on the odd-even modes, none on a smooth displacement. It holds a load at
+//! rest, but a slowly loaded embankment then oscillates by about ±8 % (docs/seepage.md): off
+//! by default and in the built-in cases.
 
 use super::kernel::Kernel;
 use super::lanes::{Isa, LaneFn, Lanes, gather_vec, run, splat_vec, sum_vec};
