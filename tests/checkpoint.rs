@@ -35,11 +35,20 @@ fn same_outputs(a: &Path, b: &Path) -> usize {
 #[test]
 fn a_resumed_run_is_bitwise_the_uninterrupted_run() {
     let tmp = tempfile::tempdir().unwrap();
-    // soil + plate, a total-Lagrangian solid, and water with porous soil (seepage)
+    // soil + plate, a total-Lagrangian solid, water with porous soil (seepage), soil with
+    // hourglass stiffness
     for (case, until, stop, every, set) in [
         ("plate_load", "0.6", "0.35", "0.1", vec!["solver.dx=0.2", "output.interval=0.05"]),
         ("oscillating_plate", "0.06", "0.035", "0.01", vec!["output.interval=0.01"]),
         ("darcy_column", "0.06", "0.03", "0.01", vec!["output.interval=0.01"]),
+        // the hourglass displacement is state too
+        (
+            "cohesive_block",
+            "0.3",
+            "0.15",
+            "0.05",
+            vec!["output.interval=0.05", "materials.clay.hourglass_stiffness=0.02"],
+        ),
     ] {
         let a = tmp.path().join(format!("{case}_a"));
         let b = tmp.path().join(format!("{case}_b"));
