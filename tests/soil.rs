@@ -402,6 +402,19 @@ fn a_body_below_its_limit_comes_to_rest_at_two_resolutions() {
     assert!(fine < 1.1 * coarse, "the finer cut moved more: {fine} m against {coarse} m");
 }
 
+/// The cohesive block floating free (no walls, no gravity) with the given hourglass stiffness,
+/// and the odd-even sign of each particle's column (+1, -1 in turn along x).
+fn free_block(stiffness: &str) -> (Simulation<DVec2>, Vec<f64>) {
+    let s = sim2(
+        "cohesive_block",
+        &["walls=[]", "solver.gravity=[0.0, 0.0]", &format!("materials.clay.hourglass_stiffness={stiffness}")],
+    );
+    let dx = s.settings.dx;
+    let p = &s.particles;
+    let sign = (0..p.len()).map(|i| if (p.pos0[i].x / dx).floor() as i64 % 2 == 0 { 1.0 } else { -1.0 }).collect();
+    (s, sign)
+}
+
 /// Hourglass stiffness (solver/hourglass.rs): a free block without gravity, its particle
 /// columns started moving up and down in turn (the odd-even mode the SPH strain rate does not
 /// see). With the viscosity alone the columns stay where the mode took them; the stiffness
@@ -410,14 +423,8 @@ fn a_body_below_its_limit_comes_to_rest_at_two_resolutions() {
 #[test]
 fn hourglass_stiffness_pulls_the_odd_even_mode_back() {
     let run = |stiffness: &str| -> (f64, f64, f64) {
-        let mut s = sim2(
-            "cohesive_block",
-            &["walls=[]", "solver.gravity=[0.0, 0.0]", &format!("materials.clay.hourglass_stiffness={stiffness}")],
-        );
-        let dx = s.settings.dx;
+        let (mut s, sign) = free_block(stiffness);
         let p = &mut s.particles;
-        let sign: Vec<f64> =
-            (0..p.len()).map(|i| if (p.pos0[i].x / dx).floor() as i64 % 2 == 0 { 1.0 } else { -1.0 }).collect();
         let scale = (0..p.len()).map(|i| p.mass[i] * 1e-3).sum::<f64>();
         for (i, &sg) in sign.iter().enumerate() {
             p.vel[i] = DVec2::new(0.0, 1e-3 * sg);
@@ -456,15 +463,10 @@ fn hourglass_stiffness_pulls_the_odd_even_mode_back() {
 #[test]
 fn hourglass_displacement_ignores_a_linear_velocity_field() {
     let d_after_one_step = |odd_even: bool| -> f64 {
-        let mut s = sim2(
-            "cohesive_block",
-            &["walls=[]", "solver.gravity=[0.0, 0.0]", "materials.clay.hourglass_stiffness=0.02"],
-        );
-        let dx = s.settings.dx;
+        let (mut s, sign) = free_block("0.02");
         let p = &mut s.particles;
-        for i in 0..p.len() {
+        for (i, &column) in sign.iter().enumerate() {
             let x = p.pos0[i] - DVec2::new(0.5, 0.15);
-            let column = if (p.pos0[i].x / dx).floor() as i64 % 2 == 0 { 1.0 } else { -1.0 };
             p.vel[i] =
                 if odd_even { DVec2::new(0.0, 1e-3 * column) } else { DVec2::new(2e-3 * x.x - 1e-3 * x.y, 1e-3 * x.x) };
             p.vel_aux[i] = p.vel[i];

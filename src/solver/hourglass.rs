@@ -141,26 +141,26 @@ pub fn hourglass_forces<V: Vector>(
         .collect();
     let row =
         HourglassRow { pos, vel, rho, mass, coefficients: &coefficients, disp: hourglass_disp, vel_grad, kernel, list };
-    let rates: Vec<(V, V)> = (0..kind.len())
-        .into_par_iter()
-        .with_min_len(128)
-        .map(|i| {
-            if kind[i] == Kind::Solid && on[group[i] as usize] {
-                run(isa, HourglassRates(&row, i))
-            } else {
-                (V::ZERO, vel[i])
-            }
-        })
-        .collect();
-    acc.par_iter_mut().zip(hourglass_disp.par_iter_mut()).enumerate().with_min_len(4096).for_each(|(i, (a, d))| {
-        let g = group[i] as usize;
-        if kind[i] != Kind::Solid || !on[g] {
-            return;
+    // adds one particle's acceleration, returns the velocity its neighbours predict for it
+    let add_rates = |(i, a): (usize, &mut V)| -> V {
+        if kind[i] != Kind::Solid || !on[group[i] as usize] {
+            return vel[i];
         }
-        *a += rates[i].0;
-        if kappa_rho[g] > 0.0 {
+        let (da, predicted) = run(isa, HourglassRates(&row, i));
+        *a += da;
+        predicted
+    };
+    if !kappa_rho.iter().any(|&k| k > 0.0) {
+        acc.par_iter_mut().enumerate().with_min_len(128).for_each(|x| {
+            add_rates(x);
+        });
+        return;
+    }
+    let predicted: Vec<V> = acc.par_iter_mut().enumerate().with_min_len(128).map(add_rates).collect();
+    hourglass_disp.par_iter_mut().enumerate().with_min_len(4096).for_each(|(i, d)| {
+        if kind[i] == Kind::Solid && kappa_rho[group[i] as usize] > 0.0 {
             // d' = v - v̂, forgotten as e^{-Δλ/MEMORY} over the step's plastic strain
-            *d = (*d + (vel[i] - rates[i].1) * dt) * (-dt * plastic_rate[i] / MEMORY).exp();
+            *d = (*d + (vel[i] - predicted[i]) * dt) * (-dt * plastic_rate[i] / MEMORY).exp();
         }
     });
 }
