@@ -310,3 +310,31 @@ fn terzaghi_error_falls_with_refinement() {
     assert!(fine.is_finite() && coarse.is_finite());
     assert!(fine < 0.8 * coarse, "the error must fall with refinement: H/dx = 10: {coarse}, 20: {fine}");
 }
+
+/// The embankment cases step at twice the default CFL number (docs/seepage.md, the time step):
+/// pushed at 0.2 m/s, embankment_quick's mean contact pressure over 0.1-0.25 m settlement
+/// stays within 2 % of the same run at half the case's step (at CFL 0.7 the curve falls by
+/// 3 %, at 0.8 by half; at 0.6 a slow push showed a load spike).
+#[test]
+fn the_embankment_curve_does_not_depend_on_its_time_step() {
+    let cfl = load("embankment_quick", &[]).unwrap().solver.cfl;
+    assert!(cfl > 0.25, "the case takes a larger step than the default ({cfl})");
+    let band = |cfl: f64| -> f64 {
+        let mut s = sim2("embankment_quick", &["plate.speed=0.2", &format!("solver.cfl={cfl}")]);
+        let (mut sum, mut n) = (0.0, 0);
+        loop {
+            s.step().unwrap();
+            let st = s.plate_state().unwrap();
+            if st.settlement > 0.25 {
+                break sum / n as f64;
+            }
+            if st.settlement > 0.1 {
+                sum += st.pressure;
+                n += 1;
+            }
+        }
+    };
+    let (case, half) = (band(cfl), band(0.5 * cfl));
+    eprintln!("embankment_quick 0.1-0.25 m: {case:.0} Pa at CFL {cfl}, {half:.0} Pa at {}", 0.5 * cfl);
+    assert!((case / half - 1.0).abs() < 0.02, "{case} Pa at CFL {cfl} against {half} Pa at half the step");
+}
