@@ -187,7 +187,8 @@ fn typed_values_apply_on_enter_with_a_marker_and_refusals_revert() {
 
 /// The load plot of a driven plate carries the bearing capacity of the layer under it as a
 /// reference line: plate_load's top layer (c = 2 kPa, φ = 30°, 1834.9 kg/m³) under its 2 m
-/// plate; none for an impact plate.
+/// plate; none for an impact plate, nor on an embankment's crest (no level ground beside
+/// the plate, so the formula does not apply).
 #[test]
 fn the_load_plot_has_the_bearing_capacity_reference_line() {
     let tmp = tempfile::tempdir().unwrap();
@@ -197,6 +198,8 @@ fn the_load_plot_has_the_bearing_capacity_reference_line() {
     assert!((q - expected).abs() < 1e-9 * expected && text.contains("N_c"), "{q} vs {expected}: {text}");
     let h = harness("impact", tmp.path(), &[]);
     assert!(h.state().bearing_reference().is_none(), "settlement against time has no load line");
+    let h = harness("embankment_quick", tmp.path(), &[]);
+    assert!(h.state().bearing_reference().is_none(), "the crest is not level ground");
     assert_eq!(
         tanah::app::plots::tick_label(egui_plot::GridMark { value: 0.004, step_size: 0.002 }, &(0.0..=0.01)),
         "0.004"

@@ -96,7 +96,10 @@ impl TanahApp {
     /// pressure q_u = c N_c + ½ γ B N_γ of the layer right under the plate's middle, with the
     /// plate's width B (Terzaghi's superposition, Prandtl-Reissner N_c, Vesić N_γ; a surface
     /// footing on that layer alone, so a stronger or weaker layer below moves the real
-    /// plateau). Returns (q_u in kPa, legend text); None for impact plates, 3D, or no soil.
+    /// plateau). The formula assumes level ground: soil must extend one plate width beyond
+    /// each edge at the plate's base (not so on an embankment's crest, whose slopes fail
+    /// first). Returns (q_u in kPa, legend text); None for impact plates, 3D, no soil, or no
+    /// level ground beside the plate.
     pub fn bearing_reference(&self) -> Option<(f64, String)> {
         use crate::case::scene::{MaterialType, Shape};
         let scene = self.scene();
@@ -107,14 +110,19 @@ impl TanahApp {
         let Shape::Box { min, max } = &plate.shape else { return None };
         let (x, y) = (0.5 * (min[0] + max[0]), min[1] - 0.5 * scene.solver.dx);
         let b = max[0] - min[0];
-        let inside = |shape: &Shape| match shape {
+        let inside_at = |shape: &Shape, x: f64| match shape {
             Shape::Box { min, max } => min[0] <= x && x <= max[0] && min[1] <= y && y <= max[1],
             Shape::Polygon { points } => crate::case::scene::inside_polygon(points, x, y),
             Shape::Container { .. } => false,
         };
-        let region = scene.regions.iter().find(|r| inside(&r.shape))?;
+        let soil_at = |x: f64| {
+            scene.regions.iter().any(|r| {
+                inside_at(&r.shape, x) && scene.materials.get(&r.material).is_some_and(|m| m.kind == MaterialType::Soil)
+            })
+        };
+        let region = scene.regions.iter().find(|r| inside_at(&r.shape, x))?;
         let (name, m) = scene.materials.get_key_value(&region.material)?;
-        if m.kind != MaterialType::Soil {
+        if m.kind != MaterialType::Soil || !soil_at(min[0] - b) || !soil_at(max[0] + b) {
             return None;
         }
         let (c, phi) = (m.cohesion?, m.friction_angle.unwrap_or(0.0));
