@@ -169,6 +169,10 @@ fn plate_keys_are_checked_per_mode() {
     let src = find_case("terzaghi").unwrap();
     let m = load_scene(&src, &["plate.load=-1.0".to_string()]).expect_err("a negative load").to_string();
     assert!(m.contains("plate.load") && m.contains(">= 0"), "{m}");
+    let m = load_scene(&src, &["plate.load_ramp=-0.01".to_string()]).expect_err("a negative ramp").to_string();
+    assert!(m.contains("plate.load_ramp") && m.contains(">= 0"), "{m}");
+    let m = plate_err(&["plate.load_ramp=0.01"]);
+    assert!(m.contains("plate.load_ramp") && m.contains("velocity"), "{m}");
     let m = plate_err(&["plate.contact=\"sticky\""]);
     assert!(m.contains("plate") && m.contains("rough") && m.contains("smooth"), "{m}");
 }

@@ -245,6 +245,32 @@ fn water_beside_dry_soil_runs_no_seepage_pass() {
     assert!(!soil_only.pipeline.has(Pass::Porosity));
 }
 
+/// Water fills a permeable plate, and the start does not count the plate as skeleton: water in
+/// the plate beyond the soil's kernel starts as free water (porosity 1, full mass ρ0 dx²),
+/// and the plate's particles see no seepage pairs.
+#[test]
+fn water_fills_a_permeable_plate_as_free_water() {
+    let sim = sim2("terzaghi", &[]);
+    let (p, s) = (&sim.particles, sim.seepage().unwrap());
+    let dx = sim.settings.dx;
+    let support = sim.kernel.support;
+    let soil_top = (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).map(|i| p.pos[i].y).fold(f64::MIN, f64::max);
+    let plate = sim.plate.as_ref().unwrap().wall as u16;
+    let plate_bottom = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Wall && p.group[i] == plate)
+        .map(|i| p.pos[i].y)
+        .fold(f64::MAX, f64::min);
+    let inside: Vec<usize> = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid && p.pos[i].y > plate_bottom && p.pos[i].y > soil_top + support)
+        .collect();
+    assert!(!inside.is_empty(), "the water region fills the plate's box");
+    let rho0 = s.water.rho0;
+    for &i in &inside {
+        assert_eq!(s.porosity[i], 1.0, "water at y = {} sees no skeleton", p.pos[i].y);
+        assert!((p.mass[i] - rho0 * dx * dx).abs() < 1e-9 * rho0 * dx * dx, "mass {} at y = {}", p.mass[i], p.pos[i].y);
+    }
+}
+
 #[test]
 fn seepage_is_bitwise_identical_on_1_and_2_threads() {
     let run = |threads: usize| {
@@ -283,9 +309,9 @@ fn quick_seepage_validations_pass() {
     }
 }
 
-/// Terzaghi misses its 2 % bound at the default resolution (docs/seepage.md: the drained
-/// surface of SPH's free water sits below the soil's top); what must hold is that the error
-/// falls with refinement. Two resolutions to U = 60 % (T_v = 0.287).
+/// Terzaghi misses its 2 % bound at the default resolution (docs/seepage.md: SPH's drained
+/// face sits about a spacing below the soil's top); what must hold is that the error falls
+/// with refinement. Two resolutions to U = 60 % (T_v = 0.287).
 #[test]
 fn terzaghi_error_falls_with_refinement() {
     let run = |set: &[&str]| -> f64 {
@@ -301,7 +327,7 @@ fn terzaghi_error_falls_with_refinement() {
         "solver.dx=0.1",
         "domain.max=[0.8,1.4]",
         "regions.0.shape.max=[0.8,1.0]",
-        "regions.1.shape.max=[0.8,1.0]",
+        "regions.1.shape.max=[0.8,1.4]",
         "walls.0.shape.min=[0.0,-0.3]",
         "walls.0.shape.max=[0.8,0.0]",
         "plate.shape.max=[0.8,1.3]",

@@ -374,6 +374,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
             velocity: vel,
             slip: w.slip,
             rigid_body: false,
+            permeable: false,
         });
         if particles.len() > limit {
             return Err(format!("more than {limit} particles ({why}): increase solver.dx"));
@@ -385,7 +386,8 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     };
     if let (Some(_), Some(spec)) = (&plate, &scene.plate) {
         region_of.resize(particles.len(), None);
-        taken.push((&spec.shape, 0, Occupant::Wall));
+        // water fills a permeable plate (the expelled water passes through it)
+        taken.push((&spec.shape, 0, if spec.permeable { Occupant::PermeableWall } else { Occupant::Wall }));
         walls.push(WallModel {
             name: "plate".into(),
             velocity: V::ZERO,
@@ -394,6 +396,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
                 Contact::Smooth => Slip::FreeSlip,
             },
             rigid_body: false,
+            permeable: spec.permeable,
         });
     }
     let hex_anchor = hexagonal_anchor(scene);
@@ -530,13 +533,7 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     };
     let sim = Simulation::new(particles, grid, kernel, materials, walls, settings);
     Ok(match plate {
-        Some(p) => {
-            let mut sim = sim.with_plate(p);
-            if scene.plate.as_ref().is_some_and(|p| p.permeable) {
-                sim.set_permeable_plate();
-            }
-            sim
-        }
+        Some(p) => sim.with_plate(p),
         None => sim,
     })
 }
@@ -601,15 +598,21 @@ fn check_total_lagrangian_thickness<V: Vector>(
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Occupant {
     Wall,
+    /// A wall the water passes through (a permeable plate).
+    PermeableWall,
     Water,
     PorousSoil,
     Solid,
 }
 
 impl Occupant {
-    /// Water and porous soil share their space (two overlapping particle sets).
+    /// Water and porous soil share their space (two overlapping particle sets); water also
+    /// fills a permeable wall.
     fn overlaps(self, other: Occupant) -> bool {
-        matches!((self, other), (Occupant::Water, Occupant::PorousSoil) | (Occupant::PorousSoil, Occupant::Water))
+        matches!(
+            (self, other),
+            (Occupant::Water, Occupant::PorousSoil | Occupant::PermeableWall) | (Occupant::PorousSoil, Occupant::Water)
+        )
     }
 }
 
@@ -652,6 +655,7 @@ fn plate_particles<V: Vector>(
             mass: spec.mass.unwrap_or(1.0),
             initial_speed: spec.initial_speed.unwrap_or(0.0),
             load: spec.load.unwrap_or(0.0),
+            load_ramp: spec.load_ramp.unwrap_or(0.0),
         },
     };
     Ok(Plate::new(wall, mode, spec.start, width))

@@ -958,8 +958,13 @@ fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
     let (mode, foreign) = match pl.mode {
         PlateModeSpec::Velocity => (
             "velocity",
-            [("mass", pl.mass.is_some()), ("initial_speed", pl.initial_speed.is_some()), ("load", pl.load.is_some())]
-                .to_vec(),
+            [
+                ("mass", pl.mass.is_some()),
+                ("initial_speed", pl.initial_speed.is_some()),
+                ("load", pl.load.is_some()),
+                ("load_ramp", pl.load_ramp.is_some()),
+            ]
+            .to_vec(),
         ),
         PlateModeSpec::Impact => (
             "impact",
@@ -1013,6 +1018,12 @@ fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
             }
             if let Some(q) = pl.load {
                 non_negative("plate.load", q)?;
+            }
+            if let Some(r) = pl.load_ramp {
+                non_negative("plate.load_ramp", r)?;
+                if pl.load.is_none() {
+                    return Err(("plate.load_ramp".into(), "needs a plate.load to ramp (Pa)".into()));
+                }
             }
         }
     }

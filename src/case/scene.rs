@@ -131,6 +131,9 @@ pub struct PlateSpec {
     /// Impact mode: a constant downward pressure on the plate besides its weight (Pa): a
     /// dead load, as in a consolidation test.
     pub load: Option<f64>,
+    /// Impact mode: the load rises smoothly over this time after `start` (s), as
+    /// load (1 - cos(π t/t_r))/2 [default 0: applied at once].
+    pub load_ramp: Option<f64>,
     /// Water passes through the plate (a porous loading plate, as an oedometer's porous
     /// stone): the water does not see its particles; the soil does. Default false.
     #[serde(default)]

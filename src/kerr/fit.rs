@@ -109,6 +109,7 @@ pub fn loading_scene(scene: &Scene, b_width: f64, w0: f64) -> Result<(Scene, f64
         mass: None,
         initial_speed: None,
         load: None,
+        load_ramp: None,
         permeable: false,
         log_interval: None,
     });

@@ -49,6 +49,9 @@ pub struct WallModel<V: Vector> {
     /// velocity (with the soil's tangential velocity, as for free-slip container walls, soil
     /// particles ran into the moving plate: footing_prandtl diverged at 0.04 m settlement).
     pub rigid_body: bool,
+    /// The water passes through it (a porous loading plate): neither the water nor the pore
+    /// pressure sees its particles, and the water's starting porosity does not count them.
+    pub permeable: bool,
 }
 
 impl<V: Vector> WallModel<V> {

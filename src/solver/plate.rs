@@ -40,6 +40,9 @@ pub enum PlateMode {
         /// A constant downward pressure on the plate (Pa) besides its weight: a dead load
         /// (consolidation and creep tests). The force is load × width (2D) or × area (3D).
         load: f64,
+        /// The load rises over this time after `start` (s) as q (1 - cos(π t/t_r))/2, so that
+        /// it does not set the soil ringing; 0 applies it at once.
+        load_ramp: f64,
     },
 }
 
@@ -184,12 +187,13 @@ impl<V: Vector> Plate<V> {
                 self.velocity = down * v;
                 self.velocity * dt
             }
-            PlateMode::Impact { mass, initial_speed, load } => {
+            PlateMode::Impact { mass, initial_speed, load, load_ramp } => {
                 let first = !self.started;
                 if first {
                     self.velocity = down * *initial_speed;
                 }
-                let a = (force + down * (load * self.width)) * (1.0 / mass) + gravity;
+                let q = load * load_ramp_factor(t + 0.5 * dt - self.start, *load_ramp);
+                let a = (force + down * (q * self.width)) * (1.0 / mass) + gravity;
                 let (x, v, va) = (V::ZERO, self.velocity, self.velocity_aux);
                 let (x, v, va) = advance_point(scheme, x, v, va, a, V::ZERO, dt, euler || first, first);
                 self.velocity = v;
@@ -201,6 +205,20 @@ impl<V: Vector> Plate<V> {
         self.displacement += dx;
         self.max_reached = self.max_reached.max(self.displacement.dot(down));
         dx
+    }
+}
+
+/// The share of the dead load applied at time `t` after the start of a ramp of duration
+/// `ramp`: (1 - cos(π t/ramp))/2, then 1 (a smooth rise: a step, or a linear ramp's kinks,
+/// set an undrained column ringing at its own period; the smooth rise leaves a residual swing
+/// that falls as (T/ramp)² for ramps longer than the period T).
+pub fn load_ramp_factor(t: f64, ramp: f64) -> f64 {
+    if t >= ramp {
+        1.0
+    } else if t <= 0.0 {
+        0.0
+    } else {
+        0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos())
     }
 }
 
@@ -259,8 +277,12 @@ mod tests {
     #[test]
     fn impact_plate_without_soil_falls_freely() {
         for scheme in [Scheme::Verlet, Scheme::Leapfrog] {
-            let mut p =
-                Plate::<DVec2>::new(0, PlateMode::Impact { mass: 10.0, initial_speed: 2.0, load: 0.0 }, 0.0, 1.0);
+            let mut p = Plate::<DVec2>::new(
+                0,
+                PlateMode::Impact { mass: 10.0, initial_speed: 2.0, load: 0.0, load_ramp: 0.0 },
+                0.0,
+                1.0,
+            );
             let (g, dt) = (DVec2::new(0.0, -9.81), 1e-3);
             let mut t = 0.0;
             for k in 0..500 {
@@ -278,7 +300,7 @@ mod tests {
     #[test]
     fn a_dead_load_adds_load_times_width_to_the_weight() {
         // 2 m wide, 10 kg/m, 50 Pa: a = g + 50 · 2/10 = 9.81 + 10 downward
-        let mode = PlateMode::Impact { mass: 10.0, initial_speed: 0.0, load: 50.0 };
+        let mode = PlateMode::Impact { mass: 10.0, initial_speed: 0.0, load: 50.0, load_ramp: 0.0 };
         let mut p = Plate::<DVec2>::new(0, mode, 0.0, 2.0);
         let (g, dt) = (DVec2::new(0.0, -9.81), 1e-3);
         let mut t = 0.0;
@@ -292,13 +314,39 @@ mod tests {
     }
 
     #[test]
+    fn a_ramped_load_rises_smoothly_to_its_value() {
+        // no gravity, free plate: its speed is the impulse of the ramp, q w ∫f dt / M, and
+        // ∫_0^T (1 - cos(π t/T))/2 dt = T/2; from then on the full load
+        let (ramp, q, w, m) = (0.02, 50.0, 2.0, 10.0);
+        assert_eq!(load_ramp_factor(-1.0, ramp), 0.0);
+        assert!((load_ramp_factor(0.5 * ramp, ramp) - 0.5).abs() < 1e-15);
+        assert_eq!(load_ramp_factor(ramp, ramp), 1.0);
+        assert_eq!(load_ramp_factor(0.0, 0.0), 1.0);
+        let mode = PlateMode::Impact { mass: m, initial_speed: 0.0, load: q, load_ramp: ramp };
+        let mut p = Plate::<DVec2>::new(0, mode, 0.1, w);
+        let dt = 1e-5;
+        let mut t = 0.0;
+        while t < 0.1 + ramp - 0.5 * dt {
+            p.advance(DVec2::ZERO, DVec2::ZERO, t, dt, Scheme::Leapfrog, false);
+            t += dt;
+        }
+        let exact = q * w / m * 0.5 * ramp;
+        assert!((p.state(t).speed - exact).abs() < 1e-3 * exact, "{} vs {exact}", p.state(t).speed);
+    }
+
+    #[test]
     fn set_speed_checks_its_input() {
         let mut p = driven(vec![(0.0, 1.0)], None);
         assert!(p.set_speed(-1.0).is_err());
         assert!(p.set_speed(f64::NAN).is_err());
         p.set_speed(0.3).unwrap();
         assert!((p.speed_at(5.0) - 0.3).abs() < 1e-15);
-        let mut i = Plate::<DVec2>::new(0, PlateMode::Impact { mass: 1.0, initial_speed: 0.0, load: 0.0 }, 0.0, 1.0);
+        let mut i = Plate::<DVec2>::new(
+            0,
+            PlateMode::Impact { mass: 1.0, initial_speed: 0.0, load: 0.0, load_ramp: 0.0 },
+            0.0,
+            1.0,
+        );
         assert!(i.set_speed(0.1).is_err());
     }
 }

@@ -276,6 +276,7 @@ impl<V: Vector> Simulation<V> {
         let pipeline = Pipeline::assemble(features);
         let wall_fluid = if has_fluid { materials.iter().find_map(|m| m.fluid().cloned()) } else { None };
         let n = particles.len();
+        let permeable_wall = walls.iter().position(|w| w.permeable).map(|k| k as u16);
         let mut sim = Simulation {
             particles,
             grid,
@@ -309,7 +310,7 @@ impl<V: Vector> Simulation<V> {
             a_max: 0.0,
             tl: None,
             seepage: None,
-            permeable_wall: None,
+            permeable_wall,
             pass_seconds: Vec::new(),
             monitor: Monitor::default(),
             art_stress: Vec::new(),
@@ -321,6 +322,8 @@ impl<V: Vector> Simulation<V> {
             && sim.sort().is_ok()
         {
             let mut state = Seepage::new(water, n, sim.settings.dx, &sim.kernel);
+            // the water's starting porosity (and with it its mass) does not count a permeable plate
+            state.permeable_wall = permeable_wall;
             state.porosity_pass(&sim.particles, &sim.grid, &sim.kernel, &sim.solid_models);
             state.initialise(&mut sim.particles);
             sim.seepage = Some(state);
@@ -459,16 +462,6 @@ impl<V: Vector> Simulation<V> {
     /// Porosity of every particle (empty without seepage).
     fn porosity(&self) -> &[f64] {
         self.seepage.as_ref().map_or(&[], |s| &s.porosity)
-    }
-
-    /// Lets the water pass through the plate (a porous loading plate): the water and the pore
-    /// pressure no longer see its particles.
-    pub fn set_permeable_plate(&mut self) {
-        let wall = self.plate.as_ref().map(|p| p.wall as u16);
-        if let Some(s) = self.seepage.as_mut() {
-            s.permeable_wall = wall;
-        }
-        self.permeable_wall = wall;
     }
 
     /// Applies a live parameter change between steps: the one path the app and scripts use.

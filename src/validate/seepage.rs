@@ -144,6 +144,26 @@ pub fn terzaghi_degree(tv: f64) -> f64 {
     1.0 - sum
 }
 
+/// The mean excess pore pressure (per unit of its undrained value under the full load) at
+/// time `t` after the start of a load that rises as `load_ramp_factor` over `ramp`, given the
+/// step load's `step(s)` (1 at s = 0): Duhamel's superposition ∫ f'(τ) step(t - τ) dτ, which
+/// is exact for the linear theory (the step itself when ramp = 0).
+pub fn ramped_excess(t: f64, ramp: f64, step: impl Fn(f64) -> f64) -> f64 {
+    if ramp <= 0.0 {
+        return step(t);
+    }
+    let end = t.min(ramp);
+    let n = 4000;
+    let d = end / n as f64;
+    (0..n)
+        .map(|k| {
+            let tau = (k as f64 + 0.5) * d;
+            let rate = 0.5 * std::f64::consts::PI / ramp * (std::f64::consts::PI * tau / ramp).sin();
+            rate * step(t - tau) * d
+        })
+        .sum()
+}
+
 /// The time factors of U = 10 %, 20 %, ..., 90 % (validation.md 10).
 pub const TERZAGHI_TV: [f64; 9] = [0.008, 0.031, 0.071, 0.126, 0.197, 0.287, 0.403, 0.567, 0.848];
 
@@ -153,7 +173,8 @@ pub const TERZAGHI_TV: [f64; 9] = [0.008, 0.031, 0.071, 0.126, 0.197, 0.287, 0.4
 /// (m_v = 1/E_oed): the load first raises the pore pressure by u0 = q0 m_v/S (undrained), which
 /// then diffuses with c_v = k/(μ S); the degree of consolidation by pore pressure,
 /// U = 1 - ∫u dz/(q0 H), is 1 - (u0/q0)(1 - U_T(c_v t/H²)) (Terzaghi's series U_T; exact for
-/// this linear model, and Terzaghi's own when K_w → ∞). Measured: 1 - mean pore pressure of the
+/// this linear model, and Terzaghi's own when K_w → ∞), superposed over the load's rise when
+/// the case ramps it (`plate.load_ramp`, [`ramped_excess`]). Measured: 1 - mean pore pressure of the
 /// soil particles / q0, at the times of U_T = 10..90 % within the run (at least three; all
 /// nine at the default end time); bound: the largest |U - U_ref|
 /// (2 % absolute). Also reported in the label: the same against the incompressible-water
@@ -176,6 +197,7 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
     let c_v_terzaghi = por.permeability * e_oed / water.mu;
     let u0 = m_v / storage;
     let s_inf = q0 * h / e_oed;
+    let ramp = plate.load_ramp.unwrap_or(0.0);
     let (mut worst, mut worst_terzaghi, mut worst_settlement) = (0.0f64, 0.0f64, 0.0f64);
     let times: Vec<f64> = TERZAGHI_TV
         .iter()
@@ -202,10 +224,14 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
             }
         }
         let u_sph = 1.0 - sum / (n.max(1) as f64 * q0);
-        let u_ref = 1.0 - u0 * (1.0 - terzaghi_degree(c_v * (sim.time - plate.start) / (h * h)));
+        let u_ref =
+            1.0 - u0 * ramped_excess(sim.time - plate.start, ramp, |s| 1.0 - terzaghi_degree(c_v * s / (h * h)));
         worst = worst.max((u_sph - u_ref).abs());
-        worst_terzaghi =
-            worst_terzaghi.max((u_sph - terzaghi_degree(c_v_terzaghi * (sim.time - plate.start) / (h * h))).abs());
+        worst_terzaghi = worst_terzaghi.max(
+            (u_sph - 1.0
+                + ramped_excess(sim.time - plate.start, ramp, |s| 1.0 - terzaghi_degree(c_v_terzaghi * s / (h * h))))
+            .abs(),
+        );
         let settlement = sim.plate_state().map_or(0.0, |st| st.settlement);
         worst_settlement = worst_settlement.max((settlement / s_inf - u_ref).abs());
     }
