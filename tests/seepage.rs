@@ -309,9 +309,8 @@ fn quick_seepage_validations_pass() {
     }
 }
 
-/// Terzaghi misses its 2 % bound at the default resolution (docs/seepage.md: SPH's drained
-/// face sits about a spacing below the soil's top); what must hold is that the error falls
-/// with refinement. Two resolutions to U = 60 % (T_v = 0.287).
+/// Terzaghi misses its 2 % bound by a hair at the default resolution (docs/seepage.md); what
+/// must hold is that the error falls with refinement. Two resolutions to U = 60 % (T_v = 0.287).
 #[test]
 fn terzaghi_error_falls_with_refinement() {
     let run = |set: &[&str]| -> f64 {
@@ -322,15 +321,19 @@ fn terzaghi_error_falls_with_refinement() {
         assert!(rows[0].0.contains("10..60 %"), "six T_v points: {}", rows[0].0);
         rows[0].1
     };
-    // H/dx = 10 needs a wider periodic strip (three kernel supports)
+    // H/dx = 10 needs a wider periodic strip (three kernel supports) and a thicker stone
+    // and plate (a kernel support each)
     let coarse = run(&[
         "solver.dx=0.1",
-        "domain.max=[0.8,1.4]",
+        "domain.max=[0.8,2.0]",
         "regions.0.shape.max=[0.8,1.0]",
-        "regions.1.shape.max=[0.8,1.4]",
+        "regions.1.shape.max=[0.8,1.3]",
+        "regions.2.shape.max=[0.8,1.7]",
         "walls.0.shape.min=[0.0,-0.3]",
         "walls.0.shape.max=[0.8,0.0]",
-        "plate.shape.max=[0.8,1.3]",
+        "plate.shape.min=[0.0,1.3]",
+        "plate.shape.max=[0.8,1.6]",
+        "plate.mass=400.0",
     ]);
     let fine = run(&[]);
     assert!(fine.is_finite() && coarse.is_finite());

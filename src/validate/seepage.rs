@@ -6,6 +6,7 @@ use crate::case::load;
 use crate::solver::Simulation;
 use crate::solver::particles::Kind;
 use crate::solver::seepage::Porous;
+use crate::solver::soil::SolidModel;
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
 
@@ -169,27 +170,56 @@ pub const TERZAGHI_TV: [f64; 9] = [0.008, 0.031, 0.071, 0.126, 0.197, 0.287, 0.4
 
 /// Terzaghi consolidation: a porous elastic layer of height H (impervious base, drained top)
 /// under a dead load q0 on a permeable plate, no gravity (the excess pore pressure alone).
+/// The layer is the porous material of the smallest permeability; any other porous layer (a
+/// porous stone between it and the plate, whose permeability drains it at once) only adds its
+/// own drained compression q0 H_l/E_oed,l to the settlement.
 /// With pore water of bulk modulus K_w = ρ_w c0² the storage is S = m_v + n/K_w
 /// (m_v = 1/E_oed): the load first raises the pore pressure by u0 = q0 m_v/S (undrained), which
 /// then diffuses with c_v = k/(μ S); the degree of consolidation by pore pressure,
 /// U = 1 - ∫u dz/(q0 H), is 1 - (u0/q0)(1 - U_T(c_v t/H²)) (Terzaghi's series U_T; exact for
 /// this linear model, and Terzaghi's own when K_w → ∞), superposed over the load's rise when
 /// the case ramps it (`plate.load_ramp`, [`ramped_excess`]). Measured: 1 - mean pore pressure of the
-/// soil particles / q0, at the times of U_T = 10..90 % within the run (at least three; all
+/// layer's particles / q0, at the times of U_T = 10..90 % within the run (at least three; all
 /// nine at the default end time); bound: the largest |U - U_ref|
 /// (2 % absolute). Also reported in the label: the same against the incompressible-water
-/// U_T(k E_oed t/(μ H²)), and the settlement's degree s/s_∞ (s_∞ = q0 H/E_oed).
+/// U_T(k E_oed t/(μ H²)), and the settlement's degree (s - s_other)/s_∞ (s_∞ = q0 H/E_oed).
 pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
     let scene = load("terzaghi", overrides)?;
     let mut sim = sim2("terzaghi", overrides)?;
     let water = fluid_of(&sim)?;
-    let por = porous_of(&sim)?;
-    let soil = sim.solid_models().iter().find(|m| m.porous.is_some()).context("no porous soil")?.clone();
     let plate = scene.plate.as_ref().context("terzaghi needs its loading plate")?;
     let q0 = plate.load.filter(|q| *q > 0.0).context("the plate needs a load (plate.load, Pa)")?;
-    let (bottom, top) = extent(&sim, Kind::Solid);
+    // the consolidating layer: the porous material of the smallest permeability
+    let models = sim.solid_models();
+    let layer = (0..models.len())
+        .filter(|&g| models[g].porous.is_some())
+        .min_by(|&a, &b| {
+            let k = |g: usize| models[g].porous.as_ref().map_or(f64::MAX, |p| p.permeability);
+            k(a).total_cmp(&k(b))
+        })
+        .context("no porous soil")?;
+    let soil = models[layer].clone();
+    let por = soil.porous.clone().context("no porous soil")?;
+    let dx = sim.settings.dx;
+    let extent_of = |sim: &Simulation<DVec2>, g: usize| -> (f64, f64) {
+        let p = &sim.particles;
+        let (lo, hi) = (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Solid && p.group[i] as usize == g)
+            .fold((f64::MAX, f64::MIN), |(lo, hi), i| (lo.min(p.pos[i].y), hi.max(p.pos[i].y)));
+        (lo - 0.5 * dx, hi + 0.5 * dx)
+    };
+    let (bottom, top) = extent_of(&sim, layer);
     let h = top - bottom;
-    let e_oed = soil.k + 4.0 / 3.0 * soil.g;
+    let oedometric = |m: &SolidModel| m.k + 4.0 / 3.0 * m.g;
+    let e_oed = oedometric(&soil);
+    // the other porous layers' drained compression, at once
+    let s_other: f64 = (0..models.len())
+        .filter(|&g| g != layer && models[g].porous.is_some())
+        .map(|g| {
+            let (lo, hi) = extent_of(&sim, g);
+            if hi > lo { q0 * (hi - lo) / oedometric(&models[g]) } else { 0.0 }
+        })
+        .sum();
     let m_v = 1.0 / e_oed;
     let k_w = water.rho0 * water.c0 * water.c0;
     let storage = m_v + por.porosity / k_w;
@@ -218,7 +248,7 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
         let s = sim.seepage().context("the scene runs no seepage")?;
         let (mut sum, mut n) = (0.0, 0usize);
         for i in 0..p.len() {
-            if p.kind[i] == Kind::Solid {
+            if p.kind[i] == Kind::Solid && p.group[i] as usize == layer {
                 sum += s.pore_pressure[i];
                 n += 1;
             }
@@ -233,7 +263,7 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
             .abs(),
         );
         let settlement = sim.plate_state().map_or(0.0, |st| st.settlement);
-        worst_settlement = worst_settlement.max((settlement / s_inf - u_ref).abs());
+        worst_settlement = worst_settlement.max(((settlement - s_other) / s_inf - u_ref).abs());
     }
     Ok(vec![(
         format!(
