@@ -5,6 +5,7 @@ use super::{Outcome, fluid_of, reference, sim2};
 use crate::case::load;
 use crate::solver::Simulation;
 use crate::solver::particles::Kind;
+use crate::solver::plate::load_ramp_factor;
 use crate::solver::seepage::Porous;
 use crate::solver::soil::SolidModel;
 use anyhow::{Context, Result, bail};
@@ -16,10 +17,16 @@ fn porous_of(sim: &Simulation<DVec2>) -> Result<Porous> {
 
 /// Highest and lowest free particle of a kind, each half a spacing beyond its centre.
 fn extent(sim: &Simulation<DVec2>, kind: Kind) -> (f64, f64) {
+    extent_where(sim, |i| sim.particles.kind[i] == kind)
+}
+
+/// Highest and lowest of the particles that `keep` selects, each half a spacing beyond its
+/// centre (hi < lo when it selects none).
+fn extent_where(sim: &Simulation<DVec2>, keep: impl Fn(usize) -> bool) -> (f64, f64) {
     let p = &sim.particles;
     let dx = sim.settings.dx;
     let (lo, hi) = (0..p.len())
-        .filter(|&i| p.kind[i] == kind)
+        .filter(|&i| keep(i))
         .fold((f64::MAX, f64::MIN), |(lo, hi), i| (lo.min(p.pos[i].y), hi.max(p.pos[i].y)));
     (lo - 0.5 * dx, hi + 0.5 * dx)
 }
@@ -153,14 +160,13 @@ pub fn ramped_excess(t: f64, ramp: f64, step: impl Fn(f64) -> f64) -> f64 {
     if ramp <= 0.0 {
         return step(t);
     }
-    let end = t.min(ramp);
+    // midpoint rule over the load's increments f(τ + d/2) - f(τ - d/2)
     let n = 4000;
-    let d = end / n as f64;
+    let d = t.min(ramp) / n as f64;
     (0..n)
         .map(|k| {
             let tau = (k as f64 + 0.5) * d;
-            let rate = 0.5 * std::f64::consts::PI / ramp * (std::f64::consts::PI * tau / ramp).sin();
-            rate * step(t - tau) * d
+            (load_ramp_factor(tau + 0.5 * d, ramp) - load_ramp_factor(tau - 0.5 * d, ramp)) * step(t - tau)
         })
         .sum()
 }
@@ -191,24 +197,16 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
     let q0 = plate.load.filter(|q| *q > 0.0).context("the plate needs a load (plate.load, Pa)")?;
     // the consolidating layer: the porous material of the smallest permeability
     let models = sim.solid_models();
-    let layer = (0..models.len())
-        .filter(|&g| models[g].porous.is_some())
-        .min_by(|&a, &b| {
-            let k = |g: usize| models[g].porous.as_ref().map_or(f64::MAX, |p| p.permeability);
-            k(a).total_cmp(&k(b))
-        })
+    let (layer, por) = models
+        .iter()
+        .enumerate()
+        .filter_map(|(g, m)| m.porous.clone().map(|p| (g, p)))
+        .min_by(|a, b| a.1.permeability.total_cmp(&b.1.permeability))
         .context("no porous soil")?;
     let soil = models[layer].clone();
-    let por = soil.porous.clone().context("no porous soil")?;
-    let dx = sim.settings.dx;
-    let extent_of = |sim: &Simulation<DVec2>, g: usize| -> (f64, f64) {
-        let p = &sim.particles;
-        let (lo, hi) = (0..p.len())
-            .filter(|&i| p.kind[i] == Kind::Solid && p.group[i] as usize == g)
-            .fold((f64::MAX, f64::MIN), |(lo, hi), i| (lo.min(p.pos[i].y), hi.max(p.pos[i].y)));
-        (lo - 0.5 * dx, hi + 0.5 * dx)
-    };
-    let (bottom, top) = extent_of(&sim, layer);
+    let extent_of =
+        |g: usize| extent_where(&sim, |i| sim.particles.kind[i] == Kind::Solid && sim.particles.group[i] as usize == g);
+    let (bottom, top) = extent_of(layer);
     let h = top - bottom;
     let oedometric = |m: &SolidModel| m.k + 4.0 / 3.0 * m.g;
     let e_oed = oedometric(&soil);
@@ -216,7 +214,7 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
     let s_other: f64 = (0..models.len())
         .filter(|&g| g != layer && models[g].porous.is_some())
         .map(|g| {
-            let (lo, hi) = extent_of(&sim, g);
+            let (lo, hi) = extent_of(g);
             if hi > lo { q0 * (hi - lo) / oedometric(&models[g]) } else { 0.0 }
         })
         .sum();
@@ -254,14 +252,12 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
             }
         }
         let u_sph = 1.0 - sum / (n.max(1) as f64 * q0);
-        let u_ref =
-            1.0 - u0 * ramped_excess(sim.time - plate.start, ramp, |s| 1.0 - terzaghi_degree(c_v * s / (h * h)));
+        let elapsed = sim.time - plate.start;
+        let u_ref = 1.0 - u0 * ramped_excess(elapsed, ramp, |s| 1.0 - terzaghi_degree(c_v * s / (h * h)));
+        let u_incompressible =
+            1.0 - ramped_excess(elapsed, ramp, |s| 1.0 - terzaghi_degree(c_v_terzaghi * s / (h * h)));
         worst = worst.max((u_sph - u_ref).abs());
-        worst_terzaghi = worst_terzaghi.max(
-            (u_sph - 1.0
-                + ramped_excess(sim.time - plate.start, ramp, |s| 1.0 - terzaghi_degree(c_v_terzaghi * s / (h * h))))
-            .abs(),
-        );
+        worst_terzaghi = worst_terzaghi.max((u_sph - u_incompressible).abs());
         let settlement = sim.plate_state().map_or(0.0, |st| st.settlement);
         worst_settlement = worst_settlement.max(((settlement - s_other) / s_inf - u_ref).abs());
     }
