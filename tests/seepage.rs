@@ -309,6 +309,20 @@ fn quick_seepage_validations_pass() {
     }
 }
 
+/// terzaghi at H/dx = 10 (a wider strip and thicker stone and plate: a kernel support each).
+const TERZAGHI_COARSE: [&str; 10] = [
+    "solver.dx=0.1",
+    "domain.max=[0.8,2.0]",
+    "regions.0.shape.max=[0.8,1.0]",
+    "regions.1.shape.max=[0.8,1.3]",
+    "regions.2.shape.max=[0.8,1.7]",
+    "walls.0.shape.min=[0.0,-0.3]",
+    "walls.0.shape.max=[0.8,0.0]",
+    "plate.shape.min=[0.0,1.3]",
+    "plate.shape.max=[0.8,1.6]",
+    "plate.mass=400.0",
+];
+
 /// Terzaghi misses its 2 % bound by a hair at the default resolution (docs/seepage.md); what
 /// must hold is that the error falls with refinement. Two resolutions to U = 60 % (T_v = 0.287).
 #[test]
@@ -321,23 +335,69 @@ fn terzaghi_error_falls_with_refinement() {
         assert!(rows[0].0.contains("10..60 %"), "six T_v points: {}", rows[0].0);
         rows[0].1
     };
-    // H/dx = 10 needs a wider periodic strip (three kernel supports) and a thicker stone
-    // and plate (a kernel support each)
-    let coarse = run(&[
-        "solver.dx=0.1",
-        "domain.max=[0.8,2.0]",
-        "regions.0.shape.max=[0.8,1.0]",
-        "regions.1.shape.max=[0.8,1.3]",
-        "regions.2.shape.max=[0.8,1.7]",
-        "walls.0.shape.min=[0.0,-0.3]",
-        "walls.0.shape.max=[0.8,0.0]",
-        "plate.shape.min=[0.0,1.3]",
-        "plate.shape.max=[0.8,1.6]",
-        "plate.mass=400.0",
-    ]);
+    let coarse = run(&TERZAGHI_COARSE);
     let fine = run(&[]);
     assert!(fine.is_finite() && coarse.is_finite());
     assert!(fine < 0.8 * coarse, "the error must fall with refinement: H/dx = 10: {coarse}, 20: {fine}");
+}
+
+/// The consolidating layer drains at Darcy's rate and settles as its effective stress says
+/// (docs/seepage.md, terzaghi; the case as it stands, H/dx = 20). Late in the consolidation
+/// the first mode alone is left, so the mean excess pore pressure decays as
+/// e^{-π² c_v t/(4H²)}, c_v = k/(μ S): the plain δ-term's smooth diffusion (a mobility
+/// δ h n/(ρ_w c0) added to k/μ) made it 41 % faster (measured 3.8 % slow now). And the layer's
+/// compression (its top row's displacement less its bottom row's) must equal the mean
+/// σ'_yy/E_oed over that height: positions that drifted without the drag's impulse compressed
+/// the layer by 43 % more than its stress (measured 0.1 % now).
+#[test]
+fn terzaghi_drains_at_darcys_rate_and_settles_as_its_stress_says() {
+    let mut s = sim2("terzaghi", &[]);
+    let models = s.solid_models().to_vec();
+    let (layer, por) = models
+        .iter()
+        .enumerate()
+        .filter_map(|(g, m)| m.porous.clone().map(|p| (g, p)))
+        .min_by(|a, b| a.1.permeability.total_cmp(&b.1.permeability))
+        .unwrap();
+    let water = s.seepage().unwrap().water.clone();
+    let e_oed = models[layer].k + 4.0 / 3.0 * models[layer].g;
+    let storage = 1.0 / e_oed + por.porosity / (water.rho0 * water.c0 * water.c0);
+    let c_v = por.permeability / (water.mu * storage);
+    let in_layer =
+        |s: &Simulation<DVec2>, i: usize| s.particles.kind[i] == Kind::Solid && s.particles.group[i] as usize == layer;
+    let dx = s.settings.dx;
+    let y0: Vec<f64> = (0..s.particles.len()).filter(|&i| in_layer(&s, i)).map(|i| s.particles.pos0[i].y).collect();
+    let (bottom, top) = y0.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &y| (lo.min(y), hi.max(y)));
+    let h = top - bottom + dx;
+    let mean_excess = |s: &Simulation<DVec2>| {
+        let pp = &s.seepage().unwrap().pore_pressure;
+        let u: Vec<f64> = (0..s.particles.len()).filter(|&i| in_layer(s, i)).map(|i| pp[i]).collect();
+        u.iter().sum::<f64>() / u.len() as f64
+    };
+    let (t1, t2) = (0.3 * h * h / c_v, 0.5 * h * h / c_v);
+    s.run_until(t1).unwrap();
+    let u1 = mean_excess(&s);
+    s.run_until(t2).unwrap();
+    let u2 = mean_excess(&s);
+    let rate = (u1 / u2).ln() / (s.time - t1);
+    let expected = std::f64::consts::PI.powi(2) * c_v / (4.0 * h * h);
+    assert!((rate / expected - 1.0).abs() < 0.05, "late decay rate {rate:.4}/s against Darcy's {expected:.4}/s");
+    // compression against the effective stress, between the centres of the top and bottom rows
+    let p = &s.particles;
+    let row_shift = |y: f64| {
+        let d: Vec<f64> = (0..p.len())
+            .filter(|&i| in_layer(&s, i) && (p.pos0[i].y - y).abs() < 1e-6)
+            .map(|i| p.pos0[i].y - p.pos[i].y)
+            .collect();
+        d.iter().sum::<f64>() / d.len() as f64
+    };
+    let compression = row_shift(top) - row_shift(bottom);
+    let sigma: Vec<f64> = (0..p.len()).filter(|&i| in_layer(&s, i)).map(|i| -p.stress[i][1]).collect();
+    let from_stress = sigma.iter().sum::<f64>() / sigma.len() as f64 * (top - bottom) / e_oed;
+    assert!(
+        (compression / from_stress - 1.0).abs() < 0.05,
+        "the layer compressed {compression:.4e} m, its effective stress says {from_stress:.4e} m"
+    );
 }
 
 /// The embankment cases step at twice the default CFL number (docs/seepage.md, the time step):

@@ -158,6 +158,7 @@ pub fn fluid_rates<V: Vector>(
     pass: &FluidPass<V>,
     damping: &[f64],
     porosity: &[f64],
+    density_gradient: &[V],
     isa: Isa,
 ) {
     let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, .. } = p;
@@ -165,6 +166,7 @@ pub fn fluid_rates<V: Vector>(
     let n = kind.len();
     assert!(inputs.p_rho2.len() >= n && inputs.cs.len() >= n && inputs.mu.len() >= n && visc_vel.len() >= n);
     assert!(porosity.is_empty() || porosity.len() >= n);
+    assert!(density_gradient.is_empty() || density_gradient.len() >= n);
     // what a neighbour is to the fluid: 0 water, 1 wall, 2 not seen (soil, a permeable plate)
     let class: Vec<f64> = kind
         .par_iter()
@@ -190,6 +192,7 @@ pub fn fluid_rates<V: Vector>(
         pass,
         damping,
         porosity,
+        density_gradient,
         list,
     };
     acc.par_iter_mut().zip(drho.par_iter_mut()).zip(xsph.par_iter_mut()).enumerate().with_min_len(128).for_each(
@@ -216,6 +219,7 @@ struct FluidRow<'a, V: Vector> {
     pass: &'a FluidPass<V>,
     damping: &'a [f64],
     porosity: &'a [f64],
+    density_gradient: &'a [V],
     list: &'a NeighbourList,
 }
 
@@ -245,6 +249,8 @@ impl<V: Vector> FluidRow<'_, V> {
         let ni = if self.porosity.is_empty() { 1.0 } else { self.porosity[i] };
         let rho_wi = rhoi / ni;
         let viscous = m.alpha > 0.0 || m.beta > 0.0;
+        let corrected = !self.density_gradient.is_empty();
+        let gi = splat_vec::<L, V>(if corrected { self.density_gradient[i] } else { V::ZERO });
         let (xi, vi_l, vvi) =
             (splat_vec::<L, V>(self.pos[i]), splat_vec::<L, V>(vi), splat_vec::<L, V>(self.visc_vel[i]));
         let (rhoi_l, pri, ci_l, mui) =
@@ -321,15 +327,23 @@ impl<V: Vector> FluidRow<'_, V> {
                 }
             }
             if pass.delta > 0.0 {
-                // ψ = (ρ_j - ρ_i) less its hydrostatic part, between water particles only
-                let g_x = dot_vec::<L, V>(&splat_vec::<L, V>(pass.gravity), &xij);
-                let rho_h = L::splat(-m.rho0).mul(g_x).mul(L::splat(inv_c2));
                 let rho_wj = if self.porosity.is_empty() {
                     rhoj
                 } else {
                     rhoj.div(unsafe { L::gather(self.porosity.as_ptr(), idx) })
                 };
-                let psi = rho_wj.sub(L::splat(rho_wi)).sub(rho_h);
+                let psi = if corrected {
+                    // Antuono et al. (2010): ψ = (ρ_j - ρ_i) - ½ (⟨∇ρ⟩_i + ⟨∇ρ⟩_j)·(x_j - x_i), zero
+                    // for a quadratic field (hydrostatic included)
+                    let gj = unsafe { gather_vec::<L, V>(self.density_gradient, idx_v) };
+                    let g_x = dot_vec::<L, V>(&gi, &xij).add(dot_vec::<L, V>(&gj, &xij));
+                    rho_wj.sub(L::splat(rho_wi)).add(half.mul(g_x))
+                } else {
+                    // Molteni & Colagrossi (2009): ψ = (ρ_j - ρ_i) less its hydrostatic part
+                    let g_x = dot_vec::<L, V>(&splat_vec::<L, V>(pass.gravity), &xij);
+                    let rho_h = L::splat(-m.rho0).mul(g_x).mul(L::splat(inv_c2));
+                    rho_wj.sub(L::splat(rho_wi)).sub(rho_h)
+                };
                 let term = psi.mul(zero.sub(xg)).div(r2_eta).mul(mj.div(rhoj));
                 diffusion = diffusion.add_where(water, term);
             }

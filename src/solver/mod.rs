@@ -1,6 +1,7 @@
 //! The physics: a library with no dependency on the app or the CLI.
 
 pub mod boundary;
+pub mod density_gradient;
 pub mod fluid;
 pub mod hourglass;
 pub mod integrate;

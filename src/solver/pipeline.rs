@@ -23,6 +23,9 @@ pub enum Pass {
     WallInterpolation,
     /// Seepage: pore pressure and seepage velocity interpolated at the soil particles.
     PorePressure,
+    /// Seepage with density diffusion: the renormalised gradient of the water's intrinsic
+    /// density, which corrects the δ-term (`solver/density_gradient.rs`).
+    DensityGradient,
     /// Continuity, momentum, viscosity (and XSPH) of the fluid particles.
     FluidForces,
     /// Strain rate, spin, stress rate (Drucker-Prager), momentum of the solid particles.
@@ -84,6 +87,8 @@ pub struct Features {
     pub seepage: bool,
     /// Shepard filter interval (0 = off).
     pub shepard_every: u32,
+    /// The fluid has a density diffusion term (δ > 0).
+    pub density_diffusion: bool,
 }
 
 /// The ordered passes of one step.
@@ -116,6 +121,9 @@ impl Pipeline {
         }
         if seepage {
             passes.push(Pass::PorePressure);
+        }
+        if seepage && f.density_diffusion {
+            passes.push(Pass::DensityGradient);
         }
         if f.fluid {
             passes.push(Pass::FluidForces);
@@ -258,6 +266,22 @@ mod tests {
             ..Default::default()
         });
         assert!(seepage_passes.iter().all(|&s| wet.has(s)));
+        assert!(!wet.has(Pass::DensityGradient));
+        let diffused = Pipeline::assemble(Features {
+            fluid: true,
+            solid: true,
+            updated_solid: true,
+            seepage: true,
+            density_diffusion: true,
+            ..Default::default()
+        });
+        let at_d = |p: Pass| diffused.passes.iter().position(|&q| q == p).unwrap();
+        assert!(
+            at_d(Pass::Porosity) < at_d(Pass::DensityGradient) && at_d(Pass::DensityGradient) < at_d(Pass::FluidForces)
+        );
+        let water_diffused =
+            Pipeline::assemble(Features { fluid: true, density_diffusion: true, ..Default::default() });
+        assert!(!water_diffused.has(Pass::DensityGradient));
         let at = |p: Pass| wet.passes.iter().position(|&q| q == p).unwrap();
         assert!(at(Pass::Porosity) < at(Pass::EquationOfState) && at(Pass::WallInterpolation) < at(Pass::PorePressure));
         assert!(at(Pass::SolidForces) < at(Pass::SeepageForces) && at(Pass::Integrate) < at(Pass::SeepageDrag));

@@ -1,6 +1,7 @@
 //! `Simulation`: particles, grid, models and the pipeline; `step()` advances one time step.
 
 use super::boundary::{Slip, WallModel, interpolate_walls, wall_normals};
+use super::density_gradient::density_gradient;
 use super::fluid::{ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rates, shepard_filter};
 use super::hourglass::hourglass_forces;
 use super::integrate::{Scheme, advance, stable_dt};
@@ -246,6 +247,9 @@ pub struct Simulation<V: Vector> {
     seepage: Option<Seepage<V>>,
     /// Wall group the water passes through (a permeable plate).
     permeable_wall: Option<u16>,
+    /// The water's renormalised intrinsic-density gradient (the DensityGradient pass; empty
+    /// without it, and the density diffusion then takes its plain form).
+    density_gradient: Vec<V>,
     /// Wall-clock seconds spent in each pipeline pass since the last reset.
     pass_seconds: Vec<f64>,
     /// The unphysical-state monitor and its warnings.
@@ -311,6 +315,7 @@ impl<V: Vector> Simulation<V> {
             tl: None,
             seepage: None,
             permeable_wall,
+            density_gradient: Vec::new(),
             pass_seconds: Vec::new(),
             monitor: Monitor::default(),
             art_stress: Vec::new(),
@@ -365,6 +370,7 @@ impl<V: Vector> Simulation<V> {
             plate,
             hourglass: super::hourglass::wanted(solid_models),
             shepard_every: settings.shepard_every,
+            density_diffusion: settings.density_diffusion > 0.0,
         }
     }
 
@@ -754,31 +760,48 @@ impl<V: Vector> Simulation<V> {
         }
     }
 
-    /// The soil-water drag impulse on the velocities the integrator just produced (over
-    /// τ = 2 dt for Verlet's leapfrogging step, dt for its Euler step and for leapfrog).
+    /// The soil-water drag impulse Δv on the velocities the integrator just produced (over
+    /// τ = 2 dt for Verlet's leapfrogging step, dt for its Euler step and for leapfrog), and on
+    /// the positions the share of it that the step's drift took without it: dt Δv for
+    /// leapfrog (x(n+1) = x(n) + dt v(n+½)), dt²/(2τ) Δv for Verlet (whose dt²/2 a(n) term
+    /// held the other forces alone). Without it the positions seep on their own, by dt a
+    /// (leapfrog) or dt a/2 (Verlet) per step along the forces the drag then cancels: a
+    /// relative mobility ~ dt/ρ_w that the velocity gradients never see (docs/seepage.md,
+    /// terzaghi). Positions are wrapped across periodic edges again, as after Integrate.
     fn seepage_drag(&mut self) {
         let Some(s) = self.seepage.as_mut() else { return };
         let p = &mut self.particles;
         let euler = self.settings.euler_every > 0 && self.step.is_multiple_of(self.settings.euler_every as u64);
-        match self.settings.scheme {
+        let dt = self.dt;
+        let (tau, v_star, kick, aux_kick, drift) = match self.settings.scheme {
             Scheme::Verlet => {
-                let tau = if euler { self.dt } else { 2.0 * self.dt };
-                let dv = s.drag(p, &p.vel, &self.solid_models, tau);
-                p.vel.par_iter_mut().zip(dv.par_iter()).with_min_len(1024).for_each(|(v, d)| *v += *d);
+                let tau = if euler { dt } else { 2.0 * dt };
+                (tau, &p.vel, 1.0, 0.0, dt * dt / (2.0 * tau))
             }
-            Scheme::Leapfrog => {
-                // the half-step velocity takes the impulse; the predicted v(n+1) = v(n+½) + dt/2 a
-                // also takes the drag's mean rate Δ/dt over its half step (1.5 Δ in all), so that a
-                // steady seepage velocity is the same at both levels
-                let dv = s.drag(p, &p.vel_aux, &self.solid_models, self.dt);
-                p.vel.par_iter_mut().zip(p.vel_aux.par_iter_mut()).zip(dv.par_iter()).with_min_len(1024).for_each(
-                    |((v, va), d)| {
-                        *v += *d * 1.5;
-                        *va += *d;
-                    },
-                );
-            }
-        }
+            // the half-step velocity takes the impulse; the predicted v(n+1) = v(n+½) + dt/2 a
+            // also takes the drag's mean rate Δ/dt over its half step (1.5 Δ in all), so that a
+            // steady seepage velocity is the same at both levels
+            Scheme::Leapfrog => (dt, &p.vel_aux, 1.5, 1.0, dt),
+        };
+        let dv = s.drag(p, v_star, &self.solid_models, tau);
+        let (kind, grid, periodic) = (&p.kind, &self.grid, self.grid.any_periodic());
+        p.pos
+            .par_iter_mut()
+            .zip(p.vel.par_iter_mut())
+            .zip(p.vel_aux.par_iter_mut())
+            .zip(dv.par_iter())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, (((x, v), va), d))| {
+                if kind[i].is_free() {
+                    *x += *d * drift;
+                    if periodic {
+                        grid.wrap(x);
+                    }
+                    *v += *d * kick;
+                    *va += *d * aux_kick;
+                }
+            });
     }
 
     fn check_finite(&self) -> Result<(), Divergence> {
@@ -841,6 +864,17 @@ impl<V: Vector> Simulation<V> {
                         s.porosity_pass(&self.particles, &self.neighbour_list, &self.kernel, &self.solid_models);
                     }
                 }
+                Pass::DensityGradient => {
+                    let porosity = self.seepage.as_ref().map_or(&[][..], |s| &s.porosity);
+                    density_gradient(
+                        &self.particles,
+                        &self.neighbour_list,
+                        &self.kernel,
+                        porosity,
+                        &mut self.density_gradient,
+                        self.simd,
+                    );
+                }
                 Pass::PorePressure => {
                     if let Some(s) = self.seepage.as_mut() {
                         s.pore_pressure_pass(&self.particles, &self.solid_models);
@@ -887,6 +921,7 @@ impl<V: Vector> Simulation<V> {
                         &pass,
                         &damping,
                         porosity,
+                        &self.density_gradient,
                         self.simd,
                     );
                 }

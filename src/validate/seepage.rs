@@ -188,7 +188,10 @@ pub const TERZAGHI_TV: [f64; 9] = [0.008, 0.031, 0.071, 0.126, 0.197, 0.287, 0.4
 /// layer's particles / q0, at the times of U_T = 10..90 % within the run (at least three; all
 /// nine at the default end time); bound: the largest |U - U_ref|
 /// (2 % absolute). Also reported in the label: the same against the incompressible-water
-/// U_T(k E_oed t/(μ H²)), and the settlement's degree (s - s_other)/s_∞ (s_∞ = q0 H/E_oed).
+/// U_T(k E_oed t/(μ H²)), the settlement's degree (s - s_other)/s_∞ (s_∞ = q0 H/E_oed), and
+/// the skeleton's share of the stress the layer's particles carry, σ̄'/(σ̄' + ū), which
+/// does not see the lattice's static reading of the load (1.05 % low for the cubic spline at
+/// h = 1.3 dx: docs/seepage.md).
 pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
     let scene = load("terzaghi", overrides)?;
     let mut sim = sim2("terzaghi", overrides)?;
@@ -226,7 +229,7 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
     let u0 = m_v / storage;
     let s_inf = q0 * h / e_oed;
     let ramp = plate.load_ramp.unwrap_or(0.0);
-    let (mut worst, mut worst_terzaghi, mut worst_settlement) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut worst, mut worst_terzaghi, mut worst_settlement, mut worst_share) = (0.0f64, 0.0f64, 0.0f64, 0.0f64);
     let times: Vec<f64> = TERZAGHI_TV
         .iter()
         .map(|tv| plate.start + tv * h * h / c_v)
@@ -244,31 +247,35 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
         sim.run_until(t)?;
         let p = &sim.particles;
         let s = sim.seepage().context("the scene runs no seepage")?;
-        let (mut sum, mut n) = (0.0, 0usize);
+        let (mut sum, mut skeleton, mut n) = (0.0, 0.0, 0usize);
         for i in 0..p.len() {
             if p.kind[i] == Kind::Solid && p.group[i] as usize == layer {
                 sum += s.pore_pressure[i];
+                skeleton -= p.stress[i][1];
                 n += 1;
             }
         }
         let u_sph = 1.0 - sum / (n.max(1) as f64 * q0);
+        let share = skeleton / (skeleton + sum);
         let elapsed = sim.time - plate.start;
         let u_ref = 1.0 - u0 * ramped_excess(elapsed, ramp, |s| 1.0 - terzaghi_degree(c_v * s / (h * h)));
         let u_incompressible =
             1.0 - ramped_excess(elapsed, ramp, |s| 1.0 - terzaghi_degree(c_v_terzaghi * s / (h * h)));
         worst = worst.max((u_sph - u_ref).abs());
         worst_terzaghi = worst_terzaghi.max((u_sph - u_incompressible).abs());
+        worst_share = worst_share.max((share - u_ref).abs());
         let settlement = sim.plate_state().map_or(0.0, |st| st.settlement);
         worst_settlement = worst_settlement.max(((settlement - s_other) / s_inf - u_ref).abs());
     }
     Ok(vec![(
         format!(
-            "max |U - U_ref| at U = 10..{}0 % (c0 {:.0} m/s: u0 = {:.3} q0; vs incompressible {:.4}, settlement's U {:.4})",
+            "max |U - U_ref| at U = 10..{}0 % (c0 {:.0} m/s: u0 = {:.3} q0; vs incompressible {:.4}, settlement's U {:.4}, the skeleton's share of the carried stress {:.4})",
             times.len(),
             water.c0,
             u0,
             worst_terzaghi,
-            worst_settlement
+            worst_settlement,
+            worst_share
         ),
         worst,
         Some(0.02),
