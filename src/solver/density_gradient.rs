@@ -16,7 +16,7 @@ use super::kernel::Kernel;
 use super::lanes::{Isa, LaneFn, Lanes, run, splat_vec};
 use super::neighbour_list::NeighbourList;
 use super::particles::{Kind, Particles};
-use super::soil::invert;
+use super::soil::{CorrectionRow, invert};
 use super::vector::Vector;
 use rayon::prelude::*;
 
@@ -45,20 +45,17 @@ pub fn density_gradient<V: Vector>(
             (p.mass[j] / p.rho[j], p.rho[j] / nj)
         })
         .unzip();
-    let row = GradientRow { pos: &p.pos, vol: &vol, rho_w: &rho_w, kernel, list };
+    let row = GradientRow { moment: CorrectionRow { pos: &p.pos, vol: &vol, kernel, list }, rho_w: &rho_w };
     out.resize(n, V::ZERO);
     out.par_iter_mut().enumerate().with_min_len(256).for_each(|(i, g)| {
         *g = if kind[i] == Kind::Fluid { run(isa, GradientSums(&row, i)) } else { V::ZERO };
     });
 }
 
-/// What the gradient of one particle reads.
+/// What the gradient of one particle reads: the moment's inputs and the intrinsic densities.
 struct GradientRow<'a, V: Vector> {
-    pos: &'a [V],
-    vol: &'a [f64],
+    moment: CorrectionRow<'a, V>,
     rho_w: &'a [f64],
-    kernel: &'a Kernel,
-    list: &'a NeighbourList,
 }
 
 /// The moment -Σ V_j ∇W_ij ⊗ x_ij and the sum Σ V_j (ρ_j - ρ_i) ∇W_ij of one particle, then
@@ -69,16 +66,16 @@ impl<V: Vector> LaneFn for GradientSums<'_, V> {
     type Output = V;
     #[inline(always)]
     fn call<L: Lanes>(self) -> V {
-        let (c, i) = (self.0, self.1);
+        let (c, rho_w, i) = (&self.0.moment, self.0.rho_w, self.1);
         let zero = L::zero();
         let xi = splat_vec::<L, V>(c.pos[i]);
-        let rho_i = L::splat(c.rho_w[i]);
+        let rho_i = L::splat(rho_w[i]);
         let mut m = [zero; 9];
         let mut s = [zero; 3];
         for g in c.list.groups::<L, V>(i) {
             let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
             // SAFETY: the list holds particle indices, the padding is i
-            let (vol, rho_j) = unsafe { (L::gather(c.vol.as_ptr(), idx), L::gather(c.rho_w.as_ptr(), idx)) };
+            let (vol, rho_j) = unsafe { (L::gather(c.vol.as_ptr(), idx), L::gather(rho_w.as_ptr(), idx)) };
             let (xij, r2) = g.separation::<V>(&xi, c.pos, idx_v);
             // ∇_i W_ij = f x_ij; vol is 0 for the padding and non-water neighbours
             let f = L::select(g.valid, c.kernel.grad_factor_lanes(r2.sqrt()), zero).mul(vol);

@@ -441,12 +441,13 @@ pub fn gradient_correction<V: Vector>(
     });
 }
 
-/// What the gradient correction of one particle reads.
-struct CorrectionRow<'a, V: Vector> {
-    pos: &'a [V],
-    vol: &'a [f64],
-    kernel: &'a Kernel,
-    list: &'a NeighbourList,
+/// What a gradient moment -Σ_j V_j ∇W_ij ⊗ x_ij of one particle reads (V_j = 0 for the
+/// neighbours it skips); also the water's density gradient (`solver/density_gradient.rs`).
+pub(crate) struct CorrectionRow<'a, V: Vector> {
+    pub(crate) pos: &'a [V],
+    pub(crate) vol: &'a [f64],
+    pub(crate) kernel: &'a Kernel,
+    pub(crate) list: &'a NeighbourList,
 }
 
 /// -Σ_j V_j ∇W_ij ⊗ x_ij of one particle (row-major 3x3), as a lane computation.
