@@ -303,7 +303,7 @@ impl<V: Vector> Seepage<V> {
     /// which through the stiff pore water made ±50 kPa of noise where water flows through
     /// gravel). Wall particles stand in for the
     /// skeleton beyond them: each takes the solid fraction φ_w = Σ_s V_s (1 - n_s) W / max(Σ_s V_s W,
-    /// S/2) of the soil near it, S = Σ V W over a full lattice (the soil's own where soil covers
+    /// S/50) of the soil near it, S = Σ V W over a full lattice (the soil's own where soil covers
     /// the wall's free side, less where it covers less, zero beside free water), so that the
     /// porosity of the water next to a wall is not raised by the missing soil. It depends on
     /// the soil alone: a fraction that fell as water gathered at a wall would lower the water's
@@ -313,7 +313,7 @@ impl<V: Vector> Seepage<V> {
         let grid = &self.pairs;
         let (kind, group, vel, rho, mass) = (&p.kind, &p.group, &p.vel, &p.rho, &p.mass);
         let wall_volume = self.wall_volume;
-        let half_shepard = 0.5 * self.shepard_sum;
+        let least_cover = 0.02 * self.shepard_sum;
         let inv_s = 1.0 / self.shepard_sum;
         let own = |i: usize| -> f64 {
             match porous(kind[i], group[i], models) {
@@ -333,7 +333,7 @@ impl<V: Vector> Seepage<V> {
                         vs += vw;
                     }
                 });
-                let den = vs.max(half_shepard);
+                let den = vs.max(least_cover);
                 *n_out = if den > 0.0 { 1.0 - solid / den } else { 1.0 };
             }
             Kind::Fluid => {}
