@@ -176,6 +176,17 @@ fn the_full_plate_load_curve_does_not_depend_on_the_plate_speed() {
     assert!((slow / fast - 1.0).abs() < 0.02, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
 }
 
+/// The reference embankment's plate speed is quasi-static by issue 14's measure: halving it
+/// leaves the plateau (the mean contact pressure over 0.25-0.5 m settlement) within 3 %
+/// (docs/seepage.md, the loading rate: -2.1 % from 0.1 to 0.05 m/s; from 0.2 it is -11.8 %,
+/// and from 0.05 to 0.025 -4.9 %). 9 minutes on 2 cores: `cargo test --release -- --ignored`.
+#[test]
+#[ignore = "long (9 minutes on 2 cores)"]
+fn the_embankment_plateau_does_not_depend_on_halving_the_plate_speed() {
+    let (v, fast, slow) = plateaus_at_full_and_half_speed("embankment", &[]);
+    assert!((slow / fast - 1.0).abs() < 0.03, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
+}
+
 /// Weightless Tresca soil (coarse footing_prandtl, B/dx = 10): halving the plate speed leaves
 /// the plateau within 2 % (measured -1.46 %: 45.6 kPa at 0.05 m/s, 45.0 kPa at 0.025 m/s).
 /// Without XSPH in the soil it dropped 7 % (45.8 to 42.4 kPa) from a slow numerical

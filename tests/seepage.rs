@@ -323,8 +323,8 @@ const TERZAGHI_COARSE: [&str; 10] = [
     "plate.mass=400.0",
 ];
 
-/// Terzaghi misses its 2 % bound by a hair at the default resolution (docs/seepage.md); what
-/// must hold is that the error falls with refinement. Two resolutions to U = 60 % (T_v = 0.287).
+/// Besides its bound at the default resolution (`tanah validate terzaghi`, 0.0176 against 0.02),
+/// Terzaghi's error must fall with refinement. Two resolutions to U = 60 % (T_v = 0.287).
 #[test]
 fn terzaghi_error_falls_with_refinement() {
     let run = |set: &[&str]| -> f64 {
