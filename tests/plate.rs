@@ -178,10 +178,11 @@ fn the_full_plate_load_curve_does_not_depend_on_the_plate_speed() {
 
 /// The reference embankment's plate speed is quasi-static by issue 14's measure: halving it
 /// leaves the plateau (the mean contact pressure over 0.25-0.5 m settlement) within 3 %
-/// (docs/seepage.md, the loading rate: -2.1 % from 0.1 to 0.05 m/s; from 0.2 it is -11.8 %,
-/// and from 0.05 to 0.025 -4.9 %). 9 minutes on 2 cores: `cargo test --release -- --ignored`.
+/// (docs/seepage.md, the loading rate: measured -1.87 %, 57.1 against 56.1 kPa from 0.1 to
+/// 0.05 m/s; from 0.2 it is -11.8 %, and from 0.05 to 0.025 -4.9 %, in plate.csv's rows).
+/// 11 minutes on 2 cores: `cargo test --release -- --ignored`.
 #[test]
-#[ignore = "long (9 minutes on 2 cores)"]
+#[ignore = "long (11 minutes on 2 cores)"]
 fn the_embankment_plateau_does_not_depend_on_halving_the_plate_speed() {
     let (v, fast, slow) = plateaus_at_full_and_half_speed("embankment", &[]);
     assert!((slow / fast - 1.0).abs() < 0.03, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
