@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Fingerprints of the final snapshots of twelve short runs, one line per case: a refactor
+# Fingerprints of the final snapshots of fourteen short runs, one line per case: a refactor
 # that claims to change no result must print the same lines before and after.
 #   scripts/bitwise.sh [BINARY] > before.txt ; ... ; scripts/bitwise.sh > after.txt ; diff before.txt after.txt
 set -euo pipefail

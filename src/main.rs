@@ -499,7 +499,7 @@ fn main() -> ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    if let Err(e) = tanah::solver::lanes::Isa::requested() {
+    if let Err(e) = tanah::solver::core::lanes::Isa::requested() {
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }

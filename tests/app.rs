@@ -12,7 +12,7 @@ use tanah::app::solver_thread::RunState;
 use tanah::app::{AppOptions, TanahApp};
 use tanah::case::load;
 use tanah::solver::Vector;
-use tanah::solver::particles::Kind;
+use tanah::solver::core::particles::Kind;
 
 fn harness(case: &str, out: &std::path::Path, set: &[&str]) -> Harness<'static, TanahApp> {
     let overrides: Vec<String> = set.iter().map(|s| s.to_string()).collect();
@@ -136,7 +136,7 @@ fn a_cohesion_typed_into_the_panel_reaches_the_running_simulation() {
     h.get_by_label("Cohesion c (kPa)").set_value_accesskit(2.5);
     until(&mut h, "the change is applied", |a| k_c(a) > 0.0);
     let phi = 19.8f64.to_radians();
-    let (_, expected) = tanah::solver::soil::drucker_prager_constants(phi, 2500.0, 2);
+    let (_, expected) = tanah::solver::core::material::drucker_prager_constants(phi, 2500.0, 2);
     assert!((k_c(h.state()) - expected).abs() < 1e-9 * expected, "k_c {} vs {expected}", k_c(h.state()));
     assert_eq!(h.state().scene().materials["bars"].cohesion, Some(2500.0));
     assert_eq!(h.state().solver().status().state, RunState::Running, "applied without stopping the run");

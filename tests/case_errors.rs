@@ -126,7 +126,7 @@ fn overrides_change_the_scene() {
     let scene = load_scene(&src, &o).unwrap();
     assert_eq!(scene.solver.dx, 0.05);
     assert_eq!(scene.regions[0].velocity, vec![1.0, 2.0]);
-    assert_eq!(scene.solver.kernel, tanah::solver::kernel::KernelKind::WendlandC2);
+    assert_eq!(scene.solver.kernel, tanah::solver::core::kernel::KernelKind::WendlandC2);
 }
 
 #[test]
@@ -278,16 +278,16 @@ fn a_porous_soil_and_its_water_overlap() {
     let scene = load_scene(&src, &[]).unwrap();
     let tanah::case::AnySimulation::D2(sim) = build(&scene).unwrap() else { panic!("2D") };
     let p = &sim.particles;
-    let water = p.kind.iter().filter(|k| **k == tanah::solver::particles::Kind::Fluid).count();
+    let water = p.kind.iter().filter(|k| **k == tanah::solver::core::particles::Kind::Fluid).count();
     // the water fills its whole box (80 lattice points), the soil's triangle too
     assert_eq!(water, 80, "water overlaps the porous soil");
-    let soil = p.kind.iter().filter(|k| **k == tanah::solver::particles::Kind::Solid).count();
+    let soil = p.kind.iter().filter(|k| **k == tanah::solver::core::particles::Kind::Solid).count();
     assert!((soil as f64 - 0.3 / 0.01).abs() < 4.0, "triangle of 0.3 m² holds {soil} particles");
     // ... and dry soil does not share its space
     let dry = WET.replace("porosity = 0.4\npermeability = 1.0e-10\n", "");
     let src = CaseSource { file: "dry.toml".into(), text: dry };
     let tanah::case::AnySimulation::D2(sim) = build(&load_scene(&src, &[]).unwrap()).unwrap() else { panic!() };
-    let water_dry = sim.particles.kind.iter().filter(|k| **k == tanah::solver::particles::Kind::Fluid).count();
+    let water_dry = sim.particles.kind.iter().filter(|k| **k == tanah::solver::core::particles::Kind::Fluid).count();
     assert_eq!(water_dry + soil, 80, "dry soil excludes the water");
 }
 

@@ -44,7 +44,7 @@ fn run_forced(case: &str, set: &[&str], steps: usize, threads: usize, isa: Isa, 
 }
 
 use tanah::solver::Vector;
-use tanah::solver::lanes::Isa;
+use tanah::solver::core::lanes::Isa;
 use tanah::solver::pipeline::Skipped;
 
 /// Work that the pipeline leaves out (idle walls, passes of an absent material, a moving-wall

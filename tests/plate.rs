@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use tanah::case::{AnySimulation, build, load};
 use tanah::output::read_plate_csv;
 use tanah::runner::with_threads;
-use tanah::solver::particles::Kind;
+use tanah::solver::core::particles::Kind;
 use tanah::solver::{Change, Simulation};
 
 fn sim2(case: &str, set: &[&str]) -> Simulation<DVec2> {

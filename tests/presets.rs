@@ -4,7 +4,7 @@
 use std::process::Command;
 use tanah::case::presets::{Preset, presets};
 use tanah::case::{CaseSource, build, builtin, load, load_scene, material_model};
-use tanah::solver::simulation::MaterialModel;
+use tanah::solver::core::material::MaterialModel;
 
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs()

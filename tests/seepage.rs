@@ -6,9 +6,9 @@ use glam::DVec2;
 use tanah::case::{AnySimulation, CaseSource, build, load, load_scene};
 use tanah::runner::with_threads;
 use tanah::solver::Simulation;
-use tanah::solver::particles::Kind;
+use tanah::solver::core::particles::Kind;
+use tanah::solver::physics::seepage::decay_weights;
 use tanah::solver::pipeline::Pass;
-use tanah::solver::seepage::decay_weights;
 
 fn sim2(case: &str, set: &[&str]) -> Simulation<DVec2> {
     let o: Vec<String> = set.iter().map(|s| s.to_string()).collect();

@@ -7,7 +7,7 @@ use glam::DVec2;
 use tanah::case::{AnySimulation, build, load};
 use tanah::runner::with_threads;
 use tanah::solver::Simulation;
-use tanah::solver::particles::Kind;
+use tanah::solver::core::particles::Kind;
 use tanah::solver::pipeline::Pass;
 
 fn sim2(case: &str, set: &[&str]) -> Simulation<DVec2> {

@@ -1,8 +1,8 @@
 //! The particle fields the view can colour by: name, unit, which scenes have them, and the
 //! per-particle value (one `f32` each, computed on the solver thread for the shown field only).
 
-use crate::solver::particles::Kind;
-use crate::solver::soil::{j2, trace};
+use crate::solver::core::particles::Kind;
+use crate::solver::core::tensor::{j2, trace};
 use crate::solver::{Simulation, Vector};
 use rayon::prelude::*;
 

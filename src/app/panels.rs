@@ -13,9 +13,9 @@ use crate::case::material_model;
 use crate::case::presets::Preset;
 use crate::case::scene::{DampingEntry, Formulation, MaterialSpec, MaterialType, PlateModeSpec};
 use crate::kerr::KerrParams;
-use crate::solver::integrate::Scheme;
-use crate::solver::kernel::KernelKind;
-use crate::solver::soil::FlowRule;
+use crate::solver::core::integrate::Scheme;
+use crate::solver::core::kernel::KernelKind;
+use crate::solver::core::material::FlowRule;
 use crate::solver::{Change, Damping};
 use eframe::egui::{self, Color32, DragValue, RichText};
 

@@ -14,7 +14,7 @@ use crate::output::plate_log;
 use crate::output::write_atomic;
 use crate::output::{snapshot, write_vtu};
 use crate::runner::SeriesWriter;
-use crate::solver::plate::PlateState;
+use crate::solver::physics::plate::PlateState;
 use crate::solver::{Change, Material, Simulation, Vector};
 use crate::with_sim;
 use std::path::PathBuf;

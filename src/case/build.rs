@@ -5,14 +5,14 @@ use super::scene::{
     Contact, DampingEntry, Formulation, Lattice, MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, Scene, Shape,
     VelocityProfile, inside_polygon,
 };
-use crate::solver::boundary::{Slip, WallModel};
-use crate::solver::fluid::{EosKind, FluidModel};
-use crate::solver::integrate::Scheme;
-use crate::solver::kernel::Kernel;
-use crate::solver::neighbours::Grid;
-use crate::solver::particles::{Kind, Particles};
-use crate::solver::seepage::Porous;
-use crate::solver::soil::{FlowRule, SolidModel, Yield, drucker_prager_constants};
+use crate::solver::core::integrate::Scheme;
+use crate::solver::core::kernel::Kernel;
+use crate::solver::core::material::Porous;
+use crate::solver::core::material::{EosKind, FluidModel};
+use crate::solver::core::material::{FlowRule, SolidModel, Yield, drucker_prager_constants};
+use crate::solver::core::neighbours::Grid;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::physics::walls::{Slip, WallModel};
 use crate::solver::{Damping, Material, MaterialModel, Plate, PlateMode, Settings, Simulation, Vector};
 use glam::{DVec2, DVec3};
 

@@ -7,8 +7,8 @@ use super::scene::{
     Formulation, Lattice, MaterialSpec, MaterialType, PlateModeSpec, PlateSpec, RegionSpec, Scene, Shape,
     VelocityProfile,
 };
-use crate::solver::integrate::Scheme;
-use crate::solver::seepage::SeepageLaw;
+use crate::solver::core::integrate::Scheme;
+use crate::solver::core::material::SeepageLaw;
 use std::fmt;
 use std::path::Path;
 use toml_edit::{DocumentMut, Item, TableLike, Value};

@@ -3,12 +3,13 @@
 //!
 //! The file format is documented in `docs/case-format.md`.
 
-use crate::solver::boundary::Slip;
-use crate::solver::fluid::{ContinuityForm, EosKind};
-use crate::solver::integrate::Scheme;
-use crate::solver::kernel::KernelKind;
-use crate::solver::seepage::SeepageLaw;
-use crate::solver::soil::FlowRule;
+use crate::solver::core::integrate::Scheme;
+use crate::solver::core::kernel::KernelKind;
+use crate::solver::core::material::EosKind;
+use crate::solver::core::material::FlowRule;
+use crate::solver::core::material::SeepageLaw;
+use crate::solver::physics::fluid::ContinuityForm;
+use crate::solver::physics::walls::Slip;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 

@@ -1,8 +1,8 @@
 //! A simulation's particles as a [`Snapshot`], in creation order (stable across steps).
 
 use super::vtk::{Field, FieldData, Snapshot};
-use crate::solver::particles::Kind;
-use crate::solver::soil::{j2, to_matrix};
+use crate::solver::core::particles::Kind;
+use crate::solver::core::tensor::{j2, to_matrix};
 use crate::solver::{Simulation, Vector};
 
 /// The particle fields written to VTK: velocity, displacement, pressure (mean stress

@@ -1,25 +1,16 @@
 //! The physics: a library with no dependency on the app or the CLI.
+//!
+//! Two floors: `core` (what every physics uses) and `physics` (one module per physics);
+//! above them `pipeline` (the passes a scene needs), `simulation` (the state and the step
+//! that dispatches the pipeline) and the small modules around the simulation.
 
-pub mod boundary;
-pub mod density_gradient;
-pub mod fluid;
-pub mod hourglass;
-pub mod integrate;
-pub mod kernel;
-pub mod lanes;
-pub mod monitor;
-pub mod neighbour_list;
-pub mod neighbours;
-pub mod particles;
+pub mod core;
+pub mod physics;
 pub mod pipeline;
-pub mod plate;
-pub mod seepage;
 pub mod simulation;
-pub mod soil;
-pub mod total_lagrangian;
-pub mod vector;
 
-pub use monitor::{Warning, WarningKind};
-pub use plate::{Plate, PlateMode, PlateState};
-pub use simulation::{Change, Damping, Divergence, DynamicState, Material, MaterialModel, Settings, Simulation};
-pub use vector::Vector;
+pub use core::material::{Material, MaterialModel};
+pub use core::vector::Vector;
+pub use physics::monitor::{Warning, WarningKind};
+pub use physics::plate::{Plate, PlateMode, PlateState};
+pub use simulation::{Change, Damping, Divergence, DynamicState, Settings, Simulation};

@@ -1,27 +1,30 @@
 //! `Simulation`: particles, grid, models and the pipeline; `step()` advances one time step.
 
-use super::boundary::{Slip, WallModel, interpolate_walls, wall_normals};
-use super::density_gradient::density_gradient;
-use super::fluid::{ContinuityForm, FluidModel, FluidPass, PairInputs, fluid_rates, shepard_filter};
-use super::hourglass::hourglass_forces;
-use super::integrate::{Scheme, advance, stable_dt};
-use super::kernel::Kernel;
-use super::lanes::Isa;
-use super::monitor::{self, Monitor, Probe, Warning};
-use super::neighbour_list::NeighbourList;
-use super::neighbours::Grid;
-use super::particles::{Kind, Particles};
-use super::pipeline::{Features, Pass, Pipeline, Skipped};
-use super::plate::{Plate, PlateState};
-use super::seepage::Seepage;
-use super::soil::{
-    SolidInputs, SolidModel, SolidPass, Sym3, artificial_stress, gradient_correction, solid_rates,
-    stress_for_artificial_stress, trace,
-};
-use super::total_lagrangian::TotalLagrangian;
+use crate::solver::core::correction::gradient_correction;
+use crate::solver::core::integrate::{Scheme, advance, stable_dt};
+use crate::solver::core::kernel::Kernel;
+use crate::solver::core::lanes::Isa;
+use crate::solver::core::material::FluidModel;
+use crate::solver::core::material::SolidModel;
+use crate::solver::core::material::{Material, MaterialModel};
+use crate::solver::core::neighbour_list::NeighbourList;
+use crate::solver::core::neighbours::Grid;
+use crate::solver::core::pair_inputs::PairInputs;
+use crate::solver::core::pair_inputs::SolidInputs;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::tensor::{IDENTITY_FLAT, Sym3, trace};
+use crate::solver::physics::density_gradient::density_gradient;
+use crate::solver::physics::fluid::{ContinuityForm, FluidPass, fluid_rates, shepard_filter};
+use crate::solver::physics::hourglass::hourglass_forces;
+use crate::solver::physics::monitor::{self, Monitor, Probe, Warning};
+use crate::solver::physics::plate::{Plate, PlateState};
+use crate::solver::physics::seepage::Seepage;
+use crate::solver::physics::soil::{SolidPass, artificial_stress, solid_rates, stress_for_artificial_stress};
+use crate::solver::physics::total_lagrangian::TotalLagrangian;
+use crate::solver::physics::walls::{Slip, WallModel, interpolate_walls, wall_normals};
+use crate::solver::pipeline::{Features, Pass, Pipeline, Skipped};
 
-const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
-use super::vector::Vector;
+use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -111,42 +114,6 @@ impl fmt::Display for Divergence {
 }
 
 impl std::error::Error for Divergence {}
-
-/// A material of the scene.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Material {
-    /// Name from the case file.
-    pub name: String,
-    /// The physical model.
-    pub model: MaterialModel,
-}
-
-impl Material {
-    /// The fluid model, if this material is a fluid.
-    pub fn fluid(&self) -> Option<&FluidModel> {
-        match &self.model {
-            MaterialModel::Fluid(f) => Some(f),
-            MaterialModel::Solid(_) => None,
-        }
-    }
-
-    /// The solid model, if this material is a soil or an elastic solid.
-    pub fn solid(&self) -> Option<&SolidModel> {
-        match &self.model {
-            MaterialModel::Solid(s) => Some(s),
-            MaterialModel::Fluid(_) => None,
-        }
-    }
-}
-
-/// The physical model of a material.
-#[derive(Clone, Debug, PartialEq)]
-pub enum MaterialModel {
-    /// Weakly compressible fluid.
-    Fluid(FluidModel),
-    /// Elastic solid or Drucker-Prager soil.
-    Solid(SolidModel),
-}
 
 /// A parameter change applied to a running simulation between two steps.
 #[derive(Clone, Debug, PartialEq)]
@@ -304,7 +271,7 @@ impl<V: Vector> Simulation<V> {
                 SolidInputs {
                     sig_rho2: vec![[0.0; 6]; n],
                     art: vec![[0.0; 6]; n],
-                    correction: vec![IDENTITY; n],
+                    correction: vec![IDENTITY_FLAT; n],
                     wall_vel: vec![V::ZERO; n],
                 }
             } else {
@@ -368,7 +335,7 @@ impl<V: Vector> Simulation<V> {
             walls: particles.kind.contains(&Kind::Wall),
             moving_walls: walls.iter().any(|w| w.moves()),
             plate,
-            hourglass: super::hourglass::wanted(solid_models),
+            hourglass: crate::solver::physics::hourglass::wanted(solid_models),
             shepard_every: settings.shepard_every,
             density_diffusion: settings.density_diffusion > 0.0,
         }
@@ -404,7 +371,7 @@ impl<V: Vector> Simulation<V> {
                 self.solid_inputs = SolidInputs {
                     sig_rho2: vec![[0.0; 6]; n],
                     art: vec![[0.0; 6]; n],
-                    correction: vec![IDENTITY; n],
+                    correction: vec![IDENTITY_FLAT; n],
                     wall_vel: vec![V::ZERO; n],
                 }
             }
@@ -579,7 +546,7 @@ impl<V: Vector> Simulation<V> {
             let nu = if has_fluid { self.fluid_models.iter().map(|m| m.nu()).fold(0.0, f64::max) } else { 0.0 };
             let dt = stable_dt(self.settings.cfl, self.kernel.h, c, v2.sqrt(), nu, self.a_max);
             if self.pipeline.has(Pass::Hourglass) {
-                dt.min(super::hourglass::stable_dt(&self.solid_models, self.kernel.h))
+                dt.min(crate::solver::physics::hourglass::stable_dt(&self.solid_models, self.kernel.h))
             } else {
                 dt
             }
@@ -850,7 +817,7 @@ impl<V: Vector> Simulation<V> {
                     if !self.solid_inputs.sig_rho2.is_empty() {
                         self.solid_inputs.sig_rho2.resize(n, [0.0; 6]);
                         self.solid_inputs.art.resize(n, [0.0; 6]);
-                        self.solid_inputs.correction.resize(n, IDENTITY);
+                        self.solid_inputs.correction.resize(n, IDENTITY_FLAT);
                         self.solid_inputs.wall_vel.resize(n, V::ZERO);
                     }
                 }

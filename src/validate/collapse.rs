@@ -9,8 +9,8 @@
 
 use super::{Outcome, load, reference, sim2, toe};
 use crate::solver::Simulation;
-use crate::solver::particles::{Kind, Particles};
-use crate::solver::soil::FlowRule;
+use crate::solver::core::material::FlowRule;
+use crate::solver::core::particles::{Kind, Particles};
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
 use std::fmt::Write;

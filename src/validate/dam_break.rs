@@ -10,7 +10,7 @@ use super::{Outcome, reference, toe};
 use crate::case::scene::Shape;
 use crate::case::{AnySimulation, build, load};
 use crate::solver::Simulation;
-use crate::solver::particles::Kind;
+use crate::solver::core::particles::Kind;
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
 use std::fmt::Write;

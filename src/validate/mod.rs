@@ -12,7 +12,7 @@ pub use collapse::collapse_onset_angle;
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
 use crate::solver::Simulation;
-use crate::solver::particles::Kind;
+use crate::solver::core::particles::Kind;
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
 use serde::Serialize;
@@ -241,7 +241,7 @@ fn sim2(name: &str, overrides: &[String]) -> Result<Simulation<DVec2>> {
     }
 }
 
-fn fluid_of(sim: &Simulation<DVec2>) -> Result<crate::solver::fluid::FluidModel> {
+fn fluid_of(sim: &Simulation<DVec2>) -> Result<crate::solver::core::material::FluidModel> {
     sim.materials.iter().find_map(|m| m.fluid().cloned()).context("no fluid material")
 }
 
@@ -503,7 +503,7 @@ fn oscillating_plate(overrides: &[String]) -> Result<Outcome> {
 /// q L⁴/(8 E'I) + q L²/(2 κ G H) (plane-strain plate with shear, κ = 5/6, q = ρ g H).
 fn plate_sag(
     overrides: &[String],
-    s: &crate::solver::soil::SolidModel,
+    s: &crate::solver::core::material::SolidModel,
     nu: f64,
     length: f64,
     thick: f64,
@@ -534,7 +534,7 @@ fn plate_sag(
 
 /// Toe of the deposit: the farthest solid particle (plus dx/2) before the first gap wider
 /// than 2 dx along x, so that single particles thrown ahead of the front do not count.
-pub(crate) fn toe(p: &crate::solver::particles::Particles<DVec2>, solid: &[usize], dx: f64) -> f64 {
+pub(crate) fn toe(p: &crate::solver::core::particles::Particles<DVec2>, solid: &[usize], dx: f64) -> f64 {
     let mut xs: Vec<f64> = solid.iter().map(|&i| p.pos[i].x).collect();
     xs.sort_by(f64::total_cmp);
     let end = xs.windows(2).position(|w| w[1] - w[0] > 2.0 * dx).unwrap_or(xs.len() - 1);

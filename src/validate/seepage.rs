@@ -4,10 +4,10 @@
 use super::{Outcome, fluid_of, reference, sim2};
 use crate::case::load;
 use crate::solver::Simulation;
-use crate::solver::particles::Kind;
-use crate::solver::plate::load_ramp_factor;
-use crate::solver::seepage::Porous;
-use crate::solver::soil::SolidModel;
+use crate::solver::core::material::Porous;
+use crate::solver::core::material::SolidModel;
+use crate::solver::core::particles::Kind;
+use crate::solver::physics::plate::load_ramp_factor;
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
 

@@ -17,7 +17,7 @@
 
 use super::{Outcome, load};
 use crate::case::{AnySimulation, Scene, build};
-use crate::solver::particles::Kind;
+use crate::solver::core::particles::Kind;
 use anyhow::{Context, Result, bail};
 
 /// A displacement growth beyond this fraction of the height after the damping ends is failure.

@@ -104,7 +104,7 @@ pub fn advance_point<V: Vector>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::particles::Kind;
+    use crate::solver::core::particles::Kind;
     use glam::DVec2;
 
     fn one(a: DVec2, v0: DVec2) -> Particles<DVec2> {

@@ -44,12 +44,12 @@
 //! rest, but a slowly loaded embankment then oscillates by about ±8 % (docs/seepage.md): off
 //! by default and in the built-in cases.
 
-use super::kernel::Kernel;
-use super::lanes::{Isa, LaneFn, Lanes, gather_vec, run, splat_vec, sum_vec};
-use super::neighbour_list::NeighbourList;
-use super::particles::{Kind, Particles};
-use super::soil::SolidModel;
-use super::vector::Vector;
+use crate::solver::core::kernel::Kernel;
+use crate::solver::core::lanes::{Isa, LaneFn, Lanes, gather_vec, run, splat_vec, sum_vec};
+use crate::solver::core::material::SolidModel;
+use crate::solver::core::neighbour_list::NeighbourList;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 
 /// Does any updated-Lagrangian solid material ask for hourglass control?

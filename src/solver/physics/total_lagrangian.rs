@@ -25,41 +25,14 @@
 //! Wall particles within the reference support of the body take part as fixed members (a
 //! clamp): their deformation gradient and stress follow from the body particles near them.
 
-use super::kernel::Kernel;
-use super::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, gather_vec, run, sum_vec};
-use super::neighbours::Grid;
-use super::particles::{Kind, Particles};
-use super::soil::{SolidModel, Sym3, invert};
-use super::vector::Vector;
+use crate::solver::core::kernel::Kernel;
+use crate::solver::core::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, gather_vec, run, sum_vec};
+use crate::solver::core::material::SolidModel;
+use crate::solver::core::neighbours::Grid;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::tensor::{IDENTITY as I3, Mat3, Sym3, det, invert, mat_vec, mul, solve, transpose};
+use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
-
-type Mat3 = [[f64; 3]; 3];
-
-const I3: Mat3 = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-
-#[inline]
-fn mul(a: &Mat3, b: &Mat3) -> Mat3 {
-    let mut c = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
-        }
-    }
-    c
-}
-
-fn transpose(a: &Mat3) -> Mat3 {
-    std::array::from_fn(|i| std::array::from_fn(|j| a[j][i]))
-}
-
-fn mat_vec(a: &Mat3, v: &[f64; 3]) -> [f64; 3] {
-    std::array::from_fn(|i| a[i][0] * v[0] + a[i][1] * v[1] + a[i][2] * v[2])
-}
-
-fn det(a: &Mat3) -> f64 {
-    a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
-        + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
-}
 
 /// One reference neighbour of a member.
 #[derive(Clone, Copy, Debug)]
@@ -116,33 +89,6 @@ impl PairArrays {
             grad_factor: padded(&|pr| pr.grad_factor),
         }
     }
-}
-
-/// Solves A x = b (n ≤ 9) by Gaussian elimination with partial pivoting; None when singular.
-fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N], n: usize) -> Option<[f64; N]> {
-    let scale = (0..n).map(|i| a[i][i].abs()).fold(0.0, f64::max);
-    for c in 0..n {
-        let piv = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
-        if a[piv][c].is_nan() || a[piv][c].abs() <= 1e-10 * scale {
-            return None;
-        }
-        a.swap(c, piv);
-        b.swap(c, piv);
-        for r in c + 1..n {
-            let f = a[r][c] / a[c][c];
-            let pivot_row = a[c];
-            for (v, pv) in a[r].iter_mut().zip(pivot_row).skip(c) {
-                *v -= f * pv;
-            }
-            b[r] -= f * b[c];
-        }
-    }
-    let mut x = [0.0; N];
-    for r in (0..n).rev() {
-        let s: f64 = (r + 1..n).map(|k| a[r][k] * x[k]).sum();
-        x[r] = (b[r] - s) / a[r][r];
-    }
-    Some(x)
 }
 
 /// Monomials of the quadratic basis at offset d (scaled by 1/h): linear terms first.

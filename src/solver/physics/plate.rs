@@ -15,8 +15,8 @@
 //! settlement is the plate's downward displacement since loading started. "Down" is -y in 2D
 //! and -z in 3D.
 
-use super::integrate::{Scheme, advance_point};
-use super::vector::Vector;
+use crate::solver::core::integrate::{Scheme, advance_point};
+use crate::solver::core::vector::Vector;
 use serde::{Deserialize, Serialize};
 
 /// How the plate is driven.

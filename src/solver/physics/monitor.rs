@@ -22,10 +22,11 @@
 //! Each kind warns once per run. The sums run in fixed chunks added in order, so that the
 //! monitor's results do not depend on the thread count.
 
-use super::fluid::FluidModel;
-use super::particles::{Kind, Particles};
-use super::soil::{SolidModel, Sym3};
-use super::vector::Vector;
+use crate::solver::core::material::FluidModel;
+use crate::solver::core::material::SolidModel;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::tensor::Sym3;
+use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;

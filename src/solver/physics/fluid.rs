@@ -15,24 +15,15 @@
 //!   ψ_ij = (ρ_j - ρ_i) - ρ_ij^H, with the hydrostatic difference ρ_ij^H = -ρ0 g·x_ij / c_i²
 //!   (j below i is denser by ρ0 g Δz / c²).
 
-use super::kernel::Kernel;
-use super::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sub_vec, sum_vec};
-use super::neighbour_list::NeighbourList;
-use super::particles::{Kind, Particles};
-use super::vector::Vector;
+use crate::solver::core::kernel::Kernel;
+use crate::solver::core::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sub_vec, sum_vec};
+use crate::solver::core::material::FluidModel;
+use crate::solver::core::neighbour_list::NeighbourList;
+use crate::solver::core::pair_inputs::PairInputs;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-
-/// Equation of state of a fluid.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum EosKind {
-    /// Tait: p = B((ρ/ρ0)^7 - 1), B = ρ0 c0²/7.
-    #[default]
-    Tait,
-    /// Linear: p = c0² (ρ - ρ0).
-    Linear,
-}
 
 /// Form of the continuity equation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -43,79 +34,6 @@ pub enum ContinuityForm {
     Standard,
     /// dρ_i/dt = ρ_i Σ (m_j/ρ_j) v_ij·∇W_ij
     DensityRatio,
-}
-
-/// The parameters of a weakly compressible fluid.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct FluidModel {
-    /// Reference density ρ0.
-    pub rho0: f64,
-    /// Reference sound speed c0.
-    pub c0: f64,
-    /// Equation of state.
-    pub eos: EosKind,
-    /// Dynamic viscosity μ (Pa s); zero switches the laminar term off.
-    pub mu: f64,
-    /// Artificial viscosity α.
-    pub alpha: f64,
-    /// Artificial viscosity β.
-    pub beta: f64,
-}
-
-impl FluidModel {
-    /// Pressure from density.
-    #[inline(always)]
-    pub fn pressure(&self, rho: f64) -> f64 {
-        match self.eos {
-            EosKind::Tait => {
-                let b = self.rho0 * self.c0 * self.c0 / 7.0;
-                let r = rho / self.rho0;
-                b * (r.powi(7) - 1.0)
-            }
-            EosKind::Linear => self.c0 * self.c0 * (rho - self.rho0),
-        }
-    }
-
-    /// Density from pressure (inverse of [`FluidModel::pressure`]); the Tait inverse is
-    /// limited to a tension of 99.9 % of B so that it stays real.
-    #[inline(always)]
-    pub fn density(&self, p: f64) -> f64 {
-        match self.eos {
-            EosKind::Tait => {
-                let b = self.rho0 * self.c0 * self.c0 / 7.0;
-                self.rho0 * (p / b + 1.0).max(1e-3).powf(1.0 / 7.0)
-            }
-            EosKind::Linear => self.rho0 + p / (self.c0 * self.c0),
-        }
-    }
-
-    /// Local sound speed: c0 (ρ/ρ0)^3 for Tait, c0 for the linear law.
-    #[inline(always)]
-    pub fn sound_speed(&self, rho: f64) -> f64 {
-        match self.eos {
-            EosKind::Tait => {
-                let r = rho / self.rho0;
-                self.c0 * r * r * r
-            }
-            EosKind::Linear => self.c0,
-        }
-    }
-
-    /// Kinematic viscosity μ/ρ0.
-    pub fn nu(&self) -> f64 {
-        self.mu / self.rho0
-    }
-}
-
-/// Per-particle quantities computed once per step, outside the pair loop.
-#[derive(Clone, Debug, Default)]
-pub struct PairInputs {
-    /// p/ρ² of every particle.
-    pub p_rho2: Vec<f64>,
-    /// Sound speed of every particle.
-    pub cs: Vec<f64>,
-    /// Dynamic viscosity of every particle (walls take the fluid's).
-    pub mu: Vec<f64>,
 }
 
 /// Constants of the fluid pair pass.
@@ -366,7 +284,7 @@ impl<V: Vector> FluidRow<'_, V> {
 
 /// Shepard density filter: ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij over the fluid particles
 /// (self included). The correction is added to both time levels of the integrator.
-pub fn shepard_filter<V: Vector>(p: &mut Particles<V>, grid: &super::neighbours::Grid, kernel: &Kernel) {
+pub fn shepard_filter<V: Vector>(p: &mut Particles<V>, grid: &crate::solver::core::neighbours::Grid, kernel: &Kernel) {
     let (kind, pos, rho, mass) = (&p.kind, &p.pos, &p.rho, &p.mass);
     let w0 = kernel.w(0.0);
     let delta: Vec<f64> = (0..p.len())
@@ -391,48 +309,5 @@ pub fn shepard_filter<V: Vector>(p: &mut Particles<V>, grid: &super::neighbours:
     for (i, d) in delta.into_iter().enumerate() {
         p.rho[i] += d;
         p.rho_aux[i] += d;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn water(eos: EosKind) -> FluidModel {
-        FluidModel { rho0: 1000.0, c0: 20.0, eos, mu: 1e-3, alpha: 0.0, beta: 0.0 }
-    }
-
-    #[test]
-    fn eos_is_zero_at_rest_density_and_inverts() {
-        for eos in [EosKind::Tait, EosKind::Linear] {
-            let m = water(eos);
-            assert_eq!(m.pressure(1000.0), 0.0);
-            for rho in [990.0, 1000.5, 1010.0, 1050.0] {
-                let p = m.pressure(rho);
-                assert!((m.density(p) - rho).abs() < 1e-9 * rho, "{eos:?} {rho}");
-            }
-        }
-    }
-
-    #[test]
-    fn eos_slope_is_the_sound_speed_squared() {
-        for eos in [EosKind::Tait, EosKind::Linear] {
-            let m = water(eos);
-            let e = 1e-4;
-            let dpdrho = (m.pressure(1000.0 + e) - m.pressure(1000.0 - e)) / (2.0 * e);
-            assert!((dpdrho - 400.0).abs() < 1e-4, "{eos:?}: {dpdrho}");
-            let c = m.sound_speed(1010.0);
-            let slope = (m.pressure(1010.0 + e) - m.pressure(1010.0 - e)) / (2.0 * e);
-            assert!((c * c - slope).abs() < 1e-3 * slope, "{eos:?}");
-        }
-    }
-
-    #[test]
-    fn tait_hand_values() {
-        let m = water(EosKind::Tait);
-        let b = 1000.0 * 400.0 / 7.0;
-        assert!((m.pressure(1010.0) - b * (1.01f64.powi(7) - 1.0)).abs() < 1e-9);
-        let l = water(EosKind::Linear);
-        assert!((l.pressure(1010.0) - 4000.0).abs() < 1e-9);
     }
 }

@@ -12,12 +12,13 @@
 //! smooth part, δ h c0 n ∇²ρ_w, is a flow of pore water down the pressure gradient with the
 //! mobility δ h n/(ρ_w c0) on top of Darcy's k/μ (37 % of it in `terzaghi`, docs/seepage.md).
 
-use super::kernel::Kernel;
-use super::lanes::{Isa, LaneFn, Lanes, run, splat_vec};
-use super::neighbour_list::NeighbourList;
-use super::particles::{Kind, Particles};
-use super::soil::{CorrectionRow, invert};
-use super::vector::Vector;
+use crate::solver::core::correction::CorrectionRow;
+use crate::solver::core::kernel::Kernel;
+use crate::solver::core::lanes::{Isa, LaneFn, Lanes, run, splat_vec};
+use crate::solver::core::neighbour_list::NeighbourList;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::tensor::invert;
+use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 
 /// Writes ⟨∇ρ_w⟩ of every water particle into `out` (zero elsewhere), ρ_w = ρ/n the intrinsic
@@ -108,9 +109,9 @@ impl<V: Vector> LaneFn for GradientSums<'_, V> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::solver::kernel::KernelKind;
-    use crate::solver::lanes::Isa;
-    use crate::solver::neighbours::Grid;
+    use crate::solver::core::kernel::KernelKind;
+    use crate::solver::core::lanes::Isa;
+    use crate::solver::core::neighbours::Grid;
     use glam::DVec2;
 
     /// A square lattice of water with a given density field; returns the particles, list, kernel.

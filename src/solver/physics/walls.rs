@@ -13,14 +13,17 @@
 //!
 //! Continuity and artificial viscosity use the wall's own (prescribed) velocity.
 
-use super::fluid::{FluidModel, PairInputs};
-use super::kernel::Kernel;
-use super::lanes::{Isa, LaneFn, Lanes, WIDTH, dot_vec, gather_vec, run, splat_vec};
-use super::neighbour_list::NeighbourList;
-use super::neighbours::Grid;
-use super::particles::{Kind, Particles};
-use super::soil::{SolidInputs, Sym3, reflect};
-use super::vector::Vector;
+use crate::solver::core::material::FluidModel;
+
+use crate::solver::core::kernel::Kernel;
+use crate::solver::core::lanes::{Isa, LaneFn, Lanes, WIDTH, dot_vec, gather_vec, run, splat_vec};
+use crate::solver::core::neighbour_list::NeighbourList;
+use crate::solver::core::neighbours::Grid;
+use crate::solver::core::pair_inputs::PairInputs;
+use crate::solver::core::pair_inputs::SolidInputs;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::tensor::{Sym3, reflect};
+use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 

@@ -348,7 +348,7 @@ mod tests {
     /// The lane forms give the scalar values bit for bit, on every implementation.
     #[test]
     fn lane_forms_are_the_scalar_kernel_bit_for_bit() {
-        use crate::solver::lanes::{Isa, LaneFn, WIDTH, run};
+        use crate::solver::core::lanes::{Isa, LaneFn, WIDTH, run};
         struct Both<'a>(&'a Kernel, [f64; WIDTH]);
         impl LaneFn for Both<'_> {
             type Output = ([f64; WIDTH], [f64; WIDTH]);

@@ -1,6 +1,6 @@
 //! Structure-of-arrays particle storage, re-ordered by cell whenever the grid is rebuilt.
 
-use super::soil::Sym3;
+use super::tensor::Sym3;
 use super::vector::Vector;
 use serde::{Deserialize, Serialize};
 

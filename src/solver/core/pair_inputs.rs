@@ -1,0 +1,41 @@
+//! Per-particle quantities the pair passes read, computed once per step outside the pair
+//! loops: the water's (equation of state, then the walls' interpolated values) and the
+//! solids' (stress over ρ², artificial stress, gradient correction, the walls' velocities).
+
+use super::tensor::{Flat3, Sym3};
+use super::vector::Vector;
+
+/// Per-particle quantities computed once per step, outside the pair loop.
+#[derive(Clone, Debug, Default)]
+pub struct PairInputs {
+    /// p/ρ² of every particle.
+    pub p_rho2: Vec<f64>,
+    /// Sound speed of every particle.
+    pub cs: Vec<f64>,
+    /// Dynamic viscosity of every particle (walls take the fluid's).
+    pub mu: Vec<f64>,
+}
+
+/// Per-particle quantities of the solid pass, computed once per step.
+#[derive(Clone, Debug)]
+pub struct SolidInputs<V: Vector> {
+    /// σ/ρ² of every particle (walls: their interpolated stress).
+    pub sig_rho2: Vec<Sym3>,
+    /// Artificial stress R (zero where not used).
+    pub art: Vec<Sym3>,
+    /// Gradient correction L_i (row-major 3x3; identity where off), used for the strain rate
+    /// and spin: ∇̃W_ij = L_i ∇W_ij with L_i = (Σ_j V_j ∇W_ij ⊗ x_ji)⁻¹ (Randles & Libersky
+    /// 1996; Bonet & Lok 1999), exact velocity gradients for linear fields, also at free
+    /// surfaces where the kernel is truncated.
+    pub correction: Vec<Flat3>,
+    /// Wall velocity seen by the solids' strain rate: the wall's own for no-slip walls and the
+    /// plate; for free-slip walls the velocity ṽ of the soil near it with its normal part
+    /// mirrored across each face of the wall particle (2 v_w - ṽ along those normals).
+    pub wall_vel: Vec<V>,
+}
+
+impl<V: Vector> Default for SolidInputs<V> {
+    fn default() -> Self {
+        SolidInputs { sig_rho2: Vec::new(), art: Vec::new(), correction: Vec::new(), wall_vel: Vec::new() }
+    }
+}
