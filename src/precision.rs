@@ -9,7 +9,7 @@ use crate::case::build::check_spacing;
 use crate::case::scene::Shape;
 use crate::case::{build, load};
 use crate::output::write_atomic;
-use crate::solver::simulation::WORK;
+use crate::solver::work::WORK;
 use crate::validate::{CASES, run_case};
 use anyhow::{Context, Result, bail};
 use serde::Serialize;

@@ -5,12 +5,17 @@
 //! that dispatches the pipeline) and the small modules around the simulation.
 
 pub mod core;
+pub mod divergence;
 pub mod physics;
 pub mod pipeline;
+pub mod settings;
 pub mod simulation;
+pub mod work;
 
 pub use core::material::{Material, MaterialModel};
 pub use core::vector::Vector;
+pub use divergence::Divergence;
 pub use physics::monitor::{Warning, WarningKind};
 pub use physics::plate::{Plate, PlateMode, PlateState};
-pub use simulation::{Change, Damping, Divergence, DynamicState, Settings, Simulation};
+pub use settings::{Damping, Settings};
+pub use simulation::{Change, DynamicState, Simulation};

@@ -2,7 +2,7 @@
 //! loops: the water's (equation of state, then the walls' interpolated values) and the
 //! solids' (stress over ρ², artificial stress, gradient correction, the walls' velocities).
 
-use super::tensor::{Flat3, Sym3};
+use super::tensor::{Flat3, IDENTITY_FLAT, Sym3};
 use super::vector::Vector;
 
 /// Per-particle quantities computed once per step, outside the pair loop.
@@ -37,5 +37,25 @@ pub struct SolidInputs<V: Vector> {
 impl<V: Vector> Default for SolidInputs<V> {
     fn default() -> Self {
         SolidInputs { sig_rho2: Vec::new(), art: Vec::new(), correction: Vec::new(), wall_vel: Vec::new() }
+    }
+}
+
+impl<V: Vector> SolidInputs<V> {
+    /// Inputs for `n` particles: zero stresses, identity corrections, walls at rest.
+    pub fn zeroed(n: usize) -> Self {
+        SolidInputs {
+            sig_rho2: vec![[0.0; 6]; n],
+            art: vec![[0.0; 6]; n],
+            correction: vec![IDENTITY_FLAT; n],
+            wall_vel: vec![V::ZERO; n],
+        }
+    }
+
+    /// Follows a change of the particle count (new entries as in [`zeroed`](Self::zeroed)).
+    pub fn resize(&mut self, n: usize) {
+        self.sig_rho2.resize(n, [0.0; 6]);
+        self.art.resize(n, [0.0; 6]);
+        self.correction.resize(n, IDENTITY_FLAT);
+        self.wall_vel.resize(n, V::ZERO);
     }
 }

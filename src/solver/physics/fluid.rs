@@ -59,6 +59,93 @@ pub struct FluidPass<V: Vector> {
     pub volume_form: bool,
 }
 
+/// The water of a scene: its models and the per-step state of its passes.
+#[derive(Clone, Debug, Default)]
+pub struct Fluid<V: Vector> {
+    /// The fluid models, indexed like the scene's materials (defaults for non-fluids).
+    pub models: Vec<FluidModel>,
+    /// The scene's water (the walls' at-rest values and the seepage's pore water), if any.
+    pub wall_fluid: Option<FluidModel>,
+    /// Wall group the water passes through (a permeable plate).
+    pub permeable_wall: Option<u16>,
+    /// Per step: p/ρ², sound speed and viscosity of every particle.
+    pub inputs: PairInputs,
+    /// The renormalised intrinsic-density gradient (the DensityGradient pass; empty without
+    /// it, and the density diffusion then takes its plain form).
+    pub density_gradient: Vec<V>,
+}
+
+impl<V: Vector> Fluid<V> {
+    /// The water of a scene of `n` particles.
+    pub fn new(models: Vec<FluidModel>, wall_fluid: Option<FluidModel>, permeable_wall: Option<u16>, n: usize) -> Self {
+        let inputs = PairInputs { p_rho2: vec![0.0; n], cs: vec![0.0; n], mu: vec![0.0; n] };
+        Fluid { models, wall_fluid, permeable_wall, inputs, density_gradient: Vec::new() }
+    }
+
+    /// Follows a change of the particle count.
+    pub fn resize(&mut self, n: usize) {
+        self.inputs.p_rho2.resize(n, 0.0);
+        self.inputs.cs.resize(n, 0.0);
+        self.inputs.mu.resize(n, 0.0);
+    }
+
+    /// Whether any fluid has a laminar viscosity.
+    pub fn laminar(&self) -> bool {
+        self.models.iter().any(|m| m.mu > 0.0)
+    }
+
+    /// The largest kinematic viscosity (the viscous time-step limit).
+    pub fn max_nu(&self) -> f64 {
+        self.models.iter().map(|m| m.nu()).fold(0.0, f64::max)
+    }
+
+    /// The EquationOfState pass: pressure, p/ρ², sound speed and viscosity of every water
+    /// particle (with seepage ρ is the apparent density n ρ_w: the law takes ρ/n).
+    pub fn equation_of_state(&mut self, p: &mut Particles<V>, porosity: &[f64]) {
+        let models = &self.models;
+        let (kind, group, rho, vel) = (&p.kind, &p.group, &p.rho, &p.vel);
+        p.visc_vel.par_iter_mut().zip(vel.par_iter()).zip(kind.par_iter()).with_min_len(1024).for_each(
+            |((vv, v), k)| {
+                if *k == Kind::Fluid {
+                    *vv = *v;
+                }
+            },
+        );
+        p.pressure
+            .par_iter_mut()
+            .zip(self.inputs.p_rho2.par_iter_mut())
+            .zip(self.inputs.cs.par_iter_mut())
+            .zip(self.inputs.mu.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, (((pr, pr2), c), mu))| {
+                if kind[i] == Kind::Fluid {
+                    let m = &models[group[i] as usize];
+                    // with seepage ρ is the apparent density n ρ_w: the law takes ρ/n
+                    let rho_w = if porosity.is_empty() { rho[i] } else { rho[i] / porosity[i] };
+                    *pr = m.pressure(rho_w);
+                    *pr2 = *pr / (rho[i] * rho[i]);
+                    *c = m.sound_speed(rho_w);
+                    *mu = m.mu;
+                }
+            });
+    }
+
+    /// The FluidForces pass: [`fluid_rates`] with this water's inputs and models.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forces(
+        &self,
+        p: &mut Particles<V>,
+        list: &NeighbourList,
+        pass: &FluidPass<V>,
+        damping: &[f64],
+        porosity: &[f64],
+        isa: Isa,
+    ) {
+        fluid_rates(p, list, &self.inputs, &self.models, pass, damping, porosity, &self.density_gradient, isa);
+    }
+}
+
 /// Evaluates the fluid rates dv/dt and dρ/dt of every fluid particle (gather: each particle
 /// writes only its own rates, so the result is independent of the thread count).
 /// `damping[material]` is the coefficient D of a -= D v (0 = off). With seepage, `porosity`

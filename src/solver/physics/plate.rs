@@ -16,6 +16,7 @@
 //! and -z in 3D.
 
 use crate::solver::core::integrate::{Scheme, advance_point};
+use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
 use serde::{Deserialize, Serialize};
 
@@ -205,6 +206,22 @@ impl<V: Vector> Plate<V> {
         self.displacement += dx;
         self.max_reached = self.max_reached.max(self.displacement.dot(down));
         dx
+    }
+}
+
+impl<V: Vector> Plate<V> {
+    /// The MovePlate pass: advances the plate under the soil's reaction `force` (see
+    /// [`advance`](Self::advance)) and moves its particles (wall group `wall`) rigidly.
+    #[allow(clippy::too_many_arguments)]
+    pub fn drive(&mut self, p: &mut Particles<V>, force: V, gravity: V, t: f64, dt: f64, scheme: Scheme, euler: bool) {
+        let dx = self.advance(force, gravity, t, dt, scheme, euler);
+        let (w, v) = (self.wall as u16, self.velocity);
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Wall && p.group[i] == w {
+                p.pos[i] += dx;
+                p.vel[i] = v;
+            }
+        }
     }
 }
 

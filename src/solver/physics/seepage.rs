@@ -26,10 +26,12 @@
 //!   integrated with a pairwise exact-decay impulse after the other forces (see [`drag`]), so
 //!   that it never limits the time step.
 
+use crate::solver::core::integrate::Scheme;
 use crate::solver::core::kernel::Kernel;
 use crate::solver::core::material::FluidModel;
 use crate::solver::core::material::Porous;
 use crate::solver::core::material::SolidModel;
+use crate::solver::core::neighbours::Grid;
 use crate::solver::core::neighbours::Neighbours;
 use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
@@ -527,6 +529,57 @@ impl<V: Vector> Seepage<V> {
             }
         });
         &self.delta_v
+    }
+}
+
+impl<V: Vector> Seepage<V> {
+    /// The soil-water drag impulse Δv on the velocities the integrator just produced (over
+    /// τ = 2 dt for Verlet's leapfrogging step, dt for its Euler step and for leapfrog), and on
+    /// the positions the share of it that the step's drift took without it: dt Δv for
+    /// leapfrog (x(n+1) = x(n) + dt v(n+½)), dt²/(2τ) Δv for Verlet (whose dt²/2 a(n) term
+    /// held the other forces alone). Without it the positions seep on their own, by dt a
+    /// (leapfrog) or dt a/2 (Verlet) per step along the forces the drag then cancels: a
+    /// relative mobility ~ dt/ρ_w that the velocity gradients never see (docs/seepage.md,
+    /// terzaghi). Positions are wrapped across periodic edges again, as after Integrate.
+    #[allow(clippy::too_many_arguments)]
+    pub fn drag_step(
+        &mut self,
+        p: &mut Particles<V>,
+        grid: &Grid,
+        models: &[SolidModel],
+        scheme: Scheme,
+        dt: f64,
+        euler: bool,
+    ) {
+        let (tau, v_star, kick, aux_kick, drift) = match scheme {
+            Scheme::Verlet => {
+                let tau = if euler { dt } else { 2.0 * dt };
+                (tau, &p.vel, 1.0, 0.0, dt * dt / (2.0 * tau))
+            }
+            // the half-step velocity takes the impulse; the predicted v(n+1) = v(n+½) + dt/2 a
+            // also takes the drag's mean rate Δ/dt over its half step (1.5 Δ in all), so that a
+            // steady seepage velocity is the same at both levels
+            Scheme::Leapfrog => (dt, &p.vel_aux, 1.5, 1.0, dt),
+        };
+        let dv = self.drag(p, v_star, models, tau);
+        let (kind, periodic) = (&p.kind, grid.any_periodic());
+        p.pos
+            .par_iter_mut()
+            .zip(p.vel.par_iter_mut())
+            .zip(p.vel_aux.par_iter_mut())
+            .zip(dv.par_iter())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, (((x, v), va), d))| {
+                if kind[i].is_free() {
+                    *x += *d * drift;
+                    if periodic {
+                        grid.wrap(x);
+                    }
+                    *v += *d * kick;
+                    *va += *d * aux_kick;
+                }
+            });
     }
 }
 

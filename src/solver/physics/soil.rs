@@ -24,6 +24,8 @@
 //!   over their solid and wall neighbours (walls with the velocity the solid sees, a smooth
 //!   plate with only the normal part of v_ji); the strain rate keeps the particle velocity v_i.
 
+use crate::solver::core::correction::gradient_correction;
+use crate::solver::core::integrate::Scheme;
 use crate::solver::core::kernel::Kernel;
 use crate::solver::core::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sum_vec};
 use crate::solver::core::material::SolidModel;
@@ -31,7 +33,7 @@ use crate::solver::core::neighbour_list::NeighbourList;
 use crate::solver::core::neighbours::Neighbours;
 use crate::solver::core::pair_inputs::SolidInputs;
 use crate::solver::core::particles::{Kind, Particles};
-use crate::solver::core::tensor::{Sym3, symmetric_eigen};
+use crate::solver::core::tensor::{Flat3, Sym3, symmetric_eigen, trace};
 use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 
@@ -93,6 +95,143 @@ pub fn stress_for_artificial_stress<V: Vector, N: Neighbours>(
         });
         *s = sum.map(|c| c / weight);
     });
+}
+
+/// The solids of a scene: their models and the per-step state of their passes.
+#[derive(Clone, Debug, Default)]
+pub struct Soil<V: Vector> {
+    /// The solid models, indexed like the scene's materials (defaults for non-solids).
+    pub models: Vec<SolidModel>,
+    /// Whether the scene has solid particles.
+    pub present: bool,
+    /// Per step: σ/ρ², artificial stress, gradient correction and the walls' velocities.
+    pub inputs: SolidInputs<V>,
+    /// Per step: the smoothed stress the artificial stress is taken from.
+    pub art_stress: Vec<Sym3>,
+    /// Velocity gradient of each updated solid particle from the last SolidForces pass.
+    pub vel_grad: Vec<Flat3>,
+    /// Per step: the part of each solid particle's acceleration due to the plate.
+    pub plate_acc: Vec<V>,
+}
+
+impl<V: Vector> Soil<V> {
+    /// The solids of a scene of `n` particles (`present`: it has solid particles).
+    pub fn new(models: Vec<SolidModel>, present: bool, n: usize) -> Self {
+        let inputs = if present { SolidInputs::zeroed(n) } else { SolidInputs::default() };
+        Soil { models, present, inputs, ..Default::default() }
+    }
+
+    /// Follows a change of the particle count.
+    pub fn resize(&mut self, n: usize) {
+        if !self.inputs.sig_rho2.is_empty() {
+            self.inputs.resize(n);
+        }
+    }
+
+    /// Whether any material uses artificial stress.
+    pub fn artificial_stress(&self) -> bool {
+        self.models.iter().any(|m| m.art_eps > 0.0)
+    }
+
+    /// The SolidPrep pass: σ/ρ², artificial stress, mean stress and gradient correction of
+    /// the solid particles.
+    pub fn prep(&mut self, p: &mut Particles<V>, list: &NeighbourList, kernel: &Kernel, correct: bool, isa: Isa) {
+        if correct {
+            gradient_correction(p, list, kernel, &self.models, &mut self.inputs.correction, isa);
+        }
+        if self.artificial_stress() {
+            stress_for_artificial_stress(p, list, kernel, &self.models, &mut self.art_stress);
+        }
+        let models = &self.models;
+        let (kind, group, rho, stress) = (&p.kind, &p.group, &p.rho, &p.stress);
+        let smooth = &self.art_stress;
+        let dim = V::DIM;
+        p.pressure
+            .par_iter_mut()
+            .zip(self.inputs.sig_rho2.par_iter_mut())
+            .zip(self.inputs.art.par_iter_mut())
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(i, ((pr, sr), art))| {
+                if kind[i] == Kind::Solid {
+                    let s = &stress[i];
+                    let r2 = rho[i] * rho[i];
+                    *sr = s.map(|c| c / r2);
+                    *pr = -trace(s) / 3.0;
+                    let m = &models[group[i] as usize];
+                    *art =
+                        if m.art_eps > 0.0 { artificial_stress(&smooth[i], rho[i], m.art_eps, dim) } else { [0.0; 6] };
+                }
+            });
+    }
+
+    /// The SolidForces pass: [`solid_rates`] with these solids' inputs and models.
+    pub fn forces(
+        &mut self,
+        p: &mut Particles<V>,
+        list: &NeighbourList,
+        pass: &SolidPass<V>,
+        damping: &[f64],
+        isa: Isa,
+    ) {
+        solid_rates(p, list, &self.inputs, &self.models, pass, damping, &mut self.plate_acc, &mut self.vel_grad, isa);
+    }
+
+    /// Advances the stresses of the updated solids with the particles' scheme, each brought
+    /// back to its yield surface, and their plastic strains.
+    pub fn advance_stress(&self, p: &mut Particles<V>, scheme: Scheme, dt: f64, euler: bool, first: bool) {
+        let models = &self.models;
+        let (kind, group, dstress, lam) = (&p.kind, &p.group, &p.dstress, &p.plastic_rate);
+        p.stress
+            .par_iter_mut()
+            .zip(p.stress_aux.par_iter_mut())
+            .zip(p.plastic.par_iter_mut())
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(i, ((s, sa), pl))| {
+                if kind[i] != Kind::Solid {
+                    return;
+                }
+                let m = &models[group[i] as usize];
+                if m.total_lagrangian {
+                    return;
+                }
+                let r = &dstress[i];
+                let add = |a: &Sym3, f: f64| -> Sym3 { std::array::from_fn(|k| a[k] + f * r[k]) };
+                match scheme {
+                    Scheme::Verlet => {
+                        let mut new = if euler { add(s, dt) } else { add(sa, 2.0 * dt) };
+                        m.return_to_surface(&mut new);
+                        *sa = *s;
+                        *s = new;
+                    }
+                    Scheme::Leapfrog => {
+                        if first {
+                            *sa = add(s, -0.5 * dt);
+                        }
+                        *sa = add(sa, dt);
+                        m.return_to_surface(sa);
+                        *s = add(sa, 0.5 * dt);
+                        m.return_to_surface(s);
+                    }
+                }
+                *pl += lam[i] * dt;
+            });
+    }
+
+    /// The soil's reaction on the plate, F = -Σ_i m_i a_i(plate) over the solid particles (in
+    /// particle order: thread-count independent).
+    pub fn plate_force(&self, p: &Particles<V>) -> V {
+        let mut force = V::ZERO;
+        if self.plate_acc.len() == p.len() {
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Solid {
+                    force -= self.plate_acc[i] * p.mass[i];
+                }
+            }
+        }
+        force
+    }
 }
 
 /// Constants of the solid pair pass.

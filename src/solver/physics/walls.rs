@@ -377,3 +377,16 @@ pub fn wall_normals<V: Vector>(p: &mut Particles<V>, grid: &Grid, kernel: &Kerne
         *n = if l > 0.0 { sum * (1.0 / l) } else { V::ZERO };
     });
 }
+
+/// The MoveWalls pass: every wall particle takes its wall's velocity and moves with it
+/// (wrapped across periodic edges).
+pub fn move_walls<V: Vector>(p: &mut Particles<V>, walls: &[WallModel<V>], grid: &Grid, dt: f64) {
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Wall {
+            let v = walls[p.group[i] as usize].velocity;
+            p.vel[i] = v;
+            p.pos[i] += v * dt;
+            grid.wrap(&mut p.pos[i]);
+        }
+    }
+}

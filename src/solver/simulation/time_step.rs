@@ -1,0 +1,60 @@
+//! The time step of each step.
+
+use super::Simulation;
+use crate::solver::core::integrate::stable_dt;
+use crate::solver::core::particles::Kind;
+use crate::solver::core::vector::Vector;
+use crate::solver::divergence::Divergence;
+use crate::solver::physics::hourglass;
+use crate::solver::pipeline::Pass;
+use rayon::prelude::*;
+
+impl<V: Vector> Simulation<V> {
+    /// The TimeStep pass: dt from the CFL, viscous and force limits (and the hourglass
+    /// stiffness's), or the fixed step; a step collapsed below `dt_collapse` of the first
+    /// stops the run at the particle with the largest acceleration.
+    pub(super) fn choose_dt(&mut self) -> Result<(), Divergence> {
+        let dt = if let Some(dt) = self.settings.fixed_dt {
+            dt
+        } else {
+            let p = &self.particles;
+            let porosity = self.porosity();
+            let (v2, c) = (0..p.len())
+                .into_par_iter()
+                .filter(|&i| p.kind[i].is_free())
+                .map(|i| {
+                    let c = match p.kind[i] {
+                        Kind::Fluid => {
+                            let rho = if porosity.is_empty() { p.rho[i] } else { p.rho[i] / porosity[i] };
+                            self.fluid.models[p.group[i] as usize].sound_speed(rho)
+                        }
+                        _ => self.soil.models[p.group[i] as usize].p_wave_speed(),
+                    };
+                    (p.vel[i].length_squared(), c)
+                })
+                .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+            let has_fluid = self.pipeline.has(Pass::EquationOfState);
+            let nu = if has_fluid { self.fluid.max_nu() } else { 0.0 };
+            let dt = stable_dt(self.settings.cfl, self.kernel.h, c, v2.sqrt(), nu, self.a_max);
+            if self.pipeline.has(Pass::Hourglass) {
+                dt.min(hourglass::stable_dt(&self.soil.models, self.kernel.h))
+            } else {
+                dt
+            }
+        };
+        let first = *self.first_dt.get_or_insert(dt);
+        if !(dt.is_finite() && dt > self.settings.dt_collapse * first) {
+            let p = &self.particles;
+            let worst = (0..p.len())
+                .filter(|&i| p.kind[i].is_free())
+                .max_by(|&a, &b| p.acc[a].length_squared().total_cmp(&p.acc[b].length_squared()))
+                .unwrap_or(0);
+            return Err(self.divergence(
+                worst,
+                format!("time step collapsed to {dt:.3e} s (first step {first:.3e} s); largest acceleration here"),
+            ));
+        }
+        self.dt = dt;
+        Ok(())
+    }
+}
