@@ -428,25 +428,12 @@ impl<V: Vector> LaneFn for SolidRates<'_, V> {
     fn call<L: Lanes>(self) -> SolidOut<V> {
         let (c, i) = (self.0, self.1);
         let (pass, inputs) = (c.pass, c.inputs);
-        let m = &c.models[c.group[i] as usize];
-        let h = pass.kernel.h;
-        let (vi, rhoi) = (c.vel[i], c.rho[i]);
-        let si = inputs.sig_rho2[i];
-        let ri = inputs.art[i];
-        let ci = m.bulk_speed();
-        let use_art = pass.artificial_stress && m.art_eps > 0.0;
-        let viscous = m.alpha > 0.0 || m.beta > 0.0;
+        let rhoi = c.rho[i];
         let cg = &inputs.correction[i];
-        let comps = sym_components(V::DIM);
         let (zero, half) = (L::zero(), L::splat(0.5));
-        let (xi, vi_l, rhoi_l) = (splat_vec::<L, V>(c.pos[i]), splat_vec::<L, V>(vi), L::splat(rhoi));
-        let smooth_plate = pass.smooth_plate_wall.is_some();
-        let mut a = [zero; 3];
-        let mut a_plate = [zero; 3];
-        let mut xs = [zero; 3];
-        let mut d = zero;
-        let mut eps = [zero; 6];
-        let mut om = [zero; 3];
+        let (xi, vi_l, rhoi_l) = (splat_vec::<L, V>(c.pos[i]), splat_vec::<L, V>(c.vel[i]), L::splat(rhoi));
+        let own = c.own(i);
+        let mut sums = SolidSums::<L>::new();
         for g in c.list.groups::<L, V>(i) {
             let (idx, idx_v, idx_s) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32), L::index(&g.js, 6));
             // SAFETY (every gather below): the list holds particle indices, the padding is i
@@ -475,111 +462,208 @@ impl<V: Vector> LaneFn for SolidRates<'_, V> {
                 vij[axis] = vi_l[axis].sub(L::select(wall, wall_vel_j[axis], vel_j[axis]));
             }
             if pass.xsph > 0.0 {
-                // XSPH among the solid particles and the walls as the solid sees them
                 let w = L::select(seen, pass.kernel.w_lanes(r), zero);
-                let s = mj.div(half.mul(rhoi_l.add(rhoj))).mul(w);
-                let mut vji = [zero; 3];
-                for axis in 0..V::DIM {
-                    vji[axis] = zero.sub(vij[axis]);
-                }
-                if smooth_plate {
-                    let n = unsafe { gather_vec::<L, V>(c.normal, idx_v) };
-                    let along = zero.sub(dot_vec::<L, V>(&vij, &n));
-                    for axis in 0..V::DIM {
-                        vji[axis] = L::select(plate, n[axis].mul(along), vji[axis]);
-                    }
-                }
-                for axis in 0..V::DIM {
-                    xs[axis] = xs[axis].add(vji[axis].mul(s));
-                }
+                c.xsph::<L>(&mut sums.xs, &vij, mj.div(half.mul(rhoi_l.add(rhoj))).mul(w), plate, idx_v);
             }
-            d = d.add(mj.mul(dot_vec::<L, V>(&vij, &grad)));
-            // strain rate and spin from v_ji = -v_ij, with the corrected gradient L_i ∇W
-            let vol = mj.div(rhoj);
-            let (gx, gy) = (corrected::<L, V>(cg, 0, &grad), corrected::<L, V>(cg, 1, &grad));
-            let (ux, uy) = (zero.sub(vij[0]).mul(vol), zero.sub(vij[1]).mul(vol));
-            eps[0] = eps[0].add(ux.mul(gx));
-            eps[1] = eps[1].add(uy.mul(gy));
-            eps[3] = eps[3].add(half.mul(ux.mul(gy).add(uy.mul(gx))));
-            om[0] = om[0].add(half.mul(ux.mul(gy).sub(uy.mul(gx))));
-            if V::DIM == 3 {
-                let gz = corrected::<L, V>(cg, 2, &grad);
-                let uz = zero.sub(vij[2]).mul(vol);
-                eps[2] = eps[2].add(uz.mul(gz));
-                eps[4] = eps[4].add(half.mul(uy.mul(gz).add(uz.mul(gy))));
-                eps[5] = eps[5].add(half.mul(ux.mul(gz).add(uz.mul(gx))));
-                om[1] = om[1].add(half.mul(uy.mul(gz).sub(uz.mul(gy))));
-                om[2] = om[2].add(half.mul(ux.mul(gz).sub(uz.mul(gx))));
-            }
-            // σ_i/ρ_i² + σ_j/ρ_j² (a wall seen at i's density: σ_j/ρ_i²), less Π on the diagonal,
-            // plus the artificial stress
-            let mut sum = [zero; 6];
-            for &k in comps {
-                let sj = unsafe { gather_sym::<L>(&inputs.sig_rho2, idx_s, k) };
-                let sj = if pass.walls_take_solid_density {
-                    let own = unsafe { gather_sym::<L>(c.stress, idx_s, k) };
-                    L::select(wall, own.div(L::splat(rhoi * rhoi)), sj)
-                } else {
-                    sj
-                };
-                sum[k] = L::splat(si[k]).add(sj);
-            }
-            if viscous {
-                let vr = dot_vec::<L, V>(&vij, &xij);
-                let mu = L::splat(h).mul(vr).div(r2.add(L::splat(0.01 * h * h)));
-                let pi = L::splat(-m.alpha)
-                    .mul(L::splat(ci))
-                    .mul(mu)
-                    .add(L::splat(m.beta).mul(mu).mul(mu))
-                    .div(half.mul(rhoi_l.add(rhoj)));
-                let pi = L::select(vr.lt(zero), pi, zero);
-                for k in [0, 1, 2] {
-                    sum[k] = sum[k].sub(pi);
-                }
-            }
-            if use_art {
-                let table = &c.art_tables[c.group[i] as usize];
-                let fr = r.map(|r| table.at(r));
-                for &k in comps {
-                    let rj = unsafe { gather_sym::<L>(&inputs.art, idx_s, k) };
-                    sum[k] = sum[k].add(L::splat(ri[k]).add(rj).mul(fr));
-                }
-            }
-            // a_ij = m_j (Σ) ∇W
-            let aij: [L; 3] = if V::DIM == 2 {
-                [
-                    sum[0].mul(grad[0]).add(sum[3].mul(grad[1])).mul(mj),
-                    sum[3].mul(grad[0]).add(sum[1].mul(grad[1])).mul(mj),
-                    zero,
-                ]
-            } else {
-                [
-                    sum[0].mul(grad[0]).add(sum[3].mul(grad[1])).add(sum[5].mul(grad[2])).mul(mj),
-                    sum[3].mul(grad[0]).add(sum[1].mul(grad[1])).add(sum[4].mul(grad[2])).mul(mj),
-                    sum[5].mul(grad[0]).add(sum[4].mul(grad[1])).add(sum[2].mul(grad[2])).mul(mj),
-                ]
-            };
+            sums.d = sums.d.add(mj.mul(dot_vec::<L, V>(&vij, &grad)));
+            c.strain_rate::<L>(&mut sums, cg, &grad, &vij, mj.div(rhoj));
+            let pair = Pair { xij: &xij, vij: &vij, r, r2, wall, rhoj };
+            let sum = c.stress_sum::<L>(&own, &pair, idx_s);
+            let aij = stress_divergence::<L, V>(&sum, &grad, mj);
             for axis in 0..V::DIM {
-                a[axis] = a[axis].add(aij[axis]);
+                sums.a[axis] = sums.a[axis].add(aij[axis]);
             }
             if pass.plate_wall.is_some() {
                 for axis in 0..V::DIM {
-                    a_plate[axis] = a_plate[axis].add_where(plate, aij[axis]);
+                    sums.a_plate[axis] = sums.a_plate[axis].add_where(plate, aij[axis]);
                 }
             }
         }
-        let (a, a_plate, xs) = (sum_vec::<L, V>(&a), sum_vec::<L, V>(&a_plate), sum_vec::<L, V>(&xs));
-        let mut eps_sum: Sym3 = [0.0; 6];
-        for (e, l) in eps_sum.iter_mut().zip(&eps) {
+        c.finish(i, &sums)
+    }
+}
+
+/// The lane sums of one solid particle's pair terms.
+struct SolidSums<L: Lanes> {
+    a: [L; 3],
+    a_plate: [L; 3],
+    xs: [L; 3],
+    d: L,
+    eps: [L; 6],
+    om: [L; 3],
+}
+
+impl<L: Lanes> SolidSums<L> {
+    #[inline(always)]
+    fn new() -> Self {
+        let zero = L::zero();
+        SolidSums { a: [zero; 3], a_plate: [zero; 3], xs: [zero; 3], d: zero, eps: [zero; 6], om: [zero; 3] }
+    }
+}
+
+/// A particle's own constants of the stress terms.
+struct Own<'a> {
+    model: &'a SolidModel,
+    rho: f64,
+    sig_rho2: Sym3,
+    art: Sym3,
+    table: &'a ArtTable,
+    /// Bulk sound speed (the artificial viscosity's).
+    c: f64,
+    viscous: bool,
+    artificial_stress: bool,
+}
+
+/// What the stress terms of one group of pairs read beside the row.
+struct Pair<'a, L: Lanes> {
+    xij: &'a [L; 3],
+    vij: &'a [L; 3],
+    r: L,
+    r2: L,
+    wall: L::Mask,
+    rhoj: L,
+}
+
+/// a_ij = m_j (Σ) ∇W for the symmetric pair stress Σ.
+#[inline(always)]
+fn stress_divergence<L: Lanes, V: Vector>(sum: &[L; 6], grad: &[L; 3], mj: L) -> [L; 3] {
+    if V::DIM == 2 {
+        [
+            sum[0].mul(grad[0]).add(sum[3].mul(grad[1])).mul(mj),
+            sum[3].mul(grad[0]).add(sum[1].mul(grad[1])).mul(mj),
+            L::zero(),
+        ]
+    } else {
+        [
+            sum[0].mul(grad[0]).add(sum[3].mul(grad[1])).add(sum[5].mul(grad[2])).mul(mj),
+            sum[3].mul(grad[0]).add(sum[1].mul(grad[1])).add(sum[4].mul(grad[2])).mul(mj),
+            sum[5].mul(grad[0]).add(sum[4].mul(grad[1])).add(sum[2].mul(grad[2])).mul(mj),
+        ]
+    }
+}
+
+impl<V: Vector> SolidRow<'_, V> {
+    /// XSPH among the solid particles and the walls as the solid sees them: xs += s v_ji, a
+    /// smooth plate's v_ji taken along its normal only.
+    #[inline(always)]
+    fn xsph<L: Lanes>(&self, xs: &mut [L; 3], vij: &[L; 3], s: L, plate: L::Mask, idx_v: L::Index) {
+        let zero = L::zero();
+        let mut vji = [zero; 3];
+        for axis in 0..V::DIM {
+            vji[axis] = zero.sub(vij[axis]);
+        }
+        if self.pass.smooth_plate_wall.is_some() {
+            // SAFETY: the list holds particle indices, the padding is i
+            let n = unsafe { gather_vec::<L, V>(self.normal, idx_v) };
+            let along = zero.sub(dot_vec::<L, V>(vij, &n));
+            for axis in 0..V::DIM {
+                vji[axis] = L::select(plate, n[axis].mul(along), vji[axis]);
+            }
+        }
+        for axis in 0..V::DIM {
+            xs[axis] = xs[axis].add(vji[axis].mul(s));
+        }
+    }
+
+    /// Strain rate and spin from v_ji = -v_ij, with the corrected gradient L_i ∇W.
+    #[inline(always)]
+    fn strain_rate<L: Lanes>(&self, sums: &mut SolidSums<L>, cg: &Flat3, grad: &[L; 3], vij: &[L; 3], vol: L) {
+        let (zero, half) = (L::zero(), L::splat(0.5));
+        let (eps, om) = (&mut sums.eps, &mut sums.om);
+        let (gx, gy) = (corrected::<L, V>(cg, 0, grad), corrected::<L, V>(cg, 1, grad));
+        let (ux, uy) = (zero.sub(vij[0]).mul(vol), zero.sub(vij[1]).mul(vol));
+        eps[0] = eps[0].add(ux.mul(gx));
+        eps[1] = eps[1].add(uy.mul(gy));
+        eps[3] = eps[3].add(half.mul(ux.mul(gy).add(uy.mul(gx))));
+        om[0] = om[0].add(half.mul(ux.mul(gy).sub(uy.mul(gx))));
+        if V::DIM == 3 {
+            let gz = corrected::<L, V>(cg, 2, grad);
+            let uz = zero.sub(vij[2]).mul(vol);
+            eps[2] = eps[2].add(uz.mul(gz));
+            eps[4] = eps[4].add(half.mul(uy.mul(gz).add(uz.mul(gy))));
+            eps[5] = eps[5].add(half.mul(ux.mul(gz).add(uz.mul(gx))));
+            om[1] = om[1].add(half.mul(uy.mul(gz).sub(uz.mul(gy))));
+            om[2] = om[2].add(half.mul(ux.mul(gz).sub(uz.mul(gx))));
+        }
+    }
+
+    /// The constants of particle i's stress terms.
+    #[inline(always)]
+    fn own(&self, i: usize) -> Own<'_> {
+        let m = &self.models[self.group[i] as usize];
+        Own {
+            model: m,
+            rho: self.rho[i],
+            sig_rho2: self.inputs.sig_rho2[i],
+            art: self.inputs.art[i],
+            table: &self.art_tables[self.group[i] as usize],
+            c: m.bulk_speed(),
+            viscous: m.alpha > 0.0 || m.beta > 0.0,
+            artificial_stress: self.pass.artificial_stress && m.art_eps > 0.0,
+        }
+    }
+
+    /// σ_i/ρ_i² + σ_j/ρ_j² (a wall seen at i's density: σ_j/ρ_i²), less Π on the diagonal,
+    /// plus the artificial stress.
+    #[inline(always)]
+    fn stress_sum<L: Lanes>(&self, own: &Own, pair: &Pair<L>, idx_s: L::Index) -> [L; 6] {
+        let (pass, inputs, m) = (self.pass, self.inputs, own.model);
+        let (zero, half) = (L::zero(), L::splat(0.5));
+        let (rhoi, si) = (own.rho, own.sig_rho2);
+        let comps = sym_components(V::DIM);
+        let mut sum = [zero; 6];
+        for &k in comps {
+            // SAFETY (every gather here): the list holds particle indices, the padding is i
+            let sj = unsafe { gather_sym::<L>(&inputs.sig_rho2, idx_s, k) };
+            let sj = if pass.walls_take_solid_density {
+                let own = unsafe { gather_sym::<L>(self.stress, idx_s, k) };
+                L::select(pair.wall, own.div(L::splat(rhoi * rhoi)), sj)
+            } else {
+                sj
+            };
+            sum[k] = L::splat(si[k]).add(sj);
+        }
+        if own.viscous {
+            let h = pass.kernel.h;
+            let vr = dot_vec::<L, V>(pair.vij, pair.xij);
+            let mu = L::splat(h).mul(vr).div(pair.r2.add(L::splat(0.01 * h * h)));
+            let pi = L::splat(-m.alpha)
+                .mul(L::splat(own.c))
+                .mul(mu)
+                .add(L::splat(m.beta).mul(mu).mul(mu))
+                .div(half.mul(L::splat(rhoi).add(pair.rhoj)));
+            let pi = L::select(vr.lt(zero), pi, zero);
+            for k in [0, 1, 2] {
+                sum[k] = sum[k].sub(pi);
+            }
+        }
+        if own.artificial_stress {
+            let (table, ri) = (own.table, own.art);
+            let fr = pair.r.map(|r| table.at(r));
+            for &k in comps {
+                let rj = unsafe { gather_sym::<L>(&inputs.art, idx_s, k) };
+                sum[k] = sum[k].add(L::splat(ri[k]).add(rj).mul(fr));
+            }
+        }
+        sum
+    }
+
+    /// The particle's rates from its lane sums: the stress rate from the strain rate and
+    /// spin, the velocity gradient, gravity and the damping.
+    #[inline(always)]
+    fn finish<L: Lanes>(&self, i: usize, sums: &SolidSums<L>) -> SolidOut<V> {
+        let m = &self.models[self.group[i] as usize];
+        let (a, a_plate, xs) = (sum_vec::<L, V>(&sums.a), sum_vec::<L, V>(&sums.a_plate), sum_vec::<L, V>(&sums.xs));
+        let mut eps: Sym3 = [0.0; 6];
+        for (e, l) in eps.iter_mut().zip(&sums.eps) {
             *e = l.sum();
         }
-        let mut om_sum = [0.0; 3];
-        for (o, l) in om_sum.iter_mut().zip(&om) {
+        let mut om = [0.0; 3];
+        for (o, l) in om.iter_mut().zip(&sums.om) {
             *o = l.sum();
         }
-        let (eps, om) = (eps_sum, om_sum);
-        let damp = c.damping[c.group[i] as usize];
-        let (rate, lambda) = m.stress_rate(&c.stress[i], &eps, &om);
+        let damp = self.damping[self.group[i] as usize];
+        let (rate, lambda) = m.stress_rate(&self.stress[i], &eps, &om);
         // ∂v_a/∂x_b = ε̇_ab + ω_ab (ω_xy = om[0], ω_yz = om[1], ω_xz = om[2])
         let grad = [
             eps[0],
@@ -592,7 +676,8 @@ impl<V: Vector> LaneFn for SolidRates<'_, V> {
             eps[4] - om[1],
             eps[2],
         ];
-        (a + pass.gravity - vi * damp, a_plate, d.sum(), rate, lambda, xs * pass.xsph, grad)
+        let vi = self.vel[i];
+        (a + self.pass.gravity - vi * damp, a_plate, sums.d.sum(), rate, lambda, xs * self.pass.xsph, grad)
     }
 }
 
