@@ -428,11 +428,18 @@ impl<V: Vector> Seepage<V> {
     /// step's start positions (from the porosity pass). Returns the velocity changes, which the
     /// caller adds to the integrator's velocities.
     pub fn drag(&mut self, p: &Particles<V>, v_star: &[V], models: &[SolidModel], tau: f64) -> &[V] {
+        self.drag_points(p, v_star, models, tau);
+        self.drag_decay(&p.kind, &p.mass, tau);
+        self.drag_impulses(&p.kind, &p.mass, tau);
+        &self.delta_v
+    }
+
+    /// Per particle, once: v_base = v* - τ a, v*, and the factors of κ = (a_s + b_s |u0|) V_w W
+    /// (a_s = n²μ/k V_s, b_s = n³ F2 V_s at porous soil; V_w = m/ρ̄ at water).
+    fn drag_points(&mut self, p: &Particles<V>, v_star: &[V], models: &[SolidModel], tau: f64) {
         let (kind, group, rho, mass, acc) = (&p.kind, &p.group, &p.rho, &p.mass, &p.acc);
         let (mu, rho_w0) = (self.water.mu, self.water.rho0);
         let porosity = &self.porosity;
-        // per particle, once: v_base = v* - τ a, v*, and the factors of κ = (a_s + b_s |u0|) V_w W
-        // (a_s = n²μ/k V_s, b_s = n³ F2 V_s at porous soil; V_w = m/ρ̄ at water)
         self.points.resize(p.len(), DragPoint::default());
         self.points.par_iter_mut().enumerate().with_min_len(512).for_each(|(i, d)| {
             let volume = mass[i] / rho[i];
@@ -445,15 +452,18 @@ impl<V: Vector> Seepage<V> {
             };
             *d = DragPoint { base: v_star[i] - acc[i] * tau, v: v_star[i], a, b, volume };
         });
+    }
+
+    /// Per particle: its total drag K = Σ κ as the decay rate K/m and e^{-τK/m} - 1, so that a
+    /// pair's 1 - e^{-x} = 1 - e^{-τλ_s} e^{-τλ_w} = -(a_s + a_w + a_s a_w) needs no
+    /// exponential; each pair's κ is kept for the impulses.
+    fn drag_decay(&mut self, kind: &[Kind], mass: &[f64], tau: f64) {
         let points = &self.points;
         // the pair coefficient, always evaluated as (soil s, water w) so that both sides agree
         let kappa = |s: usize, w: usize, wk: f64| -> f64 {
             let (ps, pw) = (&points[s], &points[w]);
             (ps.a + ps.b * (pw.base - ps.base).length()) * pw.volume * wk
         };
-        // per particle: its total drag K = Σ κ as the decay rate K/m and e^{-τK/m} - 1, so that a
-        // pair's 1 - e^{-x} = 1 - e^{-τλ_s} e^{-τλ_w} = -(a_s + a_w + a_s a_w) needs no exponential;
-        // each pair's κ is kept for the impulses
         self.pairs.chunks.par_iter_mut().zip(self.decay.par_chunks_mut(PAIR_CHUNK)).enumerate().for_each(
             |(c, (chunk, decay))| {
                 let PairChunk { offsets, pairs, kappa: kept } = chunk;
@@ -488,6 +498,11 @@ impl<V: Vector> Seepage<V> {
                 }
             },
         );
+    }
+
+    /// The impulses of the kept pair coefficients on every particle, as velocity changes.
+    fn drag_impulses(&mut self, kind: &[Kind], mass: &[f64], tau: f64) {
+        let points = &self.points;
         let decay = &self.decay;
         // impulse on soil s from water w (J along u = v_w - v_s), κ = k of the pair
         let impulse = |s: usize, w: usize, k: f64| -> V {
@@ -528,7 +543,6 @@ impl<V: Vector> Seepage<V> {
                 *dv = j_sum * (1.0 / mass[i]);
             }
         });
-        &self.delta_v
     }
 }
 

@@ -30,7 +30,9 @@ use crate::solver::core::lanes::{Isa, LaneFn, LaneVec, Lanes, WIDTH, dot_vec, ga
 use crate::solver::core::material::SolidModel;
 use crate::solver::core::neighbours::Grid;
 use crate::solver::core::particles::{Kind, Particles};
-use crate::solver::core::tensor::{IDENTITY as I3, Mat3, Sym3, det, invert, mat_vec, mul, solve, transpose};
+use crate::solver::core::tensor::{
+    IDENTITY as I3, Mat3, Sym3, det, flat, invert, mat_vec, mul, rows, solve, transpose,
+};
 use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 
@@ -171,64 +173,9 @@ impl TotalLagrangian {
             tl.material.push(if free { p.group[i] } else { wall_material[i] });
             tl.vol0.push(if free { p.mass[i] / models[p.group[i] as usize].rho0 } else { wall_volume });
         }
-        let h = kernel.h;
         for &i in &order {
             tl.start.push(pairs.len() as u32);
-            let first = pairs.len();
-            let mut m: Mat3 = [[0.0; 3]; 3];
-            let mut moments = [[0.0; 9]; 9];
-            grid.for_each_neighbour(&p.pos, i, |j, xij, r2| {
-                let b = tl.member_of[p.id[j] as usize];
-                if b == u32::MAX {
-                    return;
-                }
-                let r = r2.sqrt();
-                let g = (xij * kernel.grad_factor(r)).to_array3();
-                let x0 = (-xij).to_array3();
-                let vb = tl.vol0[b as usize];
-                for (r, row) in m.iter_mut().enumerate() {
-                    for (c, v) in row.iter_mut().enumerate() {
-                        *v += vb * x0[r] * g[c];
-                    }
-                }
-                let w = kernel.w(r);
-                let (q, nb) = basis(&x0.map(|v| v / h), V::DIM);
-                for r in 0..nb {
-                    for c in 0..nb {
-                        moments[r][c] += vb * w * q[r] * q[c];
-                    }
-                }
-                // g: the kernel gradient until the weights replace it below
-                pairs.push(Pair { b, g, x0, w_r2: w / r2, grad_factor: kernel.grad_factor(r), rev: u32::MAX });
-            });
-            if V::DIM == 2 {
-                m[2][2] = 1.0;
-            }
-            // L = M⁻ᵀ (identity where M is singular)
-            let inv = invert(&std::array::from_fn(|k| m[k / 3][k % 3]), V::DIM);
-            let l: Mat3 = std::array::from_fn(|i| std::array::from_fn(|j| inv[j * 3 + i]));
-            let nb = basis(&[0.0; 3], V::DIM).1;
-            // quadratic least squares: ∇f = rows 0..dim of A⁻¹ Σ_b V_b W_ab p_b (f_b - f_a)
-            let rows: Option<Vec<[f64; 9]>> = (0..V::DIM)
-                .map(|d| {
-                    let mut e = [0.0; 9];
-                    e[d] = 1.0;
-                    solve(moments, e, nb)
-                })
-                .collect();
-            tl.quadratic.push(rows.is_some());
-            for pr in &mut pairs[first..] {
-                pr.g = match &rows {
-                    Some(rows) => {
-                        let (q, _) = basis(&pr.x0.map(|v| v / h), V::DIM);
-                        std::array::from_fn(|d| {
-                            let w = kernel.w(pr.x0.iter().map(|v| v * v).sum::<f64>().sqrt());
-                            if d < V::DIM { w * (0..nb).map(|k| rows[d][k] * q[k]).sum::<f64>() / h } else { 0.0 }
-                        })
-                    }
-                    None => mat_vec(&l, &pr.g),
-                };
-            }
+            tl.reference_pairs(p, grid, kernel, i, &mut pairs);
         }
         tl.start.push(pairs.len() as u32);
         for a in 0..tl.ids.len() {
@@ -245,6 +192,74 @@ impl TotalLagrangian {
         tl.sigma = vec![[0.0; 6]; members];
         tl.index = vec![0; members];
         Some(tl)
+    }
+
+    /// Appends the reference pairs of member particle i with their corrected gradient
+    /// weights: the quadratic least-squares gradient where its moment matrix is regular
+    /// (`quadratic`), else the linear correction L = M⁻ᵀ.
+    fn reference_pairs<V: Vector>(
+        &mut self,
+        p: &Particles<V>,
+        grid: &Grid,
+        kernel: &Kernel,
+        i: usize,
+        pairs: &mut Vec<Pair>,
+    ) {
+        let h = kernel.h;
+        let first = pairs.len();
+        let mut m: Mat3 = [[0.0; 3]; 3];
+        let mut moments = [[0.0; 9]; 9];
+        grid.for_each_neighbour(&p.pos, i, |j, xij, r2| {
+            let b = self.member_of[p.id[j] as usize];
+            if b == u32::MAX {
+                return;
+            }
+            let r = r2.sqrt();
+            let g = (xij * kernel.grad_factor(r)).to_array3();
+            let x0 = (-xij).to_array3();
+            let vb = self.vol0[b as usize];
+            for (r, row) in m.iter_mut().enumerate() {
+                for (c, v) in row.iter_mut().enumerate() {
+                    *v += vb * x0[r] * g[c];
+                }
+            }
+            let w = kernel.w(r);
+            let (q, nb) = basis(&x0.map(|v| v / h), V::DIM);
+            for r in 0..nb {
+                for c in 0..nb {
+                    moments[r][c] += vb * w * q[r] * q[c];
+                }
+            }
+            // g: the kernel gradient until the weights replace it below
+            pairs.push(Pair { b, g, x0, w_r2: w / r2, grad_factor: kernel.grad_factor(r), rev: u32::MAX });
+        });
+        if V::DIM == 2 {
+            m[2][2] = 1.0;
+        }
+        // L = M⁻ᵀ (identity where M is singular)
+        let l = transpose(&rows(&invert(&flat(&m), V::DIM)));
+        let nb = basis(&[0.0; 3], V::DIM).1;
+        // quadratic least squares: ∇f = rows 0..dim of A⁻¹ Σ_b V_b W_ab p_b (f_b - f_a)
+        let rows: Option<Vec<[f64; 9]>> = (0..V::DIM)
+            .map(|d| {
+                let mut e = [0.0; 9];
+                e[d] = 1.0;
+                solve(moments, e, nb)
+            })
+            .collect();
+        self.quadratic.push(rows.is_some());
+        for pr in &mut pairs[first..] {
+            pr.g = match &rows {
+                Some(rows) => {
+                    let (q, _) = basis(&pr.x0.map(|v| v / h), V::DIM);
+                    std::array::from_fn(|d| {
+                        let w = kernel.w(pr.x0.iter().map(|v| v * v).sum::<f64>().sqrt());
+                        if d < V::DIM { w * (0..nb).map(|k| rows[d][k] * q[k]).sum::<f64>() / h } else { 0.0 }
+                    })
+                }
+                None => mat_vec(&l, &pr.g),
+            };
+        }
     }
 
     /// Sets the stress and mean stress p of every member (walls included) and the acceleration
