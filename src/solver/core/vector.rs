@@ -59,42 +59,30 @@ pub trait Vector:
     }
 }
 
-impl Vector for DVec2 {
-    const DIM: usize = 2;
-    const ZERO: Self = DVec2::ZERO;
-    #[inline(always)]
-    fn dot(self, other: Self) -> f64 {
-        DVec2::dot(self, other)
-    }
-    #[inline(always)]
-    fn get(self, axis: usize) -> f64 {
-        self[axis]
-    }
-    #[inline(always)]
-    fn set(&mut self, axis: usize, value: f64) {
-        self[axis] = value;
-    }
-    fn from_slice(c: &[f64]) -> Self {
-        DVec2::new(c[0], c[1])
-    }
+/// `Vector` for a glam vector type of `dim` components, built by `new` from a slice.
+macro_rules! glam_vector {
+    ($t:ident, $dim:literal, |$c:ident| $new:expr) => {
+        impl Vector for $t {
+            const DIM: usize = $dim;
+            const ZERO: Self = $t::ZERO;
+            #[inline(always)]
+            fn dot(self, other: Self) -> f64 {
+                $t::dot(self, other)
+            }
+            #[inline(always)]
+            fn get(self, axis: usize) -> f64 {
+                self[axis]
+            }
+            #[inline(always)]
+            fn set(&mut self, axis: usize, value: f64) {
+                self[axis] = value;
+            }
+            fn from_slice($c: &[f64]) -> Self {
+                $new
+            }
+        }
+    };
 }
 
-impl Vector for DVec3 {
-    const DIM: usize = 3;
-    const ZERO: Self = DVec3::ZERO;
-    #[inline(always)]
-    fn dot(self, other: Self) -> f64 {
-        DVec3::dot(self, other)
-    }
-    #[inline(always)]
-    fn get(self, axis: usize) -> f64 {
-        self[axis]
-    }
-    #[inline(always)]
-    fn set(&mut self, axis: usize, value: f64) {
-        self[axis] = value;
-    }
-    fn from_slice(c: &[f64]) -> Self {
-        DVec3::new(c[0], c[1], c[2])
-    }
-}
+glam_vector!(DVec2, 2, |c| DVec2::new(c[0], c[1]));
+glam_vector!(DVec3, 3, |c| DVec3::new(c[0], c[1], c[2]));
