@@ -28,7 +28,7 @@ fn harness(case: &str, out: &std::path::Path, set: &[&str]) -> Harness<'static, 
     Harness::builder()
         .with_size(egui::Vec2::new(1100.0, 700.0))
         .wgpu()
-        .build_eframe(move |cc| TanahApp::new(cc, opts, scene, format!("cases/{case}.toml")))
+        .build_eframe(move |cc| TanahApp::new(cc, opts.settings(), scene, format!("cases/{case}.toml")))
 }
 
 /// Steps the UI (the solver runs on its own thread) until `done` holds; panics after 60 s.

@@ -3,10 +3,17 @@
 //! the message says where.
 
 use super::solver_thread::Command;
-use super::tanah_app::UiEvent;
 use eframe::egui;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::Sender;
+
+/// Results of worker threads (file dialogs, screenshots) for the UI.
+pub(super) enum UiEvent {
+    /// A case file was picked (None: cancelled).
+    Opened(Option<PathBuf>),
+    /// A screenshot was written (or failed).
+    Screenshot(Result<PathBuf, String>),
+}
 
 /// Can rfd show a dialog here? It needs the desktop portal (over D-Bus) or zenity.
 pub fn available() -> bool {

@@ -4,9 +4,10 @@
 
 use super::colormap::ColorMap;
 use super::dialogs;
-use super::fields::Field;
+use super::display::{Display, RangeMode, default_range};
+use super::fields::{Field, SceneKinds};
 use super::solver_thread::{Command, RunState};
-use super::tanah_app::{RangeMode, TanahApp};
+use super::tanah_app::TanahApp;
 use crate::case::builtin;
 use crate::case::load::check_material_spec;
 use crate::case::material_model;
@@ -119,7 +120,7 @@ impl TanahApp {
             if ui.button("Step").on_hover_text("S: one time step").clicked() {
                 self.solver.send(Command::Step);
             }
-            let reset = if self.reset_pending {
+            let reset = if self.edits.reset_pending {
                 egui::Button::new(RichText::new("Reset (apply changes)").color(Color32::YELLOW))
             } else {
                 egui::Button::new("Reset")
@@ -133,7 +134,7 @@ impl TanahApp {
             ui.separator();
             // the field selector where the room can see it, not below the fold of a panel
             let fields = Field::available_in(self.status.kinds);
-            let mut field = self.display.field;
+            let mut field = self.picture.display.field;
             egui::ComboBox::from_id_salt("field_toolbar")
                 .selected_text(field.name())
                 .show_ui(ui, |ui| {
@@ -143,7 +144,7 @@ impl TanahApp {
                 })
                 .response
                 .on_hover_text("colour by");
-            if field != self.display.field {
+            if field != self.picture.display.field {
                 self.set_field(field);
             }
             ui.toggle_value(&mut self.show_controls, "Controls").on_hover_text("show or hide the panels on the left");
@@ -165,7 +166,7 @@ impl TanahApp {
             self.save_snapshot();
         }
         let mut rec = self.status.recording.is_some();
-        let interval = self.scene.output.interval;
+        let interval = self.edits.scene.output.interval;
         if ui
             .checkbox(&mut rec, "Record series")
             .on_hover_text(format!(".vtu + .pvd every {interval} s of simulated time"))
@@ -173,7 +174,7 @@ impl TanahApp {
         {
             if rec {
                 let dir = self.out_dir();
-                if self.opts.dialogs && dialogs::available() {
+                if self.settings.dialogs && dialogs::available() {
                     dialogs::record_series(self.solver.sender(), dir);
                 } else {
                     self.solver.send(Command::Record(Some(dir)));
@@ -191,11 +192,11 @@ impl TanahApp {
     /// Save VTK snapshot: a dialog where there is one, else straight into the output folder.
     pub(super) fn save_snapshot(&mut self) {
         let dir = self.out_dir();
-        let name = format!("{}_step{:07}.vtu", self.scene.name, self.status.step);
-        if self.opts.dialogs && dialogs::available() {
+        let name = format!("{}_step{:07}.vtu", self.edits.scene.name, self.status.step);
+        if self.settings.dialogs && dialogs::available() {
             dialogs::save_snapshot(self.solver.sender(), dir, name);
         } else {
-            let path = dialogs::numbered(&dir, &self.scene.name, "vtu");
+            let path = dialogs::numbered(&dir, &self.edits.scene.name, "vtu");
             self.say(format!("no file dialog here: saving into the output folder {}", dir.display()));
             self.solver.send(Command::SaveSnapshot(path));
         }
@@ -204,11 +205,11 @@ impl TanahApp {
     pub(super) fn side_panels(&mut self, ui: &mut egui::Ui) {
         egui::CollapsingHeader::new("Case").default_open(true).show(ui, |ui| self.case_panel(ui));
         egui::CollapsingHeader::new("Materials").default_open(true).show(ui, |ui| self.materials_panel(ui));
-        if self.scene.plate.is_some() {
+        if self.edits.scene.plate.is_some() {
             egui::CollapsingHeader::new("Plate").default_open(true).show(ui, |ui| self.plate_panel(ui));
         }
         egui::CollapsingHeader::new("Damping")
-            .default_open(self.scene.plate.is_some())
+            .default_open(self.edits.scene.plate.is_some())
             .show(ui, |ui| self.damping_panel(ui));
         egui::CollapsingHeader::new("Solver").default_open(false).show(ui, |ui| self.solver_panel(ui));
         egui::CollapsingHeader::new("Display").default_open(true).show(ui, |ui| self.display_panel(ui));
@@ -220,15 +221,16 @@ impl TanahApp {
     }
 
     fn case_panel(&mut self, ui: &mut egui::Ui) {
-        ui.label(RichText::new(&self.scene.name).strong());
-        if !self.scene.description.is_empty() {
-            ui.label(RichText::new(&self.scene.description).small());
+        ui.label(RichText::new(&self.edits.scene.name).strong());
+        if !self.edits.scene.description.is_empty() {
+            ui.label(RichText::new(&self.edits.scene.description).small());
         }
-        ui.label(RichText::new(format!("from {}", self.source)).small().weak());
+        ui.label(RichText::new(format!("from {}", self.edits.source)).small().weak());
         let mut picked = None;
-        egui::ComboBox::from_label("Built-in case").selected_text(self.scene.name.clone()).show_ui(ui, |ui| {
+        egui::ComboBox::from_label("Built-in case").selected_text(self.edits.scene.name.clone()).show_ui(ui, |ui| {
             for b in builtin::all() {
-                let r = ui.selectable_label(b.name == self.scene.name, b.name).on_hover_text(builtin::description(b));
+                let r =
+                    ui.selectable_label(b.name == self.edits.scene.name, b.name).on_hover_text(builtin::description(b));
                 if r.clicked() {
                     picked = Some(b.name);
                 }
@@ -242,7 +244,7 @@ impl TanahApp {
         }
         ui.horizontal(|ui| {
             if ui.button("Open…").on_hover_text("a case file (.toml)").clicked() {
-                if dialogs::available() && self.opts.dialogs {
+                if dialogs::available() && self.settings.dialogs {
                     dialogs::open_case(self.events_tx.clone(), ui.ctx().clone());
                 } else {
                     self.say("no file dialog here: give the case on the command line, `tanah app FILE.toml`");
@@ -255,10 +257,10 @@ impl TanahApp {
     }
 
     fn materials_panel(&mut self, ui: &mut egui::Ui) {
-        let dim = self.scene.dimension;
-        let names: Vec<String> = self.scene.materials.keys().cloned().collect();
+        let dim = self.edits.scene.dimension;
+        let names: Vec<String> = self.edits.scene.materials.keys().cloned().collect();
         for (index, name) in names.iter().enumerate() {
-            let Some(spec) = self.scene.materials.get_mut(name) else { continue };
+            let Some(spec) = self.edits.scene.materials.get_mut(name) else { continue };
             let kind = spec.kind;
             let title = format!(
                 "{name} ({})",
@@ -272,7 +274,7 @@ impl TanahApp {
             let mut reset_only = false;
             ui.label(RichText::new(title).strong());
             if kind != MaterialType::Fluid
-                && let Some(p) = preset_menu(ui, name, spec, &self.presets)
+                && let Some(p) = preset_menu(ui, name, spec, &self.edits.presets)
             {
                 apply_preset(spec, &p);
                 live = true;
@@ -286,7 +288,7 @@ impl TanahApp {
                 }
             });
             if reset_only {
-                self.reset_pending = true;
+                self.edits.reset_pending = true;
             }
             if live {
                 let path = format!("materials.{name}");
@@ -294,19 +296,19 @@ impl TanahApp {
                     Ok(()) => {
                         let model = material_model(spec, dim);
                         self.solver.send(Command::Change(Change::Material { index, model }));
-                        self.material_errors.remove(name);
-                        self.applied_specs.insert(name.clone(), spec.clone());
+                        self.edits.material_errors.remove(name);
+                        self.edits.applied_specs.insert(name.clone(), spec.clone());
                     }
                     Err(e) => {
                         // back to what the solver runs, with the reason under the material
-                        if let Some(running) = self.applied_specs.get(name) {
+                        if let Some(running) = self.edits.applied_specs.get(name) {
                             *spec = running.clone();
                         }
-                        self.material_errors.insert(name.clone(), e);
+                        self.edits.material_errors.insert(name.clone(), e);
                     }
                 }
             }
-            if let Some(e) = self.material_errors.get(name) {
+            if let Some(e) = self.edits.material_errors.get(name) {
                 ui.label(
                     RichText::new(format!("not applied (the field shows what runs): {e}")).color(Color32::LIGHT_RED),
                 );
@@ -317,7 +319,7 @@ impl TanahApp {
     }
 
     fn plate_panel(&mut self, ui: &mut egui::Ui) {
-        let Some(pl) = &mut self.scene.plate else { return };
+        let Some(pl) = &mut self.edits.scene.plate else { return };
         let mut pending = false;
         let mut live_speed = None;
         ui.horizontal(|ui| {
@@ -372,10 +374,10 @@ impl TanahApp {
             self.solver.send(Command::Change(Change::PlateSpeed(v)));
         }
         if pending {
-            self.reset_pending = true;
+            self.edits.reset_pending = true;
         }
         if let Some(s) = self.solver.with_history(|h| h.plate.last().copied()) {
-            let unit = if self.scene.dimension == 2 { "kN/m" } else { "kN" };
+            let unit = if self.edits.scene.dimension == 2 { "kN/m" } else { "kN" };
             // tidy engineering numbers; -0.0 shows as 0
             let tidy =
                 |v: f64, d: usize| format!("{:.d$}", if v.abs() < 0.5 * 10f64.powi(-(d as i32)) { 0.0 } else { v });
@@ -402,7 +404,11 @@ impl TanahApp {
                 if !present {
                     continue;
                 }
-                let entry = if what == "soil" { &mut self.scene.damping.soil } else { &mut self.scene.damping.water };
+                let entry = if what == "soil" {
+                    &mut self.edits.scene.damping.soil
+                } else {
+                    &mut self.edits.scene.damping.water
+                };
                 let mut d = entry.unwrap_or(DampingEntry { coefficient: 0.0, until: 0.0 });
                 let mut changed = number(ui, &format!("{what}: coefficient ξ"), &mut d.coefficient, 0.001, 0.0..=10.0);
                 changed |= number(ui, &format!("{what}: until t (s)"), &mut d.until, 0.01, 0.0..=1e6);
@@ -418,7 +424,7 @@ impl TanahApp {
     }
 
     fn solver_panel(&mut self, ui: &mut egui::Ui) {
-        let sv = &mut self.scene.solver;
+        let sv = &mut self.edits.scene.solver;
         let mut pending = false;
         egui::Grid::new("solver").num_columns(2).show(ui, |ui| {
             let l = ui.label("Kernel");
@@ -450,16 +456,16 @@ impl TanahApp {
             }
             let max = std::thread::available_parallelism().map_or(64, |n| n.get().max(64));
             let l = ui.label("Threads");
-            let mut t = self.threads;
+            let mut t = self.edits.threads;
             // a whole number ("Threads 2", not "2.00")
             if ui.add(DragValue::new(&mut t).range(1..=max).speed(0.05)).labelled_by(l.id).changed() {
-                self.threads = t;
-                self.solver.send(Command::Threads(self.threads));
+                self.edits.threads = t;
+                self.solver.send(Command::Threads(self.edits.threads));
             }
             ui.end_row();
         });
         if pending {
-            self.reset_pending = true;
+            self.edits.reset_pending = true;
         }
         ui.label(
             RichText::new(format!(
@@ -472,143 +478,158 @@ impl TanahApp {
     }
 
     fn display_panel(&mut self, ui: &mut egui::Ui) {
-        let before = self.display.clone();
+        let before = self.picture.display.clone();
         let fields = Field::available_in(self.status.kinds);
-        let mut changed = false;
-        let mut rescale = false;
+        let (mut changed, mut rescale) = (false, false);
         egui::Grid::new("display").num_columns(2).show(ui, |ui| {
-            let l = ui.label("Colour by");
-            egui::ComboBox::from_id_salt("field")
-                .selected_text(self.display.field.name())
-                .show_ui(ui, |ui| {
-                    for f in &fields {
-                        changed |= ui.selectable_value(&mut self.display.field, *f, f.name()).changed();
-                    }
-                })
-                .response
-                .labelled_by(l.id);
-            ui.end_row();
-            ui.label("Colour map");
-            let current = self.display.map.map_or("by field", |m| m.name());
-            egui::ComboBox::from_id_salt("map")
-                .selected_text(current)
-                .show_ui(ui, |ui| {
-                    ui.selectable_value(&mut self.display.map, None, "by field");
-                    for m in ColorMap::ALL {
-                        ui.selectable_value(&mut self.display.map, Some(m), m.name());
-                    }
-                })
-                .response
-                .labelled_by(l.id);
-            ui.end_row();
-            ui.label("Range");
-            ui.horizontal(|ui| {
-                let r = &mut self.display.range;
-                let (lo, hi) = self.range;
-                if ui.radio(matches!(r, RangeMode::Auto), "auto").clicked() {
-                    *r = RangeMode::Auto;
-                }
-                if ui.radio(matches!(r, RangeMode::Percentile(_)), "percentile").clicked() {
-                    *r = RangeMode::Percentile(2.0);
-                }
-                if ui.radio(matches!(r, RangeMode::Fixed(..)), "fixed").clicked() {
-                    *r = RangeMode::Fixed(lo, hi);
-                }
-            });
-            ui.end_row();
-            ui.label("");
-            ui.horizontal(|ui| {
-                ui.checkbox(&mut self.display.hold_range, "hold (only widens)")
-                    .on_hover_text("while the run goes on the range only widens, so a colour keeps its value");
-                if ui.button("Rescale").on_hover_text("fit the range to the particles now").clicked() {
-                    rescale = true;
-                }
-            });
-            ui.end_row();
-            match &mut self.display.range {
-                RangeMode::Percentile(p) => {
-                    let l = ui.label("Clip each end (%)");
-                    ui.add(DragValue::new(p).range(0.1..=20.0).speed(0.05)).labelled_by(l.id);
-                    ui.end_row();
-                }
-                RangeMode::Fixed(a, b) => {
-                    let speed = ((*b - *a).abs() * 0.005).max(1e-6);
-                    ui.label("Range min, max");
-                    ui.horizontal(|ui| {
-                        let l = ui.label("min");
-                        ui.add(DragValue::new(a).speed(speed)).labelled_by(l.id);
-                        let l = ui.label("max");
-                        ui.add(DragValue::new(b).speed(speed)).labelled_by(l.id);
-                    });
-                    ui.end_row();
-                }
-                RangeMode::Auto => {}
-            }
-            let l = ui.label("Point size (× dx)");
-            ui.add(DragValue::new(&mut self.display.point_size).range(0.2..=4.0).speed(0.01)).labelled_by(l.id);
-            ui.end_row();
-            ui.label("Show particles");
-            ui.horizontal(|ui| {
-                let (has, v) = (self.status.kinds, &mut self.display.visible);
-                // a box per kind the scene has (walls always: most scenes have them)
-                if has.fluid {
-                    changed |= ui.checkbox(&mut v.water, "water").changed();
-                }
-                if has.solid {
-                    changed |= ui.checkbox(&mut v.solid, "soil").changed();
-                }
-                changed |= ui.checkbox(&mut v.walls, "boundary").changed();
-            });
-            ui.end_row();
-            ui.label("Boundary colour");
-            changed |= ui
-                .checkbox(&mut self.display.colour_walls, "by the field")
-                .on_hover_text("off: walls and the plate in grey, apart from the soil")
-                .changed();
-            ui.end_row();
-            let l = ui.label("Deformation × (drawn)");
-            changed |= ui
-                .add(DragValue::new(&mut self.display.exaggeration).range(1.0..=1000.0).speed(0.2))
-                .labelled_by(l.id)
-                .on_hover_text("positions drawn at x0 + f u: 10 makes a 15 mm settlement look like 15 cm")
-                .changed();
-            ui.end_row();
-            if self.display.field.smoothable() {
-                ui.label("Smoothing");
-                changed |= ui
-                    .checkbox(&mut self.display.smooth, "kernel average")
-                    .on_hover_text("stresses and pressures drawn as the kernel average of each particle's neighbours (display only): hides the particle-scale checkerboard")
-                    .changed();
-                ui.end_row();
-            }
-            if self.view.dim == 3 {
-                let c = &mut self.display.clip;
-                ui.label("Clipping plane");
-                ui.horizontal(|ui| {
-                    ui.checkbox(&mut c.enabled, "on");
-                    for (k, n) in ["x", "y", "z"].iter().enumerate() {
-                        ui.radio_value(&mut c.axis, k, *n);
-                    }
-                });
-                ui.end_row();
-                let l = ui.label("Plane at (fraction of extent)");
-                ui.add(DragValue::new(&mut c.fraction).range(0.0..=1.0).speed(0.005)).labelled_by(l.id);
-                ui.end_row();
-            }
+            (changed, rescale) = colour_rows(ui, &mut self.picture.display, &fields, self.picture.range);
+            changed |= drawing_rows(ui, &mut self.picture.display, self.status.kinds, self.picture.view.dim);
         });
-        if self.display.field != before.field {
-            self.display.range = super::tanah_app::default_range(self.display.field);
+        if self.picture.display.field != before.field {
+            self.picture.display.range = default_range(self.picture.display.field);
         }
         if changed {
             self.send_display();
         }
-        if self.display != before || rescale {
+        if self.picture.display != before || rescale {
             self.rescale();
         }
         if let RunState::Diverged(m) = &self.status.state {
             ui.label(RichText::new(m).color(Color32::LIGHT_RED));
         }
     }
+}
+
+/// The Display panel's colour rows (field, map, range); (display changed, Rescale pressed).
+fn colour_rows(ui: &mut egui::Ui, d: &mut Display, fields: &[Field], range: (f32, f32)) -> (bool, bool) {
+    let (mut changed, mut rescale) = (false, false);
+    let l = ui.label("Colour by");
+    egui::ComboBox::from_id_salt("field")
+        .selected_text(d.field.name())
+        .show_ui(ui, |ui| {
+            for f in fields {
+                changed |= ui.selectable_value(&mut d.field, *f, f.name()).changed();
+            }
+        })
+        .response
+        .labelled_by(l.id);
+    ui.end_row();
+    ui.label("Colour map");
+    let current = d.map.map_or("by field", |m| m.name());
+    egui::ComboBox::from_id_salt("map")
+        .selected_text(current)
+        .show_ui(ui, |ui| {
+            ui.selectable_value(&mut d.map, None, "by field");
+            for m in ColorMap::ALL {
+                ui.selectable_value(&mut d.map, Some(m), m.name());
+            }
+        })
+        .response
+        .labelled_by(l.id);
+    ui.end_row();
+    ui.label("Range");
+    ui.horizontal(|ui| {
+        let r = &mut d.range;
+        let (lo, hi) = range;
+        if ui.radio(matches!(r, RangeMode::Auto), "auto").clicked() {
+            *r = RangeMode::Auto;
+        }
+        if ui.radio(matches!(r, RangeMode::Percentile(_)), "percentile").clicked() {
+            *r = RangeMode::Percentile(2.0);
+        }
+        if ui.radio(matches!(r, RangeMode::Fixed(..)), "fixed").clicked() {
+            *r = RangeMode::Fixed(lo, hi);
+        }
+    });
+    ui.end_row();
+    ui.label("");
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut d.hold_range, "hold (only widens)")
+            .on_hover_text("while the run goes on the range only widens, so a colour keeps its value");
+        if ui.button("Rescale").on_hover_text("fit the range to the particles now").clicked() {
+            rescale = true;
+        }
+    });
+    ui.end_row();
+    match &mut d.range {
+        RangeMode::Percentile(p) => {
+            let l = ui.label("Clip each end (%)");
+            ui.add(DragValue::new(p).range(0.1..=20.0).speed(0.05)).labelled_by(l.id);
+            ui.end_row();
+        }
+        RangeMode::Fixed(a, b) => {
+            let speed = ((*b - *a).abs() * 0.005).max(1e-6);
+            ui.label("Range min, max");
+            ui.horizontal(|ui| {
+                let l = ui.label("min");
+                ui.add(DragValue::new(a).speed(speed)).labelled_by(l.id);
+                let l = ui.label("max");
+                ui.add(DragValue::new(b).speed(speed)).labelled_by(l.id);
+            });
+            ui.end_row();
+        }
+        RangeMode::Auto => {}
+    }
+    (changed, rescale)
+}
+
+/// A labelled check box in a two-column grid; true when the user changed it.
+fn checkbox_row(ui: &mut egui::Ui, label: &str, value: &mut bool, text: &str, hover: &str) -> bool {
+    ui.label(label);
+    let changed = ui.checkbox(value, text).on_hover_text(hover).changed();
+    ui.end_row();
+    changed
+}
+
+/// The Display panel's drawing rows (size, kinds shown, walls, deformation, smoothing, clip);
+/// true when the frames must carry something else.
+fn drawing_rows(ui: &mut egui::Ui, d: &mut Display, kinds: SceneKinds, dim: usize) -> bool {
+    let mut changed = false;
+    let l = ui.label("Point size (× dx)");
+    ui.add(DragValue::new(&mut d.point_size).range(0.2..=4.0).speed(0.01)).labelled_by(l.id);
+    ui.end_row();
+    ui.label("Show particles");
+    ui.horizontal(|ui| {
+        let (has, v) = (kinds, &mut d.visible);
+        // a box per kind the scene has (walls always: most scenes have them)
+        if has.fluid {
+            changed |= ui.checkbox(&mut v.water, "water").changed();
+        }
+        if has.solid {
+            changed |= ui.checkbox(&mut v.solid, "soil").changed();
+        }
+        changed |= ui.checkbox(&mut v.walls, "boundary").changed();
+    });
+    ui.end_row();
+    let hover = "off: walls and the plate in grey, apart from the soil";
+    changed |= checkbox_row(ui, "Boundary colour", &mut d.colour_walls, "by the field", hover);
+    let l = ui.label("Deformation × (drawn)");
+    changed |= ui
+        .add(DragValue::new(&mut d.exaggeration).range(1.0..=1000.0).speed(0.2))
+        .labelled_by(l.id)
+        .on_hover_text("positions drawn at x0 + f u: 10 makes a 15 mm settlement look like 15 cm")
+        .changed();
+    ui.end_row();
+    if d.field.smoothable() {
+        let hover = "stresses and pressures drawn as the kernel average of each particle's neighbours \
+                     (display only): hides the particle-scale checkerboard";
+        changed |= checkbox_row(ui, "Smoothing", &mut d.smooth, "kernel average", hover);
+    }
+    if dim == 3 {
+        let c = &mut d.clip;
+        ui.label("Clipping plane");
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut c.enabled, "on");
+            for (k, n) in ["x", "y", "z"].iter().enumerate() {
+                ui.radio_value(&mut c.axis, k, *n);
+            }
+        });
+        ui.end_row();
+        let l = ui.label("Plane at (fraction of extent)");
+        ui.add(DragValue::new(&mut c.fraction).range(0.0..=1.0).speed(0.005)).labelled_by(l.id);
+        ui.end_row();
+    }
+    changed
 }
 
 /// An optional value (`None` shown as 0), in `unit` = value / `factor`; true when changed.

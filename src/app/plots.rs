@@ -191,7 +191,7 @@ impl TanahApp {
             });
         }
         ui.label(RichText::new("Kinetic energy").strong());
-        let unit = if self.scene.dimension == 2 { "J/m" } else { "J" };
+        let unit = if self.scene().dimension == 2 { "J/m" } else { "J" };
         Plot::new("kinetic_energy")
             .height(h)
             .include_x(0.0)
