@@ -33,6 +33,7 @@ pub(super) struct Picture {
 }
 
 impl Picture {
+    /// A view that fits itself to the first frame.
     pub fn new(display: Display, gpu: bool) -> Self {
         Picture {
             display,
