@@ -435,7 +435,7 @@ fn kerr(a: KerrArgs) -> Result<bool> {
 fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
     let scene = load(case, &a.set)?;
     let table = match &scene.kerr {
-        Some(spec) => Some(tanah::kerr::resolve(spec).map_err(|(k, m)| anyhow::anyhow!("`{k}`: {m}"))?.0),
+        Some(_) => KerrParams::of_scene(&scene).map(|(p, _)| p),
         None => scene
             .materials
             .values()

@@ -348,7 +348,7 @@ fn more_walls_than_the_wall_index_holds_are_refused() {
          [materials.water]\ntype = \"fluid\"\ndensity = 1000.0\nsound_speed = 10.0\n\
          [[regions]]\nmaterial = \"water\"\nshape = { type = \"box\", min = [0.0, 0.0], max = [1.0, 1.0] }\n",
     );
-    for _ in 0..=tanah::case::load::MAX_WALLS {
+    for _ in 0..=tanah::case::check::MAX_WALLS {
         text.push_str("[[walls]]\nshape = { type = \"box\", min = [0.0, -0.3], max = [1.0, 0.0] }\n");
     }
     let src = CaseSource { file: "many_walls.toml".into(), text };
@@ -398,7 +398,7 @@ fn absurd_values_are_refused_with_the_key_and_the_range() {
 
 #[test]
 fn numbers_in_messages_are_compact() {
-    use tanah::case::load::num;
+    use tanah::case::message::num;
     assert_eq!(num(1e-300), "1e-300");
     assert_eq!(num(1e300), "1e300");
     assert_eq!(num(0.1 + 0.2), "0.3");

@@ -242,7 +242,7 @@ fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 }
 
 fn params() -> impl Strategy<Value = Params> {
-    use tanah::case::load::{DENSITY_RANGE, DX_RANGE, MODULUS_RANGE, SOUND_SPEED_RANGE};
+    use tanah::case::check::{DENSITY_RANGE, DX_RANGE, MODULUS_RANGE, SOUND_SPEED_RANGE};
     let geometry = (any::<bool>(), log_uniform(DX_RANGE.0.max(1e-3), DX_RANGE.1.min(10.0)), 4usize..14, 3usize..10);
     let solver = (
         0.5f64..=3.0,

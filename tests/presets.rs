@@ -177,7 +177,7 @@ fn unknown_presets_and_wrong_uses_get_a_clean_error_at_the_key() {
         load_scene(&src(&bare_block()), &["materials.clay.preset=gresik_clay".into()]).unwrap().materials["clay"]
             .clone();
     m.preset = Some("no_such".into());
-    let e = tanah::case::load::check_material_spec("materials.clay", &m).unwrap_err();
+    let e = tanah::case::check::check_material_spec("materials.clay", &m).unwrap_err();
     assert!(e.starts_with("materials.clay.preset") && e.contains("tanah presets"), "{e}");
 }
 

@@ -1,8 +1,11 @@
-//! Case files: TOML → validated [`Scene`] → [`AnySimulation`].
+//! Case files: find and [`load`] (parse → check) → [`Scene`] → [`build`] → [`AnySimulation`].
 
 pub mod build;
 pub mod builtin;
+pub mod check;
 pub mod load;
+pub mod message;
+mod parse;
 pub mod presets;
 pub mod scene;
 

@@ -74,6 +74,18 @@ pub struct RawRow {
     pub e2_n_per_m2: f64,
 }
 
+impl Preset {
+    /// The Kerr parameters (c, k, G) in SI units, read from the raw table row: the upper
+    /// springs c = k1, the lower springs k = k2 (the table does not say which layer is which;
+    /// k2 = 10 k1 is taken as the stiffer, deeper layer), both read as kN/m³ (× 1e3 → N/m³),
+    /// and the shear layer G read as kN/m (× 1e3 → N/m). With these readings the preset's
+    /// Young's modulus is E = 0.492 m × c (a spring layer 0.492 m thick) and G (N/m) is the
+    /// preset's shear modulus times 1 m.
+    pub fn kerr_values(&self) -> (f64, f64, f64) {
+        (1e3 * self.raw.k1_n_per_m2, 1e3 * self.raw.k2_n_per_m2, 1e3 * self.raw.g_kn_per_m2)
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PresetFile {

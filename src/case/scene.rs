@@ -65,7 +65,7 @@ pub struct Scene {
 }
 
 /// `[kerr]`: the Kerr foundation whose prediction for the plate is logged beside the SPH one:
-/// a soil `preset` (its table row's k1, k2, G, see `crate::kerr::KerrParams::from_preset`), or
+/// a soil `preset` (its table row's k1, k2, G, see [`super::presets::Preset::kerr_values`]), or
 /// `c`, `k` and `G` in SI units.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -79,6 +79,22 @@ pub struct KerrSpec {
     /// Shear layer G (N/m).
     #[serde(rename = "G", alias = "g")]
     pub g: Option<f64>,
+    /// The parameters as the checks resolved them (set by the loader; not part of the file).
+    #[serde(skip)]
+    pub resolved: Option<KerrResolved>,
+}
+
+/// The parameters of a checked `[kerr]`, in SI units, and the preset they come from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KerrResolved {
+    /// Upper spring layer c (N/m³).
+    pub c: f64,
+    /// Lower spring layer k (N/m³).
+    pub k: f64,
+    /// Shear layer G (N/m).
+    pub g: f64,
+    /// The preset they come from, if any.
+    pub preset: Option<String>,
 }
 
 /// How the plate is driven.

@@ -15,7 +15,7 @@
 pub mod fit;
 
 use crate::case::presets::Preset;
-use crate::case::scene::{KerrSpec, PlateModeSpec, Scene};
+use crate::case::scene::{PlateModeSpec, Scene};
 use serde::Serialize;
 
 /// Standard gravity (m/s²), used by `tanah kerr`.
@@ -47,14 +47,11 @@ impl KerrParams {
         Ok(())
     }
 
-    /// The Kerr parameters of a preset, read from its raw table row: the upper springs c = k1,
-    /// the lower springs k = k2 (the table does not say which layer is which; k2 = 10 k1 is
-    /// taken as the stiffer, deeper layer), both read as kN/m³ (× 1e3 → N/m³), and the shear
-    /// layer G read as kN/m (× 1e3 → N/m). With these readings the preset's Young's modulus
-    /// is E = 0.492 m × c (a spring layer 0.492 m thick) and G (N/m) is the preset's shear
-    /// modulus times 1 m.
+    /// The Kerr parameters of a preset: its table row's k1, k2 and G read as
+    /// [`Preset::kerr_values`] says.
     pub fn from_preset(p: &Preset) -> Self {
-        KerrParams { c: 1e3 * p.raw.k1_n_per_m2, k: 1e3 * p.raw.k2_n_per_m2, g: 1e3 * p.raw.g_kn_per_m2 }
+        let (c, k, g) = p.kerr_values();
+        KerrParams { c, k, g }
     }
 
     /// The rigid strip's stiffness P/w0 (N/m per metre of settlement, per metre of strip) for
@@ -194,39 +191,20 @@ impl Prediction {
     }
 }
 
-/// The parameters of a case's `[kerr]` and the preset they come from; the error is a key
-/// path (`kerr.c`) and what is allowed.
-pub fn resolve(spec: &KerrSpec) -> Result<(KerrParams, Option<String>), (String, String)> {
-    let given = [("c", spec.c), ("k", spec.k), ("G", spec.g)];
-    if let Some(name) = &spec.preset {
-        if let Some((key, _)) = given.iter().find(|(_, v)| v.is_some()) {
-            return Err((format!("kerr.{key}"), "give a preset or c, k and G, not both".into()));
-        }
-        let p = crate::case::presets::find(name).map_err(|e| ("kerr.preset".to_string(), e.to_string()))?;
-        return Ok((KerrParams::from_preset(&p), Some(name.clone())));
+impl KerrParams {
+    /// The parameters of a checked scene's `[kerr]` and the preset they come from (None
+    /// without `[kerr]`, or for a scene the loader has not checked).
+    pub fn of_scene(scene: &Scene) -> Option<(KerrParams, Option<String>)> {
+        let r = scene.kerr.as_ref()?.resolved.as_ref()?;
+        Some((KerrParams { c: r.c, k: r.k, g: r.g }, r.preset.clone()))
     }
-    let units = |key: &str| if key == "G" { "N/m, >= 0" } else { "N/m³, > 0" };
-    if let Some((key, _)) = given.iter().find(|(_, v)| v.is_none()) {
-        return Err((
-            format!("kerr.{key}"),
-            format!("is required without a preset ({}); or give preset = \"NAME\" (`tanah presets`)", units(key)),
-        ));
-    }
-    let p = KerrParams { c: spec.c.unwrap_or(0.0), k: spec.k.unwrap_or(0.0), g: spec.g.unwrap_or(0.0) };
-    for (key, v) in [("c", p.c), ("k", p.k), ("G", p.g)] {
-        let ok = v.is_finite() && (v > 0.0 || (key == "G" && v == 0.0));
-        if !ok {
-            return Err((format!("kerr.{key}"), format!("is {v}; must be a finite number ({})", units(key))));
-        }
-    }
-    Ok((p, None))
 }
 
 impl Prediction {
     /// The prediction for a validated scene's plate, if it has `[kerr]` (2D, with a plate):
     /// B is the plate's width, the impact's mass and speed the plate's, g the case's gravity.
     pub fn from_scene(scene: &Scene) -> Option<Prediction> {
-        let (params, preset) = resolve(scene.kerr.as_ref()?).ok()?;
+        let (params, preset) = KerrParams::of_scene(scene)?;
         let plate = scene.plate.as_ref()?;
         if scene.dimension != 2 {
             return None;

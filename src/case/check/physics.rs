@@ -1,0 +1,101 @@
+//! Which physics may share a scene: density diffusion and the scheme, seepage's water and
+//! porous soil, total-Lagrangian bodies.
+
+use super::Check;
+use crate::case::message::num;
+use crate::case::scene::{Formulation, MaterialSpec, MaterialType, Scene};
+use crate::solver::integrate::Scheme;
+
+/// Density diffusion needs a scheme that is stable for diffusion: the modified Verlet
+/// scheme's central time difference amplifies it (a water column at rest, hydrostatic with
+/// δ = 0.1, diverged after 2.3 s). Scenes with porous soil keep it (the seepage cases run
+/// Verlet with δ = 0.1 on the pore water's intrinsic density, which the drag holds to the
+/// soil, and stay stable).
+pub fn check_diffusion_scheme(s: &Scene) -> Check {
+    let sv = &s.solver;
+    let porous = s.materials.values().any(|m| m.porosity.is_some());
+    if sv.density_diffusion > 0.0 && sv.scheme == Scheme::Verlet && !porous {
+        return Err((
+            "solver.density_diffusion".into(),
+            format!(
+                "is {} with solver.scheme = \"verlet\", whose central time difference amplifies the \
+                 diffusion term instead of damping it (the run diverges); set solver.scheme = \"leapfrog\", or density_diffusion = 0",
+                num(sv.density_diffusion)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A scene with porous soil: water to fill its pores (one fluid, viscous), no density
+/// diffusion, no geostatic start on it.
+pub fn check_seepage(s: &Scene) -> Check {
+    let region_of = |name: &String| s.regions.iter().any(|r| &r.material == name);
+    let fluids: Vec<(&String, &MaterialSpec)> =
+        s.materials.iter().filter(|(n, m)| m.kind == MaterialType::Fluid && region_of(n)).collect();
+    let porous: Vec<&String> =
+        s.materials.iter().filter(|(n, m)| m.porosity.is_some() && region_of(n)).map(|(n, _)| n).collect();
+    if let Some(plate) = &s.plate
+        && plate.permeable
+        && (porous.is_empty() || fluids.is_empty())
+    {
+        return Err(("plate.permeable".into(), "applies to scenes of water and porous soil only".into()));
+    }
+    let Some(first) = porous.first() else { return Ok(()) };
+    let key = format!("materials.{first}.porosity");
+    match fluids.as_slice() {
+        [] => {
+            return Err((
+                key,
+                "a porous soil needs water in its pores: add a fluid region overlapping it, or remove porosity for dry soil".into(),
+            ));
+        }
+        [(name, m)] => {
+            if m.viscosity.unwrap_or(0.0) <= 0.0 {
+                return Err((
+                    format!("materials.{name}.viscosity"),
+                    "the pore water of a porous soil needs a viscosity > 0 (Pa s; the drag is μ/k): 1e-3 for water"
+                        .into(),
+                ));
+            }
+        }
+        _ => return Err((key, "seepage takes one fluid material as the pore water; this scene has several".into())),
+    }
+    if let Some(k) = s.regions.iter().position(|r| (r.geostatic || r.k0.is_some()) && porous.contains(&&r.material)) {
+        return Err((
+            format!("regions[{k}].geostatic"),
+            "a geostatic start on porous soil is not supported (its buoyant weight depends on the water): settle it with [damping] instead".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// A total-Lagrangian body keeps its neighbours of the start, so it may share the scene only
+/// with walls: contact with other particles, a plate or periodic wrapping is not modelled.
+pub fn check_total_lagrangian(s: &Scene) -> Check {
+    let Some((name, _)) = s.materials.iter().find(|(_, m)| m.formulation == Some(Formulation::TotalLagrangian)) else {
+        return Ok(());
+    };
+    let key = format!("materials.{name}.formulation");
+    if let Some(other) = s.regions.iter().map(|r| &r.material).find(|m| *m != name) {
+        return Err((
+            key,
+            format!(
+                "\"total_lagrangian\" bodies do not touch other particles yet; region material \"{other}\" shares the scene (use \"updated_lagrangian\")"
+            ),
+        ));
+    }
+    if s.plate.is_some() {
+        return Err((key, "\"total_lagrangian\" bodies cannot be loaded by a [plate] yet".into()));
+    }
+    if let Some(k) = s.regions.iter().position(|r| r.geostatic || r.k0.is_some()) {
+        return Err((
+            format!("regions[{k}].geostatic"),
+            "a total-Lagrangian body's stress follows from its deformation, so it takes no prescribed start stress; settle it under gravity with [damping] soil instead".into(),
+        ));
+    }
+    if s.domain.periodic.iter().any(|&p| p) {
+        return Err((key, "\"total_lagrangian\" bodies do not wrap across periodic sides".into()));
+    }
+    Ok(())
+}

@@ -1,0 +1,87 @@
+//! Plain checks of one value, each naming the key path and what is allowed.
+
+use super::Check;
+use crate::case::message::{num, nums};
+use crate::case::scene::Shape;
+
+pub fn positive(path: &str, v: f64) -> Check {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {}; must be a finite number > 0", num(v))))
+    }
+}
+
+pub fn non_negative(path: &str, v: f64) -> Check {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {}; must be a finite number >= 0", num(v))))
+    }
+}
+
+pub fn finite(path: &str, v: f64, unit: &str) -> Check {
+    if v.is_finite() { Ok(()) } else { Err((path.into(), format!("is {}; must be a finite number ({unit})", num(v)))) }
+}
+
+/// A positive value within `range` (inclusive), `unit` for the message.
+pub fn magnitude(path: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Check {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {}; must be in [{}, {}] {unit}", num(v), num(lo), num(hi))))
+    }
+}
+
+pub fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
+    if (allow_empty && v.is_empty()) || (v.len() == dim && v.iter().all(|x| x.is_finite())) {
+        Ok(())
+    } else {
+        Err((
+            path.into(),
+            format!("has {} components {}; must be {dim} finite numbers (dimension = {dim})", v.len(), nums(v)),
+        ))
+    }
+}
+
+pub fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
+    if let Shape::Polygon { points } = s {
+        if dim != 2 {
+            return Err((format!("{path}.type"), "\"polygon\" is for 2D cases".into()));
+        }
+        if points.len() < 3 || points.iter().flatten().any(|c| !c.is_finite()) {
+            return Err((
+                format!("{path}.points"),
+                format!("has {} corners; needs at least 3 [x, y] pairs of finite numbers", points.len()),
+            ));
+        }
+        let n = points.len();
+        let area: f64 =
+            (0..n).map(|k| points[k][0] * points[(k + 1) % n][1] - points[(k + 1) % n][0] * points[k][1]).sum();
+        if area.abs() < 1e-12 {
+            return Err((format!("{path}.points"), "enclose no area".into()));
+        }
+        return Ok(());
+    }
+    let (min, max) = s.bounds();
+    let (min, max) = (&min, &max);
+    vector(&format!("{path}.min"), min, dim, false)?;
+    vector(&format!("{path}.max"), max, dim, false)?;
+    for a in 0..dim {
+        if max[a] <= min[a] {
+            return Err((
+                format!("{path}.max"),
+                format!("must be greater than min on every axis (axis {a}: {} <= {})", num(max[a]), num(min[a])),
+            ));
+        }
+    }
+    Ok(())
+}
+
+pub fn in_range(path: &str, v: f64, lo: f64, hi: f64, what: &str) -> Check {
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(())
+    } else {
+        Err((path.into(), format!("is {}; must be {what}", num(v))))
+    }
+}
