@@ -21,20 +21,8 @@ enum Command {
     App(AppArgs),
     /// Run a case headless: VTK series, summary.json.
     Run {
-        /// A case file, or the name of a built-in case (see `tanah cases`).
-        case: String,
-        /// Output folder [default: out/NAME].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Simulated end time in seconds, instead of the case's.
-        #[arg(long, allow_negative_numbers = true)]
-        until: Option<f64>,
-        /// Number of threads [default: all cores].
-        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
-        threads: Option<usize>,
-        /// Override a case value, e.g. --set solver.dx=0.01 (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
+        #[command(flatten)]
+        case: CaseArgs,
         /// Allow this many particles [default: what the available memory holds, at most 2e7].
         #[arg(long)]
         max_particles: Option<usize>,
@@ -83,22 +71,13 @@ enum Command {
     /// (bisection), and the artificial viscosity, artificial stress and stiffness swept; each
     /// run stable, unphysical (the monitor warned), diverged or refused. Writes
     /// stability.json, stability.md and stability.png.
-    Stability {
-        /// A case file, or the name of a built-in case.
-        case: String,
-        /// Output folder [default: out/stability/NAME].
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Simulated time of each run in seconds [default: a fifth of the case's end time].
-        #[arg(long, allow_negative_numbers = true)]
-        until: Option<f64>,
-        /// Number of threads [default: all cores].
-        #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
-        threads: Option<usize>,
-        /// Override a case value in every run, e.g. --set solver.dx=0.04 (repeatable).
-        #[arg(long = "set", value_name = "KEY=VALUE")]
-        set: Vec<String>,
-    },
+    #[command(
+        mut_arg("case", |a| a.help("A case file, or the name of a built-in case")),
+        mut_arg("out", |a| a.help("Output folder [default: out/stability/NAME]")),
+        mut_arg("until", |a| a.help("Simulated time of each run in seconds [default: a fifth of the case's end time]")),
+        mut_arg("set", |a| a.help("Override a case value in every run, e.g. --set solver.dx=0.04 (repeatable)"))
+    )]
+    Stability(CaseArgs),
     /// Measure throughput in particle-steps per second.
     Bench {
         /// Output folder.
@@ -120,6 +99,26 @@ enum Command {
         /// Only the scenes (with --precision: the validation cases) of these cases (default: all).
         cases: Vec<String>,
     },
+}
+
+/// What `tanah run` and `tanah stability` take: a case, where to write, how far, on how many
+/// threads and with which overrides (`tanah stability` words the help for its many runs).
+#[derive(clap::Args)]
+struct CaseArgs {
+    /// A case file, or the name of a built-in case (see `tanah cases`).
+    case: String,
+    /// Output folder [default: out/NAME].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Simulated end time in seconds, instead of the case's.
+    #[arg(long, allow_negative_numbers = true)]
+    until: Option<f64>,
+    /// Number of threads [default: all cores].
+    #[arg(long, allow_negative_numbers = true, value_parser = thread_count)]
+    threads: Option<usize>,
+    /// Override a case value, e.g. --set solver.dx=0.01 (repeatable).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
 }
 
 #[derive(clap::Args)]
@@ -510,16 +509,18 @@ fn main() -> ExitCode {
     };
     let result = match command {
         Command::App(a) => app(a),
-        Command::Run { case, out, until, threads, set, max_particles, checkpoint_every } => match max_particles {
-            Some(0) => Err(anyhow::anyhow!("--max-particles 0: must be at least 1")),
-            Some(n) => {
-                tanah::case::build::set_max_particles(n);
-                run(&case, out, until, threads, &set, checkpoint_every)
+        Command::Run { case: CaseArgs { case, out, until, threads, set }, max_particles, checkpoint_every } => {
+            match max_particles {
+                Some(0) => Err(anyhow::anyhow!("--max-particles 0: must be at least 1")),
+                Some(n) => {
+                    tanah::case::build::set_max_particles(n);
+                    run(&case, out, until, threads, &set, checkpoint_every)
+                }
+                None => run(&case, out, until, threads, &set, checkpoint_every),
             }
-            None => run(&case, out, until, threads, &set, checkpoint_every),
-        },
+        }
         Command::Resume { dir, until, threads } => resume(&dir, until, threads),
-        Command::Stability { case, out, until, threads, set } => {
+        Command::Stability(CaseArgs { case, out, until, threads, set }) => {
             check_number("--until", until, 0.0, true, "a time in seconds").and_then(|_| {
                 let name = std::path::Path::new(&case).file_stem().map_or(case.clone(), |s| s.to_string_lossy().into());
                 let out = out.unwrap_or_else(|| PathBuf::from("out/stability").join(name));

@@ -10,7 +10,7 @@ use crate::case::scene::Shape;
 use crate::case::{build, load};
 use crate::output::write_atomic;
 use crate::solver::simulation::WORK;
-use crate::validate::{CASES, run_case};
+use crate::validate::{CASES, Case, run_case};
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use std::path::Path;
@@ -304,119 +304,147 @@ pub fn run_precision(out: &Path, cases: &[String], quick: bool) -> Result<Report
         "case", "dx", "kernel", "scheme", "error", "bound", "wall s", "particles"
     );
     for ladder in ladders.iter().filter(|l| cases.is_empty() || cases.iter().any(|c| c == l.case)) {
-        let case = CASES.iter().find(|c| c.name == ladder.case).context("a ladder names a validation case")?;
-        let scene = load(ladder.case, &[])?;
-        let (kernel0, scheme0) = (key_name(&scene.solver.kernel), key_name(&scene.solver.scheme));
-        let schemes: Vec<String> = match ladder.variants {
-            Variants::All => SCHEMES.iter().map(|s| s.to_string()).collect(),
-            _ => vec![scheme0.clone()],
-        };
-        let kernels: Vec<String> = match ladder.variants {
-            Variants::Own => vec![kernel0.clone()],
-            _ => KERNELS.iter().map(|k| k.to_string()).collect(),
-        };
-        let variants: Vec<(String, String)> =
-            schemes.iter().flat_map(|s| kernels.iter().map(move |k| (k.clone(), s.clone()))).collect();
-        // the rungs: spacings fitted to the boxes, each once
-        let mut rungs: Vec<(f64, Vec<String>)> = Vec::new();
-        for &f in ladder.factors {
-            let r = rung(ladder.case, scene.solver.dx / f)?;
-            if !rungs.iter().any(|q| (q.0 - r.0).abs() < 1e-9 * r.0) {
-                rungs.push(r);
-            }
-        }
-        let started = Instant::now();
-        for (kernel, scheme) in &variants {
-            for (dx, set) in &rungs {
-                let (dx, mut set) = (*dx, set.clone());
-                let particles = count(ladder.case, &set).unwrap_or(0);
-                set.push(format!("solver.kernel={kernel}"));
-                set.push(format!("solver.scheme={scheme}"));
-                let (s0, ps0) = (WORK.steps.load(Ordering::Relaxed), WORK.particle_steps.load(Ordering::Relaxed));
-                let t0 = Instant::now();
-                let result = run_case(case, &set);
-                let wall = t0.elapsed().as_secs_f64();
-                let metric = result.as_ref().ok().and_then(|r| r.metrics.iter().find(|m| m.bound.is_some()).cloned());
-                match (result, metric) {
-                    (Ok(_), Some(m)) if m.value.is_finite() => {
-                        let run = PrecisionRun {
-                            case: ladder.case.into(),
-                            dx,
-                            kernel: kernel.clone(),
-                            scheme: scheme.clone(),
-                            error: m.value,
-                            bound: m.bound.unwrap_or(f64::NAN),
-                            wall_seconds: wall,
-                            particles,
-                            steps: WORK.steps.load(Ordering::Relaxed) - s0,
-                            particle_steps: WORK.particle_steps.load(Ordering::Relaxed) - ps0,
-                            threads,
-                        };
-                        println!(
-                            "{:<18} {:>10.4e} {:<15} {:<9} {:>10.4e} {:>8} {:>9.1} {:>10}",
-                            run.case, dx, kernel, scheme, run.error, run.bound, wall, particles
-                        );
-                        report.runs.push(run);
-                    }
-                    (r, _) => {
-                        let message = match r {
-                            Err(e) => format!("{e:#}"),
-                            Ok(_) => "no finite bounded metric".into(),
-                        };
-                        println!("{:<18} {:>10.4e} {:<15} {:<9} failed: {message}", ladder.case, dx, kernel, scheme);
-                        report.failed.push(Failed {
-                            case: ladder.case.into(),
-                            dx,
-                            kernel: kernel.clone(),
-                            scheme: scheme.clone(),
-                            message,
-                        });
-                    }
-                }
-            }
-            let rungs: Vec<(f64, f64)> = report
-                .runs
-                .iter()
-                .filter(|r| r.case == ladder.case && &r.kernel == kernel && &r.scheme == scheme)
-                .map(|r| (r.dx, r.error))
-                .collect();
-            if let Some(order) = log_slope(&rungs) {
-                report.orders.push(Order {
-                    case: ladder.case.into(),
-                    kernel: kernel.clone(),
-                    scheme: scheme.clone(),
-                    order,
-                    rungs: rungs.len(),
-                });
-            }
-        }
-        report.case_seconds.push((ladder.case.into(), started.elapsed().as_secs_f64()));
-        let cheapest = report
-            .runs
-            .iter()
-            .filter(|r| r.case == ladder.case && r.error <= r.bound)
-            .min_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
-        if let Some(c) = cheapest {
-            report.cheapest.push(Cheapest {
-                case: c.case.clone(),
-                dx: c.dx,
-                kernel: c.kernel.clone(),
-                scheme: c.scheme.clone(),
-                error: c.error,
-                wall_seconds: c.wall_seconds,
-                default_dx: scene.solver.dx,
-            });
-        }
-        let runs: Vec<&PrecisionRun> = report.runs.iter().filter(|r| r.case == ladder.case).collect();
-        if !runs.is_empty() {
-            let png = out.join(format!("precision_{}.png", ladder.case));
-            if let Err(e) = draw(ladder.case, &runs, &png) {
-                eprintln!("warning: {}: {e}", png.display());
-            }
-        }
+        run_ladder(ladder, threads, out, &mut report)?;
     }
     print_summary(&report);
     write_atomic(&out.join("precision.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
+    write_csv(out, &report)?;
+    println!("wrote {}", out.join("precision.json").display());
+    if quick {
+        check_falls(&report)?;
+    }
+    Ok(report)
+}
+
+/// One ladder: every variant on every rung, then each variant's order, the cheapest run
+/// within the bound and the work-precision plot.
+fn run_ladder(ladder: &Ladder, threads: usize, out: &Path, report: &mut Report) -> Result<()> {
+    let case = CASES.iter().find(|c| c.name == ladder.case).context("a ladder names a validation case")?;
+    let scene = load(ladder.case, &[])?;
+    let (kernel0, scheme0) = (key_name(&scene.solver.kernel), key_name(&scene.solver.scheme));
+    let schemes: Vec<String> = match ladder.variants {
+        Variants::All => SCHEMES.iter().map(|s| s.to_string()).collect(),
+        _ => vec![scheme0.clone()],
+    };
+    let kernels: Vec<String> = match ladder.variants {
+        Variants::Own => vec![kernel0.clone()],
+        _ => KERNELS.iter().map(|k| k.to_string()).collect(),
+    };
+    let variants: Vec<(String, String)> =
+        schemes.iter().flat_map(|s| kernels.iter().map(move |k| (k.clone(), s.clone()))).collect();
+    // the rungs: spacings fitted to the boxes, each once
+    let mut rungs: Vec<(f64, Vec<String>)> = Vec::new();
+    for &f in ladder.factors {
+        let r = rung(ladder.case, scene.solver.dx / f)?;
+        if !rungs.iter().any(|q| (q.0 - r.0).abs() < 1e-9 * r.0) {
+            rungs.push(r);
+        }
+    }
+    let started = Instant::now();
+    for (kernel, scheme) in &variants {
+        for (dx, set) in &rungs {
+            run_rung(case, *dx, set, (kernel, scheme), threads, report);
+        }
+        record_order(report, ladder.case, kernel, scheme);
+    }
+    report.case_seconds.push((ladder.case.into(), started.elapsed().as_secs_f64()));
+    let cheapest = report
+        .runs
+        .iter()
+        .filter(|r| r.case == ladder.case && r.error <= r.bound)
+        .min_by(|a, b| a.wall_seconds.total_cmp(&b.wall_seconds));
+    if let Some(c) = cheapest {
+        report.cheapest.push(Cheapest {
+            case: c.case.clone(),
+            dx: c.dx,
+            kernel: c.kernel.clone(),
+            scheme: c.scheme.clone(),
+            error: c.error,
+            wall_seconds: c.wall_seconds,
+            default_dx: scene.solver.dx,
+        });
+    }
+    let runs: Vec<&PrecisionRun> = report.runs.iter().filter(|r| r.case == ladder.case).collect();
+    if !runs.is_empty() {
+        let png = out.join(format!("precision_{}.png", ladder.case));
+        if let Err(e) = draw(ladder.case, &runs, &png) {
+            eprintln!("warning: {}: {e}", png.display());
+        }
+    }
+    Ok(())
+}
+
+/// One run of a ladder: `case` at spacing `dx` (overrides `set`) with a kernel and a scheme,
+/// recorded in the report as a run or a failure.
+fn run_rung(case: &Case, dx: f64, set: &[String], (kernel, scheme): (&str, &str), threads: usize, report: &mut Report) {
+    let mut set = set.to_vec();
+    let particles = count(case.name, &set).unwrap_or(0);
+    set.push(format!("solver.kernel={kernel}"));
+    set.push(format!("solver.scheme={scheme}"));
+    let (s0, ps0) = (WORK.steps.load(Ordering::Relaxed), WORK.particle_steps.load(Ordering::Relaxed));
+    let t0 = Instant::now();
+    let result = run_case(case, &set);
+    let wall = t0.elapsed().as_secs_f64();
+    let metric = result.as_ref().ok().and_then(|r| r.metrics.iter().find(|m| m.bound.is_some()).cloned());
+    match (result, metric) {
+        (Ok(_), Some(m)) if m.value.is_finite() => {
+            let run = PrecisionRun {
+                case: case.name.into(),
+                dx,
+                kernel: kernel.to_string(),
+                scheme: scheme.to_string(),
+                error: m.value,
+                bound: m.bound.unwrap_or(f64::NAN),
+                wall_seconds: wall,
+                particles,
+                steps: WORK.steps.load(Ordering::Relaxed) - s0,
+                particle_steps: WORK.particle_steps.load(Ordering::Relaxed) - ps0,
+                threads,
+            };
+            println!(
+                "{:<18} {:>10.4e} {:<15} {:<9} {:>10.4e} {:>8} {:>9.1} {:>10}",
+                run.case, dx, kernel, scheme, run.error, run.bound, wall, particles
+            );
+            report.runs.push(run);
+        }
+        (r, _) => {
+            let message = match r {
+                Err(e) => format!("{e:#}"),
+                Ok(_) => "no finite bounded metric".into(),
+            };
+            println!("{:<18} {:>10.4e} {:<15} {:<9} failed: {message}", case.name, dx, kernel, scheme);
+            report.failed.push(Failed {
+                case: case.name.into(),
+                dx,
+                kernel: kernel.to_string(),
+                scheme: scheme.to_string(),
+                message,
+            });
+        }
+    }
+}
+
+/// The observed order of one variant of a ladder, from its runs (if it has two or more).
+fn record_order(report: &mut Report, case: &str, kernel: &str, scheme: &str) {
+    let rungs: Vec<(f64, f64)> = report
+        .runs
+        .iter()
+        .filter(|r| r.case == case && r.kernel == kernel && r.scheme == scheme)
+        .map(|r| (r.dx, r.error))
+        .collect();
+    if let Some(order) = log_slope(&rungs) {
+        report.orders.push(Order {
+            case: case.into(),
+            kernel: kernel.to_string(),
+            scheme: scheme.to_string(),
+            order,
+            rungs: rungs.len(),
+        });
+    }
+}
+
+/// precision.csv: one row per run.
+fn write_csv(out: &Path, report: &Report) -> Result<()> {
     let mut csv =
         String::from("case,dx,kernel,scheme,error,bound,wall_seconds,particles,steps,particle_steps,threads\n");
     for r in &report.runs {
@@ -436,11 +464,7 @@ pub fn run_precision(out: &Path, cases: &[String], quick: bool) -> Result<Report
         );
     }
     write_atomic(&out.join("precision.csv"), csv.as_bytes())?;
-    println!("wrote {}", out.join("precision.json").display());
-    if quick {
-        check_falls(&report)?;
-    }
-    Ok(report)
+    Ok(())
 }
 
 /// Quick mode: every ladder's error at its finest rung is below the one at its coarsest.

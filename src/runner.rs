@@ -234,6 +234,8 @@ impl SeriesWriter {
     }
 }
 
+/// The run's loop: steps to the end time (or a divergence, the plate's end, a signal),
+/// writing snapshots, plate.csv and checkpoints as it goes.
 fn run_dim<V: Vector>(
     scene: &Scene,
     sim: &mut Simulation<V>,
@@ -254,25 +256,8 @@ fn run_dim<V: Vector>(
         series.observe(sim, true)?;
     }
     let kerr = Prediction::from_scene(scene);
-    let csv = opts.out.join("plate.csv");
-    let mut plate_log = match (&scene.plate, sim.plate_state()) {
-        (Some(spec), Some(state)) => {
-            let interval = spec.log_interval.unwrap_or(scene.output.interval / 10.0);
-            let flush = scene.output.interval;
-            match resume.as_ref().map(|r| r.plate_log.as_ref()) {
-                Some(Some(st)) => Some(PlateLog::resume(&csv, st, interval, flush, kerr.clone())?),
-                Some(None) => anyhow::bail!("the checkpoint has no plate log, but the scene has a plate"),
-                None => {
-                    let mut log = PlateLog::create(&csv, interval, flush, kerr.clone())?;
-                    log.observe(&state)?;
-                    Some(log)
-                }
-            }
-        }
-        _ => None,
-    };
-    let (mut peak_pressure, mut peak_force) =
-        resume.as_ref().map_or((f64::MIN, f64::MIN), |r| (r.peak_pressure, r.peak_force));
+    let mut plate_log = open_plate_log(scene, sim, opts, resume.as_ref(), &kerr)?;
+    let mut peaks = resume.as_ref().map_or((f64::MIN, f64::MIN), |r| (r.peak_pressure, r.peak_force));
     let mut next_checkpoint = match (&resume, &opts.checkpoint) {
         (Some(r), _) => r.next_checkpoint,
         (None, Some(c)) => c.every,
@@ -287,22 +272,7 @@ fn run_dim<V: Vector>(
             break;
         }
         if sim.step == 1 {
-            let steps = (end - sim.time) / sim.dt;
-            if steps.is_nan() || steps > MAX_STEPS {
-                let cause = if sim.settings.fixed_dt.is_some() {
-                    "solver.dt".to_string()
-                } else {
-                    format!(
-                        "the stability limit (solver.cfl = {}, the stiffest material's wave speed)",
-                        sim.settings.cfl
-                    )
-                };
-                anyhow::bail!(
-                    "dt = {:.3e} s from {cause} needs about {steps:.1e} steps to t = {end} s, more than {MAX_STEPS:.0e}: \
-                     check the stiffness, density and sound speed, or shorten the run",
-                    sim.dt
-                );
-            }
+            check_step_count(sim, end)?;
         }
         if sim.warnings().len() > warned {
             for w in &sim.warnings()[warned..] {
@@ -313,8 +283,7 @@ fn run_dim<V: Vector>(
         series.observe(sim, false)?;
         if let (Some(log), Some(state)) = (plate_log.as_mut(), sim.plate_state()) {
             log.observe(&state)?;
-            peak_pressure = peak_pressure.max(state.pressure);
-            peak_force = peak_force.max(state.force);
+            peaks = (peaks.0.max(state.pressure), peaks.1.max(state.force));
         }
         if let Some(c) = &opts.checkpoint
             && sim.time >= next_checkpoint * (1.0 - 1e-12)
@@ -323,21 +292,11 @@ fn run_dim<V: Vector>(
             let run = RunState {
                 series: series.state(),
                 plate_log: plate_log.as_mut().map(|l| l.checkpoint()).transpose()?,
-                peak_pressure,
-                peak_force,
+                peak_pressure: peaks.0,
+                peak_force: peaks.1,
                 next_checkpoint,
             };
-            let header = Header {
-                magic: checkpoint::MAGIC,
-                version: checkpoint::VERSION,
-                dimension: V::DIM as u8,
-                case_file: c.source.file.clone(),
-                case_text: c.source.text.clone(),
-                overrides: c.overrides.clone(),
-                until: opts.until,
-                every: c.every,
-            };
-            checkpoint::write(&opts.out, &header, &run, &sim.dynamic_state())?;
+            write_checkpoint(sim, opts, c, &run)?;
         }
         if sim.step.is_multiple_of(20) {
             bar.set_position((1000.0 * sim.time / end).min(1000.0) as u64);
@@ -349,27 +308,110 @@ fn run_dim<V: Vector>(
         series.observe(sim, true)?;
     }
     bar.finish_and_clear();
-    let plate = match (plate_log.as_mut(), sim.plate_state(), sim.plate.as_ref()) {
-        (Some(log), Some(state), Some(p)) => {
-            log.finish(&state)?;
-            Some(PlateSummary {
-                settlement: state.settlement,
-                force: state.force,
-                pressure: state.pressure,
-                max_settlement: p.max_reached,
-                peak_pressure: peak_pressure.max(state.pressure),
-                rebound: p.max_reached - state.settlement,
-                speed: state.speed,
-                peak_force: peak_force.max(state.force),
-                rows: log.rows(),
-                kerr: kerr.as_ref().map(|k| KerrSummary::new(k, p.max_reached)),
-            })
-        }
-        _ => None,
-    };
+    let plate = plate_summary(sim, plate_log.as_mut(), peaks, kerr.as_ref())?;
     let wall = start.elapsed().as_secs_f64();
+    Ok(summary(scene, sim, wall, series.count(), failure, stopped_by_signal, plate))
+}
+
+/// plate.csv of a scene with a plate: created (with its first row), or continued from a
+/// checkpoint.
+fn open_plate_log<V: Vector>(
+    scene: &Scene,
+    sim: &Simulation<V>,
+    opts: &RunOptions,
+    resume: Option<&RunState>,
+    kerr: &Option<Prediction>,
+) -> Result<Option<PlateLog>> {
+    let (Some(spec), Some(state)) = (&scene.plate, sim.plate_state()) else { return Ok(None) };
+    let csv = opts.out.join("plate.csv");
+    let interval = spec.log_interval.unwrap_or(scene.output.interval / 10.0);
+    let flush = scene.output.interval;
+    Ok(match resume.map(|r| r.plate_log.as_ref()) {
+        Some(Some(st)) => Some(PlateLog::resume(&csv, st, interval, flush, kerr.clone())?),
+        Some(None) => anyhow::bail!("the checkpoint has no plate log, but the scene has a plate"),
+        None => {
+            let mut log = PlateLog::create(&csv, interval, flush, kerr.clone())?;
+            log.observe(&state)?;
+            Some(log)
+        }
+    })
+}
+
+/// After the first step: refuses a run whose time step needs more than [`MAX_STEPS`] steps.
+fn check_step_count<V: Vector>(sim: &Simulation<V>, end: f64) -> Result<()> {
+    let steps = (end - sim.time) / sim.dt;
+    if steps.is_nan() || steps > MAX_STEPS {
+        let cause = if sim.settings.fixed_dt.is_some() {
+            "solver.dt".to_string()
+        } else {
+            format!("the stability limit (solver.cfl = {}, the stiffest material's wave speed)", sim.settings.cfl)
+        };
+        anyhow::bail!(
+            "dt = {:.3e} s from {cause} needs about {steps:.1e} steps to t = {end} s, more than {MAX_STEPS:.0e}: \
+             check the stiffness, density and sound speed, or shorten the run",
+            sim.dt
+        );
+    }
+    Ok(())
+}
+
+/// Writes OUT/checkpoint.bin: the case, the run's position and the simulation's state.
+fn write_checkpoint<V: Vector>(
+    sim: &Simulation<V>,
+    opts: &RunOptions,
+    c: &CheckpointSpec,
+    run: &RunState,
+) -> Result<()> {
+    let header = Header {
+        magic: checkpoint::MAGIC,
+        version: checkpoint::VERSION,
+        dimension: V::DIM as u8,
+        case_file: c.source.file.clone(),
+        case_text: c.source.text.clone(),
+        overrides: c.overrides.clone(),
+        until: opts.until,
+        every: c.every,
+    };
+    checkpoint::write(&opts.out, &header, run, &sim.dynamic_state())?;
+    Ok(())
+}
+
+/// The plate's final values (plate.csv finished with the last state); `peaks` = the largest
+/// pressure and force logged.
+fn plate_summary<V: Vector>(
+    sim: &Simulation<V>,
+    plate_log: Option<&mut PlateLog>,
+    peaks: (f64, f64),
+    kerr: Option<&Prediction>,
+) -> Result<Option<PlateSummary>> {
+    let (Some(log), Some(state), Some(p)) = (plate_log, sim.plate_state(), sim.plate.as_ref()) else { return Ok(None) };
+    log.finish(&state)?;
+    Ok(Some(PlateSummary {
+        settlement: state.settlement,
+        force: state.force,
+        pressure: state.pressure,
+        max_settlement: p.max_reached,
+        peak_pressure: peaks.0.max(state.pressure),
+        rebound: p.max_reached - state.settlement,
+        speed: state.speed,
+        peak_force: peaks.1.max(state.force),
+        rows: log.rows(),
+        kerr: kerr.map(|k| KerrSummary::new(k, p.max_reached)),
+    }))
+}
+
+/// summary.json of a finished run that took `wall` seconds.
+fn summary<V: Vector>(
+    scene: &Scene,
+    sim: &Simulation<V>,
+    wall: f64,
+    snapshots: usize,
+    failure: Option<Divergence>,
+    stopped_by_signal: bool,
+    plate: Option<PlateSummary>,
+) -> Summary {
     let n = sim.particles.len();
-    Ok(Summary {
+    Summary {
         case: scene.name.clone(),
         dimension: V::DIM,
         particles: n,
@@ -380,7 +422,7 @@ fn run_dim<V: Vector>(
         particle_steps_per_second: n as f64 * sim.step as f64 / wall.max(1e-9),
         threads: rayon::current_num_threads(),
         simd: sim.simd.name().to_string(),
-        snapshots: series.count(),
+        snapshots,
         status: match (&failure, stopped_by_signal) {
             (Some(_), _) => "diverged".into(),
             (None, true) => "interrupted".into(),
@@ -394,7 +436,7 @@ fn run_dim<V: Vector>(
         warnings: sim.warnings().to_vec(),
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),
         plate,
-    })
+    }
 }
 
 /// Runs a scene headless, writing snapshots and `summary.json` into `opts.out`. A divergence
