@@ -356,7 +356,7 @@ fn more_walls_than_the_wall_index_holds_are_refused() {
     assert!(m.contains("walls") && m.contains("at most 65534"), "{m}");
 }
 
-/// Issue 16's messages: NaN where a finite number is needed, absurd magnitudes, long
+/// Absurd values: NaN where a finite number is needed, absurd magnitudes, long
 /// numbers, case names that cannot name a file, schemes that cannot run a term.
 #[test]
 fn absurd_values_are_refused_with_the_key_and_the_range() {

@@ -1,4 +1,4 @@
-//! Property-based fuzzing of the case loader and of short runs (issue 16, item 6):
+//! Property-based fuzzing of the case loader and of short runs:
 //! - arbitrary TOML-like text and mutated copies of a good case never panic the loader or the
 //!   builder, and every loader error starts with the file's name;
 //! - cases whose parameters lie anywhere in their documented ranges load, build, and run a few

@@ -64,9 +64,9 @@ fn a_dam_break_and_a_standing_block_do_not_warn() {
     assert!(s.warnings().is_empty(), "{:?}", s.warnings());
 }
 
-/// The reproducer `tanah run cohesive_block --until 0.5 --set solver.cfl=0.5` yielded
-/// 548 of 750 particles; with the case's hourglass control (whose own limit caps the step) it
-/// now stands: no warning, no yielding.
+/// `tanah run cohesive_block --until 0.5 --set solver.cfl=0.5`: with the case's hourglass
+/// control (whose own limit caps the step) the block stands, no warning, no yielding (without
+/// it, 548 of 750 particles yield).
 #[test]
 fn the_cohesive_block_at_cfl_half_stands() {
     let mut s = sim2("cohesive_block", &["solver.cfl=0.5"]);

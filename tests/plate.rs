@@ -167,8 +167,7 @@ fn plate_load_plateau_does_not_depend_on_the_plate_speed_below_the_case_speed() 
 
 /// The same at the case's own resolution (11 minutes on 2 cores: run with
 /// `cargo test --release -- --ignored`): within 2 %. Measured -1.89 % with XSPH in the soil
-/// (325.0 against 318.9 kPa); -2.2 % without it after the fourth session's container-wall
-/// fix, -0.15 % before that fix.
+/// (325.0 against 318.9 kPa), -2.2 % without it.
 #[test]
 #[ignore = "long (11 minutes on 2 cores)"]
 fn the_full_plate_load_curve_does_not_depend_on_the_plate_speed() {
@@ -176,7 +175,7 @@ fn the_full_plate_load_curve_does_not_depend_on_the_plate_speed() {
     assert!((slow / fast - 1.0).abs() < 0.02, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
 }
 
-/// The reference embankment's plate speed is quasi-static by issue 14's measure: halving it
+/// The reference embankment's plate speed meets the 3 % criterion: halving it
 /// leaves the plateau (the mean contact pressure over 0.25-0.5 m settlement) within 3 %
 /// (docs/seepage.md, the loading rate: measured -1.87 %, 57.1 against 56.1 kPa from 0.1 to
 /// 0.05 m/s; from 0.2 it is -11.8 %, and from 0.05 to 0.025 -4.9 %, in plate.csv's rows).
@@ -202,8 +201,8 @@ fn the_plateau_does_not_depend_on_the_plate_speed_below_the_case_speed() {
 /// B/dx = 10): it runs to its max settlement, no soil particle gets into the plate, and it
 /// carries most of Prandtl's (2 + π) c (measured 3.96 c with XSPH, 4.18 c without; 4.84 c at
 /// B/dx = 20). XSPH takes only the normal part of the plate's velocity difference here (the
-/// full difference dragged the soil along the plate: 3.81 c). Before the fix
-/// soil particles entered the plate and the load fell to zero (or the run diverged).
+/// full difference dragged the soil along the plate: 3.81 c). Soil particles that enter the
+/// plate make the load fall to zero (or the run diverge).
 #[test]
 fn a_smooth_plate_keeps_the_soil_out_and_carries_load() {
     let mut s = sim2("footing_prandtl", &["plate.contact=smooth", "solver.dx=0.1"]);

@@ -344,11 +344,11 @@ fn terzaghi_error_falls_with_refinement() {
 /// The consolidating layer drains at Darcy's rate and settles as its effective stress says
 /// (docs/seepage.md, terzaghi; the case as it stands, H/dx = 20). Late in the consolidation
 /// the first mode alone is left, so the mean excess pore pressure decays as
-/// e^{-π² c_v t/(4H²)}, c_v = k/(μ S): the plain δ-term's smooth diffusion (a mobility
-/// δ h n/(ρ_w c0) added to k/μ) made it 41 % faster (measured 3.8 % slow now). And the layer's
+/// e^{-π² c_v t/(4H²)}, c_v = k/(μ S) (measured 3.8 % slow; the plain δ-term's smooth
+/// diffusion, a mobility δ h n/(ρ_w c0) added to k/μ, makes it 41 % faster). And the layer's
 /// compression (its top row's displacement less its bottom row's) must equal the mean
-/// σ'_yy/E_oed over that height: positions that drifted without the drag's impulse compressed
-/// the layer by 43 % more than its stress (measured 0.1 % now).
+/// σ'_yy/E_oed over that height (measured 0.1 %; positions that drift without the drag's
+/// impulse compress the layer by 43 % more than its stress).
 #[test]
 fn terzaghi_drains_at_darcys_rate_and_settles_as_its_stress_says() {
     let mut s = sim2("terzaghi", &[]);

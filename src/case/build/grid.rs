@@ -38,24 +38,13 @@ pub fn grid<V: Vector>(
         lo[a] = scene.domain.min.as_ref().map_or(mn - 0.5 * ext, |m| m[a]);
         hi[a] = scene.domain.max.as_ref().map_or(mx + 0.5 * ext, |m| m[a]);
         if mn < lo[a] || mx >= hi[a] {
-            return Err(format!(
-                "domain: the regions reach [{}, {}] on axis {a}, outside domain.min/max [{}, {}]",
-                num(mn),
-                num(mx),
-                num(lo[a]),
-                num(hi[a])
-            ));
+            return Err(beyond("the regions", (mn, mx), &format!("axis {a}"), "domain.min/max", (lo[a], hi[a])));
         }
         let (wmn, wmx) = bbox(false, a);
         if periodic[a] {
             if wmn < lo[a] || wmx >= hi[a] {
-                return Err(format!(
-                    "domain: walls reach [{}, {}] on the periodic axis {a}, outside its period [{}, {}]",
-                    num(wmn),
-                    num(wmx),
-                    num(lo[a]),
-                    num(hi[a])
-                ));
+                let axis = format!("the periodic axis {a}");
+                return Err(beyond("walls", (wmn, wmx), &axis, "its period", (lo[a], hi[a])));
             }
             grid_lo[a] = lo[a];
             grid_hi[a] = hi[a];
@@ -65,4 +54,9 @@ pub fn grid<V: Vector>(
         }
     }
     Ok((Grid::new(dim, grid_lo, grid_hi, periodic, support), lo, hi))
+}
+
+/// "domain: WHO reach [min, max] on AXIS, outside BOUNDS [lo, hi]".
+fn beyond(who: &str, (mn, mx): (f64, f64), axis: &str, bounds: &str, (lo, hi): (f64, f64)) -> String {
+    format!("domain: {who} reach [{}, {}] on {axis}, outside {bounds} [{}, {}]", num(mn), num(mx), num(lo), num(hi))
 }
