@@ -1,97 +1,13 @@
 //! Loading a case: find it (a file or a built-in case), parse it, check it. Errors name the
 //! file, the key path, the line and what is allowed.
 
-use super::builtin;
 use super::check;
 use super::parse;
 use super::scene::Scene;
-use std::fmt;
-use std::path::Path;
 
 pub use super::check::{MAX_WALLS, check_material_spec};
-
-/// A problem with a case file.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CaseError {
-    /// File name (or `built-in:NAME`).
-    pub file: String,
-    /// Key path, e.g. `materials.water.density` (empty when it concerns the whole file).
-    pub path: String,
-    /// 1-based line, when known.
-    pub line: Option<usize>,
-    /// What is wrong and what is allowed.
-    pub message: String,
-}
-
-impl fmt::Display for CaseError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.file)?;
-        if let Some(l) = self.line {
-            write!(f, ":{l}")?;
-        }
-        if !self.path.is_empty() {
-            write!(f, ": `{}`", self.path)?;
-        }
-        write!(f, ": {}", self.message)
-    }
-}
-
-impl std::error::Error for CaseError {}
-
-/// A case's source text and where it came from.
-#[derive(Clone, Debug)]
-pub struct CaseSource {
-    /// File name for messages.
-    pub file: String,
-    /// TOML text.
-    pub text: String,
-}
-
-/// The largest case file the loader reads (64 MB).
-pub const MAX_CASE_BYTES: u64 = 64 << 20;
-
-/// Finds a case: a path to a file, or the name of a built-in case (a directory of that
-/// name, such as an earlier run's output, does not hide the built-in case).
-pub fn find_case(case: &str) -> Result<CaseSource, CaseError> {
-    let path = Path::new(case);
-    if path.is_file() || case.ends_with(".toml") {
-        let fail = |message: String| CaseError { file: case.to_string(), path: String::new(), line: None, message };
-        let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
-        if !meta.is_file() {
-            return Err(fail("is not a regular file (a device, a pipe or a directory): a case is a TOML file".into()));
-        }
-        if meta.len() > MAX_CASE_BYTES {
-            return Err(fail(format!("is {} bytes; a case file may have at most {MAX_CASE_BYTES}", meta.len())));
-        }
-        // read at most the limit, whatever the file grows to meanwhile
-        let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .and_then(|f| std::io::Read::read_to_end(&mut std::io::Read::take(f, MAX_CASE_BYTES + 1), &mut bytes))
-            .map_err(|e| fail(format!("cannot read the file: {e}")))?;
-        if bytes.len() as u64 > MAX_CASE_BYTES {
-            return Err(fail(format!("grew beyond {MAX_CASE_BYTES} bytes while being read")));
-        }
-        let text = String::from_utf8(bytes).map_err(|e| fail(format!("is not UTF-8 text: {e}")))?;
-        return Ok(CaseSource { file: case.to_string(), text });
-    }
-    match builtin::get(case) {
-        Some(b) => Ok(CaseSource { file: format!("cases/{}.toml", b.name), text: b.text.to_string() }),
-        None => Err(CaseError {
-            file: case.to_string(),
-            path: String::new(),
-            line: None,
-            message: format!(
-                "{}; built-in cases: {}",
-                if path.is_dir() {
-                    "is a directory, not a case file, and no built-in case has that name"
-                } else {
-                    "no such file and no built-in case of that name"
-                },
-                builtin::all().iter().map(|b| b.name).collect::<Vec<_>>().join(", ")
-            ),
-        }),
-    }
-}
+pub use super::message::CaseError;
+pub use super::source::{CaseSource, MAX_CASE_BYTES, find_case};
 
 /// Parses and checks a case, after applying `overrides` (`key.path=value`).
 pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseError> {

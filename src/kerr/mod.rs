@@ -54,6 +54,13 @@ impl KerrParams {
         KerrParams { c, k, g }
     }
 
+    /// The parameters of a checked scene's `[kerr]` (the loader resolves them once) and the
+    /// preset they come from; None without `[kerr]` or for a scene the loader has not checked.
+    pub fn of_scene(scene: &Scene) -> Option<(KerrParams, Option<String>)> {
+        let r = scene.kerr.as_ref()?.resolved.as_ref()?;
+        Some((KerrParams { c: r.c, k: r.k, g: r.g }, r.preset.clone()))
+    }
+
     /// The rigid strip's stiffness P/w0 (N/m per metre of settlement, per metre of strip) for
     /// a strip of width `b_width` = B = 2b. With λ = √(k/G), μ = √((c + k)/G) (kerr.md):
     ///
@@ -188,15 +195,6 @@ impl Prediction {
             Some(i) => i.settlement(time - self.start),
             None => self.stiffness * settlement,
         }
-    }
-}
-
-impl KerrParams {
-    /// The parameters of a checked scene's `[kerr]` and the preset they come from (None
-    /// without `[kerr]`, or for a scene the loader has not checked).
-    pub fn of_scene(scene: &Scene) -> Option<(KerrParams, Option<String>)> {
-        let r = scene.kerr.as_ref()?.resolved.as_ref()?;
-        Some((KerrParams { c: r.c, k: r.k, g: r.g }, r.preset.clone()))
     }
 }
 

@@ -8,7 +8,7 @@
 //! [`DynamicState`]. The scene is rebuilt from the stored text, so a checkpoint does not
 //! depend on the case file still being there or unchanged.
 
-use super::{OutputError, write_atomic};
+use super::files::{OutputError, write_atomic};
 use crate::solver::{DynamicState, Vector};
 use serde::{Deserialize, Serialize};
 use std::path::Path;

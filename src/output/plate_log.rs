@@ -8,7 +8,7 @@
 //! so a run killed at any moment keeps every row written before its last flush intact.
 
 use super::checkpoint::PlateLogState;
-use super::{OutputError, next_multiple};
+use super::files::{OutputError, next_multiple};
 use crate::kerr::Prediction;
 use crate::solver::PlateState;
 use std::fs::File;

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::{OutputError, write_atomic};
+use super::files::{OutputError, write_atomic};
 
 /// Maintains a ParaView `.pvd` collection listing one `.vtu` file per output time.
 ///

@@ -17,7 +17,7 @@ use vtkio::model::{
     UnstructuredGridPiece, Version, VertexNumbers,
 };
 
-use super::{OutputError, write_atomic};
+use super::files::{OutputError, write_atomic};
 
 /// Name of the field-data array holding the snapshot time (the name ParaView recognises).
 const TIME_VALUE: &str = "TimeValue";

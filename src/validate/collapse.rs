@@ -7,7 +7,9 @@
 //! flow rule in use, 45° + φ/2 with associated flow). Reported: the final failure line
 //! against the experiment's 34°.
 
-use super::{Outcome, load, reference, sim2, toe};
+use super::outcome::{Outcome, sim2, toe};
+use super::reference;
+use crate::case::load;
 use crate::solver::Simulation;
 use crate::solver::particles::{Kind, Particles};
 use crate::solver::soil::FlowRule;

@@ -6,7 +6,8 @@
 //! way before the front (Table 2) and the residual height at the wall (Table 6) are compared.
 //! The unanchored front and Koshizuka & Oka (1996) are reported without a bound.
 
-use super::{Outcome, reference, toe};
+use super::outcome::{Outcome, toe};
+use super::reference;
 use crate::case::scene::Shape;
 use crate::case::{AnySimulation, build, load};
 use crate::solver::Simulation;

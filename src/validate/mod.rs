@@ -3,11 +3,14 @@
 
 pub mod collapse;
 pub mod dam_break;
+mod outcome;
 pub mod reference;
 pub mod seepage;
 pub mod stand;
 
 pub use collapse::collapse_onset_angle;
+pub use outcome::{Outcome, Rows};
+use outcome::{fluid_of, sim2};
 
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
@@ -34,24 +37,6 @@ pub struct Metric {
     pub pass: Option<bool>,
     /// Wall time of the case's run (s).
     pub wall_seconds: f64,
-}
-
-/// Metrics of one case: (metric, value, bound); a row without a bound is reported only.
-pub type Rows = Vec<(String, f64, Option<f64>)>;
-
-/// What a case returns: its metrics and, for the figures, curves as CSV files (name, text)
-/// written next to validation.json.
-pub struct Outcome {
-    /// The metrics.
-    pub rows: Rows,
-    /// CSV files: (file name, contents).
-    pub curves: Vec<(String, String)>,
-}
-
-impl From<Rows> for Outcome {
-    fn from(rows: Rows) -> Self {
-        Outcome { rows, curves: Vec::new() }
-    }
 }
 
 /// A case's metrics (wall time filled in) and its curves.
@@ -231,18 +216,6 @@ pub fn check_overrides(case: &Case, overrides: &[String]) -> Result<()> {
         }
     }
     Ok(())
-}
-
-fn sim2(name: &str, overrides: &[String]) -> Result<Simulation<DVec2>> {
-    let scene = load(name, overrides)?;
-    match build(&scene).map_err(anyhow::Error::msg)? {
-        AnySimulation::D2(s) => Ok(s),
-        AnySimulation::D3(_) => bail!("{name}: expected a 2D case"),
-    }
-}
-
-fn fluid_of(sim: &Simulation<DVec2>) -> Result<crate::solver::fluid::FluidModel> {
-    sim.materials.iter().find_map(|m| m.fluid().cloned()).context("no fluid material")
 }
 
 /// RMS over the fluid particles of (v_x - v_ref(y)) / scale.
@@ -530,15 +503,6 @@ fn plate_sag(
     let ei = s.e / (1.0 - nu * nu) * thick.powi(3) / 12.0;
     let sag_ref = q * length.powi(4) / (8.0 * ei) + q * length * length / (2.0 * 5.0 / 6.0 * s.g * thick);
     Ok((sag, sag_ref))
-}
-
-/// Toe of the deposit: the farthest solid particle (plus dx/2) before the first gap wider
-/// than 2 dx along x, so that single particles thrown ahead of the front do not count.
-pub(crate) fn toe(p: &crate::solver::particles::Particles<DVec2>, solid: &[usize], dx: f64) -> f64 {
-    let mut xs: Vec<f64> = solid.iter().map(|&i| p.pos[i].x).collect();
-    xs.sort_by(f64::total_cmp);
-    let end = xs.windows(2).position(|w| w[1] - w[0] > 2.0 * dx).unwrap_or(xs.len() - 1);
-    xs[end] + 0.5 * dx
 }
 
 /// 3D column collapse: runs to rest: the final kinetic energy against its peak.

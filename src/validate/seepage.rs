@@ -1,7 +1,8 @@
 //! The seepage validation cases (../shared/data/validation.md 9-12); every reference is
 //! computed from the scene as loaded (overrides included).
 
-use super::{Outcome, fluid_of, reference, sim2};
+use super::outcome::{Outcome, fluid_of, sim2};
+use super::reference;
 use crate::case::load;
 use crate::solver::Simulation;
 use crate::solver::particles::Kind;

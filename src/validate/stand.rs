@@ -15,7 +15,8 @@
 //! of the damping; and its displacement must stay bounded as dx is refined (the run at dx/2
 //! no more than 10 % above the run at dx: a creeping body moves more when dx is halved).
 
-use super::{Outcome, load};
+use super::outcome::Outcome;
+use crate::case::load;
 use crate::case::{AnySimulation, Scene, build};
 use crate::solver::particles::Kind;
 use anyhow::{Context, Result, bail};
@@ -146,7 +147,7 @@ pub fn cut_factor(n: f64, c: f64, phi_deg: f64, gamma: f64, h: f64) -> f64 {
 
 /// Rows shared by both cases: the case as given stands and comes to rest, and its
 /// displacement converges (dx against dx/2).
-fn at_rest_rows(scene: &Scene, overrides: &[String], name: &str) -> Result<(super::Rows, Run)> {
+fn at_rest_rows(scene: &Scene, overrides: &[String], name: &str) -> Result<(super::outcome::Rows, Run)> {
     let run = run_reduced(scene, 1.0)?;
     if run.fails() {
         bail!("{name}: the case as given does not stand (displacement grew by {:.3} m)", run.u_end - run.u_damped);

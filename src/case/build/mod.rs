@@ -3,6 +3,7 @@
 //! passed the checks; the builder refuses what only the particles show (a shape that holds
 //! none, a body too thin, a domain too small) and scenes too large for the memory.
 
+mod filling;
 mod grid;
 mod lattice;
 mod limits;
@@ -17,11 +18,11 @@ pub use super::check::check_spacing;
 pub use limits::{BYTES_PER_PARTICLE, MAX_PARTICLES, estimate_particles, particle_limit, set_max_particles};
 pub use materials::{UPDATED_HOURGLASS, material_model};
 
-use super::scene::{Scene, Shape};
-use crate::solver::boundary::WallModel;
+use super::scene::Scene;
 use crate::solver::kernel::Kernel;
 use crate::solver::particles::Particles;
 use crate::solver::{Simulation, Vector};
+use filling::{Filling, vec_or_zero};
 use glam::{DVec2, DVec3};
 
 /// A simulation of either dimension: the front ends hold this and dispatch once.
@@ -52,35 +53,6 @@ pub fn build(scene: &Scene) -> Result<AnySimulation, String> {
     })
 }
 
-/// A vector of the case, or zero where the case gives none.
-fn vec_or_zero<V: Vector>(v: &[f64]) -> V {
-    if v.is_empty() { V::ZERO } else { V::from_slice(v) }
-}
-
-/// The particles as the builder fills them, shape by shape.
-struct Filling<'s, V: Vector> {
-    particles: Particles<V>,
-    /// Region index of each particle (None for walls and the plate), for the initial stress.
-    region_of: Vec<Option<usize>>,
-    /// What has filled a shape already (with a container's layers): water and porous soil
-    /// overlap each other (seepage), everything else excludes.
-    taken: Vec<(&'s Shape, usize, Occupant)>,
-    walls: Vec<WallModel<V>>,
-    /// The most particles allowed, and why.
-    limit: (usize, String),
-}
-
-impl<V: Vector> Filling<'_, V> {
-    /// The particle limit, checked after each shape.
-    fn check_limit(&self) -> Result<(), String> {
-        let (limit, why) = &self.limit;
-        if self.particles.len() > *limit {
-            return Err(format!("more than {limit} particles ({why}): increase solver.dx"));
-        }
-        Ok(())
-    }
-}
-
 fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     check_spacing(scene)?;
     let limit = limits::check_estimate(scene)?;
@@ -105,26 +77,4 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
         Some(p) => sim.with_plate(p),
         None => sim,
     })
-}
-
-/// What fills a shape, for the region-overlap rule.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Occupant {
-    Wall,
-    /// A wall the water passes through (a permeable plate).
-    PermeableWall,
-    Water,
-    PorousSoil,
-    Solid,
-}
-
-impl Occupant {
-    /// Water and porous soil share their space (two overlapping particle sets); water also
-    /// fills a permeable wall.
-    fn overlaps(self, other: Occupant) -> bool {
-        matches!(
-            (self, other),
-            (Occupant::Water, Occupant::PorousSoil | Occupant::PermeableWall) | (Occupant::PorousSoil, Occupant::Water)
-        )
-    }
 }

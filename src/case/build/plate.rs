@@ -1,7 +1,7 @@
 //! The plate: a box of wall particles moving as one rigid body, and its wall model.
 
+use super::filling::{Filling, Occupant};
 use super::lattice::shape_points;
-use super::{Filling, Occupant};
 use crate::case::message::num;
 use crate::case::scene::{Contact, PlateModeSpec, PlateSpec, Scene};
 use crate::solver::boundary::{Slip, WallModel};

@@ -2,8 +2,8 @@
 //! else excludes), their start density and velocity; and the thickness a total-Lagrangian
 //! body needs.
 
+use super::filling::{Filling, Occupant, vec_or_zero};
 use super::lattice::{contains, hexagonal_anchor, hexagonal_points, shape_points};
-use super::{Filling, Occupant, vec_or_zero};
 use crate::case::message::num;
 use crate::case::scene::{Lattice, Scene, Shape, VelocityProfile};
 use crate::solver::particles::{Kind, Particles};

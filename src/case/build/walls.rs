@@ -1,8 +1,8 @@
 //! The walls: each `[[walls]]` entry's particles (a container's with their normals) and its
 //! wall model.
 
+use super::filling::{Filling, Occupant, vec_or_zero};
 use super::lattice::{container_layers, container_normal, contains, shape_points};
-use super::{Filling, Occupant, vec_or_zero};
 use crate::case::message::num;
 use crate::case::scene::Scene;
 use crate::solver::Vector;

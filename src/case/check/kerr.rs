@@ -1,7 +1,7 @@
 //! `[kerr]`: a 2D case with a plate; a preset or c, k and G in range; an impact plate that
 //! starts moving down. The check resolves the parameters once, for the scene to carry.
 
-use super::Problem;
+use super::values::Problem;
 use crate::case::presets;
 use crate::case::scene::{KerrResolved, KerrSpec, PlateModeSpec, Scene};
 

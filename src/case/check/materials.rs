@@ -1,8 +1,7 @@
 //! The keys of one material: those of its type present and in range, none of another type,
 //! and the pore structure of a porous one.
 
-use super::Check;
-use super::values::{in_range, magnitude, non_negative, positive};
+use super::values::{Check, in_range, magnitude, non_negative, positive};
 use crate::case::message::num;
 use crate::case::presets;
 use crate::case::scene::{Formulation, MaterialSpec, MaterialType};

@@ -18,12 +18,8 @@ pub use spacing::check_spacing;
 
 use super::message::num;
 use super::scene::{KerrResolved, Scene};
-use values::{check_shape, in_range, magnitude, non_negative, positive, vector};
-
-/// A problem: the key path and what is wrong and allowed.
-pub type Problem = (String, String);
-
-type Check = Result<(), Problem>;
+pub use values::Problem;
+use values::{Check, check_shape, in_range, magnitude, non_negative, positive, vector};
 
 /// The particle spacing (m); the micro-channel cases use 2.5e-5.
 pub const DX_RANGE: (f64, f64) = (1e-6, 1e3);

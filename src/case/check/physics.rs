@@ -1,7 +1,7 @@
 //! Which physics may share a scene: density diffusion and the scheme, seepage's water and
 //! porous soil, total-Lagrangian bodies.
 
-use super::Check;
+use super::values::Check;
 use crate::case::message::num;
 use crate::case::scene::{Formulation, MaterialSpec, MaterialType, Scene};
 use crate::solver::integrate::Scheme;

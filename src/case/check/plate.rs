@@ -1,7 +1,6 @@
 //! The `[plate]` section: its shape, the keys of its mode and their ranges.
 
-use super::Check;
-use super::values::{check_shape, non_negative, positive};
+use super::values::{Check, check_shape, non_negative, positive};
 use crate::case::message::num;
 use crate::case::scene::{PlateModeSpec, PlateSpec, Scene, Shape};
 

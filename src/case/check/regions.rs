@@ -1,8 +1,7 @@
 //! The regions: a material of the case, a shape that regions may have, and the start
 //! conditions (hydrostatic, geostatic, K0, lattice, velocity profile) that apply to it.
 
-use super::Check;
-use super::values::{check_shape, finite, in_range, non_negative, positive, vector};
+use super::values::{Check, check_shape, finite, in_range, non_negative, positive, vector};
 use crate::case::scene::{Lattice, MaterialType, RegionSpec, Scene, Shape, VelocityProfile};
 
 /// Every region of the scene, in order.

@@ -1,8 +1,13 @@
 //! Plain checks of one value, each naming the key path and what is allowed.
 
-use super::Check;
 use crate::case::message::{num, nums};
 use crate::case::scene::Shape;
+
+/// A problem: the key path and what is wrong and allowed.
+pub type Problem = (String, String);
+
+/// The result of a check.
+pub type Check = Result<(), Problem>;
 
 pub fn positive(path: &str, v: f64) -> Check {
     if v.is_finite() && v > 0.0 {

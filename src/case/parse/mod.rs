@@ -4,9 +4,10 @@
 mod lines;
 mod overrides;
 
-use super::load::{CaseError, CaseSource};
+use super::message::CaseError;
 use super::presets;
 use super::scene::{MaterialType, Scene};
+use super::source::CaseSource;
 use lines::{line_map, line_of, line_of_path};
 use overrides::{apply_override, override_path};
 use toml_edit::{DocumentMut, Item, Value};
