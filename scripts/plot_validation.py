@@ -4,8 +4,8 @@
     tanah validate dam_break column_collapse --out out/validate
     python3 scripts/plot_validation.py out/validate docs/images
 
-draws dam_break_martin_moyce.png (front and residual height at the wall on the anchored
-clock against Martin & Moyce 1952) and column_collapse_deposit.png (the final deposit
+draws dam_break_martin_moyce.png (the front on the anchored clock and the residual height at
+the wall on the measured clock against Martin & Moyce 1952) and column_collapse_deposit.png (the final deposit
 against the points digitised from Bui et al. 2008). Needs matplotlib.
 """
 import csv
@@ -36,10 +36,13 @@ def dam_break(src, dst):
     a.plot([1.19], [1.44], "x", color="r", ms=10, label="anchor")
     a.set(xlabel="T = t √(2g/a)", ylabel="Z = z/a", xlim=(0, 3.6), ylim=(1, 4.5), title="surge front")
     a.legend(fontsize=8)
-    b.plot(t_anch, [float(r["H"]) for r in hist], label="tanah, clock anchored")
-    pts = [(float(r["T"]), float(r["value"])) for r in ref if r["table"] == "height"]
-    b.plot(*zip(*pts), "o", color="k", label="Martin & Moyce 1952, Table 6")
-    b.set(xlabel="T = √2 τ", ylabel="H = h/(2a)", xlim=(0, 6), ylim=(0, 1.05), title="residual height at the wall")
+    sqrt2 = 2 ** 0.5
+    b.plot([t / sqrt2 for t in t_raw], [float(r["H"]) for r in hist], label="tanah, t = 0 at release")
+    pts = [(float(r["T"]) / sqrt2, float(r["value"])) for r in ref if r["table"] == "height"]
+    b.plot(*zip(*pts), "o", color="k", label="Martin & Moyce 1952, Table 6 (n² = 2)")
+    b.axvspan(0, 1.84, color="#eee", zorder=0, label="bounded, τ ≤ 1.84")
+    b.set(xlabel="τ = t √(g/a)", ylabel="H = h/(2a)", xlim=(0, 3.6), ylim=(0, 1.05),
+          title="residual height at the wall")
     b.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(dst / "dam_break_martin_moyce.png", dpi=110)

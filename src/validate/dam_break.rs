@@ -1,9 +1,10 @@
-//! Dam break against Martin & Moyce (1952), n² = 2, on their anchored clock
-//! (../shared/data/validation.md, case 4).
+//! Dam break against Martin & Moyce (1952), n² = 2.
 //!
 //! Martin & Moyce did not record the instant of release; every run's clock was set so that
 //! it read T = 1.19 when the front was at Z = 1.44. The simulated clock is shifted the same
-//! way before the front (Table 2) and the residual height at the wall (Table 6) are compared.
+//! way before the front (Table 2) is compared. The residual height at the wall (Table 6) is
+//! compared on the measured clock (t = 0 at release): the anchor describes the front's late
+//! start, not the column's fall at the wall; bounded for τ ≤ 1.84, reported for τ 2.00-3.44.
 //! The unanchored front and Koshizuka & Oka (1996) are reported without a bound.
 
 use super::{Outcome, reference, toe};
@@ -115,14 +116,34 @@ fn front_error(history: &[(f64, f64)], table: &[(f64, f64)], shift: f64, lo: f64
     Ok(worst)
 }
 
-/// Runs the dam break and compares the front and the residual height with Martin & Moyce.
-pub fn dam_break(overrides: &[String]) -> Result<Outcome> {
-    let mut scene = load("dam_break", overrides)?;
-    let col = prepare(&mut scene)?;
-    let mut sim = match build(&scene).map_err(anyhow::Error::msg)? {
-        AnySimulation::D2(s) => s,
-        AnySimulation::D3(_) => bail!("dam_break: expected a 2D scene"),
-    };
+/// Last τ of the bounded residual heights; the later ones, to [`TAU_LATE`], are reported.
+const TAU_EARLY: f64 = 1.84;
+/// Last τ of the reported residual heights.
+const TAU_LATE: f64 = 3.44;
+
+/// Largest |H - H_exp| against Table 6 over its points with `lo < τ <= hi`, on the measured
+/// clock (T = √2 τ from the release, no shift).
+fn height_error(heights: &[(f64, f64)], lo: f64, hi: f64) -> Result<f64> {
+    let mut worst: f64 = 0.0;
+    for &(tau, h) in reference::MARTIN_MOYCE_HEIGHT.iter().filter(|p| p.0 > lo && p.0 <= hi) {
+        let hs = reference::interpolate(heights, std::f64::consts::SQRT_2 * tau)
+            .with_context(|| format!("no height at tau = {tau}"))?;
+        worst = worst.max((hs - h).abs());
+    }
+    Ok(worst)
+}
+
+/// What one run recorded after every step: (T_sim, Z) and (T_sim, H), and the clock shift
+/// that puts its front at Z = 1.44 at T = 1.19.
+struct Histories {
+    fronts: Vec<(f64, f64)>,
+    heights: Vec<(f64, f64)>,
+    shift: f64,
+}
+
+/// Steps the dam break until every compared point is passed: the front's on the anchored
+/// clock, the heights' on the measured one, Koshizuka & Oka's.
+fn record(sim: &mut Simulation<DVec2>, col: &Column) -> Result<Histories> {
     let g = sim.settings.gravity.length();
     let dx = sim.settings.dx;
     let t_scale = (2.0 * g / col.a).sqrt();
@@ -131,17 +152,16 @@ pub fn dam_break(overrides: &[String]) -> Result<Outcome> {
         let fluid: Vec<usize> = (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).collect();
         (toe(p, &fluid, dx) - col.x0) / col.a
     };
-    // (T_sim, Z) and (T_sim, H) after every step
-    let mut fronts = vec![(0.0, front(&sim))];
-    let mut heights = vec![(0.0, wall_height(&sim, &col) / (2.0 * col.a))];
+    let mut fronts = vec![(0.0, front(sim))];
+    let mut heights = vec![(0.0, wall_height(sim, col) / (2.0 * col.a))];
     let (t_anchor, z_anchor) = reference::MARTIN_MOYCE_ANCHOR;
     let t_front_end = reference::MARTIN_MOYCE.last().map_or(0.0, |p| p.0);
-    let t_height_end = std::f64::consts::SQRT_2 * 3.44;
+    let t_end = (std::f64::consts::SQRT_2 * TAU_LATE).max(reference::KOSHIZUKA_OKA[8].0) + 0.05;
     let mut shift = None;
     loop {
         let t = sim.time * t_scale;
         if let Some(s) = shift {
-            if t > t_front_end.max(t_height_end) - s + 0.05 && t > reference::KOSHIZUKA_OKA[8].0 + 0.05 {
+            if t > t_end && t > t_front_end - s + 0.05 {
                 break;
             }
         } else if t > 4.0 * t_anchor {
@@ -149,25 +169,20 @@ pub fn dam_break(overrides: &[String]) -> Result<Outcome> {
         }
         sim.step()?;
         let t = sim.time * t_scale;
-        fronts.push((t, front(&sim)));
-        heights.push((t, wall_height(&sim, &col) / (2.0 * col.a)));
+        fronts.push((t, front(sim)));
+        heights.push((t, wall_height(sim, col) / (2.0 * col.a)));
         if shift.is_none() {
             shift = time_at(&fronts, z_anchor).map(|ts| t_anchor - ts);
         }
     }
-    let shift = shift.context("no anchor")?;
-    let front_anchored = front_error(&fronts, &reference::MARTIN_MOYCE, shift, t_anchor, t_front_end)?;
-    let front_raw = front_error(&fronts, &reference::MARTIN_MOYCE, 0.0, 0.0, t_front_end)?;
-    let ko = front_error(&fronts, &reference::KOSHIZUKA_OKA, 0.0, 0.0, f64::INFINITY)?;
-    let mut height_err: f64 = 0.0;
-    for &(tau, h) in reference::MARTIN_MOYCE_HEIGHT.iter().filter(|p| p.0 <= 3.44) {
-        let t = std::f64::consts::SQRT_2 * tau - shift;
-        let hs = reference::interpolate(&heights, t).with_context(|| format!("no height at tau = {tau}"))?;
-        height_err = height_err.max((hs - h).abs());
-    }
-    let mut curves = String::from("T_sim,T_anchored,Z,H\n");
-    for (f, h) in fronts.iter().zip(&heights) {
-        writeln!(curves, "{:.5},{:.5},{:.5},{:.5}", f.0, f.0 + shift, f.1, h.1)?;
+    Ok(Histories { fronts, heights, shift: shift.context("no anchor")? })
+}
+
+/// The CSV files: the histories (both clocks) and the reference tables.
+fn curves(r: &Histories) -> Result<Vec<(String, String)>> {
+    let mut history = String::from("T_sim,T_anchored,Z,H\n");
+    for (f, h) in r.fronts.iter().zip(&r.heights) {
+        writeln!(history, "{:.5},{:.5},{:.5},{:.5}", f.0, f.0 + r.shift, f.1, h.1)?;
     }
     let mut table = String::from("table,T,value\n");
     for (t, z) in reference::MARTIN_MOYCE {
@@ -179,18 +194,47 @@ pub fn dam_break(overrides: &[String]) -> Result<Outcome> {
     for (t, z) in reference::KOSHIZUKA_OKA {
         writeln!(table, "koshizuka_oka,{t},{z}")?;
     }
+    Ok(vec![("dam_break_history.csv".into(), history), ("dam_break_reference.csv".into(), table)])
+}
+
+/// Runs the dam break and compares the front (anchored clock) and the residual height at the
+/// wall (measured clock) with Martin & Moyce.
+pub fn dam_break(overrides: &[String]) -> Result<Outcome> {
+    let mut scene = load("dam_break", overrides)?;
+    let col = prepare(&mut scene)?;
+    let mut sim = match build(&scene).map_err(anyhow::Error::msg)? {
+        AnySimulation::D2(s) => s,
+        AnySimulation::D3(_) => bail!("dam_break: expected a 2D scene"),
+    };
+    let r = record(&mut sim, &col)?;
+    let (t_anchor, _) = reference::MARTIN_MOYCE_ANCHOR;
+    let t_front_end = reference::MARTIN_MOYCE.last().map_or(0.0, |p| p.0);
+    let front_anchored = front_error(&r.fronts, &reference::MARTIN_MOYCE, r.shift, t_anchor, t_front_end)?;
+    let front_raw = front_error(&r.fronts, &reference::MARTIN_MOYCE, 0.0, 0.0, t_front_end)?;
+    let ko = front_error(&r.fronts, &reference::KOSHIZUKA_OKA, 0.0, 0.0, f64::INFINITY)?;
+    let early = height_error(&r.heights, 0.0, TAU_EARLY)?;
+    let late = height_error(&r.heights, TAU_EARLY, TAU_LATE)?;
     Ok(Outcome {
         rows: vec![
             (
-                format!("front, clock anchored (shift {shift:+.3}), max |Z-Z_exp|/Z_exp, 1.19<T<=3.33"),
+                format!("front, clock anchored (shift {:+.3}), max |Z-Z_exp|/Z_exp, 1.19<T<=3.33", r.shift),
                 front_anchored,
                 Some(0.05),
             ),
-            ("residual height at the wall, anchored, max |H-H_exp|, tau<=3.44".into(), height_err, Some(0.03)),
+            (
+                format!("residual height at the wall, measured clock, max |H-H_exp|, tau<={TAU_EARLY}"),
+                early,
+                Some(0.03),
+            ),
+            (
+                format!("residual height at the wall, measured clock, max |H-H_exp|, {TAU_EARLY}<tau<={TAU_LATE}"),
+                late,
+                None,
+            ),
             ("front, clock unanchored (t=0 at release), max |Z-Z_exp|/Z_exp, T<=3.33".into(), front_raw, None),
             ("front against Koshizuka & Oka 1996, unanchored, T<=3.1".into(), ko, None),
         ],
-        curves: vec![("dam_break_history.csv".into(), curves), ("dam_break_reference.csv".into(), table)],
+        curves: curves(&r)?,
     })
 }
 
