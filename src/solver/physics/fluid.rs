@@ -79,7 +79,7 @@ pub fn fluid_rates<V: Vector>(
     density_gradient: &[V],
     isa: Isa,
 ) {
-    let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, .. } = p;
+    let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, normal, .. } = p;
     // the lanes gather from these for any neighbour
     let n = kind.len();
     assert!(inputs.p_rho2.len() >= n && inputs.cs.len() >= n && inputs.mu.len() >= n && visc_vel.len() >= n);
@@ -104,6 +104,7 @@ pub fn fluid_rates<V: Vector>(
         mass,
         pressure,
         visc_vel,
+        normal,
         class: &class,
         inputs,
         models,
@@ -131,6 +132,7 @@ struct FluidRow<'a, V: Vector> {
     mass: &'a [f64],
     pressure: &'a [f64],
     visc_vel: &'a [V],
+    normal: &'a [V],
     class: &'a [f64],
     inputs: &'a PairInputs,
     models: &'a [FluidModel],
@@ -223,13 +225,9 @@ impl<V: Vector> FluidRow<'_, V> {
             };
             let r2_eta = r2.add(eta2);
             if viscous {
-                let vr = dot_vec::<L, V>(&vij, &xij);
-                let mu_ij = L::splat(h).mul(vr).div(r2_eta);
-                let csj = unsafe { L::gather(inputs.cs.as_ptr(), idx) };
-                let c_mean = half.mul(ci_l.add(csj));
-                let rho_mean = half.mul(rhoi_l.add(rhoj));
-                let pi_ij = L::splat(-m.alpha).mul(c_mean).mul(mu_ij).add(L::splat(m.beta).mul(mu_ij).mul(mu_ij));
-                coef = coef.add_where(vr.lt(zero), pi_ij.div(rho_mean));
+                let pair = Pair { vij: &vij, xij: &xij, r2_eta, idx, idx_v, rhoj, wall };
+                let (approach, pi_ij) = self.artificial_viscosity::<L>(m, &pair, ci_l, rhoi_l);
+                coef = coef.add_where(approach, pi_ij);
             }
             let mc = mj.mul(coef);
             for axis in 0..V::DIM {
@@ -245,23 +243,8 @@ impl<V: Vector> FluidRow<'_, V> {
                 }
             }
             if pass.delta > 0.0 {
-                let rho_wj = if self.porosity.is_empty() {
-                    rhoj
-                } else {
-                    rhoj.div(unsafe { L::gather(self.porosity.as_ptr(), idx) })
-                };
-                let psi = if corrected {
-                    // Antuono et al. (2010): ψ = (ρ_j - ρ_i) - ½ (⟨∇ρ⟩_i + ⟨∇ρ⟩_j)·(x_j - x_i), zero
-                    // for a quadratic field (hydrostatic included)
-                    let gj = unsafe { gather_vec::<L, V>(self.density_gradient, idx_v) };
-                    let g_x = dot_vec::<L, V>(&gi, &xij).add(dot_vec::<L, V>(&gj, &xij));
-                    rho_wj.sub(L::splat(rho_wi)).add(half.mul(g_x))
-                } else {
-                    // Molteni & Colagrossi (2009): ψ = (ρ_j - ρ_i) less its hydrostatic part
-                    let g_x = dot_vec::<L, V>(&splat_vec::<L, V>(pass.gravity), &xij);
-                    let rho_h = L::splat(-m.rho0).mul(g_x).mul(L::splat(inv_c2));
-                    rho_wj.sub(L::splat(rho_wi)).sub(rho_h)
-                };
+                let pair = Pair { vij: &vij, xij: &xij, r2_eta, idx, idx_v, rhoj, wall };
+                let psi = self.diffusion_difference::<L>(m, &pair, &gi, rho_wi, inv_c2);
                 let term = psi.mul(zero.sub(xg)).div(r2_eta).mul(mj.div(rhoj));
                 diffusion = diffusion.add_where(water, term);
             }
@@ -280,6 +263,71 @@ impl<V: Vector> FluidRow<'_, V> {
             xs * pass.xsph,
         )
     }
+
+    /// The artificial viscosity's Π_ij of the lanes' pairs, and where it acts (the pairs that
+    /// approach). Against
+    /// a wall particle with a normal n_w, and without seepage, v_ij·x_ij is replaced by
+    /// (v_ij·n_w)(x_ij·n_w): the wall's shear is the laminar term's, under the wall's slip
+    /// condition, and Π_ij only resists the approach to the wall.
+    #[inline(always)]
+    fn artificial_viscosity<L: Lanes>(&self, m: &FluidModel, pair: &Pair<'_, L>, ci_l: L, rhoi_l: L) -> (L::Mask, L) {
+        let (half, zero) = (L::splat(0.5), L::zero());
+        let mut vr = dot_vec::<L, V>(pair.vij, pair.xij);
+        if !self.pass.volume_form {
+            // SAFETY: the list holds indices of particles, the padding is i itself
+            let nw = unsafe { gather_vec::<L, V>(self.normal, pair.idx_v) };
+            let normal_wall = L::and(pair.wall, half.lt(dot_vec::<L, V>(&nw, &nw)));
+            let normal = dot_vec::<L, V>(pair.vij, &nw).mul(dot_vec::<L, V>(pair.xij, &nw));
+            vr = L::select(normal_wall, normal, vr);
+        }
+        let mu_ij = L::splat(self.pass.kernel.h).mul(vr).div(pair.r2_eta);
+        let csj = unsafe { L::gather(self.inputs.cs.as_ptr(), pair.idx) };
+        let c_mean = half.mul(ci_l.add(csj));
+        let rho_mean = half.mul(rhoi_l.add(pair.rhoj));
+        let pi_ij = L::splat(-m.alpha).mul(c_mean).mul(mu_ij).add(L::splat(m.beta).mul(mu_ij).mul(mu_ij));
+        (vr.lt(zero), pi_ij.div(rho_mean))
+    }
+
+    /// ψ_ij of the density diffusion: the density difference less its hydrostatic part.
+    #[inline(always)]
+    fn diffusion_difference<L: Lanes>(
+        &self,
+        m: &FluidModel,
+        pair: &Pair<'_, L>,
+        gi: &[L; 3],
+        rho_wi: f64,
+        inv_c2: f64,
+    ) -> L {
+        let rho_wj = if self.porosity.is_empty() {
+            pair.rhoj
+        } else {
+            // SAFETY: as above
+            pair.rhoj.div(unsafe { L::gather(self.porosity.as_ptr(), pair.idx) })
+        };
+        if !self.density_gradient.is_empty() {
+            // Antuono et al. (2010): ψ = (ρ_j - ρ_i) - ½ (⟨∇ρ⟩_i + ⟨∇ρ⟩_j)·(x_j - x_i), zero
+            // for a quadratic field (hydrostatic included)
+            let gj = unsafe { gather_vec::<L, V>(self.density_gradient, pair.idx_v) };
+            let g_x = dot_vec::<L, V>(gi, pair.xij).add(dot_vec::<L, V>(&gj, pair.xij));
+            rho_wj.sub(L::splat(rho_wi)).add(L::splat(0.5).mul(g_x))
+        } else {
+            // Molteni & Colagrossi (2009): ψ = (ρ_j - ρ_i) less its hydrostatic part
+            let g_x = dot_vec::<L, V>(&splat_vec::<L, V>(self.pass.gravity), pair.xij);
+            let rho_h = L::splat(-m.rho0).mul(g_x).mul(L::splat(inv_c2));
+            rho_wj.sub(L::splat(rho_wi)).sub(rho_h)
+        }
+    }
+}
+
+/// One lane group's pair values the optional terms read.
+struct Pair<'a, L: Lanes> {
+    vij: &'a [L; 3],
+    xij: &'a [L; 3],
+    r2_eta: L,
+    idx: L::Index,
+    idx_v: L::Index,
+    rhoj: L,
+    wall: L::Mask,
 }
 
 /// Shepard density filter: ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij over the fluid particles
