@@ -93,20 +93,29 @@ fn plate_flows_follow_a_changed_gap() {
     );
 }
 
-/// The dam break on Martin & Moyce's anchored clock (coarse, dx = a/20): two bounded rows
-/// (front, residual height) and two reported ones (unanchored front, Koshizuka & Oka); the
-/// simulated front reaches Z = 1.44 before their clock says 1.19 (a positive shift), and
-/// anchoring brings the front closer to the experiment than the raw clock. The bounds
-/// themselves are checked by `tanah validate dam_break` at the case's resolution.
+/// The dam break at its default resolution (a/dx = 50) within both bounds: the front on
+/// Martin & Moyce's anchored clock (5 %) and the residual height at the wall on the measured
+/// clock for τ ≤ 1.84 (0.03).
 #[test]
-fn the_dam_break_is_compared_on_the_anchored_clock() {
+fn dam_break() {
+    check("dam_break");
+}
+
+/// The dam break's rows (coarse, dx = a/20): two bounded (the front on the anchored clock,
+/// the early residual height on the measured one) and three reported (the later heights, the
+/// unanchored front, Koshizuka & Oka); the simulated front reaches Z = 1.44 before their
+/// clock says 1.19 (a positive shift), and anchoring brings the front closer to the
+/// experiment than the raw clock.
+#[test]
+fn the_dam_break_is_compared_on_the_anchored_and_the_measured_clock() {
     let case = CASES.iter().find(|c| c.name == "dam_break").unwrap();
     let r = run_case(case, &["solver.dx=0.05".to_string()]).unwrap();
     let m = &r.metrics;
-    assert_eq!(m.len(), 4);
-    assert!(m[0].bound.is_some() && m[1].bound.is_some() && m[2].bound.is_none() && m[3].bound.is_none());
+    assert_eq!(m.len(), 5);
+    assert!(m[0].bound.is_some() && m[1].bound.is_some() && m[2..].iter().all(|m| m.bound.is_none()));
+    assert!(m[1].metric.contains("measured clock") && m[1].metric.contains("tau<=1.84"), "{}", m[1].metric);
     let shift: f64 = m[0].metric.split("shift ").nth(1).unwrap().split(')').next().unwrap().parse().unwrap();
     assert!(shift > 0.0, "shift {shift}");
-    assert!(m[0].value < m[2].value, "anchored {} vs raw {}", m[0].value, m[2].value);
+    assert!(m[0].value < m[3].value, "anchored {} vs raw {}", m[0].value, m[3].value);
     assert!(r.curves.iter().any(|(f, text)| f == "dam_break_history.csv" && text.lines().count() > 100));
 }
