@@ -176,8 +176,7 @@ impl<V: Vector> FluidRow<'_, V> {
         let (rhoi_l, pri, ci_l, mui) =
             (L::splat(rhoi), L::splat(inputs.p_rho2[i]), L::splat(ci), L::splat(inputs.mu[i]));
         let (half, zero, not_seen) = (L::splat(0.5), L::zero(), L::splat(1.5));
-        let mut a = [zero; 3];
-        let mut xs = [zero; 3];
+        let (mut a, mut xs) = ([zero; 3], [zero; 3]);
         let (mut d, mut diffusion) = (zero, zero);
         for g in self.list.groups::<L, V>(i) {
             let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
@@ -202,14 +201,7 @@ impl<V: Vector> FluidRow<'_, V> {
             }
             let vij = sub_vec::<L, V>(&vi_l, &vj);
             let vg = dot_vec::<L, V>(&vij, &grad);
-            let (volj, mj, rhoj) = if pass.volume_form {
-                // a wall particle keeps its nominal volume m/ρ0 and stands for that volume of
-                // water at i's density
-                let volj = L::select(wall, massj.div(L::splat(m.rho0)), massj.div(rhoj_own));
-                (volj, L::select(wall, volj.mul(rhoi_l), massj), L::select(wall, rhoi_l, rhoj_own))
-            } else {
-                (massj.div(rhoj_own), massj, rhoj_own)
-            };
+            let (volj, mj, rhoj) = Self::neighbour_mass::<L>(pass.volume_form, m.rho0, wall, massj, rhoj_own, rhoi_l);
             d = d.add(match (pass.continuity, pass.volume_form) {
                 (_, true) => rhoi_l.mul(volj).mul(vg),
                 (ContinuityForm::Standard, false) => mj.mul(vg),
@@ -224,8 +216,8 @@ impl<V: Vector> FluidRow<'_, V> {
                 pri.add(unsafe { L::gather(inputs.p_rho2.as_ptr(), idx) })
             };
             let r2_eta = r2.add(eta2);
+            let pair = Pair { vij: &vij, xij: &xij, r2_eta, idx, idx_v, rhoj, wall };
             if viscous {
-                let pair = Pair { vij: &vij, xij: &xij, r2_eta, idx, idx_v, rhoj, wall };
                 let (approach, pi_ij) = self.artificial_viscosity::<L>(m, &pair, ci_l, rhoi_l);
                 coef = coef.add_where(approach, pi_ij);
             }
@@ -235,15 +227,12 @@ impl<V: Vector> FluidRow<'_, V> {
             }
             let xg = dot_vec::<L, V>(&xij, &grad);
             if pass.laminar {
-                let (muj, vvj) =
-                    unsafe { (L::gather(inputs.mu.as_ptr(), idx), gather_vec::<L, V>(self.visc_vel, idx_v)) };
-                let lam = mj.mul(mui.add(muj)).mul(xg).div(rhoi_l.mul(rhoj).mul(r2_eta));
+                let lam = self.laminar::<L>(&pair, (mj, mui, rhoi_l), &vvi, xg);
                 for axis in 0..V::DIM {
-                    a[axis] = a[axis].add(vvi[axis].sub(vvj[axis]).mul(lam));
+                    a[axis] = a[axis].add(lam[axis]);
                 }
             }
             if pass.delta > 0.0 {
-                let pair = Pair { vij: &vij, xij: &xij, r2_eta, idx, idx_v, rhoj, wall };
                 let psi = self.diffusion_difference::<L>(m, &pair, &gi, rho_wi, inv_c2);
                 let term = psi.mul(zero.sub(xg)).div(r2_eta).mul(mj.div(rhoj));
                 diffusion = diffusion.add_where(water, term);
@@ -264,11 +253,44 @@ impl<V: Vector> FluidRow<'_, V> {
         )
     }
 
+    /// (V_j, m_j, ρ_j) of the lanes' neighbours. In volume form a wall particle keeps its
+    /// nominal volume m/ρ0 and stands for that volume of water at i's density.
+    #[inline(always)]
+    fn neighbour_mass<L: Lanes>(
+        volume_form: bool,
+        rho0: f64,
+        wall: L::Mask,
+        massj: L,
+        rhoj: L,
+        rhoi_l: L,
+    ) -> (L, L, L) {
+        if volume_form {
+            let volj = L::select(wall, massj.div(L::splat(rho0)), massj.div(rhoj));
+            (volj, L::select(wall, volj.mul(rhoi_l), massj), L::select(wall, rhoi_l, rhoj))
+        } else {
+            (massj.div(rhoj), massj, rhoj)
+        }
+    }
+
+    /// The laminar term of the lanes' pairs: m_j (μ_i + μ_j) (x_ij·∇W_ij) / (ρ_i ρ_j (r² + 0.01h²))
+    /// times the difference of the viscous velocities (`xg`: x_ij·∇W_ij).
+    #[inline(always)]
+    fn laminar<L: Lanes>(&self, pair: &Pair<'_, L>, (mj, mui, rhoi_l): (L, L, L), vvi: &[L; 3], xg: L) -> [L; 3] {
+        // SAFETY: the list holds indices of particles, the padding is i itself
+        let (muj, vvj) =
+            unsafe { (L::gather(self.inputs.mu.as_ptr(), pair.idx), gather_vec::<L, V>(self.visc_vel, pair.idx_v)) };
+        let lam = mj.mul(mui.add(muj)).mul(xg).div(rhoi_l.mul(pair.rhoj).mul(pair.r2_eta));
+        let mut out = [L::zero(); 3];
+        for axis in 0..V::DIM {
+            out[axis] = vvi[axis].sub(vvj[axis]).mul(lam);
+        }
+        out
+    }
+
     /// The artificial viscosity's Π_ij of the lanes' pairs, and where it acts (the pairs that
-    /// approach). Against
-    /// a wall particle with a normal n_w, and without seepage, v_ij·x_ij is replaced by
-    /// (v_ij·n_w)(x_ij·n_w): the wall's shear is the laminar term's, under the wall's slip
-    /// condition, and Π_ij only resists the approach to the wall.
+    /// approach). Against a wall particle with a normal n_w, and without seepage, v_ij·x_ij is
+    /// replaced by (v_ij·n_w)(x_ij·n_w): the wall's shear is the laminar term's, under the
+    /// wall's slip condition, and Π_ij only resists the approach to the wall.
     #[inline(always)]
     fn artificial_viscosity<L: Lanes>(&self, m: &FluidModel, pair: &Pair<'_, L>, ci_l: L, rhoi_l: L) -> (L::Mask, L) {
         let (half, zero) = (L::splat(0.5), L::zero());

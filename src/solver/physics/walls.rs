@@ -11,7 +11,8 @@
 //!   give the soil at a flow front shear rates far above the real ones).
 //! - Wall normals, computed once at the start: n_w ∝ Σ_f (x_f - x_w) W_wf.
 //!
-//! Continuity and artificial viscosity use the wall's own (prescribed) velocity.
+//! Continuity and artificial viscosity use the wall's own (prescribed) velocity; the artificial
+//! viscosity, outside seepage, only its normal part (see [`super::fluid`]).
 
 use crate::solver::core::material::FluidModel;
 
@@ -306,34 +307,7 @@ pub fn interpolate_walls<V: Vector>(
         });
         // the density the solids see: the fluid's interpolated one, else the wall's own
         let rho_w = fluid.map_or(rho_own, |f| f.1);
-        let solid = with_solids.then(|| {
-            let mut s = if g.ws > 0.0 { g.sig.map(|c| c / g.ws) } else { [0.0; 6] };
-            let n = normal[w];
-            let wall_vel = match (wall.slip, wall.rigid_body) {
-                (Slip::FreeSlip, false) => {
-                    // an axis-aligned wall: mirror the stress across each face the particle
-                    // belongs to (two at an edge, three at a corner) and, along those faces'
-                    // normals, mirror the soil's velocity (2 v_w - v): holding it at v_w
-                    // only, flowing cohesionless soil at zero stress sank through the floor
-                    let mut v = g.vs;
-                    for a in (0..V::DIM).filter(|&a| n.get(a).abs() > FACE) {
-                        let mut e = [0.0; 3];
-                        e[a] = 1.0;
-                        s = reflect(&s, e);
-                        v.set(a, 2.0 * vel[w].get(a) - g.vs.get(a));
-                    }
-                    v
-                }
-                (Slip::FreeSlip, true) => {
-                    // the smooth plate: no shear traction across its own-shape normal
-                    s = reflect(&s, n.to_array3());
-                    vel[w]
-                }
-                (Slip::NoSlip, _) => vel[w],
-            };
-            let r2 = rho_w * rho_w;
-            (wall_vel, s, s.map(|c| c / r2))
-        });
+        let solid = with_solids.then(|| solid_values(wall, normal[w], vel[w], &g, rho_w));
         Finished { visc_vel, fluid, solid }
     };
     let arrays = WallArrays {
@@ -352,6 +326,36 @@ pub fn interpolate_walls<V: Vector>(
         let chunk = WallChunk { list, kernel, kind, pos, vel, porosity, gravity, arrays, range, finish: &finish };
         run(isa, chunk);
     });
+}
+
+/// A wall particle's values for the solids: the velocity their strain rate sees, the stress
+/// σ_w and σ_w/ρ_w², from what it gathered `g`, its normal `n` and velocity `v_w`.
+fn solid_values<V: Vector>(wall: &WallModel<V>, n: V, v_w: V, g: &Gathered<V>, rho_w: f64) -> (V, Sym3, Sym3) {
+    let mut s = if g.ws > 0.0 { g.sig.map(|c| c / g.ws) } else { [0.0; 6] };
+    let wall_vel = match (wall.slip, wall.rigid_body) {
+        (Slip::FreeSlip, false) => {
+            // an axis-aligned wall: mirror the stress across each face the particle
+            // belongs to (two at an edge, three at a corner) and, along those faces'
+            // normals, mirror the soil's velocity (2 v_w - v): holding it at v_w
+            // only, flowing cohesionless soil at zero stress sank through the floor
+            let mut v = g.vs;
+            for a in (0..V::DIM).filter(|&a| n.get(a).abs() > FACE) {
+                let mut e = [0.0; 3];
+                e[a] = 1.0;
+                s = reflect(&s, e);
+                v.set(a, 2.0 * v_w.get(a) - g.vs.get(a));
+            }
+            v
+        }
+        (Slip::FreeSlip, true) => {
+            // the smooth plate: no shear traction across its own-shape normal
+            s = reflect(&s, n.to_array3());
+            v_w
+        }
+        (Slip::NoSlip, _) => v_w,
+    };
+    let r2 = rho_w * rho_w;
+    (wall_vel, s, s.map(|c| c / r2))
 }
 
 /// A wall particle belongs to the face of axis a when its normal's component on a exceeds
