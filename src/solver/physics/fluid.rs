@@ -166,7 +166,7 @@ pub fn fluid_rates<V: Vector>(
     density_gradient: &[V],
     isa: Isa,
 ) {
-    let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, .. } = p;
+    let Particles { kind, group, pos, vel, rho, mass, pressure, acc, drho, visc_vel, xsph, normal, .. } = p;
     // the lanes gather from these for any neighbour
     let n = kind.len();
     assert!(inputs.p_rho2.len() >= n && inputs.cs.len() >= n && inputs.mu.len() >= n && visc_vel.len() >= n);
@@ -191,6 +191,7 @@ pub fn fluid_rates<V: Vector>(
         mass,
         pressure,
         visc_vel,
+        normal,
         class: &class,
         inputs,
         models,
@@ -218,6 +219,7 @@ struct FluidRow<'a, V: Vector> {
     mass: &'a [f64],
     pressure: &'a [f64],
     visc_vel: &'a [V],
+    normal: &'a [V],
     class: &'a [f64],
     inputs: &'a PairInputs,
     models: &'a [FluidModel],
@@ -261,8 +263,7 @@ impl<V: Vector> FluidRow<'_, V> {
         let (rhoi_l, pri, ci_l, mui) =
             (L::splat(rhoi), L::splat(inputs.p_rho2[i]), L::splat(ci), L::splat(inputs.mu[i]));
         let (half, zero, not_seen) = (L::splat(0.5), L::zero(), L::splat(1.5));
-        let mut a = [zero; 3];
-        let mut xs = [zero; 3];
+        let (mut a, mut xs) = ([zero; 3], [zero; 3]);
         let (mut d, mut diffusion) = (zero, zero);
         for g in self.list.groups::<L, V>(i) {
             let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
@@ -287,14 +288,7 @@ impl<V: Vector> FluidRow<'_, V> {
             }
             let vij = sub_vec::<L, V>(&vi_l, &vj);
             let vg = dot_vec::<L, V>(&vij, &grad);
-            let (volj, mj, rhoj) = if pass.volume_form {
-                // a wall particle keeps its nominal volume m/ρ0 and stands for that volume of
-                // water at i's density
-                let volj = L::select(wall, massj.div(L::splat(m.rho0)), massj.div(rhoj_own));
-                (volj, L::select(wall, volj.mul(rhoi_l), massj), L::select(wall, rhoi_l, rhoj_own))
-            } else {
-                (massj.div(rhoj_own), massj, rhoj_own)
-            };
+            let (volj, mj, rhoj) = Self::neighbour_mass::<L>(pass.volume_form, m.rho0, wall, massj, rhoj_own, rhoi_l);
             d = d.add(match (pass.continuity, pass.volume_form) {
                 (_, true) => rhoi_l.mul(volj).mul(vg),
                 (ContinuityForm::Standard, false) => mj.mul(vg),
@@ -309,14 +303,10 @@ impl<V: Vector> FluidRow<'_, V> {
                 pri.add(unsafe { L::gather(inputs.p_rho2.as_ptr(), idx) })
             };
             let r2_eta = r2.add(eta2);
+            let pair = Pair { vij: &vij, xij: &xij, r2_eta, idx, idx_v, rhoj, wall };
             if viscous {
-                let vr = dot_vec::<L, V>(&vij, &xij);
-                let mu_ij = L::splat(h).mul(vr).div(r2_eta);
-                let csj = unsafe { L::gather(inputs.cs.as_ptr(), idx) };
-                let c_mean = half.mul(ci_l.add(csj));
-                let rho_mean = half.mul(rhoi_l.add(rhoj));
-                let pi_ij = L::splat(-m.alpha).mul(c_mean).mul(mu_ij).add(L::splat(m.beta).mul(mu_ij).mul(mu_ij));
-                coef = coef.add_where(vr.lt(zero), pi_ij.div(rho_mean));
+                let (approach, pi_ij) = self.artificial_viscosity::<L>(m, &pair, ci_l, rhoi_l);
+                coef = coef.add_where(approach, pi_ij);
             }
             let mc = mj.mul(coef);
             for axis in 0..V::DIM {
@@ -324,31 +314,13 @@ impl<V: Vector> FluidRow<'_, V> {
             }
             let xg = dot_vec::<L, V>(&xij, &grad);
             if pass.laminar {
-                let (muj, vvj) =
-                    unsafe { (L::gather(inputs.mu.as_ptr(), idx), gather_vec::<L, V>(self.visc_vel, idx_v)) };
-                let lam = mj.mul(mui.add(muj)).mul(xg).div(rhoi_l.mul(rhoj).mul(r2_eta));
+                let lam = self.laminar::<L>(&pair, (mj, mui, rhoi_l), &vvi, xg);
                 for axis in 0..V::DIM {
-                    a[axis] = a[axis].add(vvi[axis].sub(vvj[axis]).mul(lam));
+                    a[axis] = a[axis].add(lam[axis]);
                 }
             }
             if pass.delta > 0.0 {
-                let rho_wj = if self.porosity.is_empty() {
-                    rhoj
-                } else {
-                    rhoj.div(unsafe { L::gather(self.porosity.as_ptr(), idx) })
-                };
-                let psi = if corrected {
-                    // Antuono et al. (2010): ψ = (ρ_j - ρ_i) - ½ (⟨∇ρ⟩_i + ⟨∇ρ⟩_j)·(x_j - x_i), zero
-                    // for a quadratic field (hydrostatic included)
-                    let gj = unsafe { gather_vec::<L, V>(self.density_gradient, idx_v) };
-                    let g_x = dot_vec::<L, V>(&gi, &xij).add(dot_vec::<L, V>(&gj, &xij));
-                    rho_wj.sub(L::splat(rho_wi)).add(half.mul(g_x))
-                } else {
-                    // Molteni & Colagrossi (2009): ψ = (ρ_j - ρ_i) less its hydrostatic part
-                    let g_x = dot_vec::<L, V>(&splat_vec::<L, V>(pass.gravity), &xij);
-                    let rho_h = L::splat(-m.rho0).mul(g_x).mul(L::splat(inv_c2));
-                    rho_wj.sub(L::splat(rho_wi)).sub(rho_h)
-                };
+                let psi = self.diffusion_difference::<L>(m, &pair, &gi, rho_wi, inv_c2);
                 let term = psi.mul(zero.sub(xg)).div(r2_eta).mul(mj.div(rhoj));
                 diffusion = diffusion.add_where(water, term);
             }
@@ -367,6 +339,104 @@ impl<V: Vector> FluidRow<'_, V> {
             xs * pass.xsph,
         )
     }
+
+    /// (V_j, m_j, ρ_j) of the lanes' neighbours. In volume form a wall particle keeps its
+    /// nominal volume m/ρ0 and stands for that volume of water at i's density.
+    #[inline(always)]
+    fn neighbour_mass<L: Lanes>(
+        volume_form: bool,
+        rho0: f64,
+        wall: L::Mask,
+        massj: L,
+        rhoj: L,
+        rhoi_l: L,
+    ) -> (L, L, L) {
+        if volume_form {
+            let volj = L::select(wall, massj.div(L::splat(rho0)), massj.div(rhoj));
+            (volj, L::select(wall, volj.mul(rhoi_l), massj), L::select(wall, rhoi_l, rhoj))
+        } else {
+            (massj.div(rhoj), massj, rhoj)
+        }
+    }
+
+    /// The laminar term of the lanes' pairs: m_j (μ_i + μ_j) (x_ij·∇W_ij) / (ρ_i ρ_j (r² + 0.01h²))
+    /// times the difference of the viscous velocities (`xg`: x_ij·∇W_ij).
+    #[inline(always)]
+    fn laminar<L: Lanes>(&self, pair: &Pair<'_, L>, (mj, mui, rhoi_l): (L, L, L), vvi: &[L; 3], xg: L) -> [L; 3] {
+        // SAFETY: the list holds indices of particles, the padding is i itself
+        let (muj, vvj) =
+            unsafe { (L::gather(self.inputs.mu.as_ptr(), pair.idx), gather_vec::<L, V>(self.visc_vel, pair.idx_v)) };
+        let lam = mj.mul(mui.add(muj)).mul(xg).div(rhoi_l.mul(pair.rhoj).mul(pair.r2_eta));
+        let mut out = [L::zero(); 3];
+        for axis in 0..V::DIM {
+            out[axis] = vvi[axis].sub(vvj[axis]).mul(lam);
+        }
+        out
+    }
+
+    /// The artificial viscosity's Π_ij of the lanes' pairs, and where it acts (the pairs that
+    /// approach). Against a wall particle with a normal n_w, and without seepage, v_ij·x_ij is
+    /// replaced by (v_ij·n_w)(x_ij·n_w): the wall's shear is the laminar term's, under the
+    /// wall's slip condition, and Π_ij only resists the approach to the wall.
+    #[inline(always)]
+    fn artificial_viscosity<L: Lanes>(&self, m: &FluidModel, pair: &Pair<'_, L>, ci_l: L, rhoi_l: L) -> (L::Mask, L) {
+        let (half, zero) = (L::splat(0.5), L::zero());
+        let mut vr = dot_vec::<L, V>(pair.vij, pair.xij);
+        if !self.pass.volume_form {
+            // SAFETY: the list holds indices of particles, the padding is i itself
+            let nw = unsafe { gather_vec::<L, V>(self.normal, pair.idx_v) };
+            let normal_wall = L::and(pair.wall, half.lt(dot_vec::<L, V>(&nw, &nw)));
+            let normal = dot_vec::<L, V>(pair.vij, &nw).mul(dot_vec::<L, V>(pair.xij, &nw));
+            vr = L::select(normal_wall, normal, vr);
+        }
+        let mu_ij = L::splat(self.pass.kernel.h).mul(vr).div(pair.r2_eta);
+        let csj = unsafe { L::gather(self.inputs.cs.as_ptr(), pair.idx) };
+        let c_mean = half.mul(ci_l.add(csj));
+        let rho_mean = half.mul(rhoi_l.add(pair.rhoj));
+        let pi_ij = L::splat(-m.alpha).mul(c_mean).mul(mu_ij).add(L::splat(m.beta).mul(mu_ij).mul(mu_ij));
+        (vr.lt(zero), pi_ij.div(rho_mean))
+    }
+
+    /// ψ_ij of the density diffusion: the density difference less its hydrostatic part.
+    #[inline(always)]
+    fn diffusion_difference<L: Lanes>(
+        &self,
+        m: &FluidModel,
+        pair: &Pair<'_, L>,
+        gi: &[L; 3],
+        rho_wi: f64,
+        inv_c2: f64,
+    ) -> L {
+        let rho_wj = if self.porosity.is_empty() {
+            pair.rhoj
+        } else {
+            // SAFETY: as above
+            pair.rhoj.div(unsafe { L::gather(self.porosity.as_ptr(), pair.idx) })
+        };
+        if !self.density_gradient.is_empty() {
+            // Antuono et al. (2010): ψ = (ρ_j - ρ_i) - ½ (⟨∇ρ⟩_i + ⟨∇ρ⟩_j)·(x_j - x_i), zero
+            // for a quadratic field (hydrostatic included)
+            let gj = unsafe { gather_vec::<L, V>(self.density_gradient, pair.idx_v) };
+            let g_x = dot_vec::<L, V>(gi, pair.xij).add(dot_vec::<L, V>(&gj, pair.xij));
+            rho_wj.sub(L::splat(rho_wi)).add(L::splat(0.5).mul(g_x))
+        } else {
+            // Molteni & Colagrossi (2009): ψ = (ρ_j - ρ_i) less its hydrostatic part
+            let g_x = dot_vec::<L, V>(&splat_vec::<L, V>(self.pass.gravity), pair.xij);
+            let rho_h = L::splat(-m.rho0).mul(g_x).mul(L::splat(inv_c2));
+            rho_wj.sub(L::splat(rho_wi)).sub(rho_h)
+        }
+    }
+}
+
+/// One lane group's pair values the optional terms read.
+struct Pair<'a, L: Lanes> {
+    vij: &'a [L; 3],
+    xij: &'a [L; 3],
+    r2_eta: L,
+    idx: L::Index,
+    idx_v: L::Index,
+    rhoj: L,
+    wall: L::Mask,
 }
 
 /// Shepard density filter: ρ_i = Σ_j m_j W_ij / Σ_j (m_j/ρ_j) W_ij over the fluid particles
