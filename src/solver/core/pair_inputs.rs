@@ -2,6 +2,7 @@
 //! loops: the water's (equation of state, then the walls' interpolated values) and the
 //! solids' (stress over ρ², artificial stress, gradient correction, the walls' velocities).
 
+use super::neighbour_list::NeighbourList;
 use super::tensor::{Flat3, IDENTITY_FLAT, Sym3};
 use super::vector::Vector;
 
@@ -58,4 +59,28 @@ impl<V: Vector> SolidInputs<V> {
         self.correction.resize(n, IDENTITY_FLAT);
         self.wall_vel.resize(n, V::ZERO);
     }
+}
+
+/// What every pair pass reads of a particle and its neighbours: the particle arrays the
+/// lanes gather from, what each neighbour is to the pass (`class`, its own numbering), the
+/// damping coefficient per material and the neighbour list.
+pub struct PairRow<'a, V: Vector> {
+    /// Material (free particles) or wall (walls) of every particle.
+    pub group: &'a [u16],
+    /// Positions.
+    pub pos: &'a [V],
+    /// Velocities.
+    pub vel: &'a [V],
+    /// Densities.
+    pub rho: &'a [f64],
+    /// Masses.
+    pub mass: &'a [f64],
+    /// Wall normals (zero elsewhere).
+    pub normal: &'a [V],
+    /// What each particle is to the pass.
+    pub class: &'a [f64],
+    /// Damping coefficient D per material (a -= D v).
+    pub damping: &'a [f64],
+    /// The neighbour list.
+    pub list: &'a NeighbourList,
 }

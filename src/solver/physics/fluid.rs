@@ -19,7 +19,7 @@ use crate::solver::core::kernel::Kernel;
 use crate::solver::core::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sub_vec, sum_vec};
 use crate::solver::core::material::FluidModel;
 use crate::solver::core::neighbour_list::NeighbourList;
-use crate::solver::core::pair_inputs::PairInputs;
+use crate::solver::core::pair_inputs::{PairInputs, PairRow};
 use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
@@ -57,6 +57,11 @@ pub struct FluidPass<V: Vector> {
     /// masses and apparent densities jump at the soil's surface but their volumes do not):
     /// m_i a_i = -Σ_j (V_i² + V_j²) (p_i + p_j)/2 ∇W_ij (Hu & Adams 2006), dρ_i/dt = ρ_i Σ_j V_j v_ij·∇W_ij.
     pub volume_form: bool,
+    /// The artificial viscosity against wall particles acts on the whole relative velocity
+    /// (the wall's shear included) instead of its normal part only: kept in seepage scenes,
+    /// whose pore water along the walls was validated with it (seepage_embankment's
+    /// discharge error 0.011 with it, 0.19 with the normal part only).
+    pub wall_shear_viscosity: bool,
 }
 
 /// The water of a scene: its models and the per-step state of its passes.
@@ -183,24 +188,8 @@ pub fn fluid_rates<V: Vector>(
             _ => 2.0,
         })
         .collect();
-    let c = FluidRow {
-        group,
-        pos,
-        vel,
-        rho,
-        mass,
-        pressure,
-        visc_vel,
-        normal,
-        class: &class,
-        inputs,
-        models,
-        pass,
-        damping,
-        porosity,
-        density_gradient,
-        list,
-    };
+    let row = PairRow { group, pos, vel, rho, mass, normal, class: &class, damping, list };
+    let c = FluidRow { row, pressure, visc_vel, inputs, models, pass, porosity, density_gradient };
     acc.par_iter_mut().zip(drho.par_iter_mut()).zip(xsph.par_iter_mut()).enumerate().with_min_len(128).for_each(
         |(i, ((a_out, d_out), x_out))| {
             if kind[i] == Kind::Fluid {
@@ -212,22 +201,14 @@ pub fn fluid_rates<V: Vector>(
 
 /// What the fluid pair terms of one particle read.
 struct FluidRow<'a, V: Vector> {
-    group: &'a [u16],
-    pos: &'a [V],
-    vel: &'a [V],
-    rho: &'a [f64],
-    mass: &'a [f64],
+    row: PairRow<'a, V>,
     pressure: &'a [f64],
     visc_vel: &'a [V],
-    normal: &'a [V],
-    class: &'a [f64],
     inputs: &'a PairInputs,
     models: &'a [FluidModel],
     pass: &'a FluidPass<V>,
-    damping: &'a [f64],
     porosity: &'a [f64],
     density_gradient: &'a [V],
-    list: &'a NeighbourList,
 }
 
 /// The rates of one fluid particle, as a lane computation.
@@ -246,11 +227,11 @@ impl<V: Vector> FluidRow<'_, V> {
     #[inline(always)]
     fn rates<L: Lanes>(&self, i: usize) -> (V, f64, V) {
         let (pass, inputs) = (self.pass, self.inputs);
-        let m = &self.models[self.group[i] as usize];
+        let m = &self.models[self.row.group[i] as usize];
         let h = pass.kernel.h;
         let eta2 = L::splat(0.01 * h * h);
-        let (vi, rhoi, ci) = (self.vel[i], self.rho[i], inputs.cs[i]);
-        let (mi, pi) = (self.mass[i], self.pressure[i]);
+        let (vi, rhoi, ci) = (self.row.vel[i], self.row.rho[i], inputs.cs[i]);
+        let (mi, pi) = (self.row.mass[i], self.pressure[i]);
         let voli = mi / rhoi;
         let inv_c2 = 1.0 / (ci * ci);
         let ni = if self.porosity.is_empty() { 1.0 } else { self.porosity[i] };
@@ -259,24 +240,24 @@ impl<V: Vector> FluidRow<'_, V> {
         let corrected = !self.density_gradient.is_empty();
         let gi = splat_vec::<L, V>(if corrected { self.density_gradient[i] } else { V::ZERO });
         let (xi, vi_l, vvi) =
-            (splat_vec::<L, V>(self.pos[i]), splat_vec::<L, V>(vi), splat_vec::<L, V>(self.visc_vel[i]));
+            (splat_vec::<L, V>(self.row.pos[i]), splat_vec::<L, V>(vi), splat_vec::<L, V>(self.visc_vel[i]));
         let (rhoi_l, pri, ci_l, mui) =
             (L::splat(rhoi), L::splat(inputs.p_rho2[i]), L::splat(ci), L::splat(inputs.mu[i]));
         let (half, zero, not_seen) = (L::splat(0.5), L::zero(), L::splat(1.5));
         let (mut a, mut xs) = ([zero; 3], [zero; 3]);
         let (mut d, mut diffusion) = (zero, zero);
-        for g in self.list.groups::<L, V>(i) {
+        for g in self.row.list.groups::<L, V>(i) {
             let (idx, idx_v) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32));
             // SAFETY: the list holds indices of particles, the padding is i itself
             let (vj, class, massj, rhoj_own) = unsafe {
                 (
-                    gather_vec::<L, V>(self.vel, idx_v),
-                    L::gather(self.class.as_ptr(), idx),
-                    L::gather(self.mass.as_ptr(), idx),
-                    L::gather(self.rho.as_ptr(), idx),
+                    gather_vec::<L, V>(self.row.vel, idx_v),
+                    L::gather(self.row.class.as_ptr(), idx),
+                    L::gather(self.row.mass.as_ptr(), idx),
+                    L::gather(self.row.rho.as_ptr(), idx),
                 )
             };
-            let (xij, r2) = g.separation::<V>(&xi, self.pos, idx_v);
+            let (xij, r2) = g.separation::<V>(&xi, self.row.pos, idx_v);
             let r = r2.sqrt();
             let seen = L::and(g.valid, class.lt(not_seen));
             let wall = half.lt(class);
@@ -334,7 +315,7 @@ impl<V: Vector> FluidRow<'_, V> {
         }
         let (a, xs) = (sum_vec::<L, V>(&a), sum_vec::<L, V>(&xs));
         (
-            a + pass.gravity - vi * self.damping[self.group[i] as usize],
+            a + pass.gravity - vi * self.row.damping[self.row.group[i] as usize],
             d.sum() + 2.0 * pass.delta * h * ci * diffusion.sum() * ni,
             xs * pass.xsph,
         )
@@ -375,16 +356,16 @@ impl<V: Vector> FluidRow<'_, V> {
     }
 
     /// The artificial viscosity's Π_ij of the lanes' pairs, and where it acts (the pairs that
-    /// approach). Against a wall particle with a normal n_w, and without seepage, v_ij·x_ij is
+    /// approach). Against a wall particle with a normal n_w, unless [`FluidPass::wall_shear_viscosity`], v_ij·x_ij is
     /// replaced by (v_ij·n_w)(x_ij·n_w): the wall's shear is the laminar term's, under the
     /// wall's slip condition, and Π_ij only resists the approach to the wall.
     #[inline(always)]
     fn artificial_viscosity<L: Lanes>(&self, m: &FluidModel, pair: &Pair<'_, L>, ci_l: L, rhoi_l: L) -> (L::Mask, L) {
         let (half, zero) = (L::splat(0.5), L::zero());
         let mut vr = dot_vec::<L, V>(pair.vij, pair.xij);
-        if !self.pass.volume_form {
+        if !self.pass.wall_shear_viscosity {
             // SAFETY: the list holds indices of particles, the padding is i itself
-            let nw = unsafe { gather_vec::<L, V>(self.normal, pair.idx_v) };
+            let nw = unsafe { gather_vec::<L, V>(self.row.normal, pair.idx_v) };
             let normal_wall = L::and(pair.wall, half.lt(dot_vec::<L, V>(&nw, &nw)));
             let normal = dot_vec::<L, V>(pair.vij, &nw).mul(dot_vec::<L, V>(pair.xij, &nw));
             vr = L::select(normal_wall, normal, vr);

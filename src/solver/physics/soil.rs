@@ -31,7 +31,7 @@ use crate::solver::core::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, s
 use crate::solver::core::material::SolidModel;
 use crate::solver::core::neighbour_list::NeighbourList;
 use crate::solver::core::neighbours::Neighbours;
-use crate::solver::core::pair_inputs::SolidInputs;
+use crate::solver::core::pair_inputs::{PairRow, SolidInputs};
 use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::tensor::{Flat3, Sym3, symmetric_eigen, trace};
 use crate::solver::core::vector::Vector;
@@ -327,22 +327,8 @@ pub fn solid_rates<V: Vector>(
             Kind::Fluid => 3.0,
         })
         .collect();
-    let row = SolidRow {
-        group,
-        pos,
-        vel,
-        rho,
-        mass,
-        stress,
-        normal,
-        class: &class,
-        inputs,
-        models,
-        pass,
-        damping,
-        art_tables: &art_tables,
-        list,
-    };
+    let pair_row = PairRow { group, pos, vel, rho, mass, normal, class: &class, damping, list };
+    let row = SolidRow { row: pair_row, stress, inputs, models, pass, art_tables: &art_tables };
     let rates = |i: usize| run(isa, SolidRates(&row, i));
     vel_grad.resize(kind.len(), [0.0; 9]);
     let outputs = acc
@@ -374,20 +360,12 @@ pub fn solid_rates<V: Vector>(
 
 /// What the solid pair terms of one particle read.
 struct SolidRow<'a, V: Vector> {
-    group: &'a [u16],
-    pos: &'a [V],
-    vel: &'a [V],
-    rho: &'a [f64],
-    mass: &'a [f64],
+    row: PairRow<'a, V>,
     stress: &'a [Sym3],
-    normal: &'a [V],
-    class: &'a [f64],
     inputs: &'a SolidInputs<V>,
     models: &'a [SolidModel],
     pass: &'a SolidPass<V>,
-    damping: &'a [f64],
     art_tables: &'a [ArtTable],
-    list: &'a NeighbourList,
 }
 
 /// The rates of one solid particle, as a lane computation.
@@ -428,19 +406,23 @@ impl<V: Vector> LaneFn for SolidRates<'_, V> {
     fn call<L: Lanes>(self) -> SolidOut<V> {
         let (c, i) = (self.0, self.1);
         let (pass, inputs) = (c.pass, c.inputs);
-        let rhoi = c.rho[i];
+        let rhoi = c.row.rho[i];
         let cg = &inputs.correction[i];
         let (zero, half) = (L::zero(), L::splat(0.5));
-        let (xi, vi_l, rhoi_l) = (splat_vec::<L, V>(c.pos[i]), splat_vec::<L, V>(c.vel[i]), L::splat(rhoi));
+        let (xi, vi_l, rhoi_l) = (splat_vec::<L, V>(c.row.pos[i]), splat_vec::<L, V>(c.row.vel[i]), L::splat(rhoi));
         let own = c.own(i);
         let mut sums = SolidSums::<L>::new();
-        for g in c.list.groups::<L, V>(i) {
+        for g in c.row.list.groups::<L, V>(i) {
             let (idx, idx_v, idx_s) = (L::index(&g.js, 1), L::index(&g.js, V::DIM as u32), L::index(&g.js, 6));
             // SAFETY (every gather below): the list holds particle indices, the padding is i
             let (class, massj, rhoj_own) = unsafe {
-                (L::gather(c.class.as_ptr(), idx), L::gather(c.mass.as_ptr(), idx), L::gather(c.rho.as_ptr(), idx))
+                (
+                    L::gather(c.row.class.as_ptr(), idx),
+                    L::gather(c.row.mass.as_ptr(), idx),
+                    L::gather(c.row.rho.as_ptr(), idx),
+                )
             };
-            let (xij, r2) = g.separation::<V>(&xi, c.pos, idx_v);
+            let (xij, r2) = g.separation::<V>(&xi, c.row.pos, idx_v);
             let r = r2.sqrt();
             let seen = L::and(g.valid, class.lt(L::splat(2.5)));
             let wall = half.lt(class);
@@ -456,7 +438,7 @@ impl<V: Vector> LaneFn for SolidRates<'_, V> {
                 (massj, rhoj_own)
             };
             let (vel_j, wall_vel_j) =
-                unsafe { (gather_vec::<L, V>(c.vel, idx_v), gather_vec::<L, V>(&inputs.wall_vel, idx_v)) };
+                unsafe { (gather_vec::<L, V>(c.row.vel, idx_v), gather_vec::<L, V>(&inputs.wall_vel, idx_v)) };
             let mut vij = [zero; 3];
             for axis in 0..V::DIM {
                 vij[axis] = vi_l[axis].sub(L::select(wall, wall_vel_j[axis], vel_j[axis]));
@@ -554,7 +536,7 @@ impl<V: Vector> SolidRow<'_, V> {
         }
         if self.pass.smooth_plate_wall.is_some() {
             // SAFETY: the list holds particle indices, the padding is i
-            let n = unsafe { gather_vec::<L, V>(self.normal, idx_v) };
+            let n = unsafe { gather_vec::<L, V>(self.row.normal, idx_v) };
             let along = zero.sub(dot_vec::<L, V>(vij, &n));
             for axis in 0..V::DIM {
                 vji[axis] = L::select(plate, n[axis].mul(along), vji[axis]);
@@ -590,13 +572,13 @@ impl<V: Vector> SolidRow<'_, V> {
     /// The constants of particle i's stress terms.
     #[inline(always)]
     fn own(&self, i: usize) -> Own<'_> {
-        let m = &self.models[self.group[i] as usize];
+        let m = &self.models[self.row.group[i] as usize];
         Own {
             model: m,
-            rho: self.rho[i],
+            rho: self.row.rho[i],
             sig_rho2: self.inputs.sig_rho2[i],
             art: self.inputs.art[i],
-            table: &self.art_tables[self.group[i] as usize],
+            table: &self.art_tables[self.row.group[i] as usize],
             c: m.bulk_speed(),
             viscous: m.alpha > 0.0 || m.beta > 0.0,
             artificial_stress: self.pass.artificial_stress && m.art_eps > 0.0,
@@ -652,7 +634,7 @@ impl<V: Vector> SolidRow<'_, V> {
     /// spin, the velocity gradient, gravity and the damping.
     #[inline(always)]
     fn finish<L: Lanes>(&self, i: usize, sums: &SolidSums<L>) -> SolidOut<V> {
-        let m = &self.models[self.group[i] as usize];
+        let m = &self.models[self.row.group[i] as usize];
         let (a, a_plate, xs) = (sum_vec::<L, V>(&sums.a), sum_vec::<L, V>(&sums.a_plate), sum_vec::<L, V>(&sums.xs));
         let mut eps: Sym3 = [0.0; 6];
         for (e, l) in eps.iter_mut().zip(&sums.eps) {
@@ -662,7 +644,7 @@ impl<V: Vector> SolidRow<'_, V> {
         for (o, l) in om.iter_mut().zip(&sums.om) {
             *o = l.sum();
         }
-        let damp = self.damping[self.group[i] as usize];
+        let damp = self.row.damping[self.row.group[i] as usize];
         let (rate, lambda) = m.stress_rate(&self.stress[i], &eps, &om);
         // ∂v_a/∂x_b = ε̇_ab + ω_ab (ω_xy = om[0], ω_yz = om[1], ω_xz = om[2])
         let grad = [
@@ -676,7 +658,7 @@ impl<V: Vector> SolidRow<'_, V> {
             eps[4] - om[1],
             eps[2],
         ];
-        let vi = self.vel[i];
+        let vi = self.row.vel[i];
         (a + self.pass.gravity - vi * damp, a_plate, sums.d.sum(), rate, lambda, xs * self.pass.xsph, grad)
     }
 }

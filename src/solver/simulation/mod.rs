@@ -361,6 +361,7 @@ impl<V: Vector> Simulation<V> {
             delta: self.settings.density_diffusion,
             permeable_wall: self.fluid.permeable_wall,
             volume_form: self.seepage.is_some(),
+            wall_shear_viscosity: self.seepage.is_some(),
         }
     }
 
