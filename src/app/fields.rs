@@ -226,6 +226,8 @@ impl Field {
     pub fn shown_unit(self) -> (&'static str, f32) {
         match self.unit() {
             "Pa" => ("kPa", 1e-3),
+            // displacements in mm, as the plots' settlement
+            "m" => ("mm", 1e3),
             u => (u, 1.0),
         }
     }
@@ -377,14 +379,16 @@ impl DisplaySpec {
 }
 
 /// Fills `out` with one `[x, y, z, value]` per shown particle (those of the `visible` kinds),
-/// in particle order, reusing its allocation. This is the one copy of the state per displayed
+/// in particle order (in 2D, z is 1 for water and 0 otherwise), reusing its allocation. This is the one copy of the state per displayed
 /// frame.
 pub fn fill_points<V: Vector>(sim: &Simulation<V>, spec: &DisplaySpec, out: &mut Vec<[f32; 4]>) {
     let p = &sim.particles;
     let (field, visible, exaggeration) = (spec.field, spec.visible, spec.exaggeration as f64);
     // walls and the plate in the neutral colour, so that they stand apart from the soil
     let raw = |i: usize| if spec.colour_walls || p.kind[i].is_free() { value(sim, field, i) } else { NO_VALUE };
-    let smoothed: Option<Vec<f32>> = (spec.smooth && field.smoothable()).then(|| {
+    // the yield ratio always averaged: a particle's own ratio flickers in a checkerboard
+    let smooth = (spec.smooth && field.smoothable()) || field == Field::YieldRatio;
+    let smoothed: Option<Vec<f32>> = smooth.then(|| {
         let raw: Vec<f32> = (0..p.len()).into_par_iter().with_min_len(4096).map(raw).collect();
         kernel_average(sim, &raw)
     });
@@ -393,7 +397,9 @@ pub fn fill_points<V: Vector>(sim: &Simulation<V>, spec: &DisplaySpec, out: &mut
         let x = if exaggeration == 1.0 { p.pos[i] } else { p.pos0[i] + (p.pos[i] - p.pos0[i]) * exaggeration };
         let x = x.to_array3();
         let v = smoothed.as_ref().map_or_else(|| raw(i), |s| s[i]);
-        [x[0] as f32, x[1] as f32, x[2] as f32, v]
+        // 2D: z flags water (drawn behind soil, as a tint)
+        let z = if V::DIM == 2 { f32::from(p.kind[i] == Kind::Fluid) } else { x[2] as f32 };
+        [x[0] as f32, x[1] as f32, z, v]
     };
     out.clear();
     if visible == Visible::ALL {

@@ -128,10 +128,13 @@ pub fn run(mut opts: AppOptions) -> Result<()> {
         println!("headless: {n} particles, {rate:.1} steps/s ({:.3e} particle-steps/s)", rate * n as f64);
         opts.run = true;
     }
+    // no --size: the window fills the screen (the default size is what it returns to)
+    let maximized = opts.size == AppOptions::default().size;
     let native = eframe::NativeOptions {
         viewport: eframe::egui::ViewportBuilder::default()
             .with_title(format!("tanah — {}", scene.name))
-            .with_inner_size(opts.size),
+            .with_inner_size(opts.size)
+            .with_maximized(maximized),
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
     };

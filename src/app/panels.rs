@@ -66,6 +66,27 @@ fn number(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64, range: st
     true
 }
 
+/// A slider under a typed field for the values a lecturer turns most (in `unit` = value /
+/// `factor`); true when it is let go at a new value (a drag applies once, not per frame).
+fn slider_row(ui: &mut egui::Ui, what: &str, value: &mut f64, factor: f64, range: std::ops::RangeInclusive<f64>) -> bool {
+    ui.label("");
+    let id = ui.make_persistent_id(("slider", what));
+    let mut shown = ui.data(|d| d.get_temp::<f64>(id)).unwrap_or(*value / factor);
+    let r = ui.add(egui::Slider::new(&mut shown, range).show_value(false)).on_hover_text(format!("drag: {what}"));
+    ui.end_row();
+    if r.dragged() {
+        ui.data_mut(|d| d.insert_temp(id, shown));
+        return false;
+    }
+    ui.data_mut(|d| d.remove::<f64>(id));
+    let let_go = r.drag_stopped() || (r.changed() && !r.dragged());
+    if let_go && shown * factor != *value {
+        *value = shown * factor;
+        return true;
+    }
+    false
+}
+
 /// A kernel's name for people.
 fn kernel_name(k: KernelKind) -> &'static str {
     match k {
@@ -108,8 +129,10 @@ fn scaled(ui: &mut egui::Ui, label: &str, value: &mut f64, factor: f64, range: s
 }
 
 impl TanahApp {
+    /// One row that neither wraps nor moves: the run buttons, the field menu (fixed width),
+    /// the panels and the Projector, and the Save menu.
     pub(super) fn toolbar(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal_wrapped(|ui| {
+        ui.horizontal(|ui| {
             let running = self.running();
             if ui.add_enabled(!running, egui::Button::new("Run")).on_hover_text("Space").clicked() {
                 self.solver.send(Command::Run);
@@ -121,11 +144,16 @@ impl TanahApp {
                 self.solver.send(Command::Step);
             }
             let reset = if self.edits.reset_pending {
-                egui::Button::new(RichText::new("Reset (apply changes)").color(Color32::YELLOW))
+                egui::Button::new(RichText::new("Reset").color(Color32::YELLOW))
             } else {
                 egui::Button::new("Reset")
             };
-            if ui.add(reset).on_hover_text("R: rebuild the scene from the panel values").clicked() {
+            let hover = if self.edits.reset_pending {
+                "R: an edit waits for Reset: rebuild the scene from the panel values"
+            } else {
+                "R: rebuild the scene from the panel values"
+            };
+            if ui.add(reset).on_hover_text(hover).clicked() {
                 self.reset();
             }
             if ui.button("Fit view").on_hover_text("F").clicked() {
@@ -137,6 +165,8 @@ impl TanahApp {
             let mut field = self.picture.display.field;
             egui::ComboBox::from_id_salt("field_toolbar")
                 .selected_text(field.name())
+                .width(210.0)
+                .truncate()
                 .show_ui(ui, |ui| {
                     for f in &fields {
                         ui.selectable_value(&mut field, *f, f.name());
@@ -157,7 +187,7 @@ impl TanahApp {
                 self.set_projector(ui.ctx(), projector);
             }
             ui.separator();
-            self.output_buttons(ui);
+            ui.menu_button("Save…", |ui| self.output_buttons(ui));
         });
     }
 
@@ -197,7 +227,7 @@ impl TanahApp {
             dialogs::save_snapshot(self.solver.sender(), dir, name);
         } else {
             let path = dialogs::numbered(&dir, &self.edits.scene.name, "vtu");
-            self.say(format!("no file dialog here: saving into the output folder {}", dir.display()));
+            self.say(format!("no file dialog here: saving into the output folder {}", dialogs::full_path(&dir)));
             self.solver.send(Command::SaveSnapshot(path));
         }
     }
@@ -345,7 +375,8 @@ impl TanahApp {
             match pl.mode {
                 PlateModeSpec::Velocity => {
                     let mut v = pl.speed.unwrap_or(0.0);
-                    if number(ui, "Speed (m/s, live)", &mut v, 0.001, 0.0..=100.0) {
+                    let typed = number(ui, "Speed (m/s, live)", &mut v, 0.001, 0.0..=100.0);
+                    if typed | slider_row(ui, "plate speed", &mut v, 1.0, 0.0..=1.0) {
                         pl.speed = Some(v);
                         pl.schedule = None;
                         live_speed = Some(v);
@@ -372,6 +403,9 @@ impl TanahApp {
         }
         if let Some(v) = live_speed {
             self.solver.send(Command::Change(Change::PlateSpeed(v)));
+            if v == 0.0 {
+                self.notify("plate speed 0: the plate stops and is held where it is (it pushes no further)");
+            }
         }
         if pending {
             self.edits.reset_pending = true;
@@ -399,6 +433,7 @@ impl TanahApp {
     fn damping_panel(&mut self, ui: &mut egui::Ui) {
         let has = self.status.kinds;
         let rows: [(&str, bool); 2] = [("soil", has.solid), ("water", has.fluid)];
+        let mut notice = None;
         egui::Grid::new("damping").num_columns(2).show(ui, |ui| {
             for (what, present) in rows {
                 if !present {
@@ -414,12 +449,22 @@ impl TanahApp {
                 changed |= number(ui, &format!("{what}: until t (s)"), &mut d.until, 0.01, 0.0..=1e6);
                 if changed {
                     *entry = Some(d);
+                    if d.until <= self.status.time {
+                        notice = Some(format!(
+                            "{what} damping edit has no effect: it acts only while t < until ({} s), and t = {:.2} s; \
+                             raise `until` to damp from now on",
+                            d.until, self.status.time
+                        ));
+                    }
                     let damping = Damping { coefficient: d.coefficient, until: d.until };
                     let c = if what == "soil" { Change::DampingSoil(damping) } else { Change::DampingWater(damping) };
                     self.solver.send(Command::Change(c));
                 }
             }
         });
+        if let Some(n) = notice {
+            self.notify(n);
+        }
         ui.label(RichText::new("a -= ξ √(E/(ρh²)) v for soil, ξ c0/h v for water, while t < until.").small());
     }
 
@@ -676,7 +721,13 @@ fn solid_rows(ui: &mut egui::Ui, spec: &mut MaterialSpec, kind: MaterialType, na
     if kind == MaterialType::Soil {
         let speed = (spec.cohesion.unwrap_or(0.0) / 1e3 * 0.005).max(1e-3);
         changed |= optional(ui, "Cohesion c (kPa)", &mut spec.cohesion, 1e3, speed, 0.0..=1e5);
+        if let Some(c) = &mut spec.cohesion {
+            changed |= slider_row(ui, &format!("{name} cohesion"), c, 1e3, 0.0..=50.0);
+        }
         changed |= optional(ui, "Friction angle φ (°)", &mut spec.friction_angle, 1.0, 0.1, 0.0..=89.0);
+        if let Some(phi) = &mut spec.friction_angle {
+            changed |= slider_row(ui, &format!("{name} friction angle"), phi, 1.0, 0.0..=45.0);
+        }
         changed |= optional(ui, "Dilatancy angle ψ (°)", &mut spec.dilatancy_angle, 1.0, 0.1, 0.0..=89.0);
         let l = ui.label("Flow rule");
         let mut rule = spec.flow_rule.unwrap_or_default();

@@ -30,6 +30,8 @@ pub(super) struct Picture {
     pub gpu: bool,
     /// Where the particle view was last drawn (screen points).
     pub view_rect: Option<egui::Rect>,
+    /// What the view drew over the particles last frame, and where (legend, banners, scale).
+    pub overlays: Vec<(&'static str, egui::Rect)>,
 }
 
 impl Picture {
@@ -47,6 +49,7 @@ impl Picture {
             range_fresh: true,
             gpu,
             view_rect: None,
+            overlays: Vec::new(),
         }
     }
 
@@ -78,7 +81,13 @@ impl Picture {
         let Some(f) = &self.frame else { return };
         self.draw_version += 1;
         if f.dim == 2 {
-            self.draw = f.points.clone();
+            // water (z = 1) first, so that soil in the same place is drawn over it
+            let water = |p: &&[f32; 4]| p[2] > 0.5;
+            self.draw = if f.points.iter().any(|p| water(&p)) && f.points.iter().any(|p| !water(&p)) {
+                Arc::new(f.points.iter().filter(water).chain(f.points.iter().filter(|p| !water(p))).copied().collect())
+            } else {
+                f.points.clone()
+            };
             return;
         }
         let r = self.view.rotation();
@@ -92,10 +101,11 @@ impl Picture {
         self.draw = Arc::new(keyed.iter().map(|&(_, i)| f.points[i as usize]).collect());
     }
 
-    /// Draws the particle view into the rest of `ui`; `phase` is the settling banner.
-    pub fn show(&mut self, ui: &mut egui::Ui, phase: Option<String>, status: &Status) {
+    /// Draws the particle view into the rest of `ui`; `banners` are the phase and notices.
+    pub fn show(&mut self, ui: &mut egui::Ui, banners: &[(String, Color32)], status: &Status) {
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         self.view_rect = Some(rect);
+        self.overlays.clear();
         ui.painter().rect_filled(rect, 0.0, Color32::from_gray(24));
         let size = rect.size();
         if self.need_fit
@@ -114,10 +124,6 @@ impl Picture {
             self.resort = true;
         }
         self.prepare_draw();
-        let dx = self.frame.as_ref().map_or(0.01, |f| f.dx) as f32;
-        let clip = (self.view.dim == 3 && self.display.clip.enabled)
-            .then(|| bounds(&self.draw).map(|(lo, hi)| self.view.clip_plane(self.display.clip, lo, hi)))
-            .flatten();
         let floor = (self.view.dim == 3)
             .then(|| self.frame.as_ref().and_then(|f| f.focus))
             .flatten()
@@ -129,25 +135,48 @@ impl Picture {
                 ui.painter().line_segment([self.view.to_screen(rect, a), self.view.to_screen(rect, b)], stroke);
             }
         }
-        if self.gpu {
-            let point_size = (self.display.point_size * dx * self.view.scale).max(1.5);
-            let cb = ParticleCallback {
-                points: self.draw.clone(),
-                version: self.draw_version,
-                view: self.view.matrix(size),
-                range: self.range,
-                map: self.display.colormap(),
-                marker_top: self.display.field == Field::YieldRatio,
-                point_size,
-                size: [size.x, size.y],
-                clip,
-                cut_depth: dx,
-                shade: self.view.dim == 3,
-                // 2D squares tile the lattice; discs would leave gaps at their corners
-                round: self.view.dim == 3,
-            };
-            ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+        // water among soil: drawn as a tint behind it, its surface as the phreatic line
+        let both = status.kinds.fluid && status.kinds.solid;
+        self.particles(ui, rect, both);
+        let phreatic = both && self.phreatic_line(ui, rect);
+        let legend = self.legend(ui, rect, status, phreatic);
+        self.overlays.push(("legend", legend));
+        // banners beside the legend, or under it in a narrow view
+        let beside = legend.min.x - rect.min.x - 24.0;
+        let (mut at, width) = if beside >= 260.0 {
+            (rect.min + Vec2::new(10.0, 10.0), beside)
         } else {
+            (egui::pos2(rect.min.x + 10.0, legend.max.y + 8.0), rect.width() - 20.0)
+        };
+        let mut all: Vec<(String, Color32, Color32)> =
+            banners.iter().map(|(t, c)| (t.clone(), *c, Color32::from_black_alpha(190))).collect();
+        if let RunState::Diverged(m) | RunState::Failed(m) = &status.state {
+            all.push((format!("{m}\nPress Reset (R) to start again."), Color32::WHITE, Color32::from_rgb(90, 20, 20)));
+        }
+        for (text, colour, fill) in all {
+            let r = banner(ui, at, width, &text, colour, fill);
+            self.overlays.push(("banner", r));
+            at.y = r.max.y + 6.0;
+        }
+        if let Some((_, step)) = floor {
+            let r = self.axes_triad(ui, rect, step);
+            self.overlays.push(("axes", r));
+        } else if self.view.dim == 2
+            && self.frame.is_some()
+            && let Some(r) = self.scale_bar(ui, rect)
+        {
+            self.overlays.push(("scale", r));
+        }
+    }
+
+    /// The particles (the wgpu callback), or why they cannot be drawn.
+    fn particles(&self, ui: &egui::Ui, rect: egui::Rect, tint_water: bool) {
+        let size = rect.size();
+        let dx = self.frame.as_ref().map_or(0.01, |f| f.dx) as f32;
+        let clip = (self.view.dim == 3 && self.display.clip.enabled)
+            .then(|| bounds(&self.draw).map(|(lo, hi)| self.view.clip_plane(self.display.clip, lo, hi)))
+            .flatten();
+        if !self.gpu {
             ui.painter().text(
                 rect.center(),
                 egui::Align2::CENTER_CENTER,
@@ -155,34 +184,69 @@ impl Picture {
                 egui::FontId::proportional(16.0),
                 Color32::LIGHT_RED,
             );
+            return;
         }
-        if let Some(phase) = phase {
-            ui.painter().text(
-                rect.left_top() + Vec2::new(12.0, 12.0),
-                egui::Align2::LEFT_TOP,
-                phase,
-                egui::FontId::proportional(18.0),
-                Color32::from_rgb(255, 214, 102),
-            );
+        let point_size = (self.display.point_size * dx * self.view.scale).max(1.5);
+        let cb = ParticleCallback {
+            points: self.draw.clone(),
+            version: self.draw_version,
+            view: self.view.matrix(size),
+            range: self.range,
+            map: self.display.colormap(),
+            marker_top: self.display.field == Field::YieldRatio,
+            point_size,
+            size: [size.x, size.y],
+            clip,
+            cut_depth: dx,
+            shade: self.view.dim == 3,
+            // 2D squares tile the lattice; discs would leave gaps at their corners
+            round: self.view.dim == 3,
+            // water behind soil as a tint (2D scenes of both)
+            water_alpha: if tint_water && self.view.dim == 2 { WATER_ALPHA } else { 1.0 },
+        };
+        ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, cb));
+    }
+
+    /// The top of the water particles (2D scenes of water and soil): the phreatic line of a
+    /// seepage scene, drawn over the particles. True when drawn.
+    fn phreatic_line(&self, ui: &egui::Ui, rect: egui::Rect) -> bool {
+        let Some(f) = self.frame.as_ref().filter(|f| f.dim == 2) else { return false };
+        let water: Vec<[f32; 2]> = f.points.iter().filter(|p| p[2] > 0.5).map(|p| [p[0], p[1]]).collect();
+        if water.is_empty() {
+            return false;
         }
-        if let RunState::Diverged(m) | RunState::Failed(m) = &status.state {
-            let banner = egui::Rect::from_min_size(rect.min + Vec2::new(8.0, 8.0), Vec2::new(rect.width() - 16.0, 0.0));
-            ui.scope_builder(egui::UiBuilder::new().max_rect(banner.with_max_y(rect.max.y)), |ui| {
-                egui::Frame::popup(ui.style()).fill(Color32::from_rgb(90, 20, 20)).show(ui, |ui| {
-                    ui.label(RichText::new(m).color(Color32::WHITE));
-                    ui.label(RichText::new("Press Reset (R) to start again.").color(Color32::WHITE));
-                });
-            });
+        let line = water_surface(&water, 2.0 * f.dx as f32);
+        let stroke = egui::Stroke::new(3.0, PHREATIC);
+        for run in line {
+            let pts: Vec<egui::Pos2> = run.iter().map(|&[x, y]| self.view.to_screen(rect, [x, y, 0.0])).collect();
+            ui.painter().add(egui::Shape::line(pts, stroke));
         }
-        if let Some((_, step)) = floor {
-            self.axes_triad(ui, rect, step);
-        }
-        self.legend(ui, rect, status);
+        true
+    }
+
+    /// A length scale in the view's lower left corner (2D): a round length of 80-200 points.
+    fn scale_bar(&self, ui: &egui::Ui, rect: egui::Rect) -> Option<egui::Rect> {
+        let len = round_length(120.0 / self.view.scale)?;
+        let px = len * self.view.scale;
+        let a = rect.left_bottom() + Vec2::new(16.0, -16.0);
+        let b = a + Vec2::new(px, 0.0);
+        let stroke = egui::Stroke::new(2.5, Color32::from_gray(230));
+        let p = ui.painter();
+        p.line_segment([a, b], stroke);
+        p.line_segment([a, a - Vec2::new(0.0, 8.0)], stroke);
+        p.line_segment([b, b - Vec2::new(0.0, 8.0)], stroke);
+        let text = if self.display.exaggeration != 1.0 {
+            format!("{} (deformation × {})", fmt_length(len), self.display.exaggeration)
+        } else {
+            fmt_length(len)
+        };
+        let t = p.text(a - Vec2::new(0.0, 12.0), egui::Align2::LEFT_BOTTOM, text, egui::FontId::proportional(16.0), Color32::from_gray(230));
+        Some(t.union(egui::Rect::from_two_pos(a, b)))
     }
 
     /// The 3D view's axes triad (x red, y green, z blue, z up) and the floor grid's spacing,
     /// in the view's lower left corner.
-    fn axes_triad(&self, ui: &egui::Ui, rect: egui::Rect, grid_step: f32) {
+    fn axes_triad(&self, ui: &egui::Ui, rect: egui::Rect, grid_step: f32) -> egui::Rect {
         let origin = rect.left_bottom() + Vec2::new(60.0, -70.0);
         let colours = [Color32::from_rgb(230, 80, 80), Color32::from_rgb(90, 200, 90), Color32::from_rgb(90, 140, 255)];
         let painter = ui.painter();
@@ -197,81 +261,143 @@ impl Picture {
                 colours[k],
             );
         }
-        painter.text(
+        let label = painter.text(
             origin + Vec2::new(-40.0, 52.0),
             egui::Align2::LEFT_BOTTOM,
             format!("floor grid {}", fmt_length(grid_step)),
             egui::FontId::proportional(15.0),
             Color32::from_gray(170),
         );
+        label.union(egui::Rect::from_center_size(origin, Vec2::splat(120.0)))
     }
 
-    fn legend(&self, ui: &mut egui::Ui, view: egui::Rect, status: &Status) {
-        let w = 240.0f32.min(view.width() - 20.0).max(120.0);
+    /// The legend in the view's upper right corner: field, unit, colour bar and range (or
+    /// each material's swatch and name), the phreatic line and the deformation factor.
+    fn legend(&self, ui: &mut egui::Ui, view: egui::Rect, status: &Status, phreatic: bool) -> egui::Rect {
+        let w = 260.0f32.min(view.width() - 20.0).max(120.0);
         let area = egui::Rect::from_min_size(egui::pos2(view.max.x - w - 10.0, view.min.y + 10.0), Vec2::new(w, 90.0));
-        ui.scope_builder(egui::UiBuilder::new().max_rect(area), |ui| {
+        let r = ui.scope_builder(egui::UiBuilder::new().max_rect(area), |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
                 ui.set_width(w - 20.0);
                 ui.label(RichText::new(self.display.field.title()).strong());
-                let (bar, _) = ui.allocate_exact_size(Vec2::new(w - 20.0, 14.0), Sense::hover());
-                let map = self.display.colormap();
-                let n = 48;
-                let mut mesh = egui::Mesh::default();
-                for k in 0..=n {
-                    let t = k as f32 / n as f32;
-                    let x = bar.min.x + t * bar.width();
-                    let c = if self.display.field.class() == FieldClass::Category {
-                        // ten palette entries side by side
-                        map.color32((t * 9.999).floor() / 255.0)
-                    } else {
-                        map.color32(t)
-                    };
-                    mesh.colored_vertex(egui::pos2(x, bar.min.y), c);
-                    mesh.colored_vertex(egui::pos2(x, bar.max.y), c);
-                    if k > 0 {
-                        let b = 2 * k as u32;
-                        mesh.add_triangle(b - 2, b - 1, b);
-                        mesh.add_triangle(b - 1, b, b + 1);
-                    }
-                }
-                ui.painter().add(mesh);
-                let (lo, hi) = self.range;
                 if self.display.field.class() == FieldClass::Category {
-                    let names: Vec<&str> = status.materials.iter().map(|m| m.name.as_str()).collect();
-                    ui.label(format!("materials: {}", names.join(", ")));
+                    self.material_swatches(ui, status);
                 } else {
-                    let mode = match self.display.range {
-                        RangeMode::Auto => "auto".to_string(),
-                        RangeMode::Percentile(p) => format!("{p}-{}% percentiles", 100.0 - p),
-                        RangeMode::Fixed(..) => "fixed".to_string(),
-                    };
-                    let k = self.display.field.shown_unit().1;
-                    let (lo, hi) = (lo * k, hi * k);
-                    let span = hi - lo;
-                    if span <= f32::EPSILON * hi.abs().max(1e-30) {
-                        ui.label(format!("uniform: {}", fmt_value(hi, hi.abs().max(1e-30))));
-                    } else {
-                        let held = if self.display.hold_range && !matches!(self.display.range, RangeMode::Fixed(..)) {
-                            ", held"
-                        } else {
-                            ""
-                        };
-                        ui.label(format!("{} … {}  ({mode}{held})", fmt_value(lo, span), fmt_value(hi, span)));
-                    }
-                    if self.display.field == Field::YieldRatio {
-                        ui.label(RichText::new("red: yielding (ratio ≥ 0.99, on the yield surface)").color(
-                            Color32::from_rgb(
-                                (renderer::MARKER[0] * 255.0) as u8,
-                                (renderer::MARKER[1] * 255.0) as u8,
-                                (renderer::MARKER[2] * 255.0) as u8,
-                            ),
-                        ));
-                    }
+                    self.colour_bar(ui, w - 20.0);
+                }
+                if phreatic {
+                    ui.label(RichText::new("━ phreatic line (top of the water); water: the tint behind the soil").color(PHREATIC));
+                }
+                if self.display.exaggeration != 1.0 {
+                    ui.label(RichText::new(format!("deformation drawn × {}", self.display.exaggeration)).color(Color32::YELLOW));
                 }
             });
         });
+        r.response.rect
+    }
+
+    /// One swatch and name per material (the categorical colours of the material field).
+    fn material_swatches(&self, ui: &mut egui::Ui, status: &Status) {
+        let map = self.display.colormap();
+        for (k, m) in status.materials.iter().enumerate() {
+            ui.horizontal(|ui| {
+                let (sw, _) = ui.allocate_exact_size(Vec2::new(18.0, 14.0), Sense::hover());
+                ui.painter().rect_filled(sw, 2.0, map.color32(k as f32 / 255.0));
+                ui.label(&m.name);
+            });
+        }
+    }
+
+    /// The colour bar and its range (with the range mode; the yielding points' colour).
+    fn colour_bar(&self, ui: &mut egui::Ui, width: f32) {
+        let (bar, _) = ui.allocate_exact_size(Vec2::new(width, 14.0), Sense::hover());
+        let map = self.display.colormap();
+        let n = 48;
+        let mut mesh = egui::Mesh::default();
+        for k in 0..=n {
+            let t = k as f32 / n as f32;
+            let x = bar.min.x + t * bar.width();
+            let c = map.color32(t);
+            mesh.colored_vertex(egui::pos2(x, bar.min.y), c);
+            mesh.colored_vertex(egui::pos2(x, bar.max.y), c);
+            if k > 0 {
+                let b = 2 * k as u32;
+                mesh.add_triangle(b - 2, b - 1, b);
+                mesh.add_triangle(b - 1, b, b + 1);
+            }
+        }
+        ui.painter().add(mesh);
+        let mode = match self.display.range {
+            RangeMode::Auto => "auto".to_string(),
+            RangeMode::Percentile(p) => format!("{p}-{}% percentiles", 100.0 - p),
+            RangeMode::Fixed(..) => "fixed".to_string(),
+        };
+        let k = self.display.field.shown_unit().1;
+        let (lo, hi) = (self.range.0 * k, self.range.1 * k);
+        let span = hi - lo;
+        if span <= f32::EPSILON * hi.abs().max(1e-30) {
+            ui.label(format!("uniform: {}", fmt_value(hi, hi.abs().max(1e-30))));
+        } else {
+            let held =
+                if self.display.hold_range && !matches!(self.display.range, RangeMode::Fixed(..)) { ", held" } else { "" };
+            ui.label(format!("{} … {}  ({mode}{held})", fmt_value(lo, span), fmt_value(hi, span)));
+        }
+        if self.display.field == Field::YieldRatio {
+            let [r, g, b] = renderer::MARKER.map(|c| (c * 255.0) as u8);
+            ui.label(RichText::new("red: yielding (ratio ≥ 0.99); kernel-averaged").color(Color32::from_rgb(r, g, b)));
+        }
     }
 }
+
+/// A banner of text at `at`, at most `width` wide; where it was drawn.
+fn banner(ui: &mut egui::Ui, at: egui::Pos2, width: f32, text: &str, colour: Color32, fill: Color32) -> egui::Rect {
+    let area = egui::Rect::from_min_size(at, Vec2::new(width, 0.0));
+    let r = ui.scope_builder(egui::UiBuilder::new().max_rect(area.with_max_y(at.y + 400.0)), |ui| {
+        egui::Frame::popup(ui.style()).fill(fill).show(ui, |ui| {
+            ui.set_max_width(width - 20.0);
+            ui.label(RichText::new(text).color(colour).size(17.0));
+        });
+    });
+    r.response.rect
+}
+
+/// The top of the water: per column `width` wide, the highest water particle, as runs of
+/// neighbouring columns (a gap of empty columns breaks the line).
+pub fn water_surface(water: &[[f32; 2]], width: f32) -> Vec<Vec<[f32; 2]>> {
+    let x0 = water.iter().map(|p| p[0]).fold(f32::MAX, f32::min);
+    let mut top: Vec<Option<f32>> = Vec::new();
+    for p in water {
+        let k = ((p[0] - x0) / width) as usize;
+        if top.len() <= k {
+            top.resize(k + 1, None);
+        }
+        top[k] = Some(top[k].map_or(p[1], |t: f32| t.max(p[1])));
+    }
+    let mut runs = vec![Vec::new()];
+    for (k, t) in top.iter().enumerate() {
+        match t {
+            Some(y) => runs.last_mut().expect("one run at least").push([x0 + (k as f32 + 0.5) * width, *y]),
+            None if runs.last().is_some_and(|r| !r.is_empty()) => runs.push(Vec::new()),
+            None => {}
+        }
+    }
+    runs.retain(|r| r.len() >= 2);
+    runs
+}
+
+/// A round length (1, 2 or 5 times a power of ten) near `x`, not above it.
+fn round_length(x: f32) -> Option<f32> {
+    if !(x.is_finite() && x > 0.0) {
+        return None;
+    }
+    let p = 10f32.powf(x.log10().floor());
+    Some([5.0, 2.0, 1.0].iter().map(|m| m * p).find(|l| *l <= x).unwrap_or(p))
+}
+
+/// The opacity of water drawn behind soil.
+const WATER_ALPHA: f32 = 0.35;
+/// The phreatic line's colour.
+const PHREATIC: Color32 = Color32::from_rgb(80, 220, 255);
 
 /// A round length for labels: "0.2 m", "5 mm".
 fn fmt_length(x: f32) -> String {

@@ -7,7 +7,136 @@ use super::tanah_app::TanahApp;
 use crate::case::scene::PlateModeSpec;
 use crate::kerr::Prediction;
 use eframe::egui::{self, RichText};
-use egui_plot::{AxisHints, GridMark, HLine, Legend, Line, Plot, PlotPoints, VLine};
+use crate::case::scene::{MaterialType, Scene, Shape};
+use crate::validate::reference::{davis_reduced_strength, punching_lower_bound, strip_bearing_capacity};
+use egui_plot::{AxisHints, GridMark, HLine, Legend, LineStyle, Line, Plot, PlotPoint, PlotPoints, Text, VLine};
+
+/// A soil layer at a point: its material's name and strength.
+#[derive(Clone, Debug)]
+struct Layer {
+    name: String,
+    cohesion: f64,
+    phi: f64,
+    psi: f64,
+    associated: bool,
+    density: f64,
+}
+
+/// The soil layer at (x, y): the last region holding the point (later regions overwrite
+/// earlier ones where they overlap), if it is soil with a cohesion.
+fn soil_at(scene: &Scene, x: f64, y: f64) -> Option<Layer> {
+    let inside = |shape: &Shape| match shape {
+        Shape::Box { min, max } => min[0] <= x && x <= max[0] && min[1] <= y && y <= max[1],
+        Shape::Polygon { points } => crate::case::scene::inside_polygon(points, x, y),
+        Shape::Container { .. } => false,
+    };
+    let region = scene
+        .regions
+        .iter()
+        .rev()
+        .filter(|r| scene.materials.get(&r.material).is_some_and(|m| m.kind == MaterialType::Soil))
+        .find(|r| inside(&r.shape))?;
+    let m = scene.materials.get(&region.material)?;
+    let phi = m.friction_angle.unwrap_or(0.0);
+    let associated = m.flow_rule == Some(crate::solver::core::material::FlowRule::Associated);
+    Some(Layer {
+        name: region.material.clone(),
+        cohesion: m.cohesion?,
+        phi,
+        psi: if associated { phi } else { m.dilatancy_angle.unwrap_or(0.0) },
+        associated,
+        density: m.density,
+    })
+}
+
+/// One reference line of the load plot.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    /// Pressure (kPa).
+    pub q: f64,
+    /// Short label drawn at the line ("q_u upper 326").
+    pub short: String,
+    /// What it is, for the text above the plot.
+    pub text: String,
+    /// The line that governs (drawn solid; the others dashed).
+    pub governs: bool,
+}
+
+/// The load plot's references and the plain note of what they assume and which governs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct References {
+    /// The lines, lowest first.
+    pub lines: Vec<Reference>,
+    /// What they assume and which governs.
+    pub note: String,
+}
+
+/// The references of a rough strip of width `b` on the layer `top`, with `below` a different
+/// soil (and the depth of its top under the plate) within two plate widths.
+fn layer_references(top: &Layer, below: Option<&(Layer, f64)>, b: f64, g: f64) -> References {
+    let q_top = strip_bearing_capacity(top.cohesion, top.phi, top.density * g, b) / 1e3;
+    let mut lines = vec![Reference {
+        q: q_top,
+        short: format!("q_u {} {q_top:.0}", top.name),
+        text: format!(
+            "{q_top:.0} kPa: q_u of `{}` = c N_c + ½γB N_γ (c = {:.1} kPa, φ = {:.0}°, B = {b} m)",
+            top.name,
+            top.cohesion / 1e3,
+            top.phi
+        ),
+        governs: true,
+    }];
+    let mut note = "Rough strip on level homogeneous soil, associated flow (ψ = φ), exact N_γ (Martin 2005). ".to_string();
+    if let Some((lower, h)) = below {
+        let weaker = strip_bearing_capacity(lower.cohesion, lower.phi, lower.density * g, b) / 1e3 < q_top;
+        if weaker {
+            let p = punching_lower_bound(
+                (top.cohesion, top.phi, top.density * g),
+                (lower.cohesion, lower.phi, lower.density * g),
+                *h,
+                b,
+            ) / 1e3;
+            let governs = p < q_top;
+            lines[0].governs = !governs;
+            lines.push(Reference {
+                q: p,
+                short: format!("punching {p:.0}"),
+                text: format!("≥ {p:.0} kPa: punching into `{}` {h:.1} m below (Meyerhof & Hanna 1978)", lower.name),
+                governs,
+            });
+            note += &if governs {
+                format!("The weaker `{}` below governs: punching into it may need less than {q_top:.0} kPa. ", lower.name)
+            } else {
+                format!("`{}` governs: punching into the weaker `{}` needs more. ", top.name, lower.name)
+            };
+        } else {
+            note += &format!("The stronger `{}` {h:.1} m below raises the real capacity above the line. ", lower.name);
+        }
+    }
+    if !top.associated && top.psi < top.phi {
+        let (c, phi) = davis_reduced_strength(top.cohesion, top.phi, top.psi);
+        let q = strip_bearing_capacity(c, phi, top.density * g, b) / 1e3;
+        lines.push(Reference {
+            q,
+            short: format!("ψ = {:.0}°: {q:.0}", top.psi),
+            text: format!("{q:.0} kPa: `{}` with its ψ = {:.0}° (Davis's reduced strength)", top.name, top.psi),
+            governs: false,
+        });
+        note += "ψ < φ lowers the capacity by tens of per cent; Davis's estimate is on the low side.";
+    }
+    lines.sort_by(|a, b| a.q.total_cmp(&b.q));
+    References { lines, note }
+}
+
+/// The load plot's upper y limit: the curve's top (10 kPa before it has grown) with room, and
+/// the reference lines up to 2.5 times the curve's top; lines beyond are named above the plot,
+/// not drawn (they would squash the curve). (y max, is each line drawn).
+pub fn load_plot_range(curve_top: f64, lines: &[f64]) -> (f64, Vec<bool>) {
+    let top = curve_top.max(10.0);
+    let shown: Vec<bool> = lines.iter().map(|q| *q <= 2.5 * top).collect();
+    let y = lines.iter().zip(&shown).filter(|(_, s)| **s).map(|(q, _)| *q).fold(top, f64::max);
+    (1.08 * y, shown)
+}
 
 /// A tick label with as many decimals as the tick spacing needs (0.002, 0.004, ... rather
 /// than 0.0, 0.0, ...), in plain notation.
@@ -92,47 +221,31 @@ impl TanahApp {
         }
     }
 
-    /// The load plot's reference line for a driven strip plate on soil (2D): the bearing
-    /// pressure q_u = c N_c + ½ γ B N_γ of the layer right under the plate's middle, with the
-    /// plate's width B (Terzaghi's superposition, Prandtl-Reissner N_c, Vesić N_γ; a surface
-    /// footing on that layer alone, so a stronger or weaker layer below moves the real
-    /// plateau). The formula assumes level ground: soil must extend one plate width beyond
-    /// each edge at the plate's base (not so on an embankment's crest, whose slopes fail
-    /// first). Returns (q_u in kPa, legend text); None for impact plates, 3D, no soil, or no
-    /// level ground beside the plate.
-    pub fn bearing_reference(&self) -> Option<(f64, String)> {
-        use crate::case::scene::{MaterialType, Shape};
+    /// The load plot's references for a driven strip plate on soil (2D), from the layers
+    /// under the plate's middle; None for impact plates, 3D, no soil, or no level ground
+    /// beside the plate (soil one plate width beyond each edge: not an embankment's crest,
+    /// whose slopes fail first).
+    pub fn bearing_references(&self) -> Option<References> {
         let scene = self.scene();
         let plate = scene.plate.as_ref()?;
         if scene.dimension != 2 || plate.mode == PlateModeSpec::Impact {
             return None;
         }
         let Shape::Box { min, max } = &plate.shape else { return None };
-        let (x, y) = (0.5 * (min[0] + max[0]), min[1] - 0.5 * scene.solver.dx);
+        let (x, base) = (0.5 * (min[0] + max[0]), min[1]);
         let b = max[0] - min[0];
-        let inside_at = |shape: &Shape, x: f64| match shape {
-            Shape::Box { min, max } => min[0] <= x && x <= max[0] && min[1] <= y && y <= max[1],
-            Shape::Polygon { points } => crate::case::scene::inside_polygon(points, x, y),
-            Shape::Container { .. } => false,
-        };
-        let soil_at = |x: f64| {
-            scene.regions.iter().any(|r| {
-                inside_at(&r.shape, x) && scene.materials.get(&r.material).is_some_and(|m| m.kind == MaterialType::Soil)
-            })
-        };
-        let region = scene.regions.iter().find(|r| inside_at(&r.shape, x))?;
-        let (name, m) = scene.materials.get_key_value(&region.material)?;
-        if m.kind != MaterialType::Soil || !soil_at(min[0] - b) || !soil_at(max[0] + b) {
+        let g = scene.solver.gravity.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let y = base - 0.5 * scene.solver.dx;
+        let top = soil_at(scene, x, y)?;
+        if soil_at(scene, min[0] - b, y).is_none() || soil_at(scene, max[0] + b, y).is_none() {
             return None;
         }
-        let (c, phi) = (m.cohesion?, m.friction_angle.unwrap_or(0.0));
-        let g = scene.solver.gravity.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let q = crate::validate::reference::strip_bearing_capacity(c, phi, m.density * g, b) / 1e3;
-        let text = format!(
-            "bearing capacity of `{name}` (c = {:.1} kPa, φ = {phi:.0}°, B = {b} m): q_u = c N_c + ½γB N_γ = {q:.0} kPa",
-            c / 1e3
-        );
-        Some((q, text))
+        // the first other soil below, within two plate widths
+        let step = 0.01 * b;
+        let below = (1..=200)
+            .map(|k| k as f64 * step)
+            .find_map(|d| soil_at(scene, x, base - d).filter(|l| l.name != top.name).map(|l| (l, d - 0.5 * step)));
+        Some(layer_references(&top, below.as_ref(), b, g))
     }
 
     /// The live changes applied so far: (time, settlement, label), for the plots' markers.
@@ -141,55 +254,15 @@ impl TanahApp {
     }
 
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
-        let ke: Vec<[f64; 2]> = self.solver.with_history(|h| h.kinetic_energy.clone());
         let markers = self.change_markers();
-        let marker_colour = egui::Color32::from_rgb(255, 214, 102);
         let has_plate = self.status.plate;
-        let total = ui.available_height() - 50.0;
-        let h = if has_plate { (total / 2.0 - 20.0).max(120.0) } else { total.max(120.0) };
+        let total = ui.available_height() - 40.0;
+        // the energy plot a third of the panel beside a plate's plot, which takes the rest
+        let h = if has_plate { (0.3 * total).max(110.0) } else { total.max(120.0) };
         if has_plate {
-            let c = self.plate_curves();
-            ui.label(RichText::new(&c.title).strong());
-            if let Some(phase) = self.phase() {
-                ui.label(RichText::new(phase).color(egui::Color32::from_rgb(255, 214, 102)));
-            }
-            // empty plots start at the origin, not at negative ranges
-            let mut plot = Plot::new("plate_load")
-                .height(h)
-                .custom_x_axes(x_axis(c.x_label))
-                .y_axis_label(c.y_label)
-                .include_x(0.0)
-                .include_y(0.0)
-                .include_x(if c.sph.len() < 2 { 1.0 } else { 0.0 })
-                .include_y(if c.sph.len() < 2 { 10.0 } else { 0.0 })
-                .y_axis_formatter(tick_label);
-            if !c.kerr.is_empty() {
-                plot = plot.legend(Legend::default());
-            }
-            let impact = c.x_label.starts_with("t ");
-            let reference = self.bearing_reference();
-            if let Some((_, text)) = &reference {
-                plot = plot.legend(Legend::default());
-                ui.label(RichText::new(text).small().color(egui::Color32::from_rgb(120, 200, 255)));
-            }
-            plot.show(ui, |p| {
-                p.line(Line::new("SPH", PlotPoints::from(c.sph)));
-                if !c.kerr.is_empty() {
-                    p.line(Line::new("Kerr", PlotPoints::from(c.kerr)));
-                }
-                if let Some((q, _)) = &reference {
-                    let name = format!("q_u {q:.0} kPa");
-                    p.hline(HLine::new(name, *q).color(egui::Color32::from_rgb(120, 200, 255)));
-                }
-                // each live change where it happened: at its time (impact) or settlement
-                for (t, w, label) in &markers {
-                    let x = if impact { Some(*t) } else { w.map(|w| 1e3 * w) };
-                    if let Some(x) = x {
-                        p.vline(VLine::new(label.as_str(), x).color(marker_colour));
-                    }
-                }
-            });
+            self.plate_plot(ui, h + 40.0, &markers);
         }
+        let ke: Vec<[f64; 2]> = self.solver.with_history(|h| h.kinetic_energy.clone());
         ui.label(RichText::new("Kinetic energy").strong());
         let unit = if self.scene().dimension == 2 { "J/m" } else { "J" };
         Plot::new("kinetic_energy")
@@ -202,12 +275,132 @@ impl TanahApp {
             .include_x(if ke.len() < 2 { 0.1 } else { 0.0 })
             .include_y(if ke.len() < 2 { 1.0 } else { 0.0 })
             .y_axis_label(format!("kinetic energy ({unit})"))
-            .legend(Legend::default())
             .show(ui, |p| {
                 p.line(Line::new("kinetic energy", PlotPoints::from(ke)));
-                for (t, _, label) in &markers {
-                    p.vline(VLine::new(label.as_str(), *t).color(marker_colour));
+                // the edits' lines have no legend entry: their numbers are listed under the load plot
+                for (t, _, _) in &markers {
+                    p.vline(VLine::new("", *t).color(MARKER_COLOUR));
                 }
             });
+    }
+
+    /// The plate's plot with its references (each labelled; those far above the curve named,
+    /// not drawn) and the edits' numbered lines, leaving `below` points of the panel.
+    fn plate_plot(&mut self, ui: &mut egui::Ui, below: f32, markers: &[(f64, Option<f64>, String)]) {
+        let c = self.plate_curves();
+        ui.label(RichText::new(&c.title).strong());
+        if let Some(phase) = self.phase() {
+            ui.label(RichText::new(phase).color(MARKER_COLOUR));
+        }
+        let impact = c.x_label.starts_with("t ");
+        let refs = self.bearing_references();
+        let lines: Vec<Reference> = refs.as_ref().map_or(Vec::new(), |r| r.lines.clone());
+        let curve_top = c.sph.iter().map(|p| p[1]).fold(0.0, f64::max);
+        let (y_top, shown) = load_plot_range(curve_top, &lines.iter().map(|l| l.q).collect::<Vec<_>>());
+        for (l, drawn) in lines.iter().zip(&shown) {
+            let colour = if l.governs { REFERENCE_COLOUR } else { REFERENCE_OTHER };
+            let text = if *drawn { l.text.clone() } else { format!("{} (above the plot)", l.text) };
+            ui.label(RichText::new(text).color(colour));
+        }
+        if let Some(r) = &refs {
+            ui.label(RichText::new(&r.note).small());
+        }
+        let list = (!markers.is_empty()).then(|| {
+            let last: Vec<String> =
+                markers.iter().enumerate().rev().take(3).map(|(k, (_, _, l))| format!("{} {l}", k + 1)).collect();
+            format!("edits: {}", last.join("; "))
+        });
+        let h = (ui.available_height() - below - if list.is_some() { 40.0 } else { 0.0 }).max(110.0);
+        let x_right = c.sph.iter().map(|p| p[0]).fold(if c.sph.len() < 2 { 1.0 } else { 0.0 }, f64::max);
+        // empty plots start at the origin, not at negative ranges; the y range is the curve's
+        // and the references it can hold, fixed each frame (no line far above squashes the curve)
+        let mut plot = Plot::new("plate_load")
+            .height(h)
+            .custom_x_axes(x_axis(c.x_label))
+            .y_axis_label(c.y_label)
+            .include_x(0.0)
+            .include_y(0.0)
+            .include_x(x_right)
+            .y_axis_formatter(tick_label);
+        if impact {
+            plot = plot.include_y(if c.sph.len() < 2 { 10.0 } else { 0.0 });
+        } else {
+            plot = plot.auto_bounds([true, false]);
+        }
+        if !c.kerr.is_empty() {
+            plot = plot.legend(Legend::default().position(egui_plot::Corner::RightBottom));
+        }
+        let response = plot.show(ui, |p| {
+            if !impact {
+                p.set_plot_bounds_y(0.0..=y_top);
+            }
+            p.line(Line::new("SPH", PlotPoints::from(c.sph)));
+            if !c.kerr.is_empty() {
+                p.line(Line::new("Kerr", PlotPoints::from(c.kerr)));
+            }
+            for (l, _) in lines.iter().zip(&shown).filter(|(_, s)| **s) {
+                let (colour, style) =
+                    if l.governs { (REFERENCE_COLOUR, LineStyle::Solid) } else { (REFERENCE_OTHER, LineStyle::dashed_loose()) };
+                p.hline(HLine::new("", l.q).color(colour).style(style).width(1.5));
+                let at = PlotPoint::new(0.0, l.q);
+                p.text(Text::new("", at, RichText::new(&l.short).color(colour)).anchor(egui::Align2::LEFT_BOTTOM));
+            }
+            // each live change where it happened (at its time or settlement), numbered at the top
+            for (k, (t, w, _)) in markers.iter().enumerate() {
+                let x = if impact { Some(*t) } else { w.map(|w| 1e3 * w) };
+                if let Some(x) = x {
+                    p.vline(VLine::new("", x).color(MARKER_COLOUR));
+                    let at = PlotPoint::new(x, if impact { 0.0 } else { y_top });
+                    p.text(Text::new("", at, RichText::new(format!("{}", k + 1)).color(MARKER_COLOUR)).anchor(egui::Align2::LEFT_TOP));
+                }
+            }
+        });
+        let b = response.transform.bounds();
+        self.load_plot_bounds = Some(([b.min()[0], b.max()[0]], [b.min()[1], b.max()[1]]));
+        if let Some(list) = list {
+            ui.label(RichText::new(list).color(MARKER_COLOUR).small());
+        }
+    }
+}
+
+/// The colour of the edits' lines.
+const MARKER_COLOUR: egui::Color32 = egui::Color32::from_rgb(255, 214, 102);
+/// The governing reference line.
+const REFERENCE_COLOUR: egui::Color32 = egui::Color32::from_rgb(120, 200, 255);
+/// The other reference lines.
+const REFERENCE_OTHER: egui::Color32 = egui::Color32::from_rgb(190, 160, 255);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_load_plot_holds_the_curve_and_the_lines_near_it() {
+        let (y, shown) = load_plot_range(300.0, &[192.0, 326.0, 361.0]);
+        assert!(y >= 361.0 && y < 400.0 && shown.iter().all(|s| *s), "{y} {shown:?}");
+        // a line far above is named, not drawn: the curve keeps the plot
+        let (y, shown) = load_plot_range(300.0, &[1006.0]);
+        assert!(y >= 300.0 && y < 350.0 && shown == [false], "{y} {shown:?}");
+        let (y, _) = load_plot_range(0.0, &[]);
+        assert!(y > 10.0);
+    }
+
+    #[test]
+    fn plate_load_s_upper_layer_governs_and_its_flow_rule_is_named() {
+        let layer = |name: &str, c: f64, phi: f64, density: f64| Layer {
+            name: name.into(),
+            cohesion: c,
+            phi,
+            psi: 0.0,
+            associated: false,
+            density,
+        };
+        let (top, lower) = (layer("upper", 2e3, 30.0, 1834.9), layer("lower", 10e3, 20.0, 2038.7));
+        let r = layer_references(&top, Some(&(lower, 1.6)), 2.0, 9.81);
+        let q: Vec<f64> = r.lines.iter().map(|l| l.q.round()).collect();
+        assert_eq!(q, [191.0, 326.0, 361.0], "{r:?}");
+        assert!(r.lines[1].governs && !r.lines[0].governs && !r.lines[2].governs);
+        assert!(r.note.contains("`upper` governs") && r.note.contains("associated flow"), "{}", r.note);
+        assert!(r.lines[2].text.contains("1.6 m below"), "{}", r.lines[2].text);
     }
 }

@@ -16,6 +16,7 @@ struct Uniforms {
     range: [f32; 4],
     clip: [f32; 4],
     flags: [f32; 4],
+    water: [f32; 4],
     lut: [[f32; 4]; LUT_SIZE],
 }
 
@@ -79,7 +80,8 @@ pub fn init(render_state: Option<&egui_wgpu::RenderState>) -> bool {
             compilation_options: wgpu::PipelineCompilationOptions::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format: rs.target_format,
-                blend: None,
+                // 2D water behind soil is translucent; everything else is drawn opaque
+                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),
@@ -148,6 +150,8 @@ pub struct ParticleCallback {
     /// Paint the top of the range (t >= [`MARKER_FROM`]) in [`MARKER`]: the yield ratio's
     /// yielding points.
     pub marker_top: bool,
+    /// Opacity of water particles (z = 1 in 2D frames); 1 draws them opaque.
+    pub water_alpha: f32,
 }
 
 /// The colour of marked values (yielding points): a red no sequential map reaches.
@@ -203,6 +207,7 @@ impl CallbackTrait for ParticleCallback {
                 f32::from(self.round as u8),
                 self.cut_depth,
             ],
+            water: [self.water_alpha, 0.0, 0.0, 0.0],
             lut,
         };
         queue.write_buffer(&gpu.uniforms, 0, bytemuck::bytes_of(&u));

@@ -7,6 +7,7 @@
 //! positions and the shown field into a recycled buffer and puts it in the mailbox. So the
 //! state is copied at most once per displayed frame, and never while the UI draws.
 
+use super::dialogs::full_path;
 use super::fields::{DisplaySpec, Field, SceneKinds, Visible, fill_points};
 use crate::case::{AnySimulation, Scene, build};
 use crate::kerr::Prediction;
@@ -54,7 +55,7 @@ pub enum Command {
 /// Positions and the shown field of the particles at one step.
 #[derive(Clone, Debug, Default)]
 pub struct Frame {
-    /// `[x, y, z, value]` per shown particle (z = 0 in 2D); shared with the renderer, and
+    /// `[x, y, z, value]` per shown particle (in 2D z is 1 for water, 0 otherwise); shared with the renderer, and
     /// reused by the solver for the next frame once the UI has let go of it.
     pub points: Arc<Vec<[f32; 4]>>,
     /// The field of `value`.
@@ -483,7 +484,7 @@ impl Worker {
                     None => Err("no simulation to save".into()),
                 };
                 match r {
-                    Ok(n) => self.say(format!("saved {n} particles to {}", path.display())),
+                    Ok(n) => self.say(format!("saved {n} particles to {}", full_path(&path))),
                     Err(e) => self.say(format!("snapshot not saved: {e}")),
                 }
             }
@@ -491,14 +492,14 @@ impl Worker {
                 let rows = lock(&self.shared.history).plate.clone();
                 let kerr = self.scene.as_ref().and_then(Prediction::from_scene);
                 match write_plate_csv(&path, &rows, kerr.as_ref()) {
-                    Ok(()) => self.say(format!("wrote {} plate rows to {}", rows.len(), path.display())),
+                    Ok(()) => self.say(format!("wrote {} plate rows to {}", rows.len(), full_path(&path))),
                     Err(e) => self.say(format!("plate.csv not written: {e}")),
                 }
             }
             Command::Record(Some(dir)) => self.start_series(dir),
             Command::Record(None) => {
                 if let Some((dir, s)) = self.series.take() {
-                    self.say(format!("recorded {} snapshots into {}", s.count(), dir.display()));
+                    self.say(format!("recorded {} snapshots into {}", s.count(), full_path(&dir)));
                 }
             }
             Command::Threads(_) => {}
@@ -528,7 +529,7 @@ impl Worker {
                 };
                 match first {
                     Ok(()) => {
-                        self.say(format!("recording {}.pvd into {}", scene.name, dir.display()));
+                        self.say(format!("recording {}.pvd into {}", scene.name, full_path(&dir)));
                         self.series = Some((dir, w));
                     }
                     Err(e) => self.say(format!("cannot record: {e:#}")),

@@ -75,12 +75,18 @@ pub struct TanahApp {
     events: Receiver<UiEvent>,
     frame_rate: FrameRate,
     last_request: Instant,
+    /// A notice shown over the view for a few seconds (an edit that does nothing, the end of
+    /// the run) and when it came.
+    notice: Option<(String, Instant)>,
+    /// The load plot's x and y ranges as last drawn.
+    pub(super) load_plot_bounds: Option<([f64; 2], [f64; 2])>,
 }
 
 impl TanahApp {
     /// Starts the solver thread on the scene and sets up the renderer.
     pub fn new(cc: &eframe::CreationContext<'_>, settings: Settings, scene: Scene, source: String) -> Self {
         let gpu = renderer::init(cc.wgpu_render_state.as_ref());
+        readable_text(&cc.egui_ctx);
         let ctx = cc.egui_ctx.clone();
         let solver = SolverHandle::start(scene.clone(), settings.threads, move || ctx.request_repaint());
         let display = Display {
@@ -117,6 +123,8 @@ impl TanahApp {
             events,
             frame_rate: FrameRate::default(),
             last_request: Instant::now() - FRAME_INTERVAL,
+            load_plot_bounds: None,
+            notice: None,
         };
         if let Some(e) = preset_error {
             app.say(e);
@@ -161,11 +169,36 @@ impl TanahApp {
         // the room sees the particles and the plots; the controls come back with their button
         self.show_controls = !on;
         ctx.set_zoom_factor(if on { PROJECTOR_ZOOM } else { 1.0 });
+        // the view's size changes with the zoom: frame the particles anew
+        self.picture.need_fit = true;
+    }
+
+    /// The notice shown over the view now (None when there is none or it is old).
+    pub fn notice(&self) -> Option<&str> {
+        self.notice.as_ref().filter(|(_, at)| at.elapsed() < NOTICE_TIME).map(|(m, _)| m.as_str())
+    }
+
+    /// Says `m` in the status bar and, for a few seconds, over the view.
+    pub(super) fn notify(&mut self, m: impl Into<String>) {
+        let m = m.into();
+        self.say(m.clone());
+        self.notice = Some((m, Instant::now()));
+    }
+
+    /// Where things were drawn over the particle view last frame: (what, rectangle), the
+    /// legend first (tests check that none overlaps another).
+    pub fn overlays(&self) -> &[(&'static str, egui::Rect)] {
+        &self.picture.overlays
     }
 
     /// The field the last frame from the solver carries.
     pub fn frame_field(&self) -> Option<Field> {
         self.picture.frame.as_ref().and_then(|f| f.field)
+    }
+
+    /// The load plot's x and y ranges as last drawn (None before it is drawn).
+    pub fn load_plot_bounds(&self) -> Option<([f64; 2], [f64; 2])> {
+        self.load_plot_bounds
     }
 
     /// The scene as edited.
@@ -305,7 +338,12 @@ impl TanahApp {
         if self.status.message_id != self.seen_message {
             self.seen_message = self.status.message_id;
             if let Some(m) = self.status.message.clone() {
-                self.say(m);
+                // the run stopped by itself: say so over the view, not only in the status bar
+                if m.starts_with("reached") || m.starts_with("the plate reached") {
+                    self.notify(m);
+                } else {
+                    self.say(m);
+                }
             }
         }
         while let Ok(ev) = self.events.try_recv() {
@@ -321,7 +359,7 @@ impl TanahApp {
                     }
                 }
                 UiEvent::Opened(None) => {}
-                UiEvent::Screenshot(Ok(p)) => self.say(format!("screenshot saved to {}", p.display())),
+                UiEvent::Screenshot(Ok(p)) => self.say(format!("screenshot saved to {}", super::dialogs::full_path(&p))),
                 UiEvent::Screenshot(Err(e)) => self.say(format!("screenshot not saved: {e}")),
             }
         }
@@ -372,9 +410,11 @@ impl TanahApp {
         }
     }
 
+    /// Two lines that never grow: the run's numbers, then the last message (or warning),
+    /// cut at the window's edge (the Messages panel and the tooltip keep them whole).
     fn status_bar(&mut self, ui: &mut egui::Ui) {
         let s = &self.status;
-        ui.horizontal_wrapped(|ui| {
+        ui.horizontal(|ui| {
             ui.label(format!("t = {:.5} s", s.time));
             ui.separator();
             ui.label(format!("step {}", s.step));
@@ -395,12 +435,11 @@ impl TanahApp {
                 ui.separator();
                 ui.label(RichText::new(format!("recording into {}", dir.display())).color(Color32::LIGHT_RED));
             }
-            if let Some(last) = s.warnings.last() {
+            if !s.warnings.is_empty() {
                 ui.separator();
                 let n = s.warnings.len();
                 let text = if n == 1 { "1 warning".to_string() } else { format!("{n} warnings") };
                 ui.label(RichText::new(text).color(Color32::ORANGE).strong()).on_hover_text(s.warnings.join("\n"));
-                ui.label(RichText::new(last).color(Color32::ORANGE).small());
             }
             ui.separator();
             // what the window really draws, not the UI's own CPU time per frame
@@ -408,10 +447,30 @@ impl TanahApp {
                 ui.label(format!("{fps:.1} frames/s drawn"));
             }
         });
-        if let Some(m) = self.log.last() {
-            ui.label(RichText::new(m).small());
-        }
+        let warning = s.warnings.last().filter(|_| self.log.is_empty());
+        let (text, colour) = match (self.log.last(), warning) {
+            (Some(m), _) => (m.clone(), ui.visuals().text_color()),
+            (None, Some(w)) => (w.clone(), Color32::ORANGE),
+            (None, None) => (String::new(), ui.visuals().text_color()),
+        };
+        let last = s.warnings.last().map_or(String::new(), |w| format!("\nlast warning: {w}"));
+        ui.add(egui::Label::new(RichText::new(text.clone()).color(colour)).truncate()).on_hover_text(format!("{text}{last}"));
     }
+}
+
+/// Text a room can read without the Projector: body 16 points, small 14, headings 20.
+fn readable_text(ctx: &egui::Context) {
+    use egui::{FontFamily, FontId, TextStyle};
+    ctx.all_styles_mut(|style| {
+        style.text_styles = [
+            (TextStyle::Small, FontId::new(14.0, FontFamily::Proportional)),
+            (TextStyle::Body, FontId::new(16.0, FontFamily::Proportional)),
+            (TextStyle::Button, FontId::new(16.0, FontFamily::Proportional)),
+            (TextStyle::Monospace, FontId::new(15.0, FontFamily::Monospace)),
+            (TextStyle::Heading, FontId::new(20.0, FontFamily::Proportional)),
+        ]
+        .into();
+    });
 }
 
 impl eframe::App for TanahApp {
@@ -427,9 +486,12 @@ impl eframe::App for TanahApp {
                 egui::ScrollArea::vertical().show(ui, |ui| self.side_panels(ui));
             });
         }
-        egui::Panel::right("plots").resizable(true).default_size(290.0).show(ui, |ui| self.plots(ui));
-        let phase = self.phase();
-        egui::CentralPanel::default().show(ui, |ui| self.picture.show(ui, phase, &self.status));
+        egui::Panel::right("plots").resizable(true).default_size(360.0).show(ui, |ui| self.plots(ui));
+        let mut banners: Vec<(String, Color32)> = self.phase().map(|p| (p, Color32::from_rgb(255, 214, 102))).into_iter().collect();
+        if let Some(n) = self.notice() {
+            banners.push((n.to_string(), Color32::WHITE));
+        }
+        egui::CentralPanel::default().show(ui, |ui| self.picture.show(ui, &banners, &self.status));
         // Ask for a new frame at most every 1/60 s: the solver wakes the UI when it has one, so
         // the view redraws at display rate or at the solver's step rate, whichever is lower
         // (a big scene at 4 steps/s costs 4 UI frames per second, not 60).
@@ -446,6 +508,9 @@ impl eframe::App for TanahApp {
         }
     }
 }
+
+/// How long a notice stays over the view.
+const NOTICE_TIME: Duration = Duration::from_secs(10);
 
 /// The presentation scale's zoom factor.
 pub const PROJECTOR_ZOOM: f32 = 1.5;

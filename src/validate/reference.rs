@@ -144,20 +144,65 @@ pub fn bearing_capacity_nc(phi_deg: f64) -> f64 {
     if phi_deg == 0.0 {
         return 2.0 + std::f64::consts::PI;
     }
+    (bearing_capacity_nq(phi_deg) - 1.0) / phi_deg.to_radians().tan()
+}
+
+/// N_q = e^(π tan φ) tan²(45° + φ/2) (Prandtl, Reissner); φ in degrees.
+pub fn bearing_capacity_nq(phi_deg: f64) -> f64 {
     let phi = phi_deg.to_radians();
-    let nq = (std::f64::consts::PI * phi.tan()).exp() * (std::f64::consts::FRAC_PI_4 + 0.5 * phi).tan().powi(2);
-    (nq - 1.0) / phi.tan()
+    (PI * phi.tan()).exp() * (std::f64::consts::FRAC_PI_4 + 0.5 * phi).tan().powi(2)
+}
+
+/// Exact N_γ of a rough rigid strip on Mohr-Coulomb soil with associated flow (Martin 2005,
+/// method of characteristics), at 0° and every 5° from 20° to 40°.
+const MARTIN_N_GAMMA: [(f64, f64); 5] = [(20.0, 2.84), (25.0, 6.49), (30.0, 14.75), (35.0, 34.48), (40.0, 85.6)];
+
+/// N_γ of a rough strip (Martin 2005): the tabulated values, interpolated in log N_γ between
+/// them and extrapolated beyond along the nearest pair; exactly 0 at φ = 0. φ in degrees.
+pub fn bearing_capacity_n_gamma(phi_deg: f64) -> f64 {
+    if phi_deg <= 0.0 {
+        return 0.0;
+    }
+    let t = &MARTIN_N_GAMMA;
+    let k = t.windows(2).position(|w| phi_deg <= w[1].0).unwrap_or(t.len() - 2);
+    let ((a, na), (b, nb)) = (t[k], t[k + 1]);
+    let ln = na.ln() + (phi_deg - a) / (b - a) * (nb.ln() - na.ln());
+    // below 20° the log line toward 0 at φ = 0 is steep; blend it to 0 linearly under 5°
+    let n = ln.exp();
+    if phi_deg < 5.0 { n * phi_deg / 5.0 } else { n }
 }
 
 /// Ultimate bearing pressure of a rough rigid strip footing of width `b` on the surface of a
-/// uniform c-φ soil of unit weight `gamma` (Terzaghi's superposition, no surcharge):
-/// q_u = c N_c + ½ γ B N_γ, with Prandtl-Reissner's N_c (see [`bearing_capacity_nc`]) and
-/// Vesić's (1973) N_γ = 2 (N_q + 1) tan φ. Pa, with c in Pa and γ in N/m³; φ in degrees.
+/// uniform c-φ soil of unit weight `gamma` with associated flow, under a surcharge `q`
+/// (Terzaghi's superposition, conservative by a few per cent): q_u = c N_c + q N_q +
+/// ½ γ B N_γ, with Prandtl-Reissner's N_c and N_q and Martin's exact N_γ. Pa, with c and q in
+/// Pa and γ in N/m³; φ in degrees.
+pub fn strip_bearing_capacity_with_surcharge(c: f64, phi_deg: f64, gamma: f64, b: f64, q: f64) -> f64 {
+    c * bearing_capacity_nc(phi_deg) + q * bearing_capacity_nq(phi_deg) + 0.5 * gamma * b * bearing_capacity_n_gamma(phi_deg)
+}
+
+/// [`strip_bearing_capacity_with_surcharge`] on the surface (q = 0).
 pub fn strip_bearing_capacity(c: f64, phi_deg: f64, gamma: f64, b: f64) -> f64 {
-    let phi = phi_deg.to_radians();
-    let nq = (std::f64::consts::PI * phi.tan()).exp() * (std::f64::consts::FRAC_PI_4 + 0.5 * phi).tan().powi(2);
-    let n_gamma = 2.0 * (nq + 1.0) * phi.tan();
-    c * bearing_capacity_nc(phi_deg) + 0.5 * gamma * b * n_gamma
+    strip_bearing_capacity_with_surcharge(c, phi_deg, gamma, b, 0.0)
+}
+
+/// Davis's (1968) reduced strength for non-associated flow (dilatancy ψ < φ): the c*, φ* of
+/// an associated soil that fails at about the same load, tan φ* = sin φ cos ψ / (1 - sin φ
+/// sin ψ) and c* = c cos φ cos ψ / (1 - sin φ sin ψ). Angles in degrees; (c*, φ*).
+pub fn davis_reduced_strength(c: f64, phi_deg: f64, psi_deg: f64) -> (f64, f64) {
+    let (phi, psi) = (phi_deg.to_radians(), psi_deg.min(phi_deg).to_radians());
+    let d = 1.0 - phi.sin() * psi.sin();
+    (c * phi.cos() * psi.cos() / d, (phi.sin() * psi.cos() / d).atan().to_degrees())
+}
+
+/// The punching load of a strip footing through a stronger top layer of thickness `h` into
+/// a weaker lower one (Meyerhof & Hanna 1978) without its punching-shear term (K_s tan φ1 ≥ 0,
+/// read off a chart) and with no adhesion: q_b - γ1 H, where q_b is the lower layer's
+/// capacity under the top layer's weight. A lower bound: when it exceeds the top layer's own
+/// q_u, the top layer governs. `(c, φ, γ)` of each layer; Pa.
+pub fn punching_lower_bound(top: (f64, f64, f64), lower: (f64, f64, f64), h: f64, b: f64) -> f64 {
+    let q = top.2 * h;
+    strip_bearing_capacity_with_surcharge(lower.0, lower.1, lower.2, b, q) - q
 }
 
 #[cfg(test)]
@@ -165,14 +210,49 @@ mod tests {
     use super::*;
 
     #[test]
-    fn strip_bearing_capacity_uses_the_tabulated_factors() {
+    fn strip_bearing_capacity_uses_the_exact_n_gamma() {
         // Tresca: (2 + π) c whatever γ
-        assert!((strip_bearing_capacity(10e3, 0.0, 18e3, 2.0) - (2.0 + std::f64::consts::PI) * 10e3).abs() < 1e-6);
-        // φ = 30°: N_c = 30.14, N_γ = 22.40 (Vesić's table)
+        assert!((strip_bearing_capacity(10e3, 0.0, 18e3, 2.0) - (2.0 + PI) * 10e3).abs() < 1e-6);
+        // φ = 30°: N_c = 30.14, N_γ = 14.75 (Martin 2005)
         let q = strip_bearing_capacity(1.0, 30.0, 0.0, 1.0);
         assert!((q - 30.14).abs() < 0.01, "{q}");
-        let q = strip_bearing_capacity(0.0, 30.0, 2.0, 1.0);
-        assert!((q - 22.40).abs() < 0.01, "{q}");
+        for (phi, n) in MARTIN_N_GAMMA {
+            assert!((bearing_capacity_n_gamma(phi) - n).abs() < 1e-9, "{phi}");
+            assert!((strip_bearing_capacity(0.0, phi, 2.0, 1.0) - n).abs() < 1e-9, "{phi}");
+        }
+        // between the tabulated angles: geometric mean at the midpoint, monotone, 0 at φ = 0
+        assert!((bearing_capacity_n_gamma(32.5) - (14.75f64 * 34.48).sqrt()).abs() < 1e-9);
+        assert_eq!(bearing_capacity_n_gamma(0.0), 0.0);
+        let mut last = 0.0;
+        for k in 1..=90 {
+            let n = bearing_capacity_n_gamma(0.5 * k as f64);
+            assert!(n > last, "N_γ rises with φ at {}°", 0.5 * k as f64);
+            last = n;
+        }
+        // plate_load's upper layer: 2 kPa, 30°, 18 kN/m³, B = 2 m: 60.3 + 265.5 = 325.8 kPa
+        let q = strip_bearing_capacity(2e3, 30.0, 1834.9 * 9.81, 2.0);
+        assert!((q - 325.8e3).abs() < 0.2e3, "{q}");
+        // a surcharge adds q N_q (N_q(30°) = 18.40)
+        let extra = strip_bearing_capacity_with_surcharge(0.0, 30.0, 0.0, 1.0, 1.0);
+        assert!((extra - 18.40).abs() < 0.01, "{extra}");
+    }
+
+    #[test]
+    fn davis_reduces_a_non_associated_soil_and_keeps_an_associated_one() {
+        let (c, phi) = davis_reduced_strength(2e3, 30.0, 0.0);
+        assert!((phi - 26.565).abs() < 1e-3 && (c - 2e3 * 30f64.to_radians().cos()).abs() < 1e-6, "{c} {phi}");
+        let (c, phi) = davis_reduced_strength(2e3, 30.0, 30.0);
+        assert!((phi - 30.0).abs() < 1e-9 && (c - 2e3).abs() < 1e-6, "{c} {phi}");
+    }
+
+    #[test]
+    fn punching_through_plate_load_s_upper_layer_needs_more_than_its_own_capacity() {
+        // 1.6 m of c = 2 kPa, 30°, 18 kN/m³ over c = 10 kPa, 20°, 20 kN/m³, B = 2 m
+        let (top, lower) = ((2e3, 30.0, 18e3), (10e3, 20.0, 20e3));
+        let p = punching_lower_bound(top, lower, 1.6, 2.0);
+        // q_b = 148.3 + 28.8 · 6.40 + 56.8 = 389.4 kPa, less γ1 H = 28.8 kPa
+        assert!((p - 360.6e3).abs() < 0.5e3, "{p}");
+        assert!(p > strip_bearing_capacity(top.0, top.1, top.2, 2.0));
     }
 
     #[test]
