@@ -193,17 +193,134 @@ fn typed_values_apply_on_enter_with_a_marker_and_refusals_revert() {
 fn the_load_plot_has_the_bearing_capacity_reference_line() {
     let tmp = tempfile::tempdir().unwrap();
     let h = harness("plate_load", tmp.path(), &["solver.dx=0.2"]);
-    let (q, text) = h.state().bearing_reference().expect("a reference on plate_load");
+    let r = h.state().bearing_references().expect("references on plate_load");
     let expected = tanah::validate::reference::strip_bearing_capacity(2e3, 30.0, 1834.9 * 9.81, 2.0) / 1e3;
-    assert!((q - expected).abs() < 1e-9 * expected && text.contains("N_c"), "{q} vs {expected}: {text}");
+    let top = r.lines.iter().find(|l| l.text.contains("q_u of `upper`")).expect("the upper layer's line");
+    assert!((top.q - expected).abs() < 1e-9 * expected && top.governs, "{top:?} vs {expected}");
+    assert!((top.q - 325.8).abs() < 0.5, "exact N_γ (Martin): {}", top.q);
+    assert!(r.lines.iter().any(|l| l.text.contains("punching into `lower`")), "the lower layer's line: {r:?}");
+    assert!(r.note.contains("associated flow") && r.note.contains("`upper` governs"), "{}", r.note);
     let h = harness("impact", tmp.path(), &[]);
-    assert!(h.state().bearing_reference().is_none(), "settlement against time has no load line");
+    assert!(h.state().bearing_references().is_none(), "settlement against time has no load line");
     let h = harness("embankment_quick", tmp.path(), &[]);
-    assert!(h.state().bearing_reference().is_none(), "the crest is not level ground");
+    assert!(h.state().bearing_references().is_none(), "the crest is not level ground");
     assert_eq!(
         tanah::app::plots::tick_label(egui_plot::GridMark { value: 0.004, step_size: 0.002 }, &(0.0..=0.01)),
         "0.004"
     );
+}
+
+/// The plot's y range holds the curve and every reference line drawn; one far above (a large
+/// cohesion) is named above the plot instead, and the curve keeps the range.
+#[test]
+fn the_load_plot_range_holds_the_curve_and_its_reference_lines() {
+    let tmp = tempfile::tempdir().unwrap();
+    let set = ["solver.dx=0.2", "plate.start=0.02", "damping.soil.until=0.02", "plate.speed=2.0"];
+    let mut h = harness("plate_load", tmp.path(), &set);
+    h.get_by_label("Run").click();
+    until(&mut h, "the plate pushed 60 mm", |a| {
+        a.solver().with_history(|h| h.plate.last().is_some_and(|s| s.settlement > 0.06))
+    });
+    h.get_by_label("Pause").click();
+    h.run_steps(3);
+    let top = h.state().solver().with_history(|h| h.plate.iter().map(|s| s.pressure / 1e3).fold(0.0, f64::max));
+    let (_, [lo, hi]) = h.state().load_plot_bounds().expect("the load plot was drawn");
+    assert!(lo <= 0.0 && hi >= top, "y range {lo}..{hi} holds the curve's top {top}");
+    let refs = h.state().bearing_references().unwrap();
+    let (_, shown) = tanah::app::plots::load_plot_range(top, &refs.lines.iter().map(|l| l.q).collect::<Vec<_>>());
+    for (l, s) in refs.lines.iter().zip(&shown) {
+        if *s {
+            assert!(l.q <= hi, "{} kPa inside {hi}", l.q);
+        } else {
+            assert!(h.query_by_label_contains(&format!("{} (above the plot)", l.text)).is_some(), "{} named", l.text);
+        }
+    }
+    assert!(shown.iter().any(|s| *s), "some line is drawn: {refs:?}");
+}
+
+/// Legend, banners, notices and the length scale never cover one another, at the sizes of
+/// a projector and of a small laptop, with and without the Projector mode.
+#[test]
+fn nothing_in_the_view_lies_on_top_of_anything_else() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (w, hgt) in [(1920.0, 1080.0), (1280.0, 800.0)] {
+        for projector in [false, true] {
+            let case = "plate_load";
+            let scene = load(case, &["solver.dx=0.2".to_string()]).unwrap();
+            let opts = AppOptions { out: Some(tmp.path().into()), threads: Some(1), dialogs: false, projector, ..AppOptions::default() };
+            let mut h = Harness::builder()
+                .with_size(egui::Vec2::new(w, hgt))
+                .wgpu()
+                .build_eframe(move |cc| TanahApp::new(cc, opts.settings(), scene, format!("cases/{case}.toml")));
+            until(&mut h, "a first frame", |a| a.frame().is_some());
+            // a notice besides the phase banner: the damping edit after its end is one
+            h.state_mut().notify("plate speed 0: the plate stops and is held where it is");
+            h.run_steps(3);
+            let view = h.state().view_rect().unwrap();
+            let o = h.state().overlays().to_vec();
+            assert!(o.len() >= 4, "{w}x{hgt}: legend, two banners and the scale: {o:?}");
+            for (k, (a, ra)) in o.iter().enumerate() {
+                assert!(view.contains_rect(*ra), "{w}x{hgt} projector {projector}: {a} {ra:?} outside {view:?}");
+                for (b, rb) in &o[k + 1..] {
+                    assert!(!ra.intersects(*rb), "{w}x{hgt} projector {projector}: {a} {ra:?} over {b} {rb:?}");
+                }
+            }
+            // the toolbar is one row: Run and Save… on the same line
+            let run = h.get_by_label("Run").rect();
+            let save = h.get_by_label("Save…").rect();
+            assert!((run.center().y - save.center().y).abs() < 2.0, "{w}x{hgt}: one toolbar row");
+        }
+    }
+}
+
+/// The embankment shows its soil in front of the water: where both are, the pixels are the
+/// soil's alone (the same as with the water hidden), and the water beside it is drawn.
+#[test]
+fn the_embankment_shows_its_soil_in_front_of_the_water() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("embankment_quick", tmp.path(), &[]);
+    h.state_mut().set_field(Field::PorePressure);
+    until(&mut h, "a frame of pore pressure", |a| a.frame().is_some_and(|f| f.field == Some(Field::PorePressure)));
+    h.state_mut().set_visible(Visible { walls: false, ..Visible::ALL });
+    until(&mut h, "a frame without walls", |a| a.frame().is_some_and(|f| !f.visible.walls));
+    h.run_steps(3);
+    let img = h.render().expect("rendered");
+    let view = h.state().view_rect().unwrap();
+    let at = |a: &TanahApp, x: f32, y: f32| a.view().to_screen(a.view_rect().unwrap(), [x, y, 0.0]);
+    let soil = at(h.state(), -3.0, 1.5);
+    let water = at(h.state(), -10.0, 1.5);
+    let px = |img: &image::RgbaImage, p: egui::Pos2| img.get_pixel(p.x as u32, p.y as u32).0;
+    let (soil_both, water_px) = (px(&img, soil), px(&img, water));
+    h.state_mut().set_visible(Visible { water: false, walls: false, ..Visible::ALL });
+    until(&mut h, "a frame without water", |a| a.frame().is_some_and(|f| !f.visible.water));
+    h.run_steps(3);
+    let img = h.render().expect("rendered");
+    let soil_alone = px(&img, soil);
+    assert_eq!(soil_both, soil_alone, "the soil is drawn over the water at {soil:?}");
+    let background = px(&img, water);
+    assert_ne!(water_px, background, "the water beside the embankment is drawn (tinted)");
+    assert!(coloured_pixels(&img, view) > 1000);
+    let lum = |p: [u8; 4]| p[0] as u32 + p[1] as u32 + p[2] as u32;
+    assert!(lum(water_px) < lum(soil_alone).max(120), "the water is a dim tint: {water_px:?}");
+}
+
+/// An edit that cannot do anything says so over the view: damping after it ended, plate speed 0.
+#[test]
+fn an_edit_without_effect_produces_a_notice() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut h = harness("plate_load", tmp.path(), &["solver.dx=0.2", "damping.soil.until=0.01"]);
+    h.get_by_label("Run").click();
+    until(&mut h, "past the damping", |a| a.solver().status().time > 0.02);
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    h.get_by_label("soil: coefficient ξ").set_value_accesskit(0.2);
+    h.run_steps(3);
+    let n = h.state().notice().expect("a notice").to_string();
+    assert!(n.contains("no effect") && n.contains("until"), "{n}");
+    assert!(h.state().overlays().iter().filter(|(w, _)| *w == "banner").count() >= 1);
+    h.get_by_label("Speed (m/s, live)").set_value_accesskit(0.0);
+    h.run_steps(3);
+    assert!(h.state().notice().is_some_and(|n| n.starts_with("plate speed 0")), "{:?}", h.state().notice());
 }
 
 fn h_has_error(a: &TanahApp) -> bool {
@@ -238,6 +355,8 @@ fn save_snapshot_writes_a_readable_vtu_into_the_output_folder() {
     until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
     h.get_by_label("Step").click();
     until(&mut h, "one step", |a| a.solver().status().step == 1);
+    h.get_by_label("Save…").click();
+    h.run_steps(2);
     h.get_by_label("Save VTK snapshot…").click();
     until(&mut h, "the saved message", |a| a.messages().iter().any(|m| m.starts_with("saved ")));
     let path = tmp.path().join("column_collapse_0000.vtu");

@@ -10,7 +10,7 @@ struct Uniforms {
     // x: clip on, y: shade as spheres (3D), z: round sprites (else squares that tile in 2D),
     // w: depth behind the clip plane drawn flat (the cut face)
     flags: vec4<f32>,
-    // x: opacity of water particles (z = 1 in 2D frames)
+    // x: strength of the colour of water particles (z = 1 in 2D frames; 1 as they are)
     water: vec4<f32>,
     lut: array<vec4<f32>, 256>,
 };
@@ -53,7 +53,8 @@ fn vs_main(@builtin(vertex_index) vi: u32, @location(0) p: vec3<f32>, @location(
         out.color = u.lut[k];
     }
     if (u.flags.z < 0.5 && p.z > 0.5) {
-        out.color.a = u.water.x;
+        // water as a dim tint of its colour (opaque: overlapping squares would show a grid)
+        out.color = vec4<f32>(mix(vec3<f32>(0.004, 0.008, 0.02), out.color.rgb, u.water.x), 1.0);
     }
     return out;
 }
@@ -68,5 +69,5 @@ fn fs_main(in: VOut) -> @location(0) vec4<f32> {
     if (u.flags.y > 0.5 && in.flat_face < 0.5) {
         shade = 0.55 + 0.45 * sqrt(max(1.0 - r2, 0.0));
     }
-    return vec4<f32>(in.color.rgb * shade, in.color.a);
+    return vec4<f32>(in.color.rgb * shade, 1.0);
 }

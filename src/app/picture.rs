@@ -286,7 +286,7 @@ impl Picture {
                     self.colour_bar(ui, w - 20.0);
                 }
                 if phreatic {
-                    ui.label(RichText::new("━ phreatic line (top of the water); water: the tint behind the soil").color(PHREATIC));
+                    ui.label(RichText::new("blue line: phreatic line (top of the water); water alone: dim colours").color(PHREATIC));
                 }
                 if self.display.exaggeration != 1.0 {
                     ui.label(RichText::new(format!("deformation drawn × {}", self.display.exaggeration)).color(Color32::YELLOW));
@@ -394,8 +394,8 @@ fn round_length(x: f32) -> Option<f32> {
     Some([5.0, 2.0, 1.0].iter().map(|m| m * p).find(|l| *l <= x).unwrap_or(p))
 }
 
-/// The opacity of water drawn behind soil.
-const WATER_ALPHA: f32 = 0.35;
+/// The strength of the colours of water drawn behind soil (a dim tint).
+const WATER_ALPHA: f32 = 0.4;
 /// The phreatic line's colour.
 const PHREATIC: Color32 = Color32::from_rgb(80, 220, 255);
 

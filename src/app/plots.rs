@@ -150,7 +150,7 @@ pub fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> Str
 /// The x axis of the side plots: labelled ticks every 18 points or more (egui_plot's 60 leaves
 /// a 250-point plot with "0" alone; a label that does not fit its spacing is still skipped).
 fn x_axis<'a>(label: &'a str) -> Vec<AxisHints<'a>> {
-    vec![AxisHints::new_x().label(label).formatter(tick_label).label_spacing(18.0..=30.0)]
+    vec![AxisHints::new_x().label(label).formatter(tick_label).label_spacing(36.0..=60.0)]
 }
 
 /// The plate plot's data: title, axis labels, the SPH curve and the Kerr curve (empty

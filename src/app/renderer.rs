@@ -80,8 +80,7 @@ pub fn init(render_state: Option<&egui_wgpu::RenderState>) -> bool {
             compilation_options: wgpu::PipelineCompilationOptions::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format: rs.target_format,
-                // 2D water behind soil is translucent; everything else is drawn opaque
-                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                blend: None,
                 write_mask: wgpu::ColorWrites::ALL,
             })],
         }),
@@ -150,7 +149,7 @@ pub struct ParticleCallback {
     /// Paint the top of the range (t >= [`MARKER_FROM`]) in [`MARKER`]: the yield ratio's
     /// yielding points.
     pub marker_top: bool,
-    /// Opacity of water particles (z = 1 in 2D frames); 1 draws them opaque.
+    /// Strength of the colour of water particles (z = 1 in 2D frames), a dim tint below 1.
     pub water_alpha: f32,
 }
 

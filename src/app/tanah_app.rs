@@ -179,7 +179,7 @@ impl TanahApp {
     }
 
     /// Says `m` in the status bar and, for a few seconds, over the view.
-    pub(super) fn notify(&mut self, m: impl Into<String>) {
+    pub fn notify(&mut self, m: impl Into<String>) {
         let m = m.into();
         self.say(m.clone());
         self.notice = Some((m, Instant::now()));
