@@ -77,7 +77,12 @@ fn the_app_starts_on_the_demo_case_and_draws_particles() {
     let img = h.render().expect("renders");
     let rect = h.state().view_rect().expect("the view was laid out");
     // the legend's colour bar is coloured too: leave its corner out
-    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, rect.min.y + 110.0), rect.max);
+    // between the overlays at the top (legend, the end-time notice) and the length scale
+    h.run_steps(2);
+    let o = h.state().overlays().to_vec();
+    let top = o.iter().map(|(_, r)| r.max.y).filter(|y| *y < rect.center().y).fold(rect.min.y + 110.0, f32::max);
+    let bottom = o.iter().map(|(_, r)| r.min.y).filter(|y| *y > rect.center().y).fold(rect.max.y, f32::min);
+    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, top + 2.0), egui::pos2(rect.max.x, bottom - 2.0));
     let drawn = coloured_pixels(&img, below_legend);
     assert!(drawn > 2000, "only {drawn} coloured pixels in the view: particles not drawn");
     // TANAH_SCREENSHOT_DIR keeps the rendered picture for people to look at
@@ -707,19 +712,29 @@ fn the_water_and_soil_boxes_hide_their_particles_in_the_frames() {
     assert_eq!(h.state().visible(), Visible::ALL, "2D: everything shown at the start");
     assert_eq!(h.state().frame().unwrap().points.len(), water + soil + walls);
 
-    checkbox(&h, "water").click();
+    click_box(&mut h, "water");
     until(&mut h, "a frame without water", |a| a.frame().is_some_and(|f| !f.visible.water));
     assert_eq!(h.state().visible(), Visible { water: false, ..Visible::ALL });
     assert_eq!(h.state().frame().unwrap().points.len(), soil + walls);
 
-    checkbox(&h, "boundary").click();
+    click_box(&mut h, "boundary");
     until(&mut h, "a frame of the soil only", |a| a.frame().is_some_and(|f| !f.visible.walls));
     assert_eq!(h.state().frame().unwrap().points.len(), soil);
 
-    checkbox(&h, "water").click();
-    checkbox(&h, "soil").click();
+    click_box(&mut h, "water");
+    click_box(&mut h, "soil");
     until(&mut h, "a frame of the water only", |a| a.frame().is_some_and(|f| f.visible.water && !f.visible.solid));
     assert_eq!(h.state().frame().unwrap().points.len(), water);
+}
+
+/// Clicks the Display panel's checkbox of that label (the Materials folded away first).
+fn click_box(h: &mut Harness<'static, TanahApp>, name: &str) {
+    if h.query_by_label("Materials").is_some() && h.query_by_label("Sound speed c0 (m/s)").is_some() {
+        // the Display panel below the fold: fold the materials away
+        h.get_by_label("Materials").click();
+        h.run_steps(2);
+    }
+    checkbox(h, name).click();
 }
 
 /// The Display panel's checkbox of that label.
@@ -817,7 +832,12 @@ fn sprites_cover_the_sheared_soil_without_cracks() {
     until(&mut h, "the last step drawn", |a| a.frame().is_some_and(|f| f.step == a.solver().status().step));
     h.state_mut().rescale();
     let rect = h.state().view_rect().unwrap();
-    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, rect.min.y + 110.0), rect.max);
+    // between the overlays at the top (legend, the end-time notice) and the length scale
+    h.run_steps(2);
+    let o = h.state().overlays().to_vec();
+    let top = o.iter().map(|(_, r)| r.max.y).filter(|y| *y < rect.center().y).fold(rect.min.y + 110.0, f32::max);
+    let bottom = o.iter().map(|(_, r)| r.min.y).filter(|y| *y > rect.center().y).fold(rect.max.y, f32::min);
+    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, top + 2.0), egui::pos2(rect.max.x, bottom - 2.0));
     let scale = h.state().view().scale;
     let count = |size: f32, h: &mut Harness<'static, TanahApp>| {
         h.state_mut().set_drawing(size, false, Default::default());
@@ -912,7 +932,12 @@ fn the_3d_clip_shows_the_cut_face() {
     until(&mut h, "a first frame", |a| a.frame().is_some_and(|f| !f.points.is_empty()));
     h.run_steps(2);
     let rect = h.state().view_rect().unwrap();
-    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, rect.min.y + 110.0), rect.max);
+    // between the overlays at the top (legend, the end-time notice) and the length scale
+    h.run_steps(2);
+    let o = h.state().overlays().to_vec();
+    let top = o.iter().map(|(_, r)| r.max.y).filter(|y| *y < rect.center().y).fold(rect.min.y + 110.0, f32::max);
+    let bottom = o.iter().map(|(_, r)| r.min.y).filter(|y| *y > rect.center().y).fold(rect.max.y, f32::min);
+    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, top + 2.0), egui::pos2(rect.max.x, bottom - 2.0));
     let before = h.render().unwrap();
     let whole = coloured_pixels(&before, below_legend);
     let size = tanah::app::default_point_size(3);
