@@ -47,6 +47,16 @@ fn until(h: &mut Harness<'static, TanahApp>, what: &str, done: impl Fn(&TanahApp
     h.step();
 }
 
+/// The part of the view `rect` between the overlays at its top (legend, notices) and those at
+/// its bottom (the length scale).
+fn clear_part(h: &mut Harness<'static, TanahApp>, rect: egui::Rect) -> egui::Rect {
+    h.run_steps(2);
+    let o = h.state().overlays().to_vec();
+    let top = o.iter().map(|(_, r)| r.max.y).filter(|y| *y < rect.center().y).fold(rect.min.y + 110.0, f32::max);
+    let bottom = o.iter().map(|(_, r)| r.min.y).filter(|y| *y > rect.center().y).fold(rect.max.y, f32::min);
+    egui::Rect::from_min_max(egui::pos2(rect.min.x, top + 2.0), egui::pos2(rect.max.x, bottom - 2.0))
+}
+
 /// Pixels of clearly coloured (not grey) particles inside the view's rectangle.
 fn coloured_pixels(img: &image::RgbaImage, rect: egui::Rect) -> usize {
     let mut n = 0;
@@ -76,13 +86,7 @@ fn the_app_starts_on_the_demo_case_and_draws_particles() {
     h.run_steps(2);
     let img = h.render().expect("renders");
     let rect = h.state().view_rect().expect("the view was laid out");
-    // the legend's colour bar is coloured too: leave its corner out
-    // between the overlays at the top (legend, the end-time notice) and the length scale
-    h.run_steps(2);
-    let o = h.state().overlays().to_vec();
-    let top = o.iter().map(|(_, r)| r.max.y).filter(|y| *y < rect.center().y).fold(rect.min.y + 110.0, f32::max);
-    let bottom = o.iter().map(|(_, r)| r.min.y).filter(|y| *y > rect.center().y).fold(rect.max.y, f32::min);
-    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, top + 2.0), egui::pos2(rect.max.x, bottom - 2.0));
+    let below_legend = clear_part(&mut h, rect);
     let drawn = coloured_pixels(&img, below_legend);
     assert!(drawn > 2000, "only {drawn} coloured pixels in the view: particles not drawn");
     // TANAH_SCREENSHOT_DIR keeps the rendered picture for people to look at
@@ -252,7 +256,13 @@ fn nothing_in_the_view_lies_on_top_of_anything_else() {
         for projector in [false, true] {
             let case = "plate_load";
             let scene = load(case, &["solver.dx=0.2".to_string()]).unwrap();
-            let opts = AppOptions { out: Some(tmp.path().into()), threads: Some(1), dialogs: false, projector, ..AppOptions::default() };
+            let opts = AppOptions {
+                out: Some(tmp.path().into()),
+                threads: Some(1),
+                dialogs: false,
+                projector,
+                ..AppOptions::default()
+            };
             let mut h = Harness::builder()
                 .with_size(egui::Vec2::new(w, hgt))
                 .wgpu()
@@ -832,12 +842,7 @@ fn sprites_cover_the_sheared_soil_without_cracks() {
     until(&mut h, "the last step drawn", |a| a.frame().is_some_and(|f| f.step == a.solver().status().step));
     h.state_mut().rescale();
     let rect = h.state().view_rect().unwrap();
-    // between the overlays at the top (legend, the end-time notice) and the length scale
-    h.run_steps(2);
-    let o = h.state().overlays().to_vec();
-    let top = o.iter().map(|(_, r)| r.max.y).filter(|y| *y < rect.center().y).fold(rect.min.y + 110.0, f32::max);
-    let bottom = o.iter().map(|(_, r)| r.min.y).filter(|y| *y > rect.center().y).fold(rect.max.y, f32::min);
-    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, top + 2.0), egui::pos2(rect.max.x, bottom - 2.0));
+    let below_legend = clear_part(&mut h, rect);
     let scale = h.state().view().scale;
     let count = |size: f32, h: &mut Harness<'static, TanahApp>| {
         h.state_mut().set_drawing(size, false, Default::default());
@@ -932,12 +937,7 @@ fn the_3d_clip_shows_the_cut_face() {
     until(&mut h, "a first frame", |a| a.frame().is_some_and(|f| !f.points.is_empty()));
     h.run_steps(2);
     let rect = h.state().view_rect().unwrap();
-    // between the overlays at the top (legend, the end-time notice) and the length scale
-    h.run_steps(2);
-    let o = h.state().overlays().to_vec();
-    let top = o.iter().map(|(_, r)| r.max.y).filter(|y| *y < rect.center().y).fold(rect.min.y + 110.0, f32::max);
-    let bottom = o.iter().map(|(_, r)| r.min.y).filter(|y| *y > rect.center().y).fold(rect.max.y, f32::min);
-    let below_legend = egui::Rect::from_min_max(egui::pos2(rect.min.x, top + 2.0), egui::pos2(rect.max.x, bottom - 2.0));
+    let below_legend = clear_part(&mut h, rect);
     let before = h.render().unwrap();
     let whole = coloured_pixels(&before, below_legend);
     let size = tanah::app::default_point_size(3);
@@ -954,5 +954,45 @@ fn the_3d_clip_shows_the_cut_face() {
     assert!(changed > 1000, "the clip changed {changed} pixels");
     if let Ok(dir) = std::env::var("TANAH_SCREENSHOT_DIR") {
         img.save(std::path::Path::new(&dir).join("app_clip.png")).unwrap();
+    }
+}
+
+/// The docs' pictures of plate_load (its references, the curve and a cohesion edit marked) at
+/// 1920x1080 and 1280x800: `TANAH_SCREENSHOT_DIR=docs/images cargo test --release --test app
+/// docs_pictures -- --ignored`.
+#[test]
+#[ignore]
+fn docs_pictures_of_plate_load() {
+    let Ok(dir) = std::env::var("TANAH_SCREENSHOT_DIR") else { return };
+    let tmp = tempfile::tempdir().unwrap();
+    for (w, hgt, name) in [(1920.0, 1080.0, "app_plate_load.png"), (1280.0, 800.0, "app_plate_load_1280.png")] {
+        let overrides = tanah::app::DEMO_OVERRIDES.map(String::from).to_vec();
+        let scene = load("plate_load", &overrides).unwrap();
+        let opts = AppOptions {
+            out: Some(tmp.path().into()),
+            dialogs: false,
+            field: Field::PlasticStrain,
+            ..AppOptions::default()
+        };
+        let mut h = Harness::builder()
+            .with_size(egui::Vec2::new(w, hgt))
+            .wgpu()
+            .build_eframe(move |cc| TanahApp::new(cc, opts.settings(), scene, "cases/plate_load.toml".into()));
+        h.get_by_label("Run").click();
+        let at = |a: &TanahApp, s: f64| a.solver().with_history(|h| h.plate.last().is_some_and(|p| p.settlement > s));
+        until_long(&mut h, |a| at(a, 0.25));
+        h.get_all_by_label("Cohesion c (kPa)").nth(1).expect("the upper layer's cohesion").set_value_accesskit(3.0);
+        until_long(&mut h, |a| at(a, 0.4));
+        h.get_by_label("Pause").click();
+        h.run_steps(5);
+        h.render().unwrap().save(std::path::Path::new(&dir).join(name)).unwrap();
+    }
+}
+
+fn until_long(h: &mut Harness<'static, TanahApp>, done: impl Fn(&TanahApp) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) && start.elapsed() < Duration::from_secs(900) {
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
     }
 }

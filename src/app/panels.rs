@@ -68,7 +68,13 @@ fn number(ui: &mut egui::Ui, label: &str, value: &mut f64, speed: f64, range: st
 
 /// A slider under a typed field for the values a lecturer turns most (in `unit` = value /
 /// `factor`); true when it is let go at a new value (a drag applies once, not per frame).
-fn slider_row(ui: &mut egui::Ui, what: &str, value: &mut f64, factor: f64, range: std::ops::RangeInclusive<f64>) -> bool {
+fn slider_row(
+    ui: &mut egui::Ui,
+    what: &str,
+    value: &mut f64,
+    factor: f64,
+    range: std::ops::RangeInclusive<f64>,
+) -> bool {
     ui.label("");
     let id = ui.make_persistent_id(("slider", what));
     let mut shown = ui.data(|d| d.get_temp::<f64>(id)).unwrap_or(*value / factor);

@@ -240,7 +240,13 @@ impl Picture {
         } else {
             fmt_length(len)
         };
-        let t = p.text(a - Vec2::new(0.0, 12.0), egui::Align2::LEFT_BOTTOM, text, egui::FontId::proportional(16.0), Color32::from_gray(230));
+        let t = p.text(
+            a - Vec2::new(0.0, 12.0),
+            egui::Align2::LEFT_BOTTOM,
+            text,
+            egui::FontId::proportional(16.0),
+            Color32::from_gray(230),
+        );
         Some(t.union(egui::Rect::from_two_pos(a, b)))
     }
 
@@ -286,10 +292,16 @@ impl Picture {
                     self.colour_bar(ui, w - 20.0);
                 }
                 if phreatic {
-                    ui.label(RichText::new("blue line: phreatic line (top of the water); water alone: dim colours").color(PHREATIC));
+                    ui.label(
+                        RichText::new("blue line: phreatic line (top of the water); water alone: dim colours")
+                            .color(PHREATIC),
+                    );
                 }
                 if self.display.exaggeration != 1.0 {
-                    ui.label(RichText::new(format!("deformation drawn × {}", self.display.exaggeration)).color(Color32::YELLOW));
+                    ui.label(
+                        RichText::new(format!("deformation drawn × {}", self.display.exaggeration))
+                            .color(Color32::YELLOW),
+                    );
                 }
             });
         });
@@ -338,8 +350,11 @@ impl Picture {
         if span <= f32::EPSILON * hi.abs().max(1e-30) {
             ui.label(format!("uniform: {}", fmt_value(hi, hi.abs().max(1e-30))));
         } else {
-            let held =
-                if self.display.hold_range && !matches!(self.display.range, RangeMode::Fixed(..)) { ", held" } else { "" };
+            let held = if self.display.hold_range && !matches!(self.display.range, RangeMode::Fixed(..)) {
+                ", held"
+            } else {
+                ""
+            };
             ui.label(format!("{} … {}  ({mode}{held})", fmt_value(lo, span), fmt_value(hi, span)));
         }
         if self.display.field == Field::YieldRatio {

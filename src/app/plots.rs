@@ -5,11 +5,11 @@
 
 use super::tanah_app::TanahApp;
 use crate::case::scene::PlateModeSpec;
-use crate::kerr::Prediction;
-use eframe::egui::{self, RichText};
 use crate::case::scene::{MaterialType, Scene, Shape};
+use crate::kerr::Prediction;
 use crate::validate::reference::{davis_reduced_strength, punching_lower_bound, strip_bearing_capacity};
-use egui_plot::{AxisHints, GridMark, HLine, Legend, LineStyle, Line, Plot, PlotPoint, PlotPoints, Text, VLine};
+use eframe::egui::{self, RichText};
+use egui_plot::{AxisHints, GridMark, HLine, Legend, Line, LineStyle, Plot, PlotPoint, PlotPoints, Text, VLine};
 
 /// A soil layer at a point: its material's name and strength.
 #[derive(Clone, Debug)]
@@ -86,7 +86,8 @@ fn layer_references(top: &Layer, below: Option<&(Layer, f64)>, b: f64, g: f64) -
         ),
         governs: true,
     }];
-    let mut note = "Rough strip on level homogeneous soil, associated flow (ψ = φ), exact N_γ (Martin 2005). ".to_string();
+    let mut note =
+        "Rough strip on level homogeneous soil, associated flow (ψ = φ), exact N_γ (Martin 2005). ".to_string();
     if let Some((lower, h)) = below {
         let weaker = strip_bearing_capacity(lower.cohesion, lower.phi, lower.density * g, b) / 1e3 < q_top;
         if weaker {
@@ -105,7 +106,10 @@ fn layer_references(top: &Layer, below: Option<&(Layer, f64)>, b: f64, g: f64) -
                 governs,
             });
             note += &if governs {
-                format!("The weaker `{}` below governs: punching into it may need less than {q_top:.0} kPa. ", lower.name)
+                format!(
+                    "The weaker `{}` below governs: punching into it may need less than {q_top:.0} kPa. ",
+                    lower.name
+                )
             } else {
                 format!("`{}` governs: punching into the weaker `{}` needs more. ", top.name, lower.name)
             };
@@ -338,12 +342,17 @@ impl TanahApp {
             if !c.kerr.is_empty() {
                 p.line(Line::new("Kerr", PlotPoints::from(c.kerr)));
             }
-            for (l, _) in lines.iter().zip(&shown).filter(|(_, s)| **s) {
-                let (colour, style) =
-                    if l.governs { (REFERENCE_COLOUR, LineStyle::Solid) } else { (REFERENCE_OTHER, LineStyle::dashed_loose()) };
+            // labels alternate left and right, so that two close lines keep theirs apart
+            for (k, (l, _)) in lines.iter().zip(&shown).filter(|(_, s)| **s).enumerate() {
+                let (colour, style) = if l.governs {
+                    (REFERENCE_COLOUR, LineStyle::Solid)
+                } else {
+                    (REFERENCE_OTHER, LineStyle::dashed_loose())
+                };
                 p.hline(HLine::new("", l.q).color(colour).style(style).width(1.5));
-                let at = PlotPoint::new(0.0, l.q);
-                p.text(Text::new("", at, RichText::new(&l.short).color(colour)).anchor(egui::Align2::LEFT_BOTTOM));
+                let (x, anchor) =
+                    if k % 2 == 0 { (0.0, egui::Align2::LEFT_BOTTOM) } else { (x_right, egui::Align2::RIGHT_BOTTOM) };
+                p.text(Text::new("", PlotPoint::new(x, l.q), RichText::new(&l.short).color(colour)).anchor(anchor));
             }
             // each live change where it happened (at its time or settlement), numbered at the top
             for (k, (t, w, _)) in markers.iter().enumerate() {
@@ -351,7 +360,10 @@ impl TanahApp {
                 if let Some(x) = x {
                     p.vline(VLine::new("", x).color(MARKER_COLOUR));
                     let at = PlotPoint::new(x, if impact { 0.0 } else { y_top });
-                    p.text(Text::new("", at, RichText::new(format!("{}", k + 1)).color(MARKER_COLOUR)).anchor(egui::Align2::LEFT_TOP));
+                    p.text(
+                        Text::new("", at, RichText::new(format!("{}", k + 1)).color(MARKER_COLOUR))
+                            .anchor(egui::Align2::LEFT_TOP),
+                    );
                 }
             }
         });
@@ -377,10 +389,10 @@ mod tests {
     #[test]
     fn the_load_plot_holds_the_curve_and_the_lines_near_it() {
         let (y, shown) = load_plot_range(300.0, &[192.0, 326.0, 361.0]);
-        assert!(y >= 361.0 && y < 400.0 && shown.iter().all(|s| *s), "{y} {shown:?}");
+        assert!((361.0..400.0).contains(&y) && shown.iter().all(|s| *s), "{y} {shown:?}");
         // a line far above is named, not drawn: the curve keeps the plot
         let (y, shown) = load_plot_range(300.0, &[1006.0]);
-        assert!(y >= 300.0 && y < 350.0 && shown == [false], "{y} {shown:?}");
+        assert!((300.0..350.0).contains(&y) && shown == [false], "{y} {shown:?}");
         let (y, _) = load_plot_range(0.0, &[]);
         assert!(y > 10.0);
     }

@@ -359,7 +359,9 @@ impl TanahApp {
                     }
                 }
                 UiEvent::Opened(None) => {}
-                UiEvent::Screenshot(Ok(p)) => self.say(format!("screenshot saved to {}", super::dialogs::full_path(&p))),
+                UiEvent::Screenshot(Ok(p)) => {
+                    self.say(format!("screenshot saved to {}", super::dialogs::full_path(&p)))
+                }
                 UiEvent::Screenshot(Err(e)) => self.say(format!("screenshot not saved: {e}")),
             }
         }
@@ -454,7 +456,8 @@ impl TanahApp {
             (None, None) => (String::new(), ui.visuals().text_color()),
         };
         let last = s.warnings.last().map_or(String::new(), |w| format!("\nlast warning: {w}"));
-        ui.add(egui::Label::new(RichText::new(text.clone()).color(colour)).truncate()).on_hover_text(format!("{text}{last}"));
+        ui.add(egui::Label::new(RichText::new(text.clone()).color(colour)).truncate())
+            .on_hover_text(format!("{text}{last}"));
     }
 }
 
@@ -487,7 +490,8 @@ impl eframe::App for TanahApp {
             });
         }
         egui::Panel::right("plots").resizable(true).default_size(360.0).show(ui, |ui| self.plots(ui));
-        let mut banners: Vec<(String, Color32)> = self.phase().map(|p| (p, Color32::from_rgb(255, 214, 102))).into_iter().collect();
+        let mut banners: Vec<(String, Color32)> =
+            self.phase().map(|p| (p, Color32::from_rgb(255, 214, 102))).into_iter().collect();
         if let Some(n) = self.notice() {
             banners.push((n.to_string(), Color32::WHITE));
         }

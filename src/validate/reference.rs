@@ -178,7 +178,9 @@ pub fn bearing_capacity_n_gamma(phi_deg: f64) -> f64 {
 /// ½ γ B N_γ, with Prandtl-Reissner's N_c and N_q and Martin's exact N_γ. Pa, with c and q in
 /// Pa and γ in N/m³; φ in degrees.
 pub fn strip_bearing_capacity_with_surcharge(c: f64, phi_deg: f64, gamma: f64, b: f64, q: f64) -> f64 {
-    c * bearing_capacity_nc(phi_deg) + q * bearing_capacity_nq(phi_deg) + 0.5 * gamma * b * bearing_capacity_n_gamma(phi_deg)
+    c * bearing_capacity_nc(phi_deg)
+        + q * bearing_capacity_nq(phi_deg)
+        + 0.5 * gamma * b * bearing_capacity_n_gamma(phi_deg)
 }
 
 /// [`strip_bearing_capacity_with_surcharge`] on the surface (q = 0).
