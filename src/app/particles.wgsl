@@ -10,6 +10,8 @@ struct Uniforms {
     // x: clip on, y: shade as spheres (3D), z: round sprites (else squares that tile in 2D),
     // w: depth behind the clip plane drawn flat (the cut face)
     flags: vec4<f32>,
+    // x: strength of the colour of water particles (z = 1 in 2D frames; 1 as they are)
+    water: vec4<f32>,
     lut: array<vec4<f32>, 256>,
 };
 
@@ -49,6 +51,10 @@ fn vs_main(@builtin(vertex_index) vi: u32, @location(0) p: vec3<f32>, @location(
         let t = clamp((value - u.range.x) * u.range.y, 0.0, 1.0);
         let k = min(u32(t * 256.0), 255u);
         out.color = u.lut[k];
+    }
+    if (u.flags.z < 0.5 && p.z > 0.5) {
+        // water as a dim tint of its colour (opaque: overlapping squares would show a grid)
+        out.color = vec4<f32>(mix(vec3<f32>(0.004, 0.008, 0.02), out.color.rgb, u.water.x), 1.0);
     }
     return out;
 }

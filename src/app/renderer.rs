@@ -16,6 +16,7 @@ struct Uniforms {
     range: [f32; 4],
     clip: [f32; 4],
     flags: [f32; 4],
+    water: [f32; 4],
     lut: [[f32; 4]; LUT_SIZE],
 }
 
@@ -148,6 +149,8 @@ pub struct ParticleCallback {
     /// Paint the top of the range (t >= [`MARKER_FROM`]) in [`MARKER`]: the yield ratio's
     /// yielding points.
     pub marker_top: bool,
+    /// Strength of the colour of water particles (z = 1 in 2D frames), a dim tint below 1.
+    pub water_alpha: f32,
 }
 
 /// The colour of marked values (yielding points): a red no sequential map reaches.
@@ -203,6 +206,7 @@ impl CallbackTrait for ParticleCallback {
                 f32::from(self.round as u8),
                 self.cut_depth,
             ],
+            water: [self.water_alpha, 0.0, 0.0, 0.0],
             lut,
         };
         queue.write_buffer(&gpu.uniforms, 0, bytemuck::bytes_of(&u));
