@@ -403,6 +403,7 @@ const fn sym_components(dim: usize) -> &'static [usize] {
 impl<V: Vector> LaneFn for SolidRates<'_, V> {
     type Output = SolidOut<V>;
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // iterator adapters are not inlined into the lane pass
     fn call<L: Lanes>(self) -> SolidOut<V> {
         let (c, i) = (self.0, self.1);
         let (pass, inputs) = (c.pass, c.inputs);
