@@ -79,7 +79,7 @@ pub const MARTIN_MOYCE: [(f64, f64); 15] = [
 pub const MARTIN_MOYCE_ANCHOR: (f64, f64) = (1.19, 1.44);
 
 /// Martin & Moyce (1952), Table 6, n² = 2: residual column height at the wall H = h/(2a)
-/// against tau = t sqrt(g/a) (T = √2 tau), on the same anchored clock.
+/// against tau = t sqrt(g/a) (T = √2 tau); compared on the measured clock (t = 0 at release).
 pub const MARTIN_MOYCE_HEIGHT: [(f64, f64); 17] = [
     (0.56, 0.94),
     (0.77, 0.89),
