@@ -246,7 +246,7 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
     if all > 1 {
         threads.push(all);
     }
-    println!(
+    crate::outln!(
         "{:<14} {:>3} {:>9} {:>10} {:>7} {:>7} {:>9} {:>14}",
         "case", "dim", "dx", "particles", "threads", "steps", "median s", "particle-steps/s"
     );
@@ -257,18 +257,18 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
         for &th in &threads {
             let steps = (steps as f64 * (40_000.0 / t.target as f64).clamp(0.25, 4.0)).ceil() as u64;
             let r = measure(t.case, dx, th, steps, None)?;
-            println!(
+            crate::outln!(
                 "{:<14} {:>3} {:>9.5} {:>10} {:>7} {:>7} {:>9.3} {:>14.3e}",
                 r.case, r.dimension, r.dx, r.particles, r.threads, r.steps, r.wall_seconds, r.particle_steps_per_second
             );
             if show_passes {
-                println!(
+                crate::outln!(
                     "    {} of {} particles listed, {:.1} neighbours each, list {:.0} bytes per particle, \
                      {:.0} bytes per particle in all, lanes {}",
                     r.listed, r.particles, r.neighbours, r.list_bytes_per_particle, r.memory_bytes_per_particle, r.simd
                 );
                 for p in &r.passes {
-                    println!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);
+                    crate::outln!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);
                 }
             }
             if SKIPPED_AT.contains(&(t.case, t.target)) {
@@ -292,13 +292,13 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
         }
     }
     if !skipped.is_empty() {
-        println!("\nwork the scenes skip, forced back in (particle-steps/s):");
-        println!(
+        crate::outln!("\nwork the scenes skip, forced back in (particle-steps/s):");
+        crate::outln!(
             "{:<14} {:>10} {:>7} {:<13} {:>11} {:>11} {:>7} {:>9}",
             "case", "particles", "threads", "forced", "assembled", "forced", "saving", "listed"
         );
         for k in &skipped {
-            println!(
+            crate::outln!(
                 "{:<14} {:>10} {:>7} {:<13} {:>11.3e} {:>11.3e} {:>6.1}% {:>9}",
                 k.case,
                 k.particles,

@@ -10,11 +10,13 @@
 pub mod app;
 pub mod bench;
 pub mod case;
+pub mod console;
 pub mod kerr;
 pub mod output;
 pub mod plot;
 pub mod precision;
 pub mod runner;
+pub mod signals;
 pub mod solver;
 pub mod stability;
 pub mod validate;

@@ -280,7 +280,7 @@ fn resume(dir: &std::path::Path, until: Option<f64>, threads: Option<usize>) -> 
 
 /// Prints a finished run's summary; exit 130 when interrupted, failure when diverged.
 fn report(summary: &tanah::runner::Summary, out: &std::path::Path) -> Result<bool> {
-    println!(
+    tanah::outln!(
         "{}: {} particles, {} steps to t = {:.4} s in {:.1} s ({:.3e} particle-steps/s, {} threads); {} snapshots in {}",
         summary.case,
         summary.particles,
@@ -293,7 +293,7 @@ fn report(summary: &tanah::runner::Summary, out: &std::path::Path) -> Result<boo
         out.display()
     );
     if let Some(p) = &summary.plate {
-        println!(
+        tanah::outln!(
             "plate: settlement {:.4} m (largest {:.4} m, rebound {:.4} m), force {:.4e}, pressure {:.4e} Pa \
              (peak {:.4e} Pa); {} rows in {}",
             p.settlement,
@@ -307,7 +307,7 @@ fn report(summary: &tanah::runner::Summary, out: &std::path::Path) -> Result<boo
         );
     }
     if summary.status == "interrupted" {
-        eprintln!(
+        tanah::errln!(
             "{}: the output so far (a final snapshot, {}summary.json) is in {}",
             summary.message.as_deref().unwrap_or("interrupted"),
             if summary.plate.is_some() { "plate.csv, " } else { "" },
@@ -316,8 +316,8 @@ fn report(summary: &tanah::runner::Summary, out: &std::path::Path) -> Result<boo
         std::process::exit(130);
     }
     if let Some(m) = &summary.message {
-        eprintln!("error: {m}");
-        eprintln!("the snapshots written before it are kept in {}", out.display());
+        tanah::errln!("error: {m}");
+        tanah::errln!("the snapshots written before it are kept in {}", out.display());
         return Ok(false);
     }
     Ok(true)
@@ -328,7 +328,7 @@ fn report(summary: &tanah::runner::Summary, out: &std::path::Path) -> Result<boo
 fn list_presets() -> Result<bool> {
     for p in presets::presets()? {
         let k = KerrParams::from_preset(&p);
-        println!(
+        tanah::outln!(
             "{:<28} {:<42} E {:>5.1} MPa  nu {:.2}  c {:>4.1} kPa  phi {:>2.0} deg  psi {:.0} deg  density {:.0} kg/m3  \
              Kerr c {:.3e} N/m3 k {:.3e} N/m3 G {:.3e} N/m",
             p.name,
@@ -344,7 +344,7 @@ fn list_presets() -> Result<bool> {
             k.g
         );
     }
-    println!(
+    tanah::outln!(
         "# Kerr: upper springs c = k1, lower springs k = k2 (table values read as kN/m3, x 1e3 -> N/m3), \
          shear layer G (read as kN/m, x 1e3 -> N/m); E above = 0.492 m x c. `tanah kerr --preset NAME --width B` \
          gives the strip's stiffness."
@@ -400,20 +400,20 @@ fn kerr(a: KerrArgs) -> Result<bool> {
             "stiffness": stiffness, "static_settlement": static_settlement,
             "w_max": w_max, "f_max": f_max, "contact_time": contact_time,
         });
-        println!("{}", serde_json::to_string_pretty(&j)?);
+        tanah::outln!("{}", serde_json::to_string_pretty(&j)?);
         return Ok(true);
     }
-    println!(
+    tanah::outln!(
         "{} ({} / {}), Kerr model of a rigid strip, plane strain, per metre of strip",
         p.name, p.region, p.soil_type
     );
-    println!(
+    tanah::outln!(
         "  c = {:.4e} N/m3 (k1 = {} read as kN/m3), k = {:.4e} N/m3 (k2 = {} read as kN/m3), G = {:.4e} N/m ({} read as kN/m)",
         params.c, p.raw.k1_n_per_m2, params.k, p.raw.k2_n_per_m2, params.g, p.raw.g_kn_per_m2
     );
-    println!("  width B = {width} m: stiffness P/w0 = {stiffness:.4e} N/m per m of settlement (N/m2)");
+    tanah::outln!("  width B = {width} m: stiffness P/w0 = {stiffness:.4e} N/m per m of settlement (N/m2)");
     if let Some(i) = &impact {
-        println!(
+        tanah::outln!(
             "  mass {} kg/m at {} m/s: static settlement {:.4e} m (m g/K), w_max {:.4e} m, F_max {:.4e} N/m \
              (mean pressure {:.4e} Pa), contact time {:.4e} s",
             i.mass,
@@ -425,7 +425,7 @@ fn kerr(a: KerrArgs) -> Result<bool> {
             i.contact_time()
         );
     } else if let Some(q) = a.load {
-        println!("  load {q} N/m: static settlement {:.4e} m (mean pressure {:.4e} Pa)", q / stiffness, q / width);
+        tanah::outln!("  load {q} N/m: static settlement {:.4e} m (mean pressure {:.4e} Pa)", q / stiffness, q / width);
     }
     Ok(true)
 }
@@ -446,29 +446,29 @@ fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
     let r = with_threads(a.threads, || {
         tanah::kerr::fit::fit_case(&scene, table, |b, k| {
             if !json {
-                eprintln!("  B = {b:.3} m: SPH P/w0 = {k:.4e} N/m2");
+                tanah::errln!("  B = {b:.3} m: SPH P/w0 = {k:.4e} N/m2");
             }
         })
     })?
     .map_err(anyhow::Error::msg)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&r)?);
+        tanah::outln!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(true);
     }
-    println!(
+    tanah::outln!(
         "{}: elastic plate loadings (w0 = {:.2e} m, no gravity) at {} widths, {:.1} s",
         r.case,
         r.settlement,
         r.points.len(),
         r.wall_seconds
     );
-    println!("  {:>8} {:>12} {:>12} {:>12}", "B (m)", "SPH P/w0", "fitted", "table");
+    tanah::outln!("  {:>8} {:>12} {:>12} {:>12}", "B (m)", "SPH P/w0", "fitted", "table");
     for p in &r.points {
         let t = p.table.map_or("-".to_string(), |t| format!("{t:.4e}"));
-        println!("  {:>8.3} {:>12.4e} {:>12.4e} {:>12}", p.width, p.sph, p.fitted, t);
+        tanah::outln!("  {:>8.3} {:>12.4e} {:>12.4e} {:>12}", p.width, p.sph, p.fitted, t);
     }
     let f = r.fitted;
-    println!(
+    tanah::outln!(
         "  fitted: c = {:.4e} N/m3, k = {:.4e} N/m3, G = {:.4e} N/m; RMS misfit {:.2} %",
         f.c,
         f.k,
@@ -476,7 +476,7 @@ fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
         100.0 * r.residual
     );
     if let (Some(t), Some(res)) = (r.table, r.table_residual) {
-        println!(
+        tanah::outln!(
             "  table:  c = {:.4e} N/m3, k = {:.4e} N/m3, G = {:.4e} N/m; RMS misfit {:.2} % (fitted/table: c {:.3}, k {:.3}, G {:.3})",
             t.c,
             t.k,
@@ -499,7 +499,7 @@ fn main() -> ExitCode {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     if let Err(e) = tanah::solver::core::lanes::Isa::requested() {
-        eprintln!("error: {e}");
+        tanah::errln!("error: {e}");
         return ExitCode::from(2);
     }
     // no subcommand: the app with its defaults, as `tanah app` parses them
@@ -530,7 +530,7 @@ fn main() -> ExitCode {
         }
         Command::Cases => {
             for b in builtin::all() {
-                println!("{:<20} {}", b.name, builtin::description(b));
+                tanah::outln!("{:<20} {}", b.name, builtin::description(b));
             }
             Ok(true)
         }
@@ -550,7 +550,7 @@ fn main() -> ExitCode {
         Ok(true) => ExitCode::SUCCESS,
         Ok(false) => ExitCode::FAILURE,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            tanah::errln!("error: {e:#}");
             ExitCode::from(2)
         }
     }

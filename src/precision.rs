@@ -299,7 +299,7 @@ pub fn run_precision(out: &Path, cases: &[String], quick: bool) -> Result<Report
         failed: Vec::new(),
         case_seconds: Vec::new(),
     };
-    println!(
+    crate::outln!(
         "{:<18} {:>10} {:<15} {:<9} {:>10} {:>8} {:>9} {:>10}",
         "case", "dx", "kernel", "scheme", "error", "bound", "wall s", "particles"
     );
@@ -309,7 +309,7 @@ pub fn run_precision(out: &Path, cases: &[String], quick: bool) -> Result<Report
     print_summary(&report);
     write_atomic(&out.join("precision.json"), serde_json::to_string_pretty(&report)?.as_bytes())?;
     write_csv(out, &report)?;
-    println!("wrote {}", out.join("precision.json").display());
+    crate::outln!("wrote {}", out.join("precision.json").display());
     if quick {
         check_falls(&report)?;
     }
@@ -368,7 +368,7 @@ fn run_ladder(ladder: &Ladder, threads: usize, out: &Path, report: &mut Report) 
     if !runs.is_empty() {
         let png = out.join(format!("precision_{}.png", ladder.case));
         if let Err(e) = draw(ladder.case, &runs, &png) {
-            eprintln!("warning: {}: {e}", png.display());
+            crate::errln!("warning: {}: {e}", png.display());
         }
     }
     Ok(())
@@ -401,7 +401,7 @@ fn run_rung(case: &Case, dx: f64, set: &[String], (kernel, scheme): (&str, &str)
                 particle_steps: WORK.particle_steps.load(Ordering::Relaxed) - ps0,
                 threads,
             };
-            println!(
+            crate::outln!(
                 "{:<18} {:>10.4e} {:<15} {:<9} {:>10.4e} {:>8} {:>9.1} {:>10}",
                 run.case, dx, kernel, scheme, run.error, run.bound, wall, particles
             );
@@ -412,7 +412,7 @@ fn run_rung(case: &Case, dx: f64, set: &[String], (kernel, scheme): (&str, &str)
                 Err(e) => format!("{e:#}"),
                 Ok(_) => "no finite bounded metric".into(),
             };
-            println!("{:<18} {:>10.4e} {:<15} {:<9} failed: {message}", case.name, dx, kernel, scheme);
+            crate::outln!("{:<18} {:>10.4e} {:<15} {:<9} failed: {message}", case.name, dx, kernel, scheme);
             report.failed.push(Failed {
                 case: case.name.into(),
                 dx,
@@ -492,28 +492,28 @@ fn check_falls(report: &Report) -> Result<()> {
             );
         }
     }
-    println!("the error falls with refinement on every ladder");
+    crate::outln!("the error falls with refinement on every ladder");
     Ok(())
 }
 
 fn print_summary(report: &Report) {
-    println!("\n{:<18} {:<15} {:<9} {:>6} {:>6}", "observed order", "kernel", "scheme", "p", "rungs");
+    crate::outln!("\n{:<18} {:<15} {:<9} {:>6} {:>6}", "observed order", "kernel", "scheme", "p", "rungs");
     for o in &report.orders {
-        println!("{:<18} {:<15} {:<9} {:>6.2} {:>6}", o.case, o.kernel, o.scheme, o.order, o.rungs);
+        crate::outln!("{:<18} {:<15} {:<9} {:>6.2} {:>6}", o.case, o.kernel, o.scheme, o.order, o.rungs);
     }
-    println!(
+    crate::outln!(
         "\n{:<18} {:>10} {:>10} {:<15} {:<9} {:>10} {:>8}",
         "cheapest in bound", "dx", "default", "kernel", "scheme", "error", "wall s"
     );
     for c in &report.cheapest {
-        println!(
+        crate::outln!(
             "{:<18} {:>10.4e} {:>10.4e} {:<15} {:<9} {:>10.4e} {:>8.1}",
             c.case, c.dx, c.default_dx, c.kernel, c.scheme, c.error, c.wall_seconds
         );
     }
-    println!();
+    crate::outln!();
     for (case, s) in &report.case_seconds {
-        println!("{case}: {s:.0} s");
+        crate::outln!("{case}: {s:.0} s");
     }
 }
 

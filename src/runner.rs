@@ -2,7 +2,9 @@
 
 use crate::case::{AnySimulation, CaseSource, Scene, build, load_scene};
 use crate::kerr::{KerrSummary, Prediction};
+use crate::case::message::num;
 use crate::output::checkpoint::{self, Header, RunState, SeriesState};
+use crate::output::lock::FolderLock;
 use crate::output::{PlateLog, PvdWriter, next_multiple, snapshot, write_atomic, write_vtu};
 use crate::solver::{Divergence, Simulation, Vector, Warning};
 use anyhow::{Context, Result};
@@ -103,7 +105,7 @@ pub struct PlateSummary {
 }
 
 /// Removes what an earlier run of the same case left in `dir`: its numbered snapshots
-/// `NAME_NNNN.vtu` from number `keep` on and all hidden temporaries `.NAME_NNNN.vtu.tmp` (a
+/// `NAME_NNNN.vtu` from number `keep` on and all hidden temporaries `.NAME_NNNN.vtu[.PID].tmp` (a
 /// reused `--out` then holds only the new run's series; a resumed run keeps the snapshots
 /// before its checkpoint). Other files are left alone.
 fn remove_stale_snapshots(dir: &Path, name: &str, keep: usize) -> Result<()> {
@@ -117,7 +119,12 @@ fn remove_stale_snapshots(dir: &Path, name: &str, keep: usize) -> Result<()> {
     for entry in entries.flatten() {
         let file = entry.file_name();
         let Some(file) = file.to_str() else { continue };
-        let stale = match file.strip_suffix(".vtu.tmp").and_then(|f| f.strip_prefix('.')) {
+        // a temporary is `.NAME_NNNN.vtu.tmp` or `.NAME_NNNN.vtu.PID.tmp`
+        let temporary = file.strip_suffix(".tmp").and_then(|f| f.strip_prefix('.')).map(|f| {
+            let f = f.rsplit_once('.').filter(|(_, pid)| pid.bytes().all(|b| b.is_ascii_digit())).map_or(f, |(a, _)| a);
+            f.strip_suffix(".vtu").unwrap_or(f)
+        });
+        let stale = match temporary {
             Some(stem) => number(stem).is_some(),
             None => file.strip_suffix(".vtu").and_then(number).is_some_and(|k| k >= keep),
         };
@@ -129,35 +136,7 @@ fn remove_stale_snapshots(dir: &Path, name: &str, keep: usize) -> Result<()> {
     Ok(())
 }
 
-/// Set by SIGINT / SIGTERM: the run stops at the next step boundary and writes its output.
-static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-#[cfg(unix)]
-extern "C" fn on_interrupt(_: libc::c_int) {
-    // only async-signal-safe work here: a second signal ends the program at once
-    if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
-        // SAFETY: _exit is async-signal-safe.
-        unsafe { libc::_exit(130) };
-    }
-}
-
-/// Makes Ctrl-C (SIGINT) and SIGTERM stop a headless run at the next step boundary, with a
-/// final snapshot, the plate log flushed and summary.json saying `"interrupted"`; a second
-/// signal ends the program at once.
-pub fn catch_interrupts() {
-    #[cfg(unix)]
-    // SAFETY: installs a handler that only touches an atomic (and _exit on a second signal).
-    unsafe {
-        let handler = on_interrupt as extern "C" fn(libc::c_int) as libc::sighandler_t;
-        libc::signal(libc::SIGINT, handler);
-        libc::signal(libc::SIGTERM, handler);
-    }
-}
-
-/// Has SIGINT or SIGTERM arrived since [`catch_interrupts`]?
-pub fn interrupted() -> bool {
-    INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
-}
+pub use crate::signals::{catch_interrupts, interrupted};
 
 /// The most steps a run may need to reach its end time: beyond it the run is refused.
 pub const MAX_STEPS: f64 = 1e9;
@@ -241,6 +220,7 @@ fn run_dim<V: Vector>(
     sim: &mut Simulation<V>,
     opts: &RunOptions,
     resume: Option<RunState>,
+    run_id: &str,
 ) -> Result<Summary> {
     let end = opts.until.unwrap_or(scene.solver.end_time);
     let mut series = match &resume {
@@ -266,6 +246,7 @@ fn run_dim<V: Vector>(
     let start = Instant::now();
     let mut failure: Option<Divergence> = None;
     let mut warned = sim.warnings().len();
+    sim.set_end_time(end);
     while sim.time < end && !sim.finished() && !interrupted() {
         if let Err(d) = sim.step() {
             failure = Some(d);
@@ -276,7 +257,7 @@ fn run_dim<V: Vector>(
         }
         if sim.warnings().len() > warned {
             for w in &sim.warnings()[warned..] {
-                bar.suspend(|| eprintln!("warning: {w}"));
+                bar.suspend(|| crate::errln!("warning: {w}"));
             }
             warned = sim.warnings().len();
         }
@@ -287,6 +268,7 @@ fn run_dim<V: Vector>(
         }
         if let Some(c) = &opts.checkpoint
             && sim.time >= next_checkpoint * (1.0 - 1e-12)
+            && !sim.clipped()
         {
             next_checkpoint = next_multiple(sim.time, c.every).unwrap_or(f64::INFINITY);
             let run = RunState {
@@ -296,7 +278,7 @@ fn run_dim<V: Vector>(
                 peak_force: peaks.1,
                 next_checkpoint,
             };
-            write_checkpoint(sim, opts, c, &run)?;
+            write_checkpoint(sim, opts, c, &run, run_id)?;
         }
         if sim.step.is_multiple_of(20) {
             bar.set_position((1000.0 * sim.time / end).min(1000.0) as u64);
@@ -304,6 +286,14 @@ fn run_dim<V: Vector>(
         }
     }
     let stopped_by_signal = interrupted();
+    if failure.is_none()
+        && let Err(d) = sim.final_check()
+    {
+        failure = Some(d);
+    }
+    for w in &sim.warnings()[warned..] {
+        bar.suspend(|| crate::errln!("warning: {w}"));
+    }
     if failure.is_none() {
         series.observe(sim, true)?;
     }
@@ -361,6 +351,7 @@ fn write_checkpoint<V: Vector>(
     opts: &RunOptions,
     c: &CheckpointSpec,
     run: &RunState,
+    run_id: &str,
 ) -> Result<()> {
     let header = Header {
         magic: checkpoint::MAGIC,
@@ -371,6 +362,7 @@ fn write_checkpoint<V: Vector>(
         overrides: c.overrides.clone(),
         until: opts.until,
         every: c.every,
+        run_id: run_id.to_string(),
     };
     checkpoint::write(&opts.out, &header, run, &sim.dynamic_state())?;
     Ok(())
@@ -431,7 +423,10 @@ fn summary<V: Vector>(
         message: match failure {
             Some(d) => Some(d.to_string()),
             None => stopped_by_signal
-                .then(|| format!("interrupted (SIGINT or SIGTERM) at step {}, t = {:.6e} s", sim.step, sim.time)),
+                .then(|| {
+                    let signal = crate::signals::signal_name().unwrap_or("a signal");
+                    format!("interrupted ({signal}) at step {}, t = {:.6e} s", sim.step, sim.time)
+                }),
         },
         warnings: sim.warnings().to_vec(),
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),
@@ -448,11 +443,14 @@ pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<Summary> {
     {
         anyhow::bail!("--checkpoint-every {}: must be a time in seconds > 0", c.every);
     }
+    let mut lock = FolderLock::acquire(&opts.out)?;
+    let run_id = lock.new_run()?;
     let summary = match &mut sim {
-        AnySimulation::D2(s) => run_dim(scene, s, opts, None)?,
-        AnySimulation::D3(s) => run_dim(scene, s, opts, None)?,
+        AnySimulation::D2(s) => run_dim(scene, s, opts, None, &run_id)?,
+        AnySimulation::D3(s) => run_dim(scene, s, opts, None, &run_id)?,
     };
     write_summary(&opts.out, &summary)?;
+    drop(lock);
     Ok(summary)
 }
 
@@ -466,7 +464,21 @@ fn write_summary(out: &Path, summary: &Summary) -> Result<()> {
 /// end), writing into the same folder and checkpointing at the same interval: the snapshots
 /// and plate.csv come out bitwise as the uninterrupted run's.
 pub fn resume_run(dir: &Path, until: Option<f64>, progress: bool) -> Result<Summary> {
+    if !dir.join(checkpoint::FILE).is_file() {
+        // a missing folder or checkpoint is named by the read below, and no lock file is left
+        checkpoint::read_header(dir)?;
+    }
+    let mut lock = FolderLock::acquire(dir)?;
     let (header, body) = checkpoint::read_header(dir)?;
+    let file = dir.join(checkpoint::FILE);
+    if lock.run_id()? != header.run_id {
+        anyhow::bail!(
+            "{}: written by another run than the one whose files are in {} (a checkpoint resumes only in the \
+             folder of the run that wrote it; a later run into this folder replaced that run's files)",
+            file.display(),
+            dir.display()
+        );
+    }
     let source = CaseSource { file: header.case_file.clone(), text: header.case_text.clone() };
     let scene = load_scene(&source, &header.overrides)?;
     let opts = RunOptions {
@@ -476,21 +488,50 @@ pub fn resume_run(dir: &Path, until: Option<f64>, progress: bool) -> Result<Summ
         checkpoint: Some(CheckpointSpec { every: header.every, source, overrides: header.overrides.clone() }),
     };
     let mut sim = build(&scene).map_err(|e| anyhow::anyhow!(scene.refusal(&e)))?;
-    let where_ = || format!("{}", dir.join(checkpoint::FILE).display());
+    let end = opts.until.unwrap_or(scene.solver.end_time);
     let summary = match &mut sim {
         AnySimulation::D2(s) => {
-            let (run, state) = checkpoint::read_body(dir, &body)?;
-            s.restore(state).map_err(|e| anyhow::anyhow!("{}: {e}", where_()))?;
-            run_dim(&scene, s, &opts, Some(run))?
+            let run = restore(s, dir, &body, end)?;
+            run_dim(&scene, s, &opts, Some(run), &header.run_id)?
         }
         AnySimulation::D3(s) => {
-            let (run, state) = checkpoint::read_body(dir, &body)?;
-            s.restore(state).map_err(|e| anyhow::anyhow!("{}: {e}", where_()))?;
-            run_dim(&scene, s, &opts, Some(run))?
+            let run = restore(s, dir, &body, end)?;
+            run_dim(&scene, s, &opts, Some(run), &header.run_id)?
         }
     };
     write_summary(dir, &summary)?;
+    drop(lock);
     Ok(summary)
+}
+
+/// Restores the checkpoint's state into `sim` and checks, before anything in `dir` changes,
+/// that there is something to resume (the end time after the checkpoint) and that the files
+/// it continues are there.
+fn restore<V: Vector>(sim: &mut Simulation<V>, dir: &Path, body: &[u8], end: f64) -> Result<RunState> {
+    let file = dir.join(checkpoint::FILE);
+    let (run, state) = checkpoint::read_body(dir, body)?;
+    sim.restore(state).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
+    if end <= sim.time {
+        anyhow::bail!(
+            "{}: the checkpoint is at t = {} s, at or past the end time {} s: nothing to resume, nothing changed \
+             (give --until after {} s to go on)",
+            file.display(),
+            num(sim.time),
+            num(end),
+            num(sim.time)
+        );
+    }
+    for (_, name) in &run.series.entries {
+        if !dir.join(name).is_file() {
+            anyhow::bail!(
+                "{}: the snapshot {name} written before the checkpoint is missing from {}: the folder is not \
+                 the one of the run that wrote the checkpoint",
+                file.display(),
+                dir.display()
+            );
+        }
+    }
+    Ok(run)
 }
 
 /// Runs `f` on a rayon pool of `threads` threads (None: all cores).
@@ -501,7 +542,7 @@ pub fn with_threads<T: Send>(threads: Option<usize>, f: impl FnOnce() -> T + Sen
         Some(n) => {
             let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
             let n = if n > cores {
-                eprintln!("note: --threads {n}: this machine has {cores} cores; using {cores}");
+                crate::errln!("note: --threads {n}: this machine has {cores} cores; using {cores}");
                 cores
             } else {
                 n

@@ -136,7 +136,7 @@ impl Mapper<'_> {
         let (class, cause, time, steps) = one(self.source, &o, self.until);
         let wall = started.elapsed().as_secs_f64();
         let what = extra.as_ref().map_or(String::new(), |(k, v)| format!(" {k} = {v}"));
-        eprintln!("{scheme:>8} {kernel:<14} cfl {cfl:<6.4}{what}: {class} ({steps} steps, {wall:.1} s)");
+        crate::errln!("{scheme:>8} {kernel:<14} cfl {cfl:<6.4}{what}: {class} ({steps} steps, {wall:.1} s)");
         let stable = class == "stable";
         self.runs.push(Run {
             scheme: scheme.into(),

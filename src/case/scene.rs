@@ -120,6 +120,25 @@ pub enum Contact {
     Smooth,
 }
 
+/// A plate schedule: entries of exactly two numbers, `[time, speed]` (an array of `[f64; 2]`
+/// alone would take a third number and drop it).
+fn time_speed_pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
+    let rows: Option<Vec<Vec<f64>>> = Deserialize::deserialize(d)?;
+    rows.map(|rows| {
+        rows.iter()
+            .enumerate()
+            .map(|(k, r)| match r[..] {
+                [t, v] => Ok([t, v]),
+                _ => Err(serde::de::Error::custom(format!(
+                    "entry {k} has {} numbers; each entry is [time, speed]: two numbers (s, m/s)",
+                    r.len()
+                ))),
+            })
+            .collect()
+    })
+    .transpose()
+}
+
 /// `[plate]`: a rigid box of particles moving as one body, downwards (-y in 2D, -z in 3D).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -138,6 +157,7 @@ pub struct PlateSpec {
     /// Velocity mode: downward speed (m/s).
     pub speed: Option<f64>,
     /// Velocity mode: [[time, speed], ...] instead of `speed`, piecewise linear.
+    #[serde(default, deserialize_with = "time_speed_pairs")]
     pub schedule: Option<Vec<[f64; 2]>>,
     /// Velocity mode: the run ends when the settlement reaches this (m).
     pub max_settlement: Option<f64>,

@@ -20,7 +20,9 @@ pub const MAX_CASE_BYTES: u64 = 64 << 20;
 /// name, such as an earlier run's output, does not hide the built-in case).
 pub fn find_case(case: &str) -> Result<CaseSource, CaseError> {
     let path = Path::new(case);
-    if path.is_file() || case.ends_with(".toml") {
+    // a pipe or a device of that name is a case file given, not a built-in case's name
+    let special = std::fs::metadata(path).is_ok_and(|m| !m.is_dir() && !m.is_file());
+    if path.is_file() || case.ends_with(".toml") || special {
         let fail = |message: String| CaseError { file: case.to_string(), path: String::new(), line: None, message };
         let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
         if !meta.is_file() {

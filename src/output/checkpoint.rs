@@ -4,8 +4,9 @@
 //!
 //! Layout (postcard, little-endian, f64 bit for bit): a [`Header`] (magic, format version,
 //! dimension, the case's source text and overrides, the run's end time and checkpoint
-//! interval), then the [`RunState`] of the output writers and the simulation's
-//! [`DynamicState`]. The scene is rebuilt from the stored text, so a checkpoint does not
+//! interval, the output folder's run id), then the [`RunState`] of the output writers and the
+//! simulation's [`DynamicState`], then the FNV-1a checksum of all that (8 bytes): a damaged
+//! file is refused. The scene is rebuilt from the stored text, so a checkpoint does not
 //! depend on the case file still being there or unchanged.
 
 use super::files::{OutputError, write_atomic};
@@ -18,8 +19,11 @@ pub const FILE: &str = "checkpoint.bin";
 /// The first eight bytes of every checkpoint.
 pub const MAGIC: [u8; 8] = *b"TANAHCKP";
 /// Format version: a checkpoint of another version is refused with both numbers named
-/// (2: the particles carry the hourglass displacement).
-pub const VERSION: u32 = 2;
+/// (2: the particles carry the hourglass displacement; 3: a checksum, the run id, plate.csv's
+/// last row time).
+pub const VERSION: u32 = 3;
+/// Bytes of the checksum at the end of the file.
+const CHECKSUM: usize = 8;
 
 /// What a resumed run rebuilds its scene and options from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -40,6 +44,9 @@ pub struct Header {
     pub until: Option<f64>,
     /// Checkpoint interval (s of simulated time).
     pub every: f64,
+    /// The id of the run whose output folder this is (`output::lock`): a checkpoint resumes
+    /// only where that run's files are.
+    pub run_id: String,
 }
 
 /// The snapshot series' position.
@@ -66,6 +73,8 @@ pub struct PlateLogState {
     pub next: f64,
     /// Time of the next flush.
     pub next_flush: f64,
+    /// Time of the last row (NaN before the first).
+    pub last_time: f64,
 }
 
 /// The output writers' state and the run's running peaks.
@@ -94,24 +103,44 @@ pub fn write<V: Vector>(
     let encode = |e: postcard::Error| OutputError::invalid(&path, format!("cannot encode the checkpoint: {e}"));
     let mut bytes = postcard::to_stdvec(header).map_err(encode)?;
     bytes.extend(postcard::to_stdvec(&(run, state)).map_err(encode)?);
+    let sum = fnv1a(&bytes);
+    bytes.extend(sum.to_le_bytes());
     write_atomic(&path, &bytes)
 }
 
-/// Reads the header of `DIR/checkpoint.bin` and returns it with the rest of the file.
+/// The 64-bit FNV-1a hash: any change of a single byte changes it (each step is a bijection).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// Reads the header of `DIR/checkpoint.bin` and returns it with the rest of the file (the
+/// checksum checked and cut off).
 pub fn read_header(dir: &Path) -> Result<(Header, Vec<u8>), OutputError> {
     let path = dir.join(FILE);
     let bytes = std::fs::read(&path).map_err(|e| OutputError::io("read", &path, e))?;
     if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
         return Err(OutputError::invalid(&path, "not a tanah checkpoint (it does not start with TANAHCKP)"));
     }
-    let (header, rest): (Header, &[u8]) = postcard::take_from_bytes(&bytes)
-        .map_err(|e| OutputError::invalid(&path, format!("damaged checkpoint header: {e}")))?;
-    if header.version != VERSION {
+    let damaged = |what: String| OutputError::invalid(&path, format!("damaged checkpoint{what} (run a fresh one)"));
+    // the version first, so that another version's file is named as such
+    let (magic, version): ([u8; 8], u32) =
+        postcard::from_bytes(&bytes).map_err(|e| damaged(format!(" header: {e}")))?;
+    debug_assert_eq!(magic, MAGIC);
+    if version != VERSION {
         return Err(OutputError::invalid(
             &path,
-            format!("checkpoint format version {}, this tanah reads version {VERSION}", header.version),
+            format!("checkpoint format version {version}, this tanah reads version {VERSION}"),
         ));
     }
+    let Some(split) = bytes.len().checked_sub(CHECKSUM).filter(|&n| n > MAGIC.len()) else {
+        return Err(damaged(": too short".into()));
+    };
+    let (content, sum) = bytes.split_at(split);
+    if fnv1a(content).to_le_bytes() != sum {
+        return Err(damaged(": its checksum does not match its contents".into()));
+    }
+    let (header, rest): (Header, &[u8]) =
+        postcard::take_from_bytes(content).map_err(|e| damaged(format!(" header: {e}")))?;
     Ok((header, rest.to_vec()))
 }
 

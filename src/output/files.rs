@@ -9,15 +9,16 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum OutputError {
     /// An operating-system I/O call failed.
-    #[error("cannot {op} {}: {source}", path.display())]
+    /// (The OS error is in the message, and not also a `source`: a chain printed with `{:#}`
+    /// would say it twice.)
+    #[error("cannot {op} {}: {error}", path.display())]
     Io {
         /// What was being done, e.g. "write" or "read".
         op: &'static str,
         /// The file (or temporary file) involved.
         path: PathBuf,
         /// The underlying error.
-        #[source]
-        source: io::Error,
+        error: io::Error,
     },
     /// vtkio failed to encode or decode a VTK file.
     #[error("VTK format error in {}: {message}", path.display())]
@@ -39,8 +40,8 @@ pub enum OutputError {
 
 impl OutputError {
     /// An I/O failure of `op` on `path`.
-    pub(super) fn io(op: &'static str, path: &Path, source: io::Error) -> Self {
-        OutputError::Io { op, path: path.to_path_buf(), source }
+    pub(super) fn io(op: &'static str, path: &Path, error: io::Error) -> Self {
+        OutputError::Io { op, path: path.to_path_buf(), error }
     }
 
     /// A file whose contents are not what they must be.
@@ -63,16 +64,17 @@ pub fn next_multiple(t: f64, interval: f64) -> Option<f64> {
     Some(if next > t && next.is_finite() { next } else { t + t.abs() * f64::EPSILON + f64::MIN_POSITIVE })
 }
 
-/// Writes `bytes` to `path` atomically: the data goes to a hidden sibling `.NAME.tmp`, is
+/// Writes `bytes` to `path` atomically: the data goes to a hidden sibling `.NAME.PID.tmp`, is
 /// fsynced, and is then renamed over `path`. Readers see either the old file or the complete new
 /// one, never a truncated file. The temporary file is removed if any step fails.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     let file_name = path.file_name().ok_or_else(|| {
         OutputError::io("write", path, io::Error::new(io::ErrorKind::InvalidInput, "path has no file name"))
     })?;
+    // the process id in the name: two programs writing the same file never share a temporary
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(file_name);
-    tmp_name.push(".tmp");
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
     let tmp = path.with_file_name(tmp_name);
 
     let result = write_and_sync(&tmp, bytes)

@@ -3,6 +3,7 @@
 
 pub mod checkpoint;
 mod files;
+pub mod lock;
 pub mod plate_log;
 pub mod pvd;
 pub mod snapshot;

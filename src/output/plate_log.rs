@@ -44,6 +44,7 @@ pub struct PlateLog {
     next: f64,
     next_flush: f64,
     rows: usize,
+    last_time: f64,
     kerr: Option<Prediction>,
 }
 
@@ -65,6 +66,7 @@ impl PlateLog {
             next: 0.0,
             next_flush: if flush_interval > 0.0 { flush_interval } else { f64::INFINITY },
             rows: 0,
+            last_time: f64::NAN,
             kerr,
         };
         writeln!(log.out, "{}", header(log.kerr.as_ref())).map_err(|e| OutputError::io("write", path, e))?;
@@ -100,6 +102,7 @@ impl PlateLog {
             next: state.next,
             next_flush: state.next_flush,
             rows: state.rows,
+            last_time: state.last_time,
             kerr,
         })
     }
@@ -108,7 +111,13 @@ impl PlateLog {
     pub fn checkpoint(&mut self) -> Result<PlateLogState, OutputError> {
         self.flush()?;
         let bytes = self.out.get_ref().metadata().map_err(|e| OutputError::io("read", &self.path, e))?.len();
-        Ok(PlateLogState { bytes, rows: self.rows, next: self.next, next_flush: self.next_flush })
+        Ok(PlateLogState {
+            bytes,
+            rows: self.rows,
+            next: self.next,
+            next_flush: self.next_flush,
+            last_time: self.last_time,
+        })
     }
 
     /// Writes a row when the interval has passed; flushes when the flush interval has passed.
@@ -126,9 +135,12 @@ impl PlateLog {
         Ok(())
     }
 
-    /// Writes a row now (the final state) and flushes.
+    /// Writes a row now (the final state, unless the last row is already of its time) and
+    /// flushes.
     pub fn finish(&mut self, s: &PlateState) -> Result<(), OutputError> {
-        self.write_row(s)?;
+        if s.time != self.last_time {
+            self.write_row(s)?;
+        }
         self.flush()
     }
 
@@ -143,6 +155,7 @@ impl PlateLog {
         line.push('\n');
         self.out.write_all(line.as_bytes()).map_err(|e| OutputError::io("write", &self.path, e))?;
         self.rows += 1;
+        self.last_time = s.time;
         Ok(())
     }
 

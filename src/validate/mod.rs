@@ -142,7 +142,7 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
         check_overrides(case, overrides)?;
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    println!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
+    crate::outln!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
     let mut all = Vec::new();
     for case in selected {
         let rows = match run_case(case, overrides) {
@@ -168,7 +168,7 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
                 Some(false) => "NO",
                 None => "rep.",
             };
-            println!(
+            crate::outln!(
                 "{:<12} {:<44} {:>10.5} {:>8} {:>5} {:>9.1}",
                 m.name, m.metric, m.value, bound, pass, m.wall_seconds
             );
@@ -177,7 +177,7 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
     }
     write_atomic(&out.join("validation.json"), report_json(&all)?.as_bytes())?;
     if all.iter().any(|m| m.pass.is_none()) {
-        println!("rep. = reported, not bounded (not counted in the exit code)");
+        crate::outln!("rep. = reported, not bounded (not counted in the exit code)");
     }
     Ok(bounded_rows_pass(&all))
 }

@@ -23,6 +23,9 @@ pub const VISCOSITY_RANGE: (f64, f64) = (0.0, 1e8);
 pub const GRAIN_SIZE_RANGE: (f64, f64) = (1e-7, 1.0);
 /// Intrinsic permeability of a porous soil (m²): clay about 1e-18, gravel 1e-7.
 pub const PERMEABILITY_RANGE: (f64, f64) = (1e-22, 1e-2);
+/// Porosity of a porous soil: dense rock 0.01 to the loosest clay 0.95 (a pore space near 0
+/// holds water particles of almost no mass, which race through it).
+pub const POROSITY_RANGE: (f64, f64) = (0.01, 0.95);
 /// Artificial viscosity α and β (dimensionless; 0.01-1 usual).
 pub const ARTIFICIAL_VISCOSITY_RANGE: (f64, f64) = (0.0, 100.0);
 
@@ -170,6 +173,7 @@ fn check_porous(p: &str, m: &MaterialSpec) -> Check {
     if !(n.is_finite() && n > 0.0 && n < 1.0) {
         return Err((format!("{p}.porosity"), format!("is {}; must be in (0, 1), exclusive", num(n))));
     }
+    magnitude(&format!("{p}.porosity"), n, POROSITY_RANGE, "(soils and porous rock)")?;
     if m.formulation == Some(Formulation::TotalLagrangian) {
         return Err((
             format!("{p}.porosity"),

@@ -19,12 +19,19 @@ pub use spacing::check_spacing;
 use super::message::num;
 use super::scene::{KerrResolved, Scene};
 pub use values::Problem;
-use values::{Check, check_shape, in_range, magnitude, non_negative, positive, vector};
+use values::{
+    COORDINATE_MAX, Check, SPEED_MAX, bounded_vector, check_shape, in_range, magnitude, non_negative, positive, time,
+};
 
 /// The particle spacing (m); the micro-channel cases use 2.5e-5.
 pub const DX_RANGE: (f64, f64) = (1e-6, 1e3);
 /// The longest case name (bytes): output files are `NAME_NNNN.vtu` and their temporaries.
 pub const MAX_NAME_LEN: usize = 100;
+/// The largest gravity (m/s², per component): a thousand g, beyond any centrifuge model.
+pub const GRAVITY_MAX: f64 = 1e4;
+/// The most regions a case may have: the checks and the filling compare regions with each
+/// other, and a million one-particle regions would take minutes to refuse.
+pub const MAX_REGIONS: usize = 10_000;
 /// The most `[[walls]]` a case may have (particle groups are 16-bit; the plate takes one).
 pub const MAX_WALLS: usize = u16::MAX as usize - 1;
 
@@ -39,6 +46,7 @@ pub fn check(s: &Scene) -> Result<Option<KerrResolved>, Problem> {
     check_solver(s)?;
     physics::check_diffusion_scheme(s)?;
     non_negative("output.interval", s.output.interval)?;
+    time("output.interval", s.output.interval)?;
     check_domain(s)?;
     if s.materials.is_empty() {
         return Err(("materials".into(), "at least one material is needed".into()));
@@ -46,11 +54,15 @@ pub fn check(s: &Scene) -> Result<Option<KerrResolved>, Problem> {
     for (name, m) in &s.materials {
         materials::check_material(&format!("materials.{name}"), m)?;
     }
+    if s.regions.len() > MAX_REGIONS {
+        return Err(("regions".into(), format!("{} regions; at most {MAX_REGIONS}", s.regions.len())));
+    }
     regions::check_regions(s)?;
     for (name, d) in [("soil", &s.damping.soil), ("water", &s.damping.water)] {
         if let Some(d) = d {
             in_range(&format!("damping.{name}.coefficient"), d.coefficient, 0.0, 10.0, "in [0, 10]")?;
             non_negative(&format!("damping.{name}.until"), d.until)?;
+            time(&format!("damping.{name}.until"), d.until)?;
         }
     }
     check_walls(s)?;
@@ -59,6 +71,7 @@ pub fn check(s: &Scene) -> Result<Option<KerrResolved>, Problem> {
     }
     physics::check_total_lagrangian(s)?;
     physics::check_seepage(s)?;
+    physics::check_sound_speed(s)?;
     kerr::check_kerr(s)
 }
 
@@ -92,10 +105,13 @@ fn check_solver(s: &Scene) -> Check {
     }
     if let Some(dt) = sv.dt {
         positive("solver.dt", dt)?;
+        magnitude("solver.dt", dt, (1e-12, 10.0), "s")?;
     }
     positive("solver.end_time", sv.end_time)?;
-    vector("solver.gravity", &sv.gravity, s.dimension, true)?;
+    time("solver.end_time", sv.end_time)?;
+    bounded_vector("solver.gravity", &sv.gravity, s.dimension, true, GRAVITY_MAX, "m/s²")?;
     non_negative("solver.gravity_ramp", sv.gravity_ramp)?;
+    time("solver.gravity_ramp", sv.gravity_ramp)?;
     if !(sv.xsph >= 0.0 && sv.xsph <= 1.0) {
         return Err(("solver.xsph".into(), format!("is {}; must be in [0, 1]", num(sv.xsph))));
     }
@@ -116,10 +132,10 @@ fn check_domain(s: &Scene) -> Check {
         return Err(("domain.periodic".into(), format!("has {} entries; must have {dim}", s.domain.periodic.len())));
     }
     if let Some(m) = &s.domain.min {
-        vector("domain.min", m, dim, false)?;
+        bounded_vector("domain.min", m, dim, false, COORDINATE_MAX, "m")?;
     }
     if let Some(m) = &s.domain.max {
-        vector("domain.max", m, dim, false)?;
+        bounded_vector("domain.max", m, dim, false, COORDINATE_MAX, "m")?;
     }
     if let (Some(lo), Some(hi)) = (&s.domain.min, &s.domain.max) {
         for a in 0..dim {
@@ -158,7 +174,7 @@ fn check_walls(s: &Scene) -> Check {
     for (k, w) in s.walls.iter().enumerate() {
         let p = format!("walls[{k}]");
         check_shape(&format!("{p}.shape"), &w.shape, s.dimension)?;
-        vector(&format!("{p}.velocity"), &w.velocity, s.dimension, true)?;
+        bounded_vector(&format!("{p}.velocity"), &w.velocity, s.dimension, true, SPEED_MAX, "m/s")?;
         if let Some(l) = w.layers
             && !(1..=20).contains(&l)
         {

@@ -99,3 +99,52 @@ pub fn check_total_lagrangian(s: &Scene) -> Check {
     }
     Ok(())
 }
+
+/// The sound speed of each fluid against the speeds its scene expects: the free fall over
+/// the water's height, sqrt(2 g H), the start velocities, the walls' and the plate's speeds.
+/// Below them the weakly compressible water is compressed many times over (Mach > 1); the
+/// usual choice is ten times the largest.
+pub fn check_sound_speed(s: &Scene) -> Check {
+    let g = s.solver.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let axis = (0..s.solver.gravity.len()).max_by(|&a, &b| s.solver.gravity[a].abs().total_cmp(&s.solver.gravity[b].abs()));
+    let length = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let walls = s.walls.iter().map(|w| length(&w.velocity)).fold(0.0, f64::max);
+    let plate = s.plate.as_ref().map_or(0.0, |p| {
+        let schedule = p.schedule.iter().flatten().map(|e| e[1]).fold(0.0, f64::max);
+        p.speed.unwrap_or(0.0).max(p.initial_speed.unwrap_or(0.0).abs()).max(schedule)
+    });
+    for (name, m) in s.materials.iter().filter(|(_, m)| m.kind == MaterialType::Fluid) {
+        let regions: Vec<_> = s.regions.iter().filter(|r| &r.material == name).collect();
+        let (Some(c0), false) = (m.sound_speed, regions.is_empty()) else { continue };
+        let height = axis.map_or(0.0, |a| {
+            let (lo, hi) = regions.iter().map(|r| r.shape.bounds()).fold((f64::MAX, f64::MIN), |(lo, hi), (a0, b0)| {
+                (lo.min(a0.get(a).copied().unwrap_or(0.0)), hi.max(b0.get(a).copied().unwrap_or(0.0)))
+            });
+            (hi - lo).max(0.0)
+        });
+        let fall = (2.0 * g * height).sqrt();
+        let start = regions.iter().map(|r| length(&r.velocity)).fold(0.0, f64::max);
+        let (v, what) = [
+            (fall, format!("the free fall over the water's height {} m, sqrt(2 g H)", num(height))),
+            (start, "a region's start velocity".to_string()),
+            (walls, "a wall's velocity".to_string()),
+            (plate, "the plate's speed".to_string()),
+        ]
+        .into_iter()
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .expect("four speeds");
+        if c0 < v {
+            return Err((
+                format!("materials.{name}.sound_speed"),
+                format!(
+                    "is {} m/s, below the speed this scene expects of its water ({} m/s: {what}): the weakly \
+                     compressible water would be compressed many times over; give at least {} m/s (ten times it)",
+                    num(c0),
+                    num(v),
+                    num(10.0 * v)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}

@@ -1,7 +1,7 @@
 //! The regions: a material of the case, a shape that regions may have, and the start
 //! conditions (hydrostatic, geostatic, K0, lattice, velocity profile) that apply to it.
 
-use super::values::{Check, check_shape, finite, in_range, non_negative, positive, vector};
+use super::values::{Check, SPEED_MAX, bounded_vector, check_shape, finite, in_range, non_negative, positive};
 use crate::case::scene::{Lattice, MaterialType, RegionSpec, Scene, Shape, VelocityProfile};
 
 /// Every region of the scene, in order.
@@ -42,7 +42,7 @@ fn check_region(s: &Scene, k: usize, r: &RegionSpec) -> Check {
         ));
     }
     check_shape(&format!("{p}.shape"), &r.shape, dim)?;
-    vector(&format!("{p}.velocity"), &r.velocity, dim, true)?;
+    bounded_vector(&format!("{p}.velocity"), &r.velocity, dim, true, SPEED_MAX, "m/s")?;
     let mk = s.materials[&r.material].kind;
     if r.hydrostatic && mk != MaterialType::Fluid {
         return Err((format!("{p}.hydrostatic"), "applies to fluid regions only (use geostatic for solids)".into()));

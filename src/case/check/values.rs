@@ -38,6 +38,39 @@ pub fn magnitude(path: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Check 
     }
 }
 
+/// The largest coordinate of a shape or the domain (m): far beyond any scene, small enough
+/// that positions keep their precision.
+pub const COORDINATE_MAX: f64 = 1e6;
+/// The most corners of a polygon (each particle of the filling tests every corner).
+pub const MAX_CORNERS: usize = 10_000;
+/// The largest speed of a wall, a plate or a region's start (m/s).
+pub const SPEED_MAX: f64 = 1e3;
+
+/// The longest time of a case (s): end time, ramps, damping, plate start, output interval.
+pub const TIME_MAX: f64 = 1e7;
+
+/// A time (s) in [0, [`TIME_MAX`]].
+pub fn time(path: &str, v: f64) -> Check {
+    magnitude(path, v, (0.0, TIME_MAX), "s")
+}
+
+/// A speed (m/s) in [0, [`SPEED_MAX`]].
+pub fn speed(path: &str, v: f64) -> Check {
+    magnitude(path, v, (0.0, SPEED_MAX), "m/s")
+}
+
+/// A vector of `dim` finite numbers (or empty, if allowed), each within `max` in magnitude.
+pub fn bounded_vector(path: &str, v: &[f64], dim: usize, allow_empty: bool, max: f64, unit: &str) -> Check {
+    vector(path, v, dim, allow_empty)?;
+    if let Some(x) = v.iter().find(|x| x.abs() > max) {
+        return Err((
+            path.into(),
+            format!("has the component {}; each must be within ±{} {unit}", num(*x), num(max)),
+        ));
+    }
+    Ok(())
+}
+
 pub fn vector(path: &str, v: &[f64], dim: usize, allow_empty: bool) -> Check {
     if (allow_empty && v.is_empty()) || (v.len() == dim && v.iter().all(|x| x.is_finite())) {
         Ok(())
@@ -54,10 +87,26 @@ pub fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
         if dim != 2 {
             return Err((format!("{path}.type"), "\"polygon\" is for 2D cases".into()));
         }
-        if points.len() < 3 || points.iter().flatten().any(|c| !c.is_finite()) {
+        if points.len() > MAX_CORNERS {
+            return Err((
+                format!("{path}.points"),
+                format!("has {} corners; a polygon may have at most {MAX_CORNERS}", points.len()),
+            ));
+        }
+        if points.len() < 3 {
             return Err((
                 format!("{path}.points"),
                 format!("has {} corners; needs at least 3 [x, y] pairs of finite numbers", points.len()),
+            ));
+        }
+        if let Some(k) = points.iter().position(|c| c.iter().any(|x| !(x.is_finite() && x.abs() <= COORDINATE_MAX))) {
+            return Err((
+                format!("{path}.points"),
+                format!(
+                    "corner {k} is {}; every corner must be two finite numbers within ±{} m",
+                    nums(&points[k]),
+                    num(COORDINATE_MAX)
+                ),
             ));
         }
         let n = points.len();
@@ -70,8 +119,8 @@ pub fn check_shape(path: &str, s: &Shape, dim: usize) -> Check {
     }
     let (min, max) = s.bounds();
     let (min, max) = (&min, &max);
-    vector(&format!("{path}.min"), min, dim, false)?;
-    vector(&format!("{path}.max"), max, dim, false)?;
+    bounded_vector(&format!("{path}.min"), min, dim, false, COORDINATE_MAX, "m")?;
+    bounded_vector(&format!("{path}.max"), max, dim, false, COORDINATE_MAX, "m")?;
     for a in 0..dim {
         if max[a] <= min[a] {
             return Err((

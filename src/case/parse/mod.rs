@@ -45,10 +45,32 @@ impl<'a> Locator<'a> {
     }
 }
 
+/// The most values a case file may hold (an upper bound counted before parsing, so that a
+/// file of a million regions is refused at once instead of after minutes and gigabytes).
+pub const MAX_ITEMS: usize = 1_000_000;
+
+/// An upper bound on the values of a TOML text, in one pass: its table headers, arrays,
+/// inline tables and separators.
+fn count_items(text: &str) -> usize {
+    text.bytes().filter(|b| matches!(b, b'[' | b'{' | b',' | b'=')).count()
+}
+
 /// Parses a case after applying `overrides` (`key.path=value`) and filling the presets; the
 /// scene is not checked yet. The [`Locator`] places the checks' messages.
 pub fn parse<'a>(src: &'a CaseSource, overrides: &[String]) -> Result<(Scene, Locator<'a>), CaseError> {
     let at = Locator::new(src, overrides);
+    let items = count_items(&src.text);
+    if items > MAX_ITEMS {
+        return Err(at.plain(
+            "",
+            None,
+            format!(
+                "has about {items} values (tables, arrays and their entries); a case may have at most {MAX_ITEMS} \
+                 (at most {} regions)",
+                super::check::MAX_REGIONS
+            ),
+        ));
+    }
     let mut doc: DocumentMut = src.text.parse().map_err(|e: toml_edit::TomlError| {
         let line = e.span().map(|s| line_of(&src.text, s.start));
         at.plain("", line, format!("not valid TOML: {}", e.message()))

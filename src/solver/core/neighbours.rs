@@ -360,6 +360,11 @@ impl Grid {
                 let mut v = x.get(a);
                 if v < lo {
                     v += self.period[a];
+                    // a position a hair below the edge rounds onto the far edge, outside
+                    // the half-open period: it is the near edge
+                    if v >= lo + self.period[a] {
+                        v = lo;
+                    }
                 } else if v >= lo + self.period[a] {
                     v -= self.period[a];
                 }

@@ -80,6 +80,10 @@ pub struct Simulation<V: Vector> {
     monitor: Monitor,
     /// Wall-clock seconds spent in each pipeline pass since the last reset.
     pass_seconds: Vec<f64>,
+    /// The run's end time: the step that would pass it is shortened to end there.
+    end_time: f64,
+    /// This step was shortened to end at `end_time`.
+    clipped: bool,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -120,6 +124,8 @@ impl<V: Vector> Simulation<V> {
             seepage: None,
             monitor: Monitor::default(),
             pass_seconds: Vec::new(),
+            end_time: f64::INFINITY,
+            clipped: false,
         };
         sim.start_seepage();
         if (features.walls || features.total_lagrangian) && sim.sort().is_ok() {
@@ -279,7 +285,11 @@ impl<V: Vector> Simulation<V> {
             self.run_pass(self.pipeline.passes[k], gravity)?;
             self.pass_seconds[k] += started.elapsed().as_secs_f64();
         }
-        self.time += self.dt;
+        if self.clipped {
+            self.time = self.end_time;
+        } else {
+            self.time += self.dt;
+        }
         self.step += 1;
         WORK.add_step(self.particles.len());
         Ok(())
@@ -325,7 +335,7 @@ impl<V: Vector> Simulation<V> {
             Pass::DivergenceGuard => self.check_finite()?,
             Pass::Monitor => {
                 if (self.step + 1).is_multiple_of(monitor::EVERY) {
-                    self.monitor_check()?;
+                    self.monitor_check(self.step + 1, self.time + self.dt)?;
                 }
             }
         }
@@ -474,10 +484,9 @@ impl<V: Vector> Simulation<V> {
         }
     }
 
-    /// The monitor's check at the end of a step (time and step not yet advanced): new
-    /// warnings go to [`warnings`](Self::warnings); in strict mode the first stops the run.
-    fn monitor_check(&mut self) -> Result<(), Divergence> {
-        let (step, time) = (self.step + 1, self.time + self.dt);
+    /// The monitor's check of the state at `step` and `time`: new warnings go to
+    /// [`warnings`](Self::warnings); in strict mode the first stops the run.
+    fn monitor_check(&mut self, step: u64, time: f64) -> Result<(), Divergence> {
         let probe = Probe {
             particles: &self.particles,
             solids: &self.soil.models,
@@ -516,6 +525,27 @@ impl<V: Vector> Simulation<V> {
     /// Sets the per-pass timers to zero.
     pub fn reset_pass_times(&mut self) {
         self.pass_seconds.iter_mut().for_each(|s| *s = 0.0);
+    }
+
+    /// The run ends at `end`: the step that would pass it is shortened to end there (the last
+    /// step of a run, not of the steps between).
+    pub fn set_end_time(&mut self, end: f64) {
+        self.end_time = end;
+    }
+
+    /// Was the last step shortened to end at the end time? (A checkpoint of that state
+    /// would not continue as the longer run: it is skipped.)
+    pub fn clipped(&self) -> bool {
+        self.clipped
+    }
+
+    /// The monitor's check at the end of a run, unless its last step was checked already (a
+    /// run shorter than the monitor's interval is checked too).
+    pub fn final_check(&mut self) -> Result<(), Divergence> {
+        if self.pipeline.has(Pass::Monitor) && self.step > 0 && !self.step.is_multiple_of(monitor::EVERY) {
+            self.monitor_check(self.step, self.time)?;
+        }
+        Ok(())
     }
 
     /// Steps until the simulated time reaches `t_end`.

@@ -54,7 +54,9 @@ impl<V: Vector> Simulation<V> {
                 format!("time step collapsed to {dt:.3e} s (first step {first:.3e} s); largest acceleration here"),
             ));
         }
-        self.dt = dt;
+        // the last step ends at the end time (within 1e-9 of a step: no sliver of a step after)
+        self.clipped = self.time < self.end_time && self.time + dt * (1.0 + 1e-9) >= self.end_time;
+        self.dt = if self.clipped { self.end_time - self.time } else { dt };
         Ok(())
     }
 }
