@@ -4,6 +4,7 @@ use anyhow::Result;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use tanah::case::message::num;
 use tanah::case::{builtin, find_case, load, load_scene, presets};
 use tanah::kerr::{Impact, KerrParams};
 use tanah::runner::{CheckpointSpec, RunOptions, run_scene, with_threads};
@@ -258,7 +259,7 @@ fn run(
     set: &[String],
     checkpoint_every: Option<f64>,
 ) -> Result<bool> {
-    check_number("--until", until, 0.0, true, "a time in seconds")?;
+    check_range("--until", until, UNTIL, "a time in seconds")?;
     check_number("--checkpoint-every", checkpoint_every, 0.0, true, "a time in seconds")?;
     let source = find_case(case)?;
     let scene = load_scene(&source, set)?;
@@ -272,7 +273,7 @@ fn run(
 
 /// `tanah resume DIR`.
 fn resume(dir: &std::path::Path, until: Option<f64>, threads: Option<usize>) -> Result<bool> {
-    check_number("--until", until, 0.0, true, "a time in seconds")?;
+    check_range("--until", until, UNTIL, "a time in seconds")?;
     tanah::runner::catch_interrupts();
     let summary = with_threads(threads, || tanah::runner::resume_run(dir, until, true))??;
     report(&summary, dir)
@@ -360,11 +361,32 @@ fn thread_count(s: &str) -> Result<usize, String> {
     }
 }
 
+/// `--until`: a time in seconds, at most the longest end time of a case file.
+const UNTIL: (f64, f64, bool) = (0.0, tanah::case::check::TIME_MAX, true);
+
+/// `tanah kerr`'s inputs: a strip up to a kilometre wide, up to 1e9 kg per metre at up to
+/// 1 km/s, a load up to 1e12 N per metre.
+const KERR_WIDTH: (f64, f64, bool) = (0.0, 1e3, true);
+const KERR_MASS: (f64, f64, bool) = (0.0, 1e9, true);
+const KERR_SPEED: (f64, f64, bool) = (0.0, 1e3, false);
+const KERR_LOAD: (f64, f64, bool) = (0.0, 1e12, false);
+
+/// A number in (lo, hi] (`strict`) or [lo, hi].
+fn check_range(flag: &str, v: Option<f64>, (lo, hi, strict): (f64, f64, bool), unit: &str) -> Result<()> {
+    if let Some(v) = v
+        && !(v.is_finite() && (v > lo || (!strict && v == lo)) && v <= hi)
+    {
+        let open = if strict { "(" } else { "[" };
+        anyhow::bail!("{flag} {}: must be in {open}{}, {}] ({unit})", num(v), num(lo), num(hi));
+    }
+    Ok(())
+}
+
 fn check_number(flag: &str, v: Option<f64>, min: f64, strict: bool, unit: &str) -> Result<()> {
     if let Some(v) = v
         && !(v.is_finite() && (v > min || (!strict && v == min)))
     {
-        anyhow::bail!("{flag} {v}: must be a finite number {} {min} ({unit})", if strict { ">" } else { ">=" });
+        anyhow::bail!("{flag} {}: must be a finite number {} {min} ({unit})", num(v), if strict { ">" } else { ">=" });
     }
     Ok(())
 }
@@ -378,10 +400,10 @@ fn kerr(a: KerrArgs) -> Result<bool> {
     let p = presets::find(name)?;
     let width =
         a.width.ok_or_else(|| anyhow::anyhow!("--width B is required with --preset (strip width in m, > 0)"))?;
-    check_number("--width", Some(width), 0.0, true, "m")?;
-    check_number("--mass", a.mass, 0.0, true, "kg per metre of strip")?;
-    check_number("--speed", a.speed, 0.0, false, "m/s, downward")?;
-    check_number("--load", a.load, 0.0, false, "N per metre of strip")?;
+    check_range("--width", Some(width), KERR_WIDTH, "m")?;
+    check_range("--mass", a.mass, KERR_MASS, "kg per metre of strip")?;
+    check_range("--speed", a.speed, KERR_SPEED, "m/s, downward")?;
+    check_range("--load", a.load, KERR_LOAD, "N per metre of strip")?;
     let params = KerrParams::from_preset(&p);
     let stiffness = params.strip_stiffness(width);
     let g = tanah::kerr::STANDARD_GRAVITY;
@@ -391,6 +413,10 @@ fn kerr(a: KerrArgs) -> Result<bool> {
         (None, Some(q)) => (Some(q / stiffness), Some(q / stiffness), Some(q), None),
         (None, None) => (None, None, None, None),
     };
+    let results = [Some(stiffness), static_settlement, w_max, f_max, contact_time];
+    if results.iter().flatten().any(|v| !v.is_finite()) {
+        anyhow::bail!("the Kerr model gives a non-finite result for these inputs (width, mass, speed or load too far apart)");
+    }
     if a.json {
         let j = serde_json::json!({
             "preset": p.name, "region": p.region, "soil_type": p.soil_type,
@@ -521,7 +547,7 @@ fn main() -> ExitCode {
         }
         Command::Resume { dir, until, threads } => resume(&dir, until, threads),
         Command::Stability(CaseArgs { case, out, until, threads, set }) => {
-            check_number("--until", until, 0.0, true, "a time in seconds").and_then(|_| {
+            check_range("--until", until, UNTIL, "a time in seconds").and_then(|_| {
                 let name = std::path::Path::new(&case).file_stem().map_or(case.clone(), |s| s.to_string_lossy().into());
                 let out = out.unwrap_or_else(|| PathBuf::from("out/stability").join(name));
                 with_threads(threads, || tanah::stability::run_stability(&case, &set, until, &out))

@@ -337,9 +337,10 @@ fn check_step_count<V: Vector>(sim: &Simulation<V>, end: f64) -> Result<()> {
             format!("the stability limit (solver.cfl = {}, the stiffest material's wave speed)", sim.settings.cfl)
         };
         anyhow::bail!(
-            "dt = {:.3e} s from {cause} needs about {steps:.1e} steps to t = {end} s, more than {MAX_STEPS:.0e}: \
+            "dt = {:.3e} s from {cause} needs about {steps:.1e} steps to t = {} s, more than {MAX_STEPS:.0e}: \
              check the stiffness, density and sound speed, or shorten the run",
-            sim.dt
+            sim.dt,
+            num(end)
         );
     }
     Ok(())

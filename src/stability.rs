@@ -14,7 +14,9 @@
 //! a row per scheme and kernel, each tried cfl marked by its class); scripts/plot_stability.py
 //! draws several cases' maps in one figure from their JSON.
 
+use crate::case::message::num;
 use crate::case::{AnySimulation, CaseSource, build, load_scene};
+use crate::runner::MAX_STEPS;
 use crate::solver::{Simulation, Vector};
 use anyhow::{Context, Result};
 use serde::Serialize;
@@ -197,14 +199,47 @@ impl Mapper<'_> {
     }
 }
 
+/// The fewest steps a run of the map takes at the case's time step: two checks of the
+/// unphysical-state monitor (every 20 steps); a shorter run is "stable" whatever it does.
+pub const MIN_STEPS: f64 = 2.0 * crate::solver::physics::monitor::EVERY as f64;
+
+/// Refuses an end time that cannot judge stability: fewer than [`MIN_STEPS`] steps of the
+/// base scene's first step, or more than `tanah run` takes ([`MAX_STEPS`]).
+fn check_until(base: AnySimulation, until: f64) -> Result<()> {
+    let dt = match base {
+        AnySimulation::D2(mut s) => s.step().map(|()| s.dt),
+        AnySimulation::D3(mut s) => s.step().map(|()| s.dt),
+    }
+    .map_err(|d| anyhow::anyhow!("the case diverges at its first step: {d}"))?;
+    let steps = until / dt;
+    if steps < MIN_STEPS {
+        anyhow::bail!(
+            "--until {} s is {} steps of the case's dt = {:.3e} s: too short to judge stability; a run needs at \
+             least {MIN_STEPS} steps (two checks of the monitor): --until {} or more",
+            num(until),
+            num((steps * 10.0).floor() / 10.0),
+            dt,
+            num(MIN_STEPS * dt)
+        );
+    }
+    if steps > MAX_STEPS {
+        anyhow::bail!(
+            "--until {} s needs about {steps:.1e} steps of dt = {dt:.3e} s per run, more than {MAX_STEPS:.0e}: shorten it",
+            num(until)
+        );
+    }
+    Ok(())
+}
+
 /// Maps the stability of a case; writes stability.json and stability.md into `out`.
 pub fn run_stability(case: &str, overrides: &[String], until: Option<f64>, out: &Path) -> Result<Map> {
     let source = crate::case::find_case(case)?;
     let scene = load_scene(&source, overrides)?;
     let until = until.unwrap_or(scene.solver.end_time / 5.0);
-    anyhow::ensure!(until.is_finite() && until > 0.0, "--until {until}: must be a time in seconds > 0");
+    anyhow::ensure!(until.is_finite() && until > 0.0, "--until {}: must be a time in seconds > 0", num(until));
     // a base scene that does not build would refuse every run: say so once, up front
-    build(&scene).map_err(|e| anyhow::anyhow!(scene.refusal(&e)))?;
+    let base = build(&scene).map_err(|e| anyhow::anyhow!(scene.refusal(&e)))?;
+    check_until(base, until)?;
     let c0 = scene.solver.cfl;
     let scheme0 = serde_json::to_value(scene.solver.scheme)?.as_str().unwrap_or("leapfrog").to_string();
     let kernel0 = serde_json::to_value(scene.solver.kernel)?.as_str().unwrap_or("cubic_spline").to_string();

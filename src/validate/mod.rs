@@ -10,7 +10,7 @@ pub mod stand;
 
 pub use collapse::collapse_onset_angle;
 pub use outcome::{Outcome, Rows};
-use outcome::{fluid_of, sim2};
+use outcome::{fluid_of, is_refusal, refused, sim2};
 
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
@@ -140,6 +140,8 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
     };
     for case in &selected {
         check_overrides(case, overrides)?;
+        // a bad override (`solver.dx=nan`) is bad input, refused before any case runs
+        load(case.name, overrides)?;
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     crate::outln!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
@@ -152,6 +154,7 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
                 }
                 r.metrics
             }
+            Err(e) if is_refusal(&e) => return Err(e),
             Err(e) => vec![Metric {
                 name: case.name.into(),
                 metric: format!("run failed: {e:#}"),
@@ -423,7 +426,7 @@ fn oscillating_plate(overrides: &[String]) -> Result<Outcome> {
         .map(|i| p.pos[i].x + 0.5 * dx)
         .fold(f64::MIN, f64::max);
     if clamp == f64::MIN {
-        bail!("oscillating_plate needs a clamp beside the plate");
+        return Err(refused("oscillating_plate needs a clamp beside the plate"));
     }
     let length = hi.x + 0.5 * dx - clamp;
     let mid = 0.5 * (lo.y + hi.y);
@@ -508,9 +511,9 @@ fn plate_sag(
 /// 3D column collapse: runs to rest: the final kinetic energy against its peak.
 fn column_collapse_3d(overrides: &[String]) -> Result<Outcome> {
     let scene = load("column_collapse_3d", overrides)?;
-    let mut sim = match build(&scene).map_err(anyhow::Error::msg)? {
+    let mut sim = match build(&scene).map_err(refused)? {
         AnySimulation::D3(s) => s,
-        AnySimulation::D2(_) => bail!("expected a 3D case"),
+        AnySimulation::D2(_) => return Err(refused("expected a 3D case")),
     };
     let mut peak: f64 = 0.0;
     while sim.time < scene.solver.end_time {

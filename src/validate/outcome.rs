@@ -2,8 +2,24 @@
 
 use crate::case::{AnySimulation, build, load};
 use crate::solver::Simulation;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use glam::DVec2;
+
+/// A case set up so that its reference cannot judge it (an override the reference cannot
+/// use, a scene that does not build): bad input, exit code 2, not a failed bound.
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct Refused(pub String);
+
+/// A [`Refused`] error.
+pub fn refused(message: impl Into<String>) -> anyhow::Error {
+    Refused(message.into()).into()
+}
+
+/// Is this error bad input (a refused set-up or case file) rather than a failed run?
+pub fn is_refusal(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| c.is::<Refused>() || c.is::<crate::case::CaseError>())
+}
 
 /// Metrics of one case: (metric, value, bound); a row without a bound is reported only.
 pub type Rows = Vec<(String, f64, Option<f64>)>;
@@ -26,9 +42,9 @@ impl From<Rows> for Outcome {
 /// A 2D case's simulation, with overrides.
 pub(crate) fn sim2(name: &str, overrides: &[String]) -> Result<Simulation<DVec2>> {
     let scene = load(name, overrides)?;
-    match build(&scene).map_err(anyhow::Error::msg)? {
+    match build(&scene).map_err(refused)? {
         AnySimulation::D2(s) => Ok(s),
-        AnySimulation::D3(_) => bail!("{name}: expected a 2D case"),
+        AnySimulation::D3(_) => Err(refused(format!("{name}: expected a 2D case"))),
     }
 }
 

@@ -9,7 +9,7 @@ use crate::solver::core::material::Porous;
 use crate::solver::core::material::SolidModel;
 use crate::solver::core::particles::Kind;
 use crate::solver::physics::plate::load_ramp_factor;
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use glam::DVec2;
 
 fn porous_of(sim: &Simulation<DVec2>) -> Result<Porous> {
@@ -237,12 +237,12 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
         .filter(|&t| t <= scene.solver.end_time + 1e-9)
         .collect();
     if times.len() < 3 {
-        bail!(
+        return Err(super::outcome::refused(format!(
             "terzaghi: end_time {} s holds {} of the nine T_v points; at least three are needed (t = {:.3} s)",
             scene.solver.end_time,
             times.len(),
             plate.start + TERZAGHI_TV[2] * h * h / c_v
-        );
+        )));
     }
     for &t in &times {
         sim.run_until(t)?;

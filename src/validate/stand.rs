@@ -84,9 +84,9 @@ fn run_reduced(scene: &Scene, f: f64) -> Result<Run> {
     let damp_end = scene.damping.soil.map_or(0.0, |d| d.until);
     let end = scene.solver.end_time;
     if end < damp_end + 2.0 {
-        bail!(
+        return Err(super::outcome::refused(format!(
             "solver.end_time = {end} s: a stand-or-fail case needs at least 2 s after the damping ends ({damp_end} s)"
-        );
+        )));
     }
     sim.run_until(damp_end)?;
     let (u_damped, ke_damped) = (u_max(&sim), sim.kinetic_energy());
@@ -212,10 +212,10 @@ pub fn slope(overrides: &[String]) -> Result<Outcome> {
     // foundation layer: F = 1.38 (Griffiths & Lane 1999, example 1: 1.4 by finite elements)
     let (stab, slope_ok) = (c / (gamma * run.height), (phi - 20.0).abs() < 1e-9);
     if !slope_ok || (stab - 0.05).abs() > 0.002 {
-        bail!(
+        return Err(super::outcome::refused(format!(
             "slope: the published factor of safety is for phi = 20 deg and c/(gamma H) = 0.05; the case has phi = {phi}, \
              c/(gamma H) = {stab:.4}"
-        );
+        )));
     }
     let f_ref = 1.38;
     let (f, runs) = factor_of_safety(&scene, f_ref)?;

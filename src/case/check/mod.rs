@@ -19,6 +19,7 @@ pub use spacing::check_spacing;
 use super::message::num;
 use super::scene::{KerrResolved, Scene};
 pub use values::Problem;
+pub use values::TIME_MAX;
 use values::{
     COORDINATE_MAX, Check, SPEED_MAX, bounded_vector, check_shape, in_range, magnitude, non_negative, positive, time,
 };
