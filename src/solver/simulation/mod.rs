@@ -474,6 +474,17 @@ impl<V: Vector> Simulation<V> {
         let force = self.soil.plate_force(&self.particles);
         let euler = self.settings.euler_step(self.step);
         plate.drive(&mut self.particles, force, gravity, self.time, self.dt, self.settings.scheme, euler);
+        // a plate across a periodic side wraps like the particles (an impact plate also moves
+        // sideways under the soil's reaction)
+        if self.grid.any_periodic() {
+            let (grid, w) = (&self.grid, plate.wall as u16);
+            let p = &mut self.particles;
+            for i in 0..p.len() {
+                if p.kind[i] == Kind::Wall && p.group[i] == w {
+                    grid.wrap(&mut p.pos[i]);
+                }
+            }
+        }
     }
 
     /// The DivergenceGuard pass.
