@@ -140,7 +140,9 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
     };
     for case in &selected {
         check_overrides(case, overrides)?;
-        // a bad override (`solver.dx=nan`) is bad input, refused before any case runs
+    }
+    // a bad override (`solver.dx=nan`) is bad input, refused before any case runs
+    for case in &selected {
         load(case.name, overrides)?;
     }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;

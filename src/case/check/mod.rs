@@ -106,7 +106,8 @@ fn check_solver(s: &Scene) -> Check {
     }
     if let Some(dt) = sv.dt {
         positive("solver.dt", dt)?;
-        magnitude("solver.dt", dt, (1e-12, 10.0), "s")?;
+        // (a step too small to reach the end time is refused by its step count)
+        in_range("solver.dt", dt, 0.0, 10.0, "at most 10 s")?;
     }
     positive("solver.end_time", sv.end_time)?;
     time("solver.end_time", sv.end_time)?;

@@ -106,7 +106,10 @@ pub fn check_total_lagrangian(s: &Scene) -> Check {
 /// usual choice is ten times the largest.
 pub fn check_sound_speed(s: &Scene) -> Check {
     let g = s.solver.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let axis = (0..s.solver.gravity.len()).max_by(|&a, &b| s.solver.gravity[a].abs().total_cmp(&s.solver.gravity[b].abs()));
+    // no free fall along a periodic axis: a body force there drives a flow held by viscosity
+    let axis = (0..s.solver.gravity.len())
+        .max_by(|&a, &b| s.solver.gravity[a].abs().total_cmp(&s.solver.gravity[b].abs()))
+        .filter(|&a| !s.domain.periodic.get(a).copied().unwrap_or(false));
     let length = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     let walls = s.walls.iter().map(|w| length(&w.velocity)).fold(0.0, f64::max);
     let plate = s.plate.as_ref().map_or(0.0, |p| {

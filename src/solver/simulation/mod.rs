@@ -471,7 +471,11 @@ impl<V: Vector> Simulation<V> {
     /// The MovePlate pass: the soil's reaction advances the plate.
     fn move_plate(&mut self, gravity: V) {
         let Some(plate) = self.plate.as_mut() else { return };
-        let force = self.soil.plate_force(&self.particles);
+        // the plate moves downwards only (an oedometer's or a footing's guided plate): the
+        // sideways part of the soil's reaction and of gravity does not move it
+        let down = Plate::<V>::down();
+        let force = down * self.soil.plate_force(&self.particles).dot(down);
+        let gravity = down * gravity.dot(down);
         let euler = self.settings.euler_step(self.step);
         plate.drive(&mut self.particles, force, gravity, self.time, self.dt, self.settings.scheme, euler);
         // a plate across a periodic side wraps like the particles (an impact plate also moves
