@@ -248,7 +248,14 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
     }
     crate::outln!(
         "{:<14} {:>3} {:>9} {:>10} {:>7} {:>7} {:>9} {:>14}",
-        "case", "dim", "dx", "particles", "threads", "steps", "median s", "particle-steps/s"
+        "case",
+        "dim",
+        "dx",
+        "particles",
+        "threads",
+        "steps",
+        "median s",
+        "particle-steps/s"
     );
     let mut runs = Vec::new();
     let mut skipped = Vec::new();
@@ -259,13 +266,25 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
             let r = measure(t.case, dx, th, steps, None)?;
             crate::outln!(
                 "{:<14} {:>3} {:>9.5} {:>10} {:>7} {:>7} {:>9.3} {:>14.3e}",
-                r.case, r.dimension, r.dx, r.particles, r.threads, r.steps, r.wall_seconds, r.particle_steps_per_second
+                r.case,
+                r.dimension,
+                r.dx,
+                r.particles,
+                r.threads,
+                r.steps,
+                r.wall_seconds,
+                r.particle_steps_per_second
             );
             if show_passes {
                 crate::outln!(
                     "    {} of {} particles listed, {:.1} neighbours each, list {:.0} bytes per particle, \
                      {:.0} bytes per particle in all, lanes {}",
-                    r.listed, r.particles, r.neighbours, r.list_bytes_per_particle, r.memory_bytes_per_particle, r.simd
+                    r.listed,
+                    r.particles,
+                    r.neighbours,
+                    r.list_bytes_per_particle,
+                    r.memory_bytes_per_particle,
+                    r.simd
                 );
                 for p in &r.passes {
                     crate::outln!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);
@@ -295,7 +314,14 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
         crate::outln!("\nwork the scenes skip, forced back in (particle-steps/s):");
         crate::outln!(
             "{:<14} {:>10} {:>7} {:<13} {:>11} {:>11} {:>7} {:>9}",
-            "case", "particles", "threads", "forced", "assembled", "forced", "saving", "listed"
+            "case",
+            "particles",
+            "threads",
+            "forced",
+            "assembled",
+            "forced",
+            "saving",
+            "listed"
         );
         for k in &skipped {
             crate::outln!(

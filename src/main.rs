@@ -415,7 +415,9 @@ fn kerr(a: KerrArgs) -> Result<bool> {
     };
     let results = [Some(stiffness), static_settlement, w_max, f_max, contact_time];
     if results.iter().flatten().any(|v| !v.is_finite()) {
-        anyhow::bail!("the Kerr model gives a non-finite result for these inputs (width, mass, speed or load too far apart)");
+        anyhow::bail!(
+            "the Kerr model gives a non-finite result for these inputs (width, mass, speed or load too far apart)"
+        );
     }
     if a.json {
         let j = serde_json::json!({
@@ -431,11 +433,18 @@ fn kerr(a: KerrArgs) -> Result<bool> {
     }
     tanah::outln!(
         "{} ({} / {}), Kerr model of a rigid strip, plane strain, per metre of strip",
-        p.name, p.region, p.soil_type
+        p.name,
+        p.region,
+        p.soil_type
     );
     tanah::outln!(
         "  c = {:.4e} N/m3 (k1 = {} read as kN/m3), k = {:.4e} N/m3 (k2 = {} read as kN/m3), G = {:.4e} N/m ({} read as kN/m)",
-        params.c, p.raw.k1_n_per_m2, params.k, p.raw.k2_n_per_m2, params.g, p.raw.g_kn_per_m2
+        params.c,
+        p.raw.k1_n_per_m2,
+        params.k,
+        p.raw.k2_n_per_m2,
+        params.g,
+        p.raw.g_kn_per_m2
     );
     tanah::outln!("  width B = {width} m: stiffness P/w0 = {stiffness:.4e} N/m per m of settlement (N/m2)");
     if let Some(i) = &impact {

@@ -301,7 +301,14 @@ pub fn run_precision(out: &Path, cases: &[String], quick: bool) -> Result<Report
     };
     crate::outln!(
         "{:<18} {:>10} {:<15} {:<9} {:>10} {:>8} {:>9} {:>10}",
-        "case", "dx", "kernel", "scheme", "error", "bound", "wall s", "particles"
+        "case",
+        "dx",
+        "kernel",
+        "scheme",
+        "error",
+        "bound",
+        "wall s",
+        "particles"
     );
     for ladder in ladders.iter().filter(|l| cases.is_empty() || cases.iter().any(|c| c == l.case)) {
         run_ladder(ladder, threads, out, &mut report)?;
@@ -403,7 +410,14 @@ fn run_rung(case: &Case, dx: f64, set: &[String], (kernel, scheme): (&str, &str)
             };
             crate::outln!(
                 "{:<18} {:>10.4e} {:<15} {:<9} {:>10.4e} {:>8} {:>9.1} {:>10}",
-                run.case, dx, kernel, scheme, run.error, run.bound, wall, particles
+                run.case,
+                dx,
+                kernel,
+                scheme,
+                run.error,
+                run.bound,
+                wall,
+                particles
             );
             report.runs.push(run);
         }
@@ -503,12 +517,24 @@ fn print_summary(report: &Report) {
     }
     crate::outln!(
         "\n{:<18} {:>10} {:>10} {:<15} {:<9} {:>10} {:>8}",
-        "cheapest in bound", "dx", "default", "kernel", "scheme", "error", "wall s"
+        "cheapest in bound",
+        "dx",
+        "default",
+        "kernel",
+        "scheme",
+        "error",
+        "wall s"
     );
     for c in &report.cheapest {
         crate::outln!(
             "{:<18} {:>10.4e} {:>10.4e} {:<15} {:<9} {:>10.4e} {:>8.1}",
-            c.case, c.dx, c.default_dx, c.kernel, c.scheme, c.error, c.wall_seconds
+            c.case,
+            c.dx,
+            c.default_dx,
+            c.kernel,
+            c.scheme,
+            c.error,
+            c.wall_seconds
         );
     }
     crate::outln!();

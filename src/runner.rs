@@ -1,8 +1,8 @@
 //! Headless runs: a scene to completion with VTK snapshots, a progress bar and a summary.
 
+use crate::case::message::num;
 use crate::case::{AnySimulation, CaseSource, Scene, build, load_scene};
 use crate::kerr::{KerrSummary, Prediction};
-use crate::case::message::num;
 use crate::output::checkpoint::{self, Header, RunState, SeriesState};
 use crate::output::lock::FolderLock;
 use crate::output::{PlateLog, PvdWriter, next_multiple, snapshot, write_atomic, write_vtu};
@@ -423,11 +423,10 @@ fn summary<V: Vector>(
         },
         message: match failure {
             Some(d) => Some(d.to_string()),
-            None => stopped_by_signal
-                .then(|| {
-                    let signal = crate::signals::signal_name().unwrap_or("a signal");
-                    format!("interrupted ({signal}) at step {}, t = {:.6e} s", sim.step, sim.time)
-                }),
+            None => stopped_by_signal.then(|| {
+                let signal = crate::signals::signal_name().unwrap_or("a signal");
+                format!("interrupted ({signal}) at step {}, t = {:.6e} s", sim.step, sim.time)
+            }),
         },
         warnings: sim.warnings().to_vec(),
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),

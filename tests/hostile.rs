@@ -121,7 +121,10 @@ fn a_second_run_into_a_busy_folder_is_refused() {
     let out = tmp.path().join("out");
     let mut first = long_run(&out);
     wait_for(&out.join("plate.csv"));
-    let m = refused(&["run", "dam_break", "--set", "solver.dx=0.1", "--until", "0.01", "--out", out.to_str().unwrap()], "another tanah run");
+    let m = refused(
+        &["run", "dam_break", "--set", "solver.dx=0.1", "--until", "0.01", "--out", out.to_str().unwrap()],
+        "another tanah run",
+    );
     assert!(m.contains("--out"), "{m}");
     first.kill().unwrap();
     first.wait().unwrap();

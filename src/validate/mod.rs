@@ -175,7 +175,12 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
             };
             crate::outln!(
                 "{:<12} {:<44} {:>10.5} {:>8} {:>5} {:>9.1}",
-                m.name, m.metric, m.value, bound, pass, m.wall_seconds
+                m.name,
+                m.metric,
+                m.value,
+                bound,
+                pass,
+                m.wall_seconds
             );
         }
         all.extend(rows);

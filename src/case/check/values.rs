@@ -63,10 +63,7 @@ pub fn speed(path: &str, v: f64) -> Check {
 pub fn bounded_vector(path: &str, v: &[f64], dim: usize, allow_empty: bool, max: f64, unit: &str) -> Check {
     vector(path, v, dim, allow_empty)?;
     if let Some(x) = v.iter().find(|x| x.abs() > max) {
-        return Err((
-            path.into(),
-            format!("has the component {}; each must be within ±{} {unit}", num(*x), num(max)),
-        ));
+        return Err((path.into(), format!("has the component {}; each must be within ±{} {unit}", num(*x), num(max))));
     }
     Ok(())
 }

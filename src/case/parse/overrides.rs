@@ -41,10 +41,7 @@ pub fn apply_override(doc: &mut DocumentMut, spec: &str) -> Result<(), String> {
         let here = parts[..=k].join(".");
         // `regions.-1.x`, `regions.1e3.x`: an index that is no whole number >= 0
         let next = parts[k + 1];
-        if index.is_none()
-            && table.get(part).is_some_and(Item::is_array_of_tables)
-            && next.parse::<f64>().is_ok()
-        {
+        if index.is_none() && table.get(part).is_some_and(Item::is_array_of_tables) && next.parse::<f64>().is_ok() {
             return Err(format!(
                 "--set `{spec}`: `{next}` is not an index of `{here}` (a whole number from 0, counting its entries)"
             ));
