@@ -83,30 +83,34 @@ pub fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
                 positive("plate.max_settlement", m)?;
             }
         }
-        PlateModeSpec::Impact => {
-            let m = pl.mass.ok_or_else(|| {
-                ("plate.mass".to_string(), "is required for mode = \"impact\" (kg/m in 2D, kg in 3D, > 0)".into())
-            })?;
-            positive("plate.mass", m)?;
-            magnitude("plate.mass", m, (1e-6, 1e12), "kg/m in 2D, kg in 3D")?;
-            let v = pl.initial_speed.unwrap_or(0.0);
-            if !v.is_finite() {
-                return Err(("plate.initial_speed".into(), format!("is {}; must be a finite speed in m/s", num(v))));
-            }
-            magnitude("plate.initial_speed", v.abs(), (0.0, super::values::SPEED_MAX), "m/s (in magnitude)").map_err(
-                |(k, _)| (k, format!("is {}; must be within ±{} m/s", num(v), num(super::values::SPEED_MAX))),
-            )?;
-            if let Some(q) = pl.load {
-                non_negative("plate.load", q)?;
-                magnitude("plate.load", q, (0.0, 1e10), "Pa")?;
-            }
-            if let Some(r) = pl.load_ramp {
-                non_negative("plate.load_ramp", r)?;
-                time("plate.load_ramp", r)?;
-                if pl.load.is_none() {
-                    return Err(("plate.load_ramp".into(), "needs a plate.load to ramp (Pa)".into()));
-                }
-            }
+        PlateModeSpec::Impact => check_impact(pl)?,
+    }
+    Ok(())
+}
+
+/// The keys of an impact plate: mass, initial speed, dead load and its ramp.
+fn check_impact(pl: &PlateSpec) -> Check {
+    let m = pl.mass.ok_or_else(|| {
+        ("plate.mass".to_string(), "is required for mode = \"impact\" (kg/m in 2D, kg in 3D, > 0)".into())
+    })?;
+    positive("plate.mass", m)?;
+    magnitude("plate.mass", m, (1e-6, 1e12), "kg/m in 2D, kg in 3D")?;
+    let v = pl.initial_speed.unwrap_or(0.0);
+    if !v.is_finite() {
+        return Err(("plate.initial_speed".into(), format!("is {}; must be a finite speed in m/s", num(v))));
+    }
+    magnitude("plate.initial_speed", v.abs(), (0.0, super::values::SPEED_MAX), "m/s (in magnitude)").map_err(
+        |(k, _)| (k, format!("is {}; must be within ±{} m/s", num(v), num(super::values::SPEED_MAX))),
+    )?;
+    if let Some(q) = pl.load {
+        non_negative("plate.load", q)?;
+        magnitude("plate.load", q, (0.0, 1e10), "Pa")?;
+    }
+    if let Some(r) = pl.load_ramp {
+        non_negative("plate.load_ramp", r)?;
+        time("plate.load_ramp", r)?;
+        if pl.load.is_none() {
+            return Err(("plate.load_ramp".into(), "needs a plate.load to ramp (Pa)".into()));
         }
     }
     Ok(())
