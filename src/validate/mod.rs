@@ -10,7 +10,7 @@ pub mod stand;
 
 pub use collapse::collapse_onset_angle;
 pub use outcome::{Outcome, Rows};
-use outcome::{fluid_of, sim2};
+use outcome::{fluid_of, is_refusal, refused, sim2};
 
 use crate::case::{AnySimulation, build, load};
 use crate::output::write_atomic;
@@ -141,8 +141,12 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
     for case in &selected {
         check_overrides(case, overrides)?;
     }
+    // a bad override (`solver.dx=nan`) is bad input, refused before any case runs
+    for case in &selected {
+        load(case.name, overrides)?;
+    }
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    println!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
+    crate::outln!("{:<12} {:<44} {:>10} {:>8} {:>5} {:>9}", "case", "metric", "value", "bound", "pass", "wall s");
     let mut all = Vec::new();
     for case in selected {
         let rows = match run_case(case, overrides) {
@@ -152,6 +156,7 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
                 }
                 r.metrics
             }
+            Err(e) if is_refusal(&e) => return Err(e),
             Err(e) => vec![Metric {
                 name: case.name.into(),
                 metric: format!("run failed: {e:#}"),
@@ -168,16 +173,21 @@ pub fn run_validation(names: &[String], out: &Path, overrides: &[String]) -> Res
                 Some(false) => "NO",
                 None => "rep.",
             };
-            println!(
+            crate::outln!(
                 "{:<12} {:<44} {:>10.5} {:>8} {:>5} {:>9.1}",
-                m.name, m.metric, m.value, bound, pass, m.wall_seconds
+                m.name,
+                m.metric,
+                m.value,
+                bound,
+                pass,
+                m.wall_seconds
             );
         }
         all.extend(rows);
     }
     write_atomic(&out.join("validation.json"), report_json(&all)?.as_bytes())?;
     if all.iter().any(|m| m.pass.is_none()) {
-        println!("rep. = reported, not bounded (not counted in the exit code)");
+        crate::outln!("rep. = reported, not bounded (not counted in the exit code)");
     }
     Ok(bounded_rows_pass(&all))
 }
@@ -423,7 +433,7 @@ fn oscillating_plate(overrides: &[String]) -> Result<Outcome> {
         .map(|i| p.pos[i].x + 0.5 * dx)
         .fold(f64::MIN, f64::max);
     if clamp == f64::MIN {
-        bail!("oscillating_plate needs a clamp beside the plate");
+        return Err(refused("oscillating_plate needs a clamp beside the plate"));
     }
     let length = hi.x + 0.5 * dx - clamp;
     let mid = 0.5 * (lo.y + hi.y);
@@ -508,9 +518,9 @@ fn plate_sag(
 /// 3D column collapse: runs to rest: the final kinetic energy against its peak.
 fn column_collapse_3d(overrides: &[String]) -> Result<Outcome> {
     let scene = load("column_collapse_3d", overrides)?;
-    let mut sim = match build(&scene).map_err(anyhow::Error::msg)? {
+    let mut sim = match build(&scene).map_err(refused)? {
         AnySimulation::D3(s) => s,
-        AnySimulation::D2(_) => bail!("expected a 3D case"),
+        AnySimulation::D2(_) => return Err(refused("expected a 3D case")),
     };
     let mut peak: f64 = 0.0;
     while sim.time < scene.solver.end_time {
