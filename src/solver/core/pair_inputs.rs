@@ -3,8 +3,10 @@
 //! solids' (stress over ρ², artificial stress, gradient correction, the walls' velocities).
 
 use super::neighbour_list::NeighbourList;
+use super::particles::Kind;
 use super::tensor::{Flat3, IDENTITY_FLAT, Sym3};
 use super::vector::Vector;
+use rayon::prelude::*;
 
 /// Per-particle quantities computed once per step, outside the pair loop.
 #[derive(Clone, Debug, Default)]
@@ -83,4 +85,10 @@ pub struct PairRow<'a, V: Vector> {
     pub damping: &'a [f64],
     /// The neighbour list.
     pub list: &'a NeighbourList,
+}
+
+/// What every particle is to a pair pass: `class_of(kind, group)` for each (the pass's own
+/// numbering, read by its lanes as [`PairRow::class`]).
+pub fn classes(kind: &[Kind], group: &[u16], class_of: impl Fn(Kind, u16) -> f64 + Sync) -> Vec<f64> {
+    kind.par_iter().zip(group.par_iter()).with_min_len(4096).map(|(&k, &g)| class_of(k, g)).collect()
 }

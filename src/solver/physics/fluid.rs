@@ -19,7 +19,7 @@ use crate::solver::core::kernel::Kernel;
 use crate::solver::core::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, splat_vec, sub_vec, sum_vec};
 use crate::solver::core::material::FluidModel;
 use crate::solver::core::neighbour_list::NeighbourList;
-use crate::solver::core::pair_inputs::{PairInputs, PairRow};
+use crate::solver::core::pair_inputs::{PairInputs, PairRow, classes};
 use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
@@ -178,16 +178,11 @@ pub fn fluid_rates<V: Vector>(
     assert!(porosity.is_empty() || porosity.len() >= n);
     assert!(density_gradient.is_empty() || density_gradient.len() >= n);
     // what a neighbour is to the fluid: 0 water, 1 wall, 2 not seen (soil, a permeable plate)
-    let class: Vec<f64> = kind
-        .par_iter()
-        .zip(group.par_iter())
-        .with_min_len(4096)
-        .map(|(&k, &g)| match k {
-            Kind::Fluid => 0.0,
-            Kind::Wall if Some(g) != pass.permeable_wall => 1.0,
-            _ => 2.0,
-        })
-        .collect();
+    let class = classes(kind, group, |k, g| match k {
+        Kind::Fluid => 0.0,
+        Kind::Wall if Some(g) != pass.permeable_wall => 1.0,
+        _ => 2.0,
+    });
     let row = PairRow { group, pos, vel, rho, mass, normal, class: &class, damping, list };
     let c = FluidRow { row, pressure, visc_vel, inputs, models, pass, porosity, density_gradient };
     acc.par_iter_mut().zip(drho.par_iter_mut()).zip(xsph.par_iter_mut()).enumerate().with_min_len(128).for_each(

@@ -31,7 +31,7 @@ use crate::solver::core::lanes::{Isa, LaneFn, Lanes, dot_vec, gather_vec, run, s
 use crate::solver::core::material::SolidModel;
 use crate::solver::core::neighbour_list::NeighbourList;
 use crate::solver::core::neighbours::Neighbours;
-use crate::solver::core::pair_inputs::{PairRow, SolidInputs};
+use crate::solver::core::pair_inputs::{PairRow, SolidInputs, classes};
 use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::tensor::{Flat3, Sym3, symmetric_eigen, trace};
 use crate::solver::core::vector::Vector;
@@ -316,17 +316,12 @@ pub fn solid_rates<V: Vector>(
         .map(|m| if pass.artificial_stress && m.art_eps > 0.0 { ArtTable::new(pass, m.art_n) } else { ArtTable::EMPTY })
         .collect();
     // what a neighbour is to the soil: 0 solid, 1 wall, 2 the plate's wall, 3 not seen (water)
-    let class: Vec<f64> = kind
-        .par_iter()
-        .zip(group.par_iter())
-        .with_min_len(4096)
-        .map(|(&k, &g)| match k {
-            Kind::Solid => 0.0,
-            Kind::Wall if Some(g) == pass.plate_wall => 2.0,
-            Kind::Wall => 1.0,
-            Kind::Fluid => 3.0,
-        })
-        .collect();
+    let class = classes(kind, group, |k, g| match k {
+        Kind::Solid => 0.0,
+        Kind::Wall if Some(g) == pass.plate_wall => 2.0,
+        Kind::Wall => 1.0,
+        Kind::Fluid => 3.0,
+    });
     let pair_row = PairRow { group, pos, vel, rho, mass, normal, class: &class, damping, list };
     let row = SolidRow { row: pair_row, stress, inputs, models, pass, art_tables: &art_tables };
     let rates = |i: usize| run(isa, SolidRates(&row, i));
