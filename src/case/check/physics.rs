@@ -100,10 +100,10 @@ pub fn check_total_lagrangian(s: &Scene) -> Check {
     Ok(())
 }
 
-/// The sound speed of each fluid against the speeds its scene expects: the free fall over
-/// the water's height, sqrt(2 g H), the start velocities, the walls' and the plate's speeds.
-/// Below them the weakly compressible water is compressed many times over (Mach > 1); the
-/// usual choice is ten times the largest.
+/// The sound speed of each fluid against its scene: at least the long-wave speed sqrt(g H)
+/// of the water's height (below it the hydrostatic compression g H/c0² exceeds 1), and the
+/// start velocities, the walls' and the plate's speeds (Mach 1). The usual choice is ten times
+/// the largest; the monitor warns between.
 pub fn check_sound_speed(s: &Scene) -> Check {
     let g = s.solver.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
     // no free fall along a periodic axis: a body force there drives a flow held by viscosity
@@ -125,10 +125,10 @@ pub fn check_sound_speed(s: &Scene) -> Check {
             });
             (hi - lo).max(0.0)
         });
-        let fall = (2.0 * g * height).sqrt();
+        let wave = (g * height).sqrt();
         let start = regions.iter().map(|r| length(&r.velocity)).fold(0.0, f64::max);
         let (v, what) = [
-            (fall, format!("the free fall over the water's height {} m, sqrt(2 g H)", num(height))),
+            (wave, format!("sqrt(g H) of the water's height {} m: the hydrostatic compression g H/c0² would exceed 1", num(height))),
             (start, "a region's start velocity".to_string()),
             (walls, "a wall's velocity".to_string()),
             (plate, "the plate's speed".to_string()),
@@ -140,8 +140,8 @@ pub fn check_sound_speed(s: &Scene) -> Check {
             return Err((
                 format!("materials.{name}.sound_speed"),
                 format!(
-                    "is {} m/s, below the speed this scene expects of its water ({} m/s: {what}): the weakly \
-                     compressible water would be compressed many times over; give at least {} m/s (ten times it)",
+                    "is {} m/s, below the least this scene needs ({} m/s, {what}); give at least {} m/s \
+                     (ten times it)",
                     num(c0),
                     num(v),
                     num(10.0 * v)
