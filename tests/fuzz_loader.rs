@@ -280,7 +280,8 @@ fn params() -> impl Strategy<Value = Params> {
             cfl,
             gravity,
             density,
-            sound_speed,
+            // the loader refuses water below sqrt(g H) of its height (hydrostatic compression above 1)
+            sound_speed: if gravity { sound_speed.max((9.81 * ny as f64 * dx).sqrt()) } else { sound_speed },
             alpha,
             // density diffusion needs the leapfrog scheme (the loader refuses it with Verlet)
             density_diffusion: if leapfrog { dd } else { 0.0 },
