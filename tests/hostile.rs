@@ -167,20 +167,10 @@ fn a_run_shorter_than_the_monitor_interval_is_checked_at_its_end() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     // water started at Mach 0.5: the monitor's sound-speed warning, within a few steps
-    let o = tanah(&[
-        "run",
-        "dam_break",
-        "--set",
-        "solver.dx=0.1",
-        "--set",
-        "materials.water.sound_speed=10",
-        "--set",
-        "regions.0.velocity=[5.0, 0.0]",
-        "--until",
-        "0.002",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let sets = ["solver.dx=0.1", "materials.water.sound_speed=10", "regions.0.velocity=[5.0, 0.0]"];
+    let mut args = vec!["run", "dam_break", "--until", "0.002", "--out", out.to_str().unwrap()];
+    args.extend(sets.iter().flat_map(|s| ["--set", s]));
+    let o = tanah(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
