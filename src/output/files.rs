@@ -160,6 +160,14 @@ mod tests {
     }
 
     #[test]
+    fn an_os_error_is_said_once_in_an_error_chain() {
+        let dir = tempfile::tempdir().unwrap();
+        let err = write_atomic(&dir.path().join("missing_dir").join("out.txt"), b"x").unwrap_err();
+        let chain = format!("{:#}", anyhow::Error::from(err));
+        assert_eq!(chain.matches("os error").count(), 1, "{chain}");
+    }
+
+    #[test]
     fn write_atomic_removes_temp_when_rename_fails() {
         let dir = tempfile::tempdir().unwrap();
         // A non-empty directory in the way makes the rename fail after the temp file is written.
