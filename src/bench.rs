@@ -264,79 +264,14 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
         for &th in &threads {
             let steps = (steps as f64 * (40_000.0 / t.target as f64).clamp(0.25, 4.0)).ceil() as u64;
             let r = measure(t.case, dx, th, steps, None)?;
-            crate::outln!(
-                "{:<14} {:>3} {:>9.5} {:>10} {:>7} {:>7} {:>9.3} {:>14.3e}",
-                r.case,
-                r.dimension,
-                r.dx,
-                r.particles,
-                r.threads,
-                r.steps,
-                r.wall_seconds,
-                r.particle_steps_per_second
-            );
-            if show_passes {
-                crate::outln!(
-                    "    {} of {} particles listed, {:.1} neighbours each, list {:.0} bytes per particle, \
-                     {:.0} bytes per particle in all, lanes {}",
-                    r.listed,
-                    r.particles,
-                    r.neighbours,
-                    r.list_bytes_per_particle,
-                    r.memory_bytes_per_particle,
-                    r.simd
-                );
-                for p in &r.passes {
-                    crate::outln!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);
-                }
-            }
+            print_run(&r, show_passes);
             if SKIPPED_AT.contains(&(t.case, t.target)) {
-                for what in skipped_in(t.case, dx)? {
-                    // the pair measured back to back, so that both see the same machine
-                    let a = measure(t.case, dx, th, steps, None)?;
-                    let f = measure(t.case, dx, th, steps, Some(what))?;
-                    skipped.push(SkippedRun {
-                        case: t.case.to_string(),
-                        particles: f.particles,
-                        threads: th,
-                        skipped: what.name().to_string(),
-                        assembled: a.particle_steps_per_second,
-                        forced: f.particle_steps_per_second,
-                        saving: 1.0 - f.particle_steps_per_second / a.particle_steps_per_second,
-                        listed: f.listed,
-                    });
-                }
+                skipped.extend(measure_skipped(t.case, dx, th, steps)?);
             }
             runs.push(r);
         }
     }
-    if !skipped.is_empty() {
-        crate::outln!("\nwork the scenes skip, forced back in (particle-steps/s):");
-        crate::outln!(
-            "{:<14} {:>10} {:>7} {:<13} {:>11} {:>11} {:>7} {:>9}",
-            "case",
-            "particles",
-            "threads",
-            "forced",
-            "assembled",
-            "forced",
-            "saving",
-            "listed"
-        );
-        for k in &skipped {
-            crate::outln!(
-                "{:<14} {:>10} {:>7} {:<13} {:>11.3e} {:>11.3e} {:>6.1}% {:>9}",
-                k.case,
-                k.particles,
-                k.threads,
-                k.skipped,
-                k.assembled,
-                k.forced,
-                100.0 * k.saving,
-                k.listed
-            );
-        }
-    }
+    print_skipped(&skipped);
     #[derive(Serialize)]
     struct Report<'a> {
         cores: usize,
@@ -346,4 +281,87 @@ pub fn run_bench(out: &Path, steps: u64, cases: &[String], show_passes: bool) ->
     let json = serde_json::to_string_pretty(&Report { cores: all, runs: &runs, skipped: &skipped })?;
     write_atomic(&out.join("bench.json"), json.as_bytes())?;
     Ok(runs)
+}
+
+/// One run's table row (and with `show_passes` its list and per-pass breakdown).
+fn print_run(r: &BenchRun, show_passes: bool) {
+    crate::outln!(
+        "{:<14} {:>3} {:>9.5} {:>10} {:>7} {:>7} {:>9.3} {:>14.3e}",
+        r.case,
+        r.dimension,
+        r.dx,
+        r.particles,
+        r.threads,
+        r.steps,
+        r.wall_seconds,
+        r.particle_steps_per_second
+    );
+    if show_passes {
+        crate::outln!(
+            "    {} of {} particles listed, {:.1} neighbours each, list {:.0} bytes per particle, \
+             {:.0} bytes per particle in all, lanes {}",
+            r.listed,
+            r.particles,
+            r.neighbours,
+            r.list_bytes_per_particle,
+            r.memory_bytes_per_particle,
+            r.simd
+        );
+        for p in &r.passes {
+            crate::outln!("    {:<28} {:>10.3e} s/step {:>6.1} %", p.pass, p.seconds_per_step, 100.0 * p.share);
+        }
+    }
+}
+
+/// Each kind of work the scene skips, forced back in, measured back to back with the
+/// scene's own pipeline so that both see the same machine.
+fn measure_skipped(case: &str, dx: f64, threads: usize, steps: u64) -> Result<Vec<SkippedRun>> {
+    let mut out = Vec::new();
+    for what in skipped_in(case, dx)? {
+        let a = measure(case, dx, threads, steps, None)?;
+        let f = measure(case, dx, threads, steps, Some(what))?;
+        out.push(SkippedRun {
+            case: case.to_string(),
+            particles: f.particles,
+            threads,
+            skipped: what.name().to_string(),
+            assembled: a.particle_steps_per_second,
+            forced: f.particle_steps_per_second,
+            saving: 1.0 - f.particle_steps_per_second / a.particle_steps_per_second,
+            listed: f.listed,
+        });
+    }
+    Ok(out)
+}
+
+/// The table of skipped work forced back in.
+fn print_skipped(skipped: &[SkippedRun]) {
+    if skipped.is_empty() {
+        return;
+    }
+    crate::outln!("\nwork the scenes skip, forced back in (particle-steps/s):");
+    crate::outln!(
+        "{:<14} {:>10} {:>7} {:<13} {:>11} {:>11} {:>7} {:>9}",
+        "case",
+        "particles",
+        "threads",
+        "forced",
+        "assembled",
+        "forced",
+        "saving",
+        "listed"
+    );
+    for k in skipped {
+        crate::outln!(
+            "{:<14} {:>10} {:>7} {:<13} {:>11.3e} {:>11.3e} {:>6.1}% {:>9}",
+            k.case,
+            k.particles,
+            k.threads,
+            k.skipped,
+            k.assembled,
+            k.forced,
+            100.0 * k.saving,
+            k.listed
+        );
+    }
 }
