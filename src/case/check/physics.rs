@@ -128,7 +128,13 @@ pub fn check_sound_speed(s: &Scene) -> Check {
         let wave = (g * height).sqrt();
         let start = regions.iter().map(|r| length(&r.velocity)).fold(0.0, f64::max);
         let (v, what) = [
-            (wave, format!("sqrt(g H) of the water's height {} m: the hydrostatic compression g H/c0² would exceed 1", num(height))),
+            (
+                wave,
+                format!(
+                    "sqrt(g H) of the water's height {} m: the hydrostatic compression g H/c0² would exceed 1",
+                    num(height)
+                ),
+            ),
             (start, "a region's start velocity".to_string()),
             (walls, "a wall's velocity".to_string()),
             (plate, "the plate's speed".to_string()),

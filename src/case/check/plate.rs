@@ -99,9 +99,8 @@ fn check_impact(pl: &PlateSpec) -> Check {
     if !v.is_finite() {
         return Err(("plate.initial_speed".into(), format!("is {}; must be a finite speed in m/s", num(v))));
     }
-    magnitude("plate.initial_speed", v.abs(), (0.0, super::values::SPEED_MAX), "m/s (in magnitude)").map_err(
-        |(k, _)| (k, format!("is {}; must be within ±{} m/s", num(v), num(super::values::SPEED_MAX))),
-    )?;
+    magnitude("plate.initial_speed", v.abs(), (0.0, super::values::SPEED_MAX), "m/s (in magnitude)")
+        .map_err(|(k, _)| (k, format!("is {}; must be within ±{} m/s", num(v), num(super::values::SPEED_MAX))))?;
     if let Some(q) = pl.load {
         non_negative("plate.load", q)?;
         magnitude("plate.load", q, (0.0, 1e10), "Pa")?;
