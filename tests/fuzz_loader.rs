@@ -280,8 +280,9 @@ fn params() -> impl Strategy<Value = Params> {
             cfl,
             gravity,
             density,
-            // the loader refuses water below sqrt(g H) of its height (hydrostatic compression above 1)
-            sound_speed: if gravity { sound_speed.max((9.81 * ny as f64 * dx).sqrt()) } else { sound_speed },
+            // the loader refuses water below sqrt(g H) of its height (hydrostatic compression above 1):
+            // 1 % above it, clear of the rounding of the height the loader measures
+            sound_speed: if gravity { sound_speed.max(1.01 * (9.81 * ny as f64 * dx).sqrt()) } else { sound_speed },
             alpha,
             // density diffusion needs the leapfrog scheme (the loader refuses it with Verlet)
             density_diffusion: if leapfrog { dd } else { 0.0 },

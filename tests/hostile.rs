@@ -248,6 +248,8 @@ fn messages_are_short_and_bad_input_exits_2() {
     assert!(m.len() < 200, "{m}");
     refused(&["validate", "poiseuille", "--set", "solver.dx=nan", "--out", o], "solver.dx");
     refused(&["validate", "terzaghi", "--set", "solver.end_time=0.01", "--out", o], "at least three");
+    // a geometry the dam break's reference cannot use is bad input, not a failed bound
+    refused(&["validate", "dam_break", "--set", "regions.0.shape.max=[1.0,1.5]", "--out", o], "n^2 = 2");
     refused(&["run", "dam_break", "--set", "regions.-1.x=1", "--out", o], "`-1` is not an index of `regions`");
     refused(&["run", "/dev/zero", "--out", o], "is not a regular file");
     #[cfg(unix)]

@@ -7,7 +7,7 @@
 //! start, not the column's fall at the wall; bounded for τ ≤ 1.84, reported for τ 2.00-3.44.
 //! The unanchored front and Koshizuka & Oka (1996) are reported without a bound.
 
-use super::outcome::{Outcome, toe};
+use super::outcome::{Outcome, refused, toe};
 use super::reference;
 use crate::case::scene::Shape;
 use crate::case::{AnySimulation, build, load};
@@ -30,7 +30,7 @@ struct Column {
 /// front nor a reflected wave reaches the compared points.
 fn prepare(scene: &mut crate::case::Scene) -> Result<Column> {
     if scene.dimension != 2 {
-        bail!("dam_break validates a 2D scene (dimension = {})", scene.dimension);
+        return Err(refused(format!("dam_break validates a 2D scene (dimension = {})", scene.dimension)));
     }
     let fluid: Vec<&str> = scene
         .materials
@@ -40,17 +40,17 @@ fn prepare(scene: &mut crate::case::Scene) -> Result<Column> {
         .collect();
     let regions: Vec<_> = scene.regions.iter().filter(|r| fluid.contains(&r.material.as_str())).collect();
     let [region] = regions.as_slice() else {
-        bail!("dam_break needs exactly one water region (found {})", regions.len());
+        return Err(refused(format!("dam_break needs exactly one water region (found {})", regions.len())));
     };
     let Shape::Box { min, max } = &region.shape else {
-        bail!("dam_break: the water region must be a box (Martin & Moyce's rectangular column)");
+        return Err(refused("dam_break: the water region must be a box (Martin & Moyce's rectangular column)"));
     };
     let (a, height) = (max[0] - min[0], max[1] - min[1]);
     if ((height / a) - 2.0).abs() > 1e-6 {
-        bail!(
+        return Err(refused(format!(
             "dam_break: Martin & Moyce's tables used here are for n^2 = 2 (height 2a); the water region is \
              {a} m wide and {height} m high (regions.*.shape)"
-        );
+        )));
     }
     let dx = scene.solver.dx;
     let wall = scene
@@ -60,14 +60,13 @@ fn prepare(scene: &mut crate::case::Scene) -> Result<Column> {
             Shape::Container { min: cmin, max: cmax, .. } => Some((cmin, cmax)),
             _ => None,
         })
-        .context("dam_break needs a container wall (the tank)")?;
+        .ok_or_else(|| refused("dam_break needs a container wall (the tank)"))?;
     let (cmin, cmax) = wall;
     if (cmin[0] - min[0]).abs() > 0.5 * dx || (cmin[1] - min[1]).abs() > 0.5 * dx {
-        bail!(
+        return Err(refused(format!(
             "dam_break: the water column must stand in the tank's corner (tank from {:?}, column from {:?})",
-            cmin,
-            min
-        );
+            cmin, min
+        )));
     }
     let length = cmax[0] - cmin[0];
     if length < 8.0 * a {
