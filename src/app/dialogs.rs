@@ -89,9 +89,3 @@ pub fn numbered(dir: &Path, stem: &str, ext: &str) -> PathBuf {
         .find(|p| !p.exists())
         .unwrap_or_else(|| dir.join(format!("{stem}.{ext}")))
 }
-
-/// A path as messages show it: whole, from the file system's root (a relative path is taken
-/// from the working folder).
-pub fn full_path(path: &Path) -> String {
-    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()).display().to_string()
-}

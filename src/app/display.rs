@@ -131,6 +131,12 @@ pub fn fmt_value(v: f32, span: f32) -> String {
     format!("{v:.decimals$}")
 }
 
+/// A path as messages show it: whole, from the file system's root (a relative path is taken
+/// from the working folder).
+pub fn full_path(path: &std::path::Path) -> String {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf()).display().to_string()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

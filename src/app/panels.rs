@@ -233,7 +233,7 @@ impl TanahApp {
             dialogs::save_snapshot(self.solver.sender(), dir, name);
         } else {
             let path = dialogs::numbered(&dir, &self.edits.scene.name, "vtu");
-            self.say(format!("no file dialog here: saving into the output folder {}", dialogs::full_path(&dir)));
+            self.say(format!("no file dialog here: saving into the output folder {}", super::display::full_path(&dir)));
             self.solver.send(Command::SaveSnapshot(path));
         }
     }

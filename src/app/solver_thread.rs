@@ -7,7 +7,7 @@
 //! positions and the shown field into a recycled buffer and puts it in the mailbox. So the
 //! state is copied at most once per displayed frame, and never while the UI draws.
 
-use super::dialogs::full_path;
+use super::display::full_path;
 use super::fields::{DisplaySpec, Field, SceneKinds, Visible, fill_points};
 use crate::case::{AnySimulation, Scene, build};
 use crate::kerr::Prediction;

@@ -360,7 +360,7 @@ impl TanahApp {
                 }
                 UiEvent::Opened(None) => {}
                 UiEvent::Screenshot(Ok(p)) => {
-                    self.say(format!("screenshot saved to {}", super::dialogs::full_path(&p)))
+                    self.say(format!("screenshot saved to {}", super::display::full_path(&p)))
                 }
                 UiEvent::Screenshot(Err(e)) => self.say(format!("screenshot not saved: {e}")),
             }
