@@ -1,4 +1,4 @@
-//! SIGINT, SIGTERM and SIGHUP (a closed terminal or SSH session) stop a headless run at the
+//! SIGINT, SIGTERM and SIGHUP (a closed terminal or SSH connection) stop a headless run at the
 //! next step boundary: a final snapshot, the plate log flushed, summary.json saying
 //! `"interrupted"`; a second signal ends the program at once.
 

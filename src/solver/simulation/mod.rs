@@ -241,11 +241,6 @@ impl<V: Vector> Simulation<V> {
         self.seepage.as_ref()
     }
 
-    /// Porosity of every particle (empty without seepage).
-    fn porosity(&self) -> &[f64] {
-        self.seepage.as_ref().map_or(&[], |s| &s.porosity)
-    }
-
     /// Body force at time t, with the optional ramp.
     pub fn gravity_at(&self, t: f64) -> V {
         let g = self.settings.gravity;
@@ -297,7 +292,7 @@ impl<V: Vector> Simulation<V> {
 
     /// One pass of the pipeline.
     fn run_pass(&mut self, pass: Pass, gravity: V) -> Result<(), Divergence> {
-        let porosity = self.seepage.as_ref().map_or(&[][..], |s| &s.porosity);
+        let porosity = porosity(&self.seepage);
         let (list, kernel, isa) = (&self.neighbour_list, &self.kernel, self.simd);
         match pass {
             Pass::SortByCell => self.sort()?,
@@ -345,7 +340,7 @@ impl<V: Vector> Simulation<V> {
     /// The FluidForces pass.
     fn fluid_forces(&mut self, gravity: V) {
         let (pass, damping) = (self.fluid_pass(gravity), self.damping());
-        let porosity = self.seepage.as_ref().map_or(&[][..], |s| &s.porosity);
+        let porosity = porosity(&self.seepage);
         self.fluid.forces(&mut self.particles, &self.neighbour_list, &pass, &damping, porosity, self.simd);
     }
 
@@ -424,7 +419,7 @@ impl<V: Vector> Simulation<V> {
 
     /// The WallInterpolation pass.
     fn interpolate_walls(&mut self, gravity: V) {
-        let porosity = self.seepage.as_ref().map_or(&[][..], |s| &s.porosity);
+        let porosity = porosity(&self.seepage);
         interpolate_walls(
             &mut self.particles,
             &self.neighbour_list,
@@ -507,7 +502,7 @@ impl<V: Vector> Simulation<V> {
             particles: &self.particles,
             solids: &self.soil.models,
             fluids: &self.fluid.models,
-            porosity: self.seepage.as_ref().map_or(&[][..], |s| &s.porosity),
+            porosity: porosity(&self.seepage),
             step,
             time,
             gravity_mid: self.gravity_at(0.5 * (self.monitor.last_time() + time)),
@@ -582,4 +577,10 @@ impl<V: Vector> Simulation<V> {
         let p = &self.particles;
         (0..p.len()).filter(|&i| p.kind[i].is_free()).map(|i| 0.5 * p.mass[i] * p.vel[i].length_squared()).sum()
     }
+}
+
+/// Porosity of every particle (empty without seepage); a function of the field, not of the
+/// simulation, so that the passes can borrow the other fields beside it.
+fn porosity<V: Vector>(seepage: &Option<Seepage<V>>) -> &[f64] {
+    seepage.as_ref().map_or(&[], |s| &s.porosity)
 }

@@ -1,6 +1,6 @@
 //! The time step of each step.
 
-use super::Simulation;
+use super::{Simulation, porosity};
 use crate::solver::core::integrate::stable_dt;
 use crate::solver::core::particles::Kind;
 use crate::solver::core::vector::Vector;
@@ -18,7 +18,7 @@ impl<V: Vector> Simulation<V> {
             dt
         } else {
             let p = &self.particles;
-            let porosity = self.porosity();
+            let porosity = porosity(&self.seepage);
             let (v2, c) = (0..p.len())
                 .into_par_iter()
                 .filter(|&i| p.kind[i].is_free())
