@@ -5,6 +5,7 @@ use crate::case::{AnySimulation, CaseSource, Scene, build, load_scene};
 use crate::kerr::{KerrSummary, Prediction};
 use crate::output::checkpoint::{self, Header, RunState, SeriesState};
 use crate::output::lock::FolderLock;
+use crate::output::reservoir_log::ReservoirLog;
 use crate::output::{PlateLog, PvdWriter, next_multiple, snapshot, write_atomic, write_vtu};
 use crate::solver::{Divergence, Simulation, Vector, Warning};
 use anyhow::{Context, Result};
@@ -75,6 +76,71 @@ pub struct Summary {
     /// The plate's final values, if the scene has a plate.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plate: Option<PlateSummary>,
+    /// The water's balance, if the scene has reservoirs or drains.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub water: Option<WaterSummary>,
+}
+
+/// The water's balance in summary.json (kg; kg/m in 2D): the water in the scene is
+/// `initial_mass + inflow_mass - outflow_mass` to round-off.
+#[derive(Clone, Debug, Serialize)]
+pub struct WaterSummary {
+    /// The water in the scene at the start.
+    pub initial_mass: f64,
+    /// Created by all reservoirs.
+    pub inflow_mass: f64,
+    /// Removed by all reservoirs and drains.
+    pub outflow_mass: f64,
+    /// The water in the scene at the end.
+    pub final_mass: f64,
+    /// |final - (initial + inflow - outflow)| / max(initial, inflow).
+    pub balance_error: f64,
+    /// Each reservoir.
+    pub reservoirs: Vec<FlowSummary>,
+    /// Each drain.
+    pub drains: Vec<FlowSummary>,
+}
+
+/// One reservoir's or drain's masses in summary.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct FlowSummary {
+    /// Its name (reservoir.csv's columns).
+    pub name: String,
+    /// Water created (zero for a drain).
+    pub inflow_mass: f64,
+    /// Water removed.
+    pub outflow_mass: f64,
+    /// The level at the end (m; none for a drain).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub level: Option<f64>,
+}
+
+/// The water's balance of a simulation with open boundaries.
+pub fn water_summary<V: Vector>(sim: &Simulation<V>) -> Option<WaterSummary> {
+    let o = sim.open_boundaries_state()?;
+    let f = &o.flows;
+    let flow = |name: &str, i: f64, out: f64, level: Option<f64>| FlowSummary {
+        name: name.to_string(),
+        inflow_mass: i,
+        outflow_mass: out,
+        level,
+    };
+    let reservoirs = (0..o.reservoirs.len())
+        .map(|k| flow(&o.reservoirs[k].name, f.inflow[k], f.outflow[k], Some(o.level(k, sim.time))))
+        .collect();
+    let drains = o.drains.iter().zip(&f.drained).map(|(d, &m)| flow(&d.name, 0.0, m, None)).collect();
+    let inflow: f64 = f.inflow.iter().sum();
+    let outflow = f.outflow.iter().sum::<f64>() + f.drained.iter().sum::<f64>();
+    let final_mass = crate::solver::physics::open_boundary::water_mass(&sim.particles);
+    Some(WaterSummary {
+        initial_mass: f.initial_mass,
+        inflow_mass: inflow,
+        outflow_mass: outflow,
+        final_mass,
+        balance_error: (final_mass - o.expected_mass()).abs() / f.initial_mass.max(inflow).max(f64::MIN_POSITIVE),
+        reservoirs,
+        drains,
+    })
 }
 
 /// The plate's final values in summary.json (units as in plate.csv).
@@ -237,6 +303,7 @@ fn run_dim<V: Vector>(
     }
     let kerr = Prediction::from_scene(scene);
     let mut plate_log = open_plate_log(scene, sim, opts, resume.as_ref(), &kerr)?;
+    let mut reservoir_log = open_reservoir_log(scene, sim, opts, resume.as_ref())?;
     let mut peaks = resume.as_ref().map_or((f64::MIN, f64::MIN), |r| (r.peak_pressure, r.peak_force));
     let mut next_checkpoint = match (&resume, &opts.checkpoint) {
         (Some(r), _) => r.next_checkpoint,
@@ -266,6 +333,9 @@ fn run_dim<V: Vector>(
             log.observe(&state)?;
             peaks = (peaks.0.max(state.pressure), peaks.1.max(state.force));
         }
+        if let (Some(log), Some(o)) = (reservoir_log.as_mut(), sim.open_boundaries_state()) {
+            log.observe(sim.time, o, &sim.particles)?;
+        }
         if let Some(c) = &opts.checkpoint
             && sim.time >= next_checkpoint * (1.0 - 1e-12)
             && !sim.clipped()
@@ -274,6 +344,7 @@ fn run_dim<V: Vector>(
             let run = RunState {
                 series: series.state(),
                 plate_log: plate_log.as_mut().map(|l| l.checkpoint()).transpose()?,
+                reservoir_log: reservoir_log.as_mut().map(|l| l.checkpoint()).transpose()?,
                 peak_pressure: peaks.0,
                 peak_force: peaks.1,
                 next_checkpoint,
@@ -299,6 +370,9 @@ fn run_dim<V: Vector>(
     }
     bar.finish_and_clear();
     let plate = plate_summary(sim, plate_log.as_mut(), peaks, kerr.as_ref())?;
+    if let (Some(log), Some(o)) = (reservoir_log.as_mut(), sim.open_boundaries_state()) {
+        log.finish(sim.time, o, &sim.particles)?;
+    }
     let wall = start.elapsed().as_secs_f64();
     Ok(summary(scene, sim, wall, series.count(), failure, stopped_by_signal, plate))
 }
@@ -322,6 +396,29 @@ fn open_plate_log<V: Vector>(
         None => {
             let mut log = PlateLog::create(&csv, interval, flush, kerr.clone())?;
             log.observe(&state)?;
+            Some(log)
+        }
+    })
+}
+
+/// reservoir.csv of a scene with reservoirs or drains: created (with its first row), or
+/// continued from a checkpoint.
+fn open_reservoir_log<V: Vector>(
+    scene: &Scene,
+    sim: &Simulation<V>,
+    opts: &RunOptions,
+    resume: Option<&RunState>,
+) -> Result<Option<ReservoirLog>> {
+    let Some(o) = sim.open_boundaries_state() else { return Ok(None) };
+    let csv = opts.out.join("reservoir.csv");
+    let interval = scene.output.interval / 10.0;
+    let flush = scene.output.interval;
+    Ok(match resume.map(|r| r.reservoir_log.as_ref()) {
+        Some(Some(st)) => Some(ReservoirLog::resume(&csv, st, interval, flush)?),
+        Some(None) => anyhow::bail!("the checkpoint has no reservoir log, but the scene has reservoirs or drains"),
+        None => {
+            let mut log = ReservoirLog::create(&csv, o, interval, flush)?;
+            log.observe(sim.time, o, &sim.particles)?;
             Some(log)
         }
     })
@@ -431,6 +528,7 @@ fn summary<V: Vector>(
         warnings: sim.warnings().to_vec(),
         passes: sim.pipeline.passes.iter().map(|p| p.to_string()).collect(),
         plate,
+        water: water_summary(sim),
     }
 }
 

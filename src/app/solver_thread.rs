@@ -463,6 +463,7 @@ impl Worker {
                     Change::DampingWater(d) => format!("water damping {} until {} s", d.coefficient, d.until),
                     Change::Cfl(c) => format!("cfl {c}"),
                     Change::PlateSpeed(v) => format!("plate speed {v} m/s"),
+                    Change::ReservoirLevel { level, .. } => format!("river level {level} m"),
                 };
                 let r = match &mut self.sim {
                     Some(sim) => {

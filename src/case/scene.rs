@@ -61,6 +61,12 @@ pub struct Scene {
     pub damping: DampingSpec,
     /// The rigid plate (plate load test, impact).
     pub plate: Option<PlateSpec>,
+    /// Reservoirs holding a water level on the scene's edge.
+    #[serde(default)]
+    pub reservoirs: Vec<ReservoirSpec>,
+    /// Boxes where water leaves the scene.
+    #[serde(default)]
+    pub drains: Vec<DrainSpec>,
     /// The Kerr foundation model to set beside the plate (2D cases with a plate).
     pub kerr: Option<KerrSpec>,
 }
@@ -505,6 +511,60 @@ pub enum VelocityProfile {
         /// x of the clamp.
         clamp_x: f64,
     },
+}
+
+/// A reservoir's level: a constant (m) or a schedule of `[time, level]` pairs.
+fn level_schedule<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum Raw {
+        Constant(f64),
+        Schedule(Vec<Vec<f64>>),
+    }
+    let wanted = "wanted a level in m or a schedule [[time, level], ...] of two numbers each (s, m)";
+    match Raw::deserialize(d).map_err(|_| serde::de::Error::custom(wanted))? {
+        Raw::Constant(y) => Ok(vec![[0.0, y]]),
+        Raw::Schedule(rows) => rows
+            .iter()
+            .enumerate()
+            .map(|(k, r)| match r[..] {
+                [t, y] => Ok([t, y]),
+                _ => Err(serde::de::Error::custom(format!(
+                    "entry {k} has {} numbers; each entry is [time, level]: two numbers (s, m)",
+                    r.len()
+                ))),
+            })
+            .collect(),
+    }
+}
+
+/// `[[reservoirs]]`: a box on the scene's edge whose water surface follows `level`; water is
+/// created in it below the level and removed above (`solver/physics/open_boundary.rs`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReservoirSpec {
+    /// Name, for reservoir.csv's columns and the summary (default `reservoir<k>`).
+    #[serde(default)]
+    pub name: String,
+    /// The fluid material it holds (default: the scene's only fluid).
+    pub material: Option<String>,
+    /// The box.
+    pub shape: Shape,
+    /// Free-surface level (m, the vertical coordinate), or [[time, level], ...] linear between
+    /// the points and held after the last.
+    #[serde(deserialize_with = "level_schedule")]
+    pub level: Vec<[f64; 2]>,
+}
+
+/// `[[drains]]`: a box where water leaves the scene (removed and counted).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrainSpec {
+    /// Name (default `drain<k>`).
+    #[serde(default)]
+    pub name: String,
+    /// The box.
+    pub shape: Shape,
 }
 
 /// A wall body.

@@ -20,8 +20,8 @@ pub const FILE: &str = "checkpoint.bin";
 pub const MAGIC: [u8; 8] = *b"TANAHCKP";
 /// Format version: a checkpoint of another version is refused with both numbers named
 /// (2: the particles carry the hourglass displacement; 3: a checksum, the run id, plate.csv's
-/// last row time).
-pub const VERSION: u32 = 3;
+/// last row time; 4: reservoir.csv and the open boundaries' state).
+pub const VERSION: u32 = 4;
 /// Bytes of the checksum at the end of the file.
 const CHECKSUM: usize = 8;
 
@@ -62,9 +62,10 @@ pub struct SeriesState {
     pub entries: Vec<(f64, String)>,
 }
 
-/// plate.csv's position: its length after the last whole row, and the log's clocks.
+/// A CSV log's position (plate.csv, reservoir.csv): its length after the last whole row, and
+/// the log's clocks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PlateLogState {
+pub struct LogState {
     /// Bytes in the file (header and whole rows).
     pub bytes: u64,
     /// Rows written.
@@ -83,7 +84,9 @@ pub struct RunState {
     /// The snapshot series.
     pub series: SeriesState,
     /// plate.csv, if the scene has a plate.
-    pub plate_log: Option<PlateLogState>,
+    pub plate_log: Option<LogState>,
+    /// reservoir.csv, if the scene has reservoirs or drains.
+    pub reservoir_log: Option<super::reservoir_log::ReservoirLogState>,
     /// Largest plate pressure logged so far.
     pub peak_pressure: f64,
     /// Largest plate force logged so far.

@@ -2,10 +2,12 @@
 //! file writing both rely on so that an interrupted run never leaves a truncated file behind.
 
 pub mod checkpoint;
+mod csv_log;
 mod files;
 pub mod lock;
 pub mod plate_log;
 pub mod pvd;
+pub mod reservoir_log;
 pub mod snapshot;
 pub mod vtk;
 

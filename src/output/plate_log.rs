@@ -4,16 +4,14 @@
 //! a case with `[kerr]` adds the Kerr model's prediction for the same plate as a fifth column,
 //! `kerr_settlement` (m, at the same time) for an impact plate or `kerr_force` (N/m, at the
 //! same settlement) for a driven one.
-//! Rows are buffered and flushed (and fsynced) at every output interval, always at whole rows,
-//! so a run killed at any moment keeps every row written before its last flush intact.
+//! Written through [`CsvLog`]: whole rows, flushed at every output interval.
 
-use super::checkpoint::PlateLogState;
-use super::files::{OutputError, next_multiple};
+use super::checkpoint::LogState;
+use super::csv_log::CsvLog;
+use super::files::OutputError;
 use crate::kerr::Prediction;
 use crate::solver::PlateState;
-use std::fs::File;
-use std::io::{BufWriter, Seek, SeekFrom, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The column header of plate.csv (without a Kerr column).
 pub const HEADER: &str = "t,settlement,force,pressure";
@@ -37,14 +35,7 @@ pub fn row(s: &PlateState, kerr: Option<&Prediction>) -> String {
 
 /// Appends rows to plate.csv at a fixed interval of simulated time.
 pub struct PlateLog {
-    path: PathBuf,
-    out: BufWriter<File>,
-    interval: f64,
-    flush_interval: f64,
-    next: f64,
-    next_flush: f64,
-    rows: usize,
-    last_time: f64,
+    log: CsvLog,
     kerr: Option<Prediction>,
 }
 
@@ -57,111 +48,41 @@ impl PlateLog {
         flush_interval: f64,
         kerr: Option<Prediction>,
     ) -> Result<Self, OutputError> {
-        let file = File::create(path).map_err(|e| OutputError::io("create", path, e))?;
-        let mut log = PlateLog {
-            path: path.to_path_buf(),
-            out: BufWriter::new(file),
-            interval,
-            flush_interval,
-            next: 0.0,
-            next_flush: if flush_interval > 0.0 { flush_interval } else { f64::INFINITY },
-            rows: 0,
-            last_time: f64::NAN,
-            kerr,
-        };
-        writeln!(log.out, "{}", header(log.kerr.as_ref())).map_err(|e| OutputError::io("write", path, e))?;
-        log.flush()?;
-        Ok(log)
+        Ok(PlateLog { log: CsvLog::create(path, &header(kerr.as_ref()), interval, flush_interval)?, kerr })
     }
 
-    /// Reopens `path` where a checkpoint left it: the file cut back to `state.bytes` (rows
-    /// written after the checkpoint go), its clocks as they were.
+    /// Reopens `path` where a checkpoint left it.
     pub fn resume(
         path: &Path,
-        state: &PlateLogState,
+        state: &LogState,
         interval: f64,
         flush_interval: f64,
         kerr: Option<Prediction>,
     ) -> Result<Self, OutputError> {
-        let file = std::fs::OpenOptions::new().write(true).open(path).map_err(|e| OutputError::io("open", path, e))?;
-        let len = file.metadata().map_err(|e| OutputError::io("read", path, e))?.len();
-        if len < state.bytes {
-            return Err(OutputError::invalid(
-                path,
-                format!("{len} bytes, shorter than the {} the checkpoint wrote", state.bytes),
-            ));
-        }
-        file.set_len(state.bytes).map_err(|e| OutputError::io("truncate", path, e))?;
-        let mut out = BufWriter::new(file);
-        out.seek(SeekFrom::End(0)).map_err(|e| OutputError::io("seek", path, e))?;
-        Ok(PlateLog {
-            path: path.to_path_buf(),
-            out,
-            interval,
-            flush_interval,
-            next: state.next,
-            next_flush: state.next_flush,
-            rows: state.rows,
-            last_time: state.last_time,
-            kerr,
-        })
+        Ok(PlateLog { log: CsvLog::resume(path, state, interval, flush_interval)?, kerr })
     }
 
     /// Flushes and returns the log's position for a checkpoint.
-    pub fn checkpoint(&mut self) -> Result<PlateLogState, OutputError> {
-        self.flush()?;
-        let bytes = self.out.get_ref().metadata().map_err(|e| OutputError::io("read", &self.path, e))?.len();
-        Ok(PlateLogState {
-            bytes,
-            rows: self.rows,
-            next: self.next,
-            next_flush: self.next_flush,
-            last_time: self.last_time,
-        })
+    pub fn checkpoint(&mut self) -> Result<LogState, OutputError> {
+        self.log.checkpoint()
     }
 
     /// Writes a row when the interval has passed; flushes when the flush interval has passed.
     pub fn observe(&mut self, s: &PlateState) -> Result<(), OutputError> {
-        if s.time + 1e-12 >= self.next {
-            self.write_row(s)?;
-            // a zero interval (output.interval = 0) logs every step
-            self.next = next_multiple(s.time, self.interval).unwrap_or(s.time);
-        }
-        if s.time + 1e-12 >= self.next_flush {
-            self.flush()?;
-            // a zero flush interval flushes at the end only
-            self.next_flush = next_multiple(s.time, self.flush_interval).unwrap_or(f64::INFINITY);
-        }
-        Ok(())
+        let kerr = self.kerr.as_ref();
+        self.log.observe(s.time, || row(s, kerr))
     }
 
     /// Writes a row now (the final state, unless the last row is already of its time) and
     /// flushes.
     pub fn finish(&mut self, s: &PlateState) -> Result<(), OutputError> {
-        if s.time != self.last_time {
-            self.write_row(s)?;
-        }
-        self.flush()
+        let kerr = self.kerr.as_ref();
+        self.log.finish(s.time, || row(s, kerr))
     }
 
     /// Rows written so far.
     pub fn rows(&self) -> usize {
-        self.rows
-    }
-
-    fn write_row(&mut self, s: &PlateState) -> Result<(), OutputError> {
-        // one write of the whole row: the buffer then only ever holds (and spills) whole rows
-        let mut line = row(s, self.kerr.as_ref());
-        line.push('\n');
-        self.out.write_all(line.as_bytes()).map_err(|e| OutputError::io("write", &self.path, e))?;
-        self.rows += 1;
-        self.last_time = s.time;
-        Ok(())
-    }
-
-    fn flush(&mut self) -> Result<(), OutputError> {
-        self.out.flush().map_err(|e| OutputError::io("write", &self.path, e))?;
-        self.out.get_ref().sync_data().map_err(|e| OutputError::io("sync", &self.path, e))
+        self.log.rows()
     }
 }
 

@@ -6,6 +6,9 @@ use std::fmt;
 /// One pass of a time step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pass {
+    /// Reservoirs and drains: water removed, held hydrostatic and created
+    /// (`solver/physics/open_boundary.rs`).
+    OpenBoundaries,
     /// Rebuild the cell grid and re-order the particles by cell.
     SortByCell,
     /// The step's neighbour list from the grid, read by every pair pass before Integrate
@@ -83,6 +86,8 @@ pub struct Features {
     pub plate: bool,
     /// An updated solid material asks for hourglass control.
     pub hourglass: bool,
+    /// Reservoirs or drains exist.
+    pub open_boundaries: bool,
     /// Water and porous soil share the scene (seepage coupling).
     pub seepage: bool,
     /// Shepard filter interval (0 = off).
@@ -101,7 +106,8 @@ pub struct Pipeline {
 impl Pipeline {
     /// Assembles the passes a scene needs.
     pub fn assemble(f: Features) -> Self {
-        let mut passes = vec![Pass::SortByCell];
+        let mut passes = if f.open_boundaries { vec![Pass::OpenBoundaries] } else { Vec::new() };
+        passes.push(Pass::SortByCell);
         if f.fluid || f.updated_solid {
             passes.push(Pass::NeighbourList);
         }

@@ -50,6 +50,7 @@ pub fn estimate_particles(scene: &Scene) -> f64 {
     let default_layers = container_layers(&kernel, dx);
     scene.regions.iter().map(|r| cells(&r.shape, 0)).sum::<f64>()
         + scene.walls.iter().map(|w| cells(&w.shape, w.layers.unwrap_or(default_layers))).sum::<f64>()
+        + scene.reservoirs.iter().map(|r| cells(&r.shape, 0)).sum::<f64>()
         + scene.plate.iter().map(|p| cells(&p.shape, 0)).sum::<f64>()
 }
 

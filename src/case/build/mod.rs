@@ -8,6 +8,7 @@ mod grid;
 mod lattice;
 mod limits;
 mod materials;
+mod open_boundary;
 mod plate;
 mod regions;
 mod settings;
@@ -67,12 +68,13 @@ fn build_dim<V: Vector>(scene: &Scene) -> Result<Simulation<V>, String> {
     walls::fill_walls(scene, &kernel, wall_density, &mut fill)?;
     let plate = plate::fill_plate(scene, &kernel, wall_density, &mut fill)?;
     regions::fill_regions(scene, &materials, g_abs, &mut fill)?;
+    let open = open_boundary::open_boundaries(scene, &materials, &fill);
     let Filling { mut particles, region_of, walls, .. } = fill;
     regions::check_total_lagrangian_thickness(scene, &particles, &region_of, &materials, sv.dx, kernel.support)?;
     stress::geostatic(scene, &mut particles, &region_of, &materials, g_abs);
     let (grid, lo, hi) = grid::grid(scene, &particles, kernel.support)?;
     let settings = settings::settings(scene, gravity, lo, hi);
-    let sim = Simulation::new(particles, grid, kernel, materials, walls, settings);
+    let sim = Simulation::new(particles, grid, kernel, materials, walls, settings, open);
     Ok(match plate {
         Some(p) => sim.with_plate(p),
         None => sim,

@@ -4,6 +4,7 @@
 
 mod kerr;
 mod materials;
+mod open_boundary;
 mod physics;
 mod plate;
 mod regions;
@@ -70,6 +71,7 @@ pub fn check(s: &Scene) -> Result<Option<KerrResolved>, Problem> {
     if let Some(plate) = &s.plate {
         plate::check_plate(plate, s)?;
     }
+    open_boundary::check_open_boundaries(s)?;
     physics::check_total_lagrangian(s)?;
     physics::check_seepage(s)?;
     physics::check_sound_speed(s)?;

@@ -6,8 +6,8 @@ use crate::case::scene::{Lattice, MaterialType, RegionSpec, Scene, Shape, Veloci
 
 /// Every region of the scene, in order.
 pub fn check_regions(s: &Scene) -> Check {
-    if s.regions.is_empty() {
-        return Err(("regions".into(), "at least one region of particles is needed".into()));
+    if s.regions.is_empty() && s.reservoirs.is_empty() {
+        return Err(("regions".into(), "at least one region of particles (or a reservoir) is needed".into()));
     }
     for (k, r) in s.regions.iter().enumerate() {
         check_region(s, k, r)?;

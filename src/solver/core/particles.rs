@@ -118,8 +118,8 @@ impl<V: Vector> Particles<V> {
         self.hourglass_disp.push(V::ZERO);
     }
 
-    /// Re-orders every array so that new index `k` holds the particle that was at `order[k]`.
-    /// The stress arrays are left alone in a scene without solids (they are all zero there).
+    /// Re-orders every array so that new index `k` holds the particle that was at `order[k]`
+    /// (an `order` shorter than the arrays with `solids` true keeps only those). The stress arrays are left alone in a scene without solids (they are all zero there).
     pub fn permute(&mut self, order: &[u32], solids: bool) {
         // one task per array (a single fork-join for the whole sort, instead of one per array)
         fn apply<'s, T: Copy + Send + Sync>(scope: &rayon::Scope<'s>, v: &'s mut Vec<T>, order: &'s [u32]) {
@@ -183,12 +183,11 @@ impl<V: Vector> Particles<V> {
         self.kind.iter().filter(|&&k| k == kind).count()
     }
 
-    /// Indices sorted by original id (output order).
+    /// Indices sorted by original id (output order; ids of created particles follow the
+    /// scene's, and removed particles leave gaps).
     pub fn output_order(&self) -> Vec<usize> {
-        let mut idx = vec![0usize; self.len()];
-        for (k, &id) in self.id.iter().enumerate() {
-            idx[id as usize] = k;
-        }
+        let mut idx: Vec<usize> = (0..self.len()).collect();
+        idx.sort_unstable_by_key(|&k| self.id[k]);
         idx
     }
 }

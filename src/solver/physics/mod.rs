@@ -5,6 +5,7 @@ pub mod density_gradient;
 pub mod fluid;
 pub mod hourglass;
 pub mod monitor;
+pub mod open_boundary;
 pub mod plate;
 pub mod seepage;
 pub mod soil;

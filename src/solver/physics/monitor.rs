@@ -10,7 +10,8 @@
 //!   row. Stored energy: soil and solids V (p²/(2K) + s:s/(4G)) (linear elasticity, σ the
 //!   stress, p = -tr σ/3, s its deviator); water m_i/ρ_i p²/(2ρ0 c0²) with ρ_i its intrinsic
 //!   density (the acoustic energy of the weakly compressible fluid). Walls that move with a
-//!   prescribed velocity do unknown work, so a scene with such walls skips this check.
+//!   prescribed velocity and reservoirs and drains do unknown work, so a scene with them
+//!   skips this check.
 //! - **Water too compressed.** The intrinsic density of a water particle outside
 //!   [0.8, 1.2] ρ0: the weakly compressible model is meant for about 1 %.
 //! - **Sound speed too low.** c0 below [`MACH_FACTOR`] = 5 times the speed of more than

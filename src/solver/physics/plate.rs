@@ -17,6 +17,7 @@
 
 use crate::solver::core::integrate::{Scheme, advance_point};
 use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::schedule::schedule_value;
 use crate::solver::core::vector::Vector;
 use serde::{Deserialize, Serialize};
 
@@ -236,18 +237,6 @@ pub fn load_ramp_factor(t: f64, ramp: f64) -> f64 {
         0.0
     } else {
         0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos())
-    }
-}
-
-/// Piecewise-linear interpolation of (time, value) pairs, held constant outside.
-fn schedule_value(s: &[(f64, f64)], t: f64) -> f64 {
-    match s.iter().position(|&(ti, _)| ti > t) {
-        None => s[s.len() - 1].1,
-        Some(0) => s[0].1,
-        Some(k) => {
-            let ((t0, v0), (t1, v1)) = (s[k - 1], s[k]);
-            v0 + (v1 - v0) * (t - t0) / (t1 - t0)
-        }
     }
 }
 

@@ -278,8 +278,9 @@ impl TotalLagrangian {
         damping: &[f64],
         isa: Isa,
     ) {
+        // (water created after the start has ids beyond the members' table)
         for (k, &id) in p.id.iter().enumerate() {
-            let m = self.member_of[id as usize];
+            let m = self.member_of.get(id as usize).copied().unwrap_or(u32::MAX);
             if m != u32::MAX {
                 self.index[m as usize] = k as u32;
             }

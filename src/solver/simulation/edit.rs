@@ -24,6 +24,13 @@ pub enum Change {
     Cfl(f64),
     /// New constant downward speed of a velocity-driven plate (m/s).
     PlateSpeed(f64),
+    /// A reservoir's level held from now on (m), replacing its schedule.
+    ReservoirLevel {
+        /// Index of the reservoir, in the case's order.
+        index: usize,
+        /// The new level (m, within the domain's height).
+        level: f64,
+    },
 }
 
 impl<V: Vector> Simulation<V> {
@@ -70,6 +77,16 @@ impl<V: Vector> Simulation<V> {
                 Some(p) => p.set_speed(v)?,
                 None => return Err("this scene has no plate".into()),
             },
+            Change::ReservoirLevel { index, level } => {
+                let (lo, hi) = (self.settings.domain_min[V::DIM - 1], self.settings.domain_max[V::DIM - 1]);
+                let Some(o) = self.open.as_mut().filter(|o| index < o.reservoirs.len()) else {
+                    return Err(format!("reservoir {index}: the scene has no such reservoir"));
+                };
+                if !(level.is_finite() && level >= lo && level <= hi) {
+                    return Err(format!("level {level} m: allowed within the domain's height [{lo}, {hi}] m"));
+                }
+                o.set_level(index, self.time, level);
+            }
             Change::Cfl(c) => {
                 if !(c > 0.0 && c <= 1.0) {
                     return Err(format!("CFL factor {c}: allowed 0 < cfl <= 1"));

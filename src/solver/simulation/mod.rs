@@ -23,6 +23,7 @@ use crate::solver::physics::density_gradient::density_gradient;
 use crate::solver::physics::fluid::{Fluid, FluidPass, shepard_filter};
 use crate::solver::physics::hourglass::hourglass_forces;
 use crate::solver::physics::monitor::{self, Monitor, Probe, Warning};
+use crate::solver::physics::open_boundary::{OpenBoundaries, water_mass};
 use crate::solver::physics::plate::{Plate, PlateState};
 use crate::solver::physics::seepage::Seepage;
 use crate::solver::physics::soil::{Soil, SolidPass};
@@ -76,6 +77,8 @@ pub struct Simulation<V: Vector> {
     tl: Option<TotalLagrangian>,
     /// Seepage state (None unless water and porous soil share the scene).
     seepage: Option<Seepage<V>>,
+    /// Reservoirs and drains (None without them).
+    open: Option<OpenBoundaries<V>>,
     /// The unphysical-state monitor and its warnings.
     monitor: Monitor,
     /// Wall-clock seconds spent in each pipeline pass since the last reset.
@@ -87,7 +90,8 @@ pub struct Simulation<V: Vector> {
 }
 
 impl<V: Vector> Simulation<V> {
-    /// Assembles a simulation; the pipeline follows from what the particles and models hold.
+    /// Assembles a simulation; the pipeline follows from what the particles and models hold
+    /// (and the open boundaries, which bring water into a scene that may start without).
     pub fn new(
         particles: Particles<V>,
         grid: Grid,
@@ -95,10 +99,11 @@ impl<V: Vector> Simulation<V> {
         materials: Vec<Material>,
         walls: Vec<WallModel<V>>,
         settings: Settings<V>,
+        open: Option<OpenBoundaries<V>>,
     ) -> Self {
         let fluid_models = materials.iter().map(|m| m.fluid().cloned().unwrap_or_default()).collect();
         let solid_models: Vec<SolidModel> = materials.iter().map(|m| m.solid().cloned().unwrap_or_default()).collect();
-        let features = Self::features(&particles, &walls, &settings, &solid_models, false);
+        let features = Self::features(&particles, &walls, &settings, &solid_models, false, open.is_some());
         let wall_fluid = if features.fluid { materials.iter().find_map(|m| m.fluid().cloned()) } else { None };
         let n = particles.len();
         let permeable_wall = walls.iter().position(|w| w.permeable).map(|k| k as u16);
@@ -122,12 +127,17 @@ impl<V: Vector> Simulation<V> {
             soil: Soil::new(solid_models, features.solid, n),
             tl: None,
             seepage: None,
+            open,
             monitor: Monitor::default(),
             pass_seconds: Vec::new(),
             end_time: f64::INFINITY,
             clipped: false,
         };
         sim.start_seepage();
+        if let Some(o) = sim.open.as_mut() {
+            // after the seepage's start, which sets the pore water's masses
+            o.flows.initial_mass = water_mass(&sim.particles);
+        }
         if (features.walls || features.total_lagrangian) && sim.sort().is_ok() {
             if features.walls {
                 wall_normals(&mut sim.particles, &sim.grid, &sim.kernel);
@@ -161,6 +171,7 @@ impl<V: Vector> Simulation<V> {
         settings: &Settings<V>,
         solid_models: &[SolidModel],
         plate: bool,
+        open: bool,
     ) -> Features {
         let solid_with = |tl: bool| {
             (0..particles.len()).any(|i| {
@@ -169,9 +180,11 @@ impl<V: Vector> Simulation<V> {
         };
         let porous = (0..particles.len())
             .any(|i| particles.kind[i] == Kind::Solid && solid_models[particles.group[i] as usize].porous.is_some());
+        let fluid = open || particles.kind.contains(&Kind::Fluid);
         Features {
-            seepage: porous && particles.kind.contains(&Kind::Fluid),
-            fluid: particles.kind.contains(&Kind::Fluid),
+            seepage: porous && fluid,
+            fluid,
+            open_boundaries: open,
             solid: particles.kind.contains(&Kind::Solid),
             updated_solid: solid_with(false),
             total_lagrangian: solid_with(true),
@@ -186,7 +199,14 @@ impl<V: Vector> Simulation<V> {
 
     /// What the scene contains, as the pipeline sees it.
     fn scene_features(&self) -> Features {
-        Self::features(&self.particles, &self.walls, &self.settings, &self.soil.models, self.plate.is_some())
+        Self::features(
+            &self.particles,
+            &self.walls,
+            &self.settings,
+            &self.soil.models,
+            self.plate.is_some(),
+            self.open.is_some(),
+        )
     }
 
     /// Makes the particles of wall entry `plate.wall` a rigid plate. A smooth (free-slip)
@@ -195,8 +215,14 @@ impl<V: Vector> Simulation<V> {
         let w = plate.wall as u16;
         self.walls[plate.wall].velocity = V::ZERO;
         self.walls[plate.wall].rigid_body = true;
-        self.pipeline =
-            Pipeline::assemble(Self::features(&self.particles, &self.walls, &self.settings, &self.soil.models, true));
+        self.pipeline = Pipeline::assemble(Self::features(
+            &self.particles,
+            &self.walls,
+            &self.settings,
+            &self.soil.models,
+            true,
+            self.open.is_some(),
+        ));
         if self.walls[plate.wall].slip == Slip::FreeSlip && self.sort().is_ok() {
             let p = &self.particles;
             let normals: Vec<(usize, V)> = (0..p.len())
@@ -295,6 +321,7 @@ impl<V: Vector> Simulation<V> {
         let porosity = porosity(&self.seepage);
         let (list, kernel, isa) = (&self.neighbour_list, &self.kernel, self.simd);
         match pass {
+            Pass::OpenBoundaries => self.open_boundaries(gravity),
             Pass::SortByCell => self.sort()?,
             Pass::NeighbourList => {
                 self.neighbour_list.build(&self.grid, &self.particles.pos, &self.particles.kind, isa)
@@ -335,6 +362,18 @@ impl<V: Vector> Simulation<V> {
             }
         }
         Ok(())
+    }
+
+    /// The OpenBoundaries pass: drains, the reservoirs' outflow and inflow.
+    fn open_boundaries(&mut self, gravity: V) {
+        if let Some(o) = self.open.as_mut() {
+            o.apply(&mut self.particles, self.time, gravity.length());
+        }
+    }
+
+    /// The reservoirs and drains, if the scene has any.
+    pub fn open_boundaries_state(&self) -> Option<&OpenBoundaries<V>> {
+        self.open.as_ref()
     }
 
     /// The FluidForces pass.
@@ -507,7 +546,8 @@ impl<V: Vector> Simulation<V> {
             time,
             gravity_mid: self.gravity_at(0.5 * (self.monitor.last_time() + time)),
             plate: self.plate_state().map(|s| (s.settlement, s.force)),
-            moving_walls: self.pipeline.has(Pass::MoveWalls),
+            // reservoirs and drains, like driven walls, do work the monitor does not know
+            moving_walls: self.pipeline.has(Pass::MoveWalls) || self.open.is_some(),
         };
         let found = self.monitor.check(&probe);
         match found.first() {

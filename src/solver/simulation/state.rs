@@ -1,9 +1,10 @@
 //! The dynamic state of a simulation: what a checkpoint holds to continue bit for bit.
 
 use super::Simulation;
-use crate::solver::core::particles::Particles;
+use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
 use crate::solver::physics::monitor::Monitor;
+use crate::solver::physics::open_boundary::Flows;
 use crate::solver::physics::plate::Plate;
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +31,8 @@ pub struct DynamicState<V: Vector> {
     pub plate: Option<Plate<V>>,
     /// The unphysical-state monitor.
     pub monitor: Monitor,
+    /// The reservoirs' and drains' running state.
+    pub flows: Option<Flows>,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -44,6 +47,7 @@ impl<V: Vector> Simulation<V> {
             a_max: self.a_max,
             plate: self.plate.clone(),
             monitor: self.monitor.clone(),
+            flows: self.open.as_ref().map(|o| o.flows.clone()),
         }
     }
 
@@ -51,13 +55,28 @@ impl<V: Vector> Simulation<V> {
     /// same scene; refuses a state whose particles or plate do not match this one's.
     pub fn restore(&mut self, state: DynamicState<V>) -> Result<(), String> {
         let (mine, theirs) = (&self.particles, &state.particles);
-        if theirs.len() != mine.len() {
-            return Err(format!("{} particles, but the scene builds {}", theirs.len(), mine.len()));
-        }
         let mut ids: Vec<u32> = theirs.id.clone();
         ids.sort_unstable();
-        if ids.iter().enumerate().any(|(k, &id)| id as usize != k) {
-            return Err("the particle ids are not those of the scene".into());
+        match (&self.open, &state.flows) {
+            // water comes and goes: the walls and solids are the scene's, the ids unique
+            (Some(o), Some(f)) => {
+                let fixed = |p: &Particles<V>| p.len() - p.count(Kind::Fluid);
+                if fixed(theirs) != fixed(mine) || ids.windows(2).any(|w| w[0] == w[1]) {
+                    return Err("the particle ids are not those of the scene".into());
+                }
+                if f.schedules.len() != o.reservoirs.len() || f.drained.len() != o.drains.len() {
+                    return Err("the reservoirs and drains do not match the scene's".into());
+                }
+            }
+            (None, None) => {
+                if theirs.len() != mine.len() {
+                    return Err(format!("{} particles, but the scene builds {}", theirs.len(), mine.len()));
+                }
+                if ids.iter().enumerate().any(|(k, &id)| id as usize != k) {
+                    return Err("the particle ids are not those of the scene".into());
+                }
+            }
+            _ => return Err("the reservoirs and drains do not match the scene's".into()),
         }
         if state.plate.is_some() != self.plate.is_some() {
             return Err("the plate does not match the scene's".into());
@@ -70,6 +89,9 @@ impl<V: Vector> Simulation<V> {
         self.a_max = state.a_max;
         self.plate = state.plate;
         self.monitor = state.monitor;
+        if let (Some(o), Some(f)) = (self.open.as_mut(), state.flows) {
+            o.flows = f;
+        }
         Ok(())
     }
 }

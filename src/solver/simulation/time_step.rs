@@ -33,6 +33,8 @@ impl<V: Vector> Simulation<V> {
                     (p.vel[i].length_squared(), c)
                 })
                 .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+            // water a reservoir brings in moves at its sound speed however little is in yet
+            let c = self.open.as_ref().map_or(c, |o| c.max(o.water.c0));
             let has_fluid = self.pipeline.has(Pass::EquationOfState);
             let nu = if has_fluid { self.fluid.max_nu() } else { 0.0 };
             let dt = stable_dt(self.settings.cfl, self.kernel.h, c, v2.sqrt(), nu, self.a_max);

@@ -1,0 +1,217 @@
+//! Open boundaries: reservoirs that hold a water level on the scene's edge, and drains
+//! where water leaves the scene; with the water's mass balance.
+//!
+//! A **reservoir** is a box whose free surface follows a level y_L(t) (a schedule, linear
+//! between its points and held after). Once per step, before the particles are sorted:
+//! - water particles in the box above y_L + dx/2 are removed (outflow);
+//! - every lattice site of the box below y_L and at least 0.9 dx above the highest water
+//!   particle of its column gets a new particle at rest with that density and the mass
+//!   ρ0 dx^d (inflow): the water grows by whole layers on its top.
+//!
+//! The box is a buffer zone in the sense of open-boundary SPH (inflow/outflow zones, e.g.
+//! Tafuni et al. 2018, CMAME 342:604): its particles move with the flow, so water leaves the
+//! box where the scene's water is lower and enters it where higher; the box keeps the level.
+//!
+//! A **drain** is a box in which water particles are removed (a toe drain, the end of a
+//! seepage face's run-off). Every particle created or removed is counted by mass, so the water
+//! in the scene equals the initial mass plus the inflow less the outflow to round-off.
+
+use crate::solver::core::material::FluidModel;
+use crate::solver::core::particles::{Kind, Particles};
+use crate::solver::core::schedule::schedule_value;
+use crate::solver::core::vector::Vector;
+use serde::{Deserialize, Serialize};
+
+/// A new layer starts this many spacings above the highest water particle of its column.
+const LAYER: f64 = 0.9;
+
+/// A reservoir: a box on the scene's edge holding a water level.
+#[derive(Clone, Debug)]
+pub struct Reservoir<V: Vector> {
+    /// Name (reservoir.csv's columns, summary.json).
+    pub name: String,
+    /// The box's lower corner.
+    pub min: V,
+    /// The box's upper corner.
+    pub max: V,
+    /// The lattice sites of the box (where water is created).
+    pub sites: Vec<V>,
+}
+
+/// A drain: a box where water leaves the scene.
+#[derive(Clone, Debug)]
+pub struct Drain<V: Vector> {
+    /// Name.
+    pub name: String,
+    /// The box's lower corner.
+    pub min: V,
+    /// The box's upper corner.
+    pub max: V,
+}
+
+/// What changes as the open boundaries run (part of a checkpoint): the levels' schedules
+/// (a live edit replaces one), the masses that passed, the next particle id.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Flows {
+    /// Each reservoir's level schedule, (time s, level m) pairs.
+    pub schedules: Vec<Vec<(f64, f64)>>,
+    /// Water mass created by each reservoir (kg, kg/m in 2D).
+    pub inflow: Vec<f64>,
+    /// Water mass removed by each reservoir.
+    pub outflow: Vec<f64>,
+    /// Water mass removed by each drain.
+    pub drained: Vec<f64>,
+    /// The water's mass at the start.
+    pub initial_mass: f64,
+    /// The id the next created particle takes (ids are never reused).
+    pub next_id: u32,
+}
+
+/// The scene's reservoirs and drains.
+#[derive(Clone, Debug)]
+pub struct OpenBoundaries<V: Vector> {
+    /// The reservoirs, in the case's order.
+    pub reservoirs: Vec<Reservoir<V>>,
+    /// The drains, in the case's order.
+    pub drains: Vec<Drain<V>>,
+    /// The water's material index (the `group` of the particles created).
+    pub group: u16,
+    /// The water's model.
+    pub water: FluidModel,
+    /// Particle spacing.
+    pub dx: f64,
+    /// The running state.
+    pub flows: Flows,
+}
+
+/// The water mass of a particle set.
+pub fn water_mass<V: Vector>(p: &Particles<V>) -> f64 {
+    (0..p.len()).filter(|&i| p.kind[i] == Kind::Fluid).fold(0.0, |m, i| m + p.mass[i])
+}
+
+fn inside<V: Vector>(x: V, min: V, max: V) -> bool {
+    (0..V::DIM).all(|a| x.get(a) >= min.get(a) && x.get(a) <= max.get(a))
+}
+
+impl<V: Vector> OpenBoundaries<V> {
+    /// The open boundaries of a scene whose particles are `p` (the initial water mass and
+    /// the first free id are taken from them); `schedules` one per reservoir.
+    pub fn new(
+        reservoirs: Vec<Reservoir<V>>,
+        schedules: Vec<Vec<(f64, f64)>>,
+        drains: Vec<Drain<V>>,
+        group: u16,
+        water: FluidModel,
+        dx: f64,
+        p: &Particles<V>,
+    ) -> Self {
+        let flows = Flows {
+            inflow: vec![0.0; reservoirs.len()],
+            outflow: vec![0.0; reservoirs.len()],
+            drained: vec![0.0; drains.len()],
+            schedules,
+            initial_mass: water_mass(p),
+            next_id: p.id.iter().copied().max().map_or(0, |m| m + 1),
+        };
+        OpenBoundaries { reservoirs, drains, group, water, dx, flows }
+    }
+
+    /// Reservoir `k`'s level at time `t`.
+    pub fn level(&self, k: usize, t: f64) -> f64 {
+        schedule_value(&self.flows.schedules[k], t)
+    }
+
+    /// Sets reservoir `k`'s level to `level` from time `t` on (a live edit).
+    pub fn set_level(&mut self, k: usize, t: f64, level: f64) {
+        self.flows.schedules[k] = vec![(t, level)];
+    }
+
+    /// The water mass the balance expects now: initial + inflow - outflow.
+    pub fn expected_mass(&self) -> f64 {
+        let f = &self.flows;
+        f.initial_mass + f.inflow.iter().sum::<f64>() - f.outflow.iter().sum::<f64>() - f.drained.iter().sum::<f64>()
+    }
+
+    /// The OpenBoundaries pass at time `t` with gravity `g` (magnitude) along -axis d-1:
+    /// drains, then each reservoir's outflow and inflow.
+    pub fn apply(&mut self, p: &mut Particles<V>, t: f64, g: f64) {
+        let up = V::DIM - 1;
+        let half = 0.5 * self.dx;
+        let levels: Vec<f64> = (0..self.reservoirs.len()).map(|k| self.level(k, t)).collect();
+        // removals: drains, and reservoir water above its level
+        let mut keep = vec![true; p.len()];
+        let mut removed = false;
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            let x = p.pos[i];
+            if let Some(d) = self.drains.iter().position(|d| inside(x, d.min, d.max)) {
+                self.flows.drained[d] += p.mass[i];
+                (keep[i], removed) = (false, true);
+            } else if let Some(k) = self.reservoirs.iter().position(|r| inside(x, r.min, r.max))
+                && x.get(up) > levels[k] + half
+            {
+                self.flows.outflow[k] += p.mass[i];
+                (keep[i], removed) = (false, true);
+            }
+        }
+        if removed {
+            let order: Vec<u32> = (0..p.len() as u32).filter(|&i| keep[i as usize]).collect();
+            p.permute(&order, true);
+        }
+        // inflow: the empty sites below each level
+        for k in 0..self.reservoirs.len() {
+            self.fill(p, k, levels[k], g);
+        }
+    }
+
+    /// Adds layers of water on top of reservoir `k`'s water up to `level`: a particle at every
+    /// site below the level that lies at least [`LAYER`] spacings above the highest water
+    /// particle of its column (never inside the water, where a new particle would crowd the
+    /// others).
+    fn fill(&mut self, p: &mut Particles<V>, k: usize, level: f64, g: f64) {
+        let r = &self.reservoirs[k];
+        let (up, dx) = (V::DIM - 1, self.dx);
+        let column = |x: V| -> Option<[i64; 2]> {
+            let mut c = [0i64; 2];
+            for a in 0..up {
+                let u = ((x.get(a) - r.min.get(a)) / dx).floor();
+                if u < 0.0 || x.get(a) > r.max.get(a) {
+                    return None;
+                }
+                c[a] = u as i64;
+            }
+            Some(c)
+        };
+        let mut top: std::collections::HashMap<[i64; 2], f64> = std::collections::HashMap::new();
+        for i in 0..p.len() {
+            if p.kind[i] == Kind::Fluid
+                && let Some(c) = column(p.pos[i])
+            {
+                let y = p.pos[i].get(up);
+                let t = top.entry(c).or_insert(f64::MIN);
+                *t = t.max(y);
+            }
+        }
+        let volume = dx.powi(V::DIM as i32);
+        let new: Vec<V> = r
+            .sites
+            .iter()
+            .copied()
+            .filter(|&s| {
+                let below = top.get(&column(s).unwrap_or([0; 2])).copied().unwrap_or(f64::MIN);
+                s.get(up) < level && s.get(up) >= below + LAYER * dx
+            })
+            .collect();
+        for s in new {
+            let rho = self.water.density(self.water.rho0 * g * (level - s.get(up)).max(0.0));
+            let mass = self.water.rho0 * volume;
+            p.push(Kind::Fluid, self.group, s, V::ZERO, rho, mass);
+            let last = p.len() - 1;
+            p.id[last] = self.flows.next_id;
+            self.flows.next_id += 1;
+            self.flows.inflow[k] += mass;
+        }
+    }
+}
