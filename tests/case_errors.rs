@@ -336,7 +336,16 @@ fn the_particle_estimate_bounds_every_built_in_case() {
         let estimate = tanah::case::build::estimate_particles(&scene);
         let sim = build(&scene).unwrap();
         let n = tanah::with_sim!(&sim, s => s.particles.len()) as f64;
-        assert!(estimate >= 0.95 * n && estimate <= 1.5 * n, "{}: estimate {estimate} vs {n}", b.name);
+        // the estimate holds the water the reservoirs may bring in too
+        let reservoirs: f64 = scene
+            .reservoirs
+            .iter()
+            .map(|r| {
+                let (lo, hi) = r.shape.bounds();
+                lo.iter().zip(&hi).map(|(a, b)| (b - a) / scene.solver.dx).product::<f64>()
+            })
+            .sum();
+        assert!(estimate >= 0.95 * n && estimate - reservoirs <= 1.5 * n, "{}: estimate {estimate} vs {n}", b.name);
     }
 }
 

@@ -20,6 +20,7 @@ static ALL: &[Builtin] = cases![
     "dam_break",
     "dam_break_3d",
     "hydrostatic",
+    "tank_fill",
     "poiseuille",
     "couette",
     "oscillating_plate",

@@ -27,7 +27,7 @@ fn placed(path: &str, b: &(Vec<f64>, Vec<f64>), s: &Scene, lo: &[f64], hi: &[f64
         return Err((
             format!("{path}.shape"),
             format!(
-                "[{}] to [{}] is not inside the domain [{}] to [{}]",
+                "{} to {} is not inside the domain {} to {}",
                 nums(&b.0[..dim]),
                 nums(&b.1[..dim]),
                 nums(&lo[..dim]),
@@ -47,17 +47,24 @@ fn placed(path: &str, b: &(Vec<f64>, Vec<f64>), s: &Scene, lo: &[f64], hi: &[f64
     Ok(())
 }
 
-/// Does one face of the box lie on the domain's boundary or against a wall (within dx)?
+/// Does one side face of the box (across a horizontal axis: the river or lake lies beyond
+/// it) lie on the domain's boundary or against a wall (within dx)? A container's walls are
+/// its sides, a box wall is its whole box.
 fn on_edge(b: &(Vec<f64>, Vec<f64>), s: &Scene, lo: &[f64], hi: &[f64]) -> bool {
     let (dim, dx) = (s.dimension, s.solver.dx);
-    let walls: Vec<(Vec<f64>, Vec<f64>)> = s.walls.iter().map(|w| w.shape.bounds()).collect();
-    (0..dim).any(|a| {
-        let faces = [(b.0[a], lo[a]), (b.1[a], hi[a])];
-        faces.iter().any(|&(f, edge)| {
+    let across =
+        |w: &(Vec<f64>, Vec<f64>), a: usize| (0..dim).filter(|&k| k != a).all(|k| w.0[k] < b.1[k] && b.0[k] < w.1[k]);
+    (0..dim - 1).any(|a| {
+        [(b.0[a], lo[a]), (b.1[a], hi[a])].iter().any(|&(f, edge)| {
             (f - edge).abs() <= dx
-                || walls.iter().any(|w| {
-                    let touches = w.0[a] <= f + dx && w.1[a] >= f - dx;
-                    touches && (0..dim).filter(|&k| k != a).all(|k| w.0[k] < b.1[k] && b.0[k] < w.1[k])
+                || s.walls.iter().any(|w| {
+                    let bw = w.shape.bounds();
+                    match w.shape {
+                        Shape::Container { .. } => {
+                            ((f - bw.0[a]).abs() <= dx || (f - bw.1[a]).abs() <= dx) && across(&bw, a)
+                        }
+                        _ => bw.0[a] <= f + dx && bw.1[a] >= f - dx && across(&bw, a),
+                    }
                 })
         })
     })
@@ -104,8 +111,8 @@ pub fn check_open_boundaries(s: &Scene) -> Check {
         if !on_edge(&b, s, lo, hi) {
             return Err((
                 format!("{path}.shape"),
-                "does not touch the scene's edge: one face must lie on the domain's boundary or against a wall \
-                 (within dx), where the river or lake it stands for lies beyond"
+                "does not touch the scene's edge: one side face must lie on the domain's boundary or against a \
+                 side wall (within dx), where the river or lake it stands for lies beyond"
                     .into(),
             ));
         }

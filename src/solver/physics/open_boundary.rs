@@ -82,6 +82,8 @@ pub struct OpenBoundaries<V: Vector> {
     pub dx: f64,
     /// The running state.
     pub flows: Flows,
+    /// The particles created this step (id, reservoir), for [`Self::settle_created`].
+    created: Vec<(u32, usize)>,
 }
 
 /// The water mass of a particle set.
@@ -113,7 +115,7 @@ impl<V: Vector> OpenBoundaries<V> {
             initial_mass: water_mass(p),
             next_id: p.id.iter().copied().max().map_or(0, |m| m + 1),
         };
-        OpenBoundaries { reservoirs, drains, group, water, dx, flows }
+        OpenBoundaries { reservoirs, drains, group, water, dx, flows, created: Vec::new() }
     }
 
     /// Reservoir `k`'s level at time `t`.
@@ -138,6 +140,7 @@ impl<V: Vector> OpenBoundaries<V> {
         let up = V::DIM - 1;
         let half = 0.5 * self.dx;
         let levels: Vec<f64> = (0..self.reservoirs.len()).map(|k| self.level(k, t)).collect();
+        self.created.clear();
         // removals: drains, and reservoir water above its level
         let mut keep = vec![true; p.len()];
         let mut removed = false;
@@ -210,8 +213,29 @@ impl<V: Vector> OpenBoundaries<V> {
             p.push(Kind::Fluid, self.group, s, V::ZERO, rho, mass);
             let last = p.len() - 1;
             p.id[last] = self.flows.next_id;
+            self.created.push((self.flows.next_id, k));
             self.flows.next_id += 1;
             self.flows.inflow[k] += mass;
         }
+    }
+
+    /// Gives the particles created this step the apparent density and mass of pore water
+    /// where they are, ρ̄ = n ρ and m = n m (as the seepage's start does), and counts the
+    /// inflow with it; `porosity` is the seepage's field in the current order.
+    pub fn settle_created(&mut self, p: &mut Particles<V>, porosity: &[f64]) {
+        let Some(&(first, _)) = self.created.first() else { return };
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::Fluid || p.id[i] < first {
+                continue;
+            }
+            if let Ok(c) = self.created.binary_search_by_key(&p.id[i], |&(id, _)| id) {
+                let n = porosity[i];
+                self.flows.inflow[self.created[c].1] += p.mass[i] * (n - 1.0);
+                p.mass[i] *= n;
+                p.rho[i] *= n;
+                p.rho_aux[i] *= n;
+            }
+        }
+        self.created.clear();
     }
 }

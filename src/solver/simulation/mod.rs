@@ -430,6 +430,9 @@ impl<V: Vector> Simulation<V> {
         if let Some(s) = self.seepage.as_mut() {
             s.resize(self.particles.len());
             s.porosity_pass(&self.particles, &self.neighbour_list, &self.kernel, &self.soil.models);
+            if let Some(o) = self.open.as_mut() {
+                o.settle_created(&mut self.particles, &s.porosity);
+            }
         }
     }
 
