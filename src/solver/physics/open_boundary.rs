@@ -142,30 +142,31 @@ impl<V: Vector> OpenBoundaries<V> {
         let levels: Vec<f64> = (0..self.reservoirs.len()).map(|k| self.level(k, t)).collect();
         self.created.clear();
         // removals: drains, and reservoir water above its level
-        let mut keep = vec![true; p.len()];
-        let mut removed = false;
+        let mut keep: Vec<u32> = Vec::with_capacity(p.len());
         for i in 0..p.len() {
-            if p.kind[i] != Kind::Fluid {
-                continue;
-            }
             let x = p.pos[i];
-            if let Some(d) = self.drains.iter().position(|d| inside(x, d.min, d.max)) {
-                self.flows.drained[d] += p.mass[i];
-                (keep[i], removed) = (false, true);
-            } else if let Some(k) = self.reservoirs.iter().position(|r| inside(x, r.min, r.max))
-                && x.get(up) > levels[k] + half
-            {
-                self.flows.outflow[k] += p.mass[i];
-                (keep[i], removed) = (false, true);
+            let removed = p.kind[i] == Kind::Fluid
+                && if let Some(d) = self.drains.iter().position(|d| inside(x, d.min, d.max)) {
+                    self.flows.drained[d] += p.mass[i];
+                    true
+                } else if let Some(k) = self.reservoirs.iter().position(|r| inside(x, r.min, r.max))
+                    && x.get(up) > levels[k] + half
+                {
+                    self.flows.outflow[k] += p.mass[i];
+                    true
+                } else {
+                    false
+                };
+            if !removed {
+                keep.push(i as u32);
             }
         }
-        if removed {
-            let order: Vec<u32> = (0..p.len() as u32).filter(|&i| keep[i as usize]).collect();
-            p.permute(&order, true);
+        if keep.len() < p.len() {
+            p.permute(&keep, true);
         }
         // inflow: the empty sites below each level
-        for k in 0..self.reservoirs.len() {
-            self.fill(p, k, levels[k], g);
+        for (k, &level) in levels.iter().enumerate() {
+            self.fill(p, k, level, g);
         }
     }
 
@@ -178,12 +179,12 @@ impl<V: Vector> OpenBoundaries<V> {
         let (up, dx) = (V::DIM - 1, self.dx);
         let column = |x: V| -> Option<[i64; 2]> {
             let mut c = [0i64; 2];
-            for a in 0..up {
+            for (a, ca) in c.iter_mut().enumerate().take(up) {
                 let u = ((x.get(a) - r.min.get(a)) / dx).floor();
                 if u < 0.0 || x.get(a) > r.max.get(a) {
                     return None;
                 }
-                c[a] = u as i64;
+                *ca = u as i64;
             }
             Some(c)
         };
@@ -224,12 +225,11 @@ impl<V: Vector> OpenBoundaries<V> {
     /// inflow with it; `porosity` is the seepage's field in the current order.
     pub fn settle_created(&mut self, p: &mut Particles<V>, porosity: &[f64]) {
         let Some(&(first, _)) = self.created.first() else { return };
-        for i in 0..p.len() {
+        for (i, &n) in porosity.iter().enumerate().take(p.len()) {
             if p.kind[i] != Kind::Fluid || p.id[i] < first {
                 continue;
             }
             if let Ok(c) = self.created.binary_search_by_key(&p.id[i], |&(id, _)| id) {
-                let n = porosity[i];
                 self.flows.inflow[self.created[c].1] += p.mass[i] * (n - 1.0);
                 p.mass[i] *= n;
                 p.rho[i] *= n;
