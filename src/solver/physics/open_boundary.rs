@@ -3,10 +3,11 @@
 //!
 //! A **reservoir** is a box whose free surface follows a level y_L(t) (a schedule, linear
 //! between its points and held after). Once per step, before the particles are sorted:
-//! - water particles in the box above y_L + dx/2 are removed (outflow);
-//! - every lattice site of the box below y_L and at least 0.9 dx above the highest water
-//!   particle of its column gets a new particle at rest with that density and the mass
-//!   ρ0 dx^d (inflow): the water grows by whole layers on its top.
+//! - water particles in the box above y_L + dx/4 are removed (outflow);
+//! - in each column of the box's lattice, new particles at rest (hydrostatic density, mass
+//!   ρ0 dx^d) are stacked one spacing apart on the column's highest water particle while
+//!   their centre is below y_L, each with 0.8 dx of room (inflow): the water grows by layers
+//!   on its top, never inside it.
 //!
 //! The box is a buffer zone in the sense of open-boundary SPH (inflow/outflow zones, e.g.
 //! Tafuni et al. 2018, CMAME 342:604): its particles move with the flow, so water leaves the
@@ -22,8 +23,11 @@ use crate::solver::core::schedule::schedule_value;
 use crate::solver::core::vector::Vector;
 use serde::{Deserialize, Serialize};
 
-/// A new layer starts this many spacings above the highest water particle of its column.
-const LAYER: f64 = 0.9;
+/// A new particle needs this many spacings of room from every water particle.
+const CLEAR: f64 = 0.8;
+/// Water above the level by more than this many spacings is removed (a quarter: the surface,
+/// half a spacing above the top particle, is held within half a spacing of the level).
+const ABOVE: f64 = 0.25;
 
 /// A reservoir: a box on the scene's edge holding a water level.
 #[derive(Clone, Debug)]
@@ -138,7 +142,7 @@ impl<V: Vector> OpenBoundaries<V> {
     /// drains, then each reservoir's outflow and inflow.
     pub fn apply(&mut self, p: &mut Particles<V>, t: f64, g: f64) {
         let up = V::DIM - 1;
-        let half = 0.5 * self.dx;
+        let above = ABOVE * self.dx;
         let levels: Vec<f64> = (0..self.reservoirs.len()).map(|k| self.level(k, t)).collect();
         self.created.clear();
         // removals: drains, and reservoir water above its level
@@ -150,7 +154,7 @@ impl<V: Vector> OpenBoundaries<V> {
                     self.flows.drained[d] += p.mass[i];
                     true
                 } else if let Some(k) = self.reservoirs.iter().position(|r| inside(x, r.min, r.max))
-                    && x.get(up) > levels[k] + half
+                    && x.get(up) > levels[k] + above
                 {
                     self.flows.outflow[k] += p.mass[i];
                     true
@@ -170,13 +174,16 @@ impl<V: Vector> OpenBoundaries<V> {
         }
     }
 
-    /// Adds layers of water on top of reservoir `k`'s water up to `level`: a particle at every
-    /// site below the level that lies at least [`LAYER`] spacings above the highest water
-    /// particle of its column (never inside the water, where a new particle would crowd the
-    /// others).
+    /// Adds layers of water on top of reservoir `k`'s water up to `level`: in each column of
+    /// its sites, particles one spacing apart from the column's highest water particle up
+    /// (from the lowest site where the column is empty) while their centre is below the level,
+    /// each where no water particle lies within [`CLEAR`] spacings (never inside the water,
+    /// where a new particle would crowd the others without raising their density).
     fn fill(&mut self, p: &mut Particles<V>, k: usize, level: f64, g: f64) {
         let r = &self.reservoirs[k];
         let (up, dx) = (V::DIM - 1, self.dx);
+        let key =
+            |x: V| -> [i64; 3] { std::array::from_fn(|a| if a < V::DIM { (x.get(a) / dx).floor() as i64 } else { 0 }) };
         let column = |x: V| -> Option<[i64; 2]> {
             let mut c = [0i64; 2];
             for (a, ca) in c.iter_mut().enumerate().take(up) {
@@ -188,26 +195,49 @@ impl<V: Vector> OpenBoundaries<V> {
             }
             Some(c)
         };
-        let mut top: std::collections::HashMap<[i64; 2], f64> = std::collections::HashMap::new();
+        // each column's lowest site, and its highest water particle
+        let mut columns: std::collections::BTreeMap<[i64; 2], (V, f64)> = std::collections::BTreeMap::new();
+        for &site in &r.sites {
+            if let Some(c) = column(site) {
+                let e = columns.entry(c).or_insert((site, f64::MIN));
+                if site.get(up) < e.0.get(up) {
+                    e.0 = site;
+                }
+            }
+        }
+        let mut cells: std::collections::HashMap<[i64; 3], Vec<V>> = std::collections::HashMap::new();
         for i in 0..p.len() {
-            if p.kind[i] == Kind::Fluid
-                && let Some(c) = column(p.pos[i])
-            {
-                let y = p.pos[i].get(up);
-                let t = top.entry(c).or_insert(f64::MIN);
-                *t = t.max(y);
+            if p.kind[i] != Kind::Fluid {
+                continue;
+            }
+            let x = p.pos[i];
+            if let Some(e) = column(x).and_then(|c| columns.get_mut(&c)) {
+                e.1 = e.1.max(x.get(up));
+            }
+            if (0..V::DIM).all(|a| x.get(a) >= r.min.get(a) - dx && x.get(a) <= r.max.get(a) + dx) {
+                cells.entry(key(x)).or_default().push(x);
+            }
+        }
+        let clear = |s: V| {
+            let c = key(s);
+            !(0..3i64.pow(V::DIM as u32)).any(|off| {
+                let mut q = c;
+                for (a, qa) in q.iter_mut().enumerate().take(V::DIM) {
+                    *qa += off / 3i64.pow(a as u32) % 3 - 1;
+                }
+                cells.get(&q).is_some_and(|xs| xs.iter().any(|&x| (x - s).length_squared() < (CLEAR * dx).powi(2)))
+            })
+        };
+        let mut new: Vec<V> = Vec::new();
+        for (lowest, top) in columns.values() {
+            let mut s = *lowest;
+            s.set(up, lowest.get(up).max(top + dx));
+            while s.get(up) < level && s.get(up) < r.max.get(up) && clear(s) {
+                new.push(s);
+                s.set(up, s.get(up) + dx);
             }
         }
         let volume = dx.powi(V::DIM as i32);
-        let new: Vec<V> = r
-            .sites
-            .iter()
-            .copied()
-            .filter(|&s| {
-                let below = top.get(&column(s).unwrap_or([0; 2])).copied().unwrap_or(f64::MIN);
-                s.get(up) < level && s.get(up) >= below + LAYER * dx
-            })
-            .collect();
         for s in new {
             let rho = self.water.density(self.water.rho0 * g * (level - s.get(up)).max(0.0));
             let mass = self.water.rho0 * volume;

@@ -433,6 +433,7 @@ impl<V: Vector> Simulation<V> {
             if let Some(o) = self.open.as_mut() {
                 o.settle_created(&mut self.particles, &s.porosity);
             }
+            s.limit_wetting(&self.particles);
         }
     }
 
