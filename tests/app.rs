@@ -319,6 +319,52 @@ fn the_embankment_shows_its_soil_in_front_of_the_water() {
     assert!(lum(water_px) < lum(soil_alone).max(120), "the water is a dim tint: {water_px:?}");
 }
 
+/// A reservoir's level typed into its panel reaches the running simulation: the level set
+/// and the water's surface in the reservoir's box follow, the view's level line moves with it
+/// and the edit is marked; a level above the domain is refused and the level that runs stays.
+#[test]
+fn a_reservoir_level_typed_into_the_panel_moves_the_water() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/tank_fill.toml");
+    let mut h = harness(case, tmp.path(), &[]);
+    let dx = 0.02;
+    until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
+    let last = |a: &TanahApp| a.solver().with_history(|h| h.flows.last().cloned());
+    assert_eq!(h.state().solver().with_history(|h| h.open_names.0.clone()), ["river"]);
+    h.get_by_label("Run").click();
+    until(&mut h, "the tank filled to 0.3 m", |a| last(a).is_some_and(|s| s.time > 1.4));
+    let s = last(h.state()).unwrap();
+    assert!((s.level[0] - 0.3).abs() < 1e-12, "{s:?}");
+    assert!((s.surface[0] - 0.3).abs() <= 1.5 * dx, "the water stands at the level: {s:?}");
+    assert!(s.net_inflow[0] > 0.0, "{s:?}");
+
+    h.get_by_label("river level (m, live)").set_value_accesskit(0.15);
+    until(&mut h, "the new level", |a| a.solver().status().reservoir_levels == [0.15]);
+    let t_edit = h.state().solver().status().time;
+    until(&mut h, "the water lowered to it", |a| last(a).is_some_and(|s| s.time > t_edit + 0.6));
+    let s = last(h.state()).unwrap();
+    assert_eq!(s.level, [0.15], "the level is held from the edit on (the case's schedule is replaced)");
+    assert!((s.surface[0] - 0.15).abs() <= 1.5 * dx, "the water in the box follows the level: {s:?}");
+    assert_eq!(h.state().scene().reservoirs[0].level, [[0.0, 0.15]]);
+    until(&mut h, "the marker", |a| a.change_markers().iter().any(|m| m.2 == "river level 0.15 m"));
+    until(&mut h, "a frame with the new level", |a| {
+        a.frame().is_some_and(|f| f.open.first().is_some_and(|b| b.level == Some(0.15)))
+    });
+    // the level line is drawn there: white across the box
+    h.get_by_label("Pause").click();
+    h.run_steps(3);
+    let img = h.render().expect("rendered");
+    let p = h.state().view().to_screen(h.state().view_rect().unwrap(), [0.04, 0.15, 0.0]);
+    let px = img.get_pixel(p.x.round() as u32, p.y.round() as u32).0;
+    assert!(px[..3].iter().all(|c| *c > 200), "the level line at {p:?}: {px:?}");
+
+    h.get_by_label("river level (m, live)").set_value_accesskit(5.0);
+    h.run_steps(3);
+    assert!(h.query_by_label_contains("5 refused: must be in [-0.1, 0.7]").is_some(), "the reason shows");
+    assert_eq!(h.state().solver().status().reservoir_levels, [0.15]);
+    assert_eq!(h.state().scene().reservoirs[0].level, [[0.0, 0.15]]);
+}
+
 /// An edit that cannot do anything says so over the view: damping after it ended, plate speed 0.
 #[test]
 fn an_edit_without_effect_produces_a_notice() {

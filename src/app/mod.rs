@@ -11,6 +11,7 @@ mod dialogs;
 mod display;
 mod edits;
 pub mod fields;
+pub mod flows;
 mod launch;
 mod panels;
 mod picture;

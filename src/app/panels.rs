@@ -241,6 +241,9 @@ impl TanahApp {
     pub(super) fn side_panels(&mut self, ui: &mut egui::Ui) {
         egui::CollapsingHeader::new("Case").default_open(true).show(ui, |ui| self.case_panel(ui));
         egui::CollapsingHeader::new("Materials").default_open(true).show(ui, |ui| self.materials_panel(ui));
+        if !self.edits.scene.reservoirs.is_empty() {
+            egui::CollapsingHeader::new("Reservoirs").default_open(true).show(ui, |ui| self.reservoir_panel(ui));
+        }
         if self.edits.scene.plate.is_some() {
             egui::CollapsingHeader::new("Plate").default_open(true).show(ui, |ui| self.plate_panel(ui));
         }
@@ -434,6 +437,38 @@ impl TanahApp {
             self.solver.send(Command::ExportPlate(path));
         }
         ui.label(RichText::new("Mode, start, max settlement and mass apply at Reset.").small());
+    }
+
+    /// Each reservoir's level, live: a typed field (within the domain's height) and a slider
+    /// (over its box); a new level is held from now on and replaces the case's schedule.
+    fn reservoir_panel(&mut self, ui: &mut egui::Ui) {
+        let (lo, hi) = self.status.level_range;
+        let up = self.edits.scene.dimension - 1;
+        let mut live = Vec::new();
+        let mut scheduled = false;
+        egui::Grid::new("reservoirs").num_columns(2).show(ui, |ui| {
+            for (index, r) in self.edits.scene.reservoirs.iter_mut().enumerate() {
+                let name = if r.name.is_empty() { format!("reservoir{index}") } else { r.name.clone() };
+                let Some(mut v) = self.status.reservoir_levels.get(index).copied() else { continue };
+                let typed = number(ui, &format!("{name} level (m, live)"), &mut v, 0.01, lo..=hi);
+                let (b0, b1) = match &r.shape {
+                    crate::case::scene::Shape::Box { min, max } => (min[up], max[up]),
+                    _ => (lo, hi),
+                };
+                if typed | slider_row(ui, &format!("{name} level"), &mut v, 1.0, b0..=b1) {
+                    r.level = vec![[0.0, v]];
+                    live.push((index, v));
+                }
+                scheduled |= r.level.len() > 1;
+            }
+        });
+        for (index, level) in live {
+            self.solver.send(Command::Change(Change::ReservoirLevel { index, level }));
+        }
+        if scheduled {
+            ui.label(RichText::new("The case gives a level schedule; a new level replaces it.").small());
+        }
+        ui.label(RichText::new("Water is created in the box below the level and removed above it.").small());
     }
 
     fn damping_panel(&mut self, ui: &mut egui::Ui) {

@@ -139,7 +139,8 @@ impl Picture {
         let both = status.kinds.fluid && status.kinds.solid;
         self.particles(ui, rect, both);
         let phreatic = both && self.phreatic_line(ui, rect);
-        let legend = self.legend(ui, rect, status, phreatic);
+        let open = self.open_boxes(ui, rect);
+        let legend = self.legend(ui, rect, status, phreatic, open);
         self.overlays.push(("legend", legend));
         // banners beside the legend, or under it in a narrow view
         let beside = legend.min.x - rect.min.x - 24.0;
@@ -207,19 +208,70 @@ impl Picture {
         ui.painter().add(egui_wgpu::Callback::new_paint_callback(rect, cb));
     }
 
-    /// The top of the water particles (2D scenes of water and soil): the phreatic line of a
-    /// seepage scene, drawn over the particles. True when drawn.
+    /// The phreatic line over the particles (2D scenes of water and soil): in a seepage scene
+    /// the top of the saturated region (the solver's, `flows::saturated_top`), else the top of
+    /// the water particles shown. True when drawn.
     fn phreatic_line(&self, ui: &egui::Ui, rect: egui::Rect) -> bool {
         let Some(f) = self.frame.as_ref().filter(|f| f.dim == 2) else { return false };
-        let water: Vec<[f32; 2]> = f.points.iter().filter(|p| p[2] > 0.5).map(|p| [p[0], p[1]]).collect();
-        if water.is_empty() {
+        let line = match &f.phreatic {
+            Some(runs) => runs.clone(),
+            None => {
+                let water: Vec<[f32; 2]> = f.points.iter().filter(|p| p[2] > 0.5).map(|p| [p[0], p[1]]).collect();
+                water_surface(&water, 2.0 * f.dx as f32)
+            }
+        };
+        if line.is_empty() {
             return false;
         }
-        let line = water_surface(&water, 2.0 * f.dx as f32);
         let stroke = egui::Stroke::new(3.0, PHREATIC);
         for run in line {
             let pts: Vec<egui::Pos2> = run.iter().map(|&[x, y]| self.view.to_screen(rect, [x, y, 0.0])).collect();
             ui.painter().add(egui::Shape::line(pts, stroke));
+        }
+        true
+    }
+
+    /// Each reservoir's box (outline), its level (a line across the box, labelled with its name
+    /// and level) and each drain's box (dashed, named); 3D: the boxes' edges and the level's
+    /// rectangle. True when the scene has any.
+    fn open_boxes(&self, ui: &egui::Ui, rect: egui::Rect) -> bool {
+        let Some(f) = self.frame.as_ref().filter(|f| !f.open.is_empty()) else { return false };
+        let painter = ui.painter().with_clip_rect(rect);
+        let at = |p: [f32; 3]| self.view.to_screen(rect, p);
+        for b in &f.open {
+            let colour = if b.level.is_some() { RESERVOIR } else { DRAIN };
+            let edges = box_edges(b.min, b.max, f.dim);
+            for [p, q] in &edges {
+                let seg = [at(*p), at(*q)];
+                if b.level.is_some() {
+                    painter.line_segment(seg, egui::Stroke::new(1.5, colour));
+                } else {
+                    painter.extend(egui::Shape::dashed_line(&seg, egui::Stroke::new(2.0, colour), 6.0, 4.0));
+                }
+            }
+            let up = f.dim - 1;
+            let (text, anchor_y) = match b.level {
+                Some(level) => {
+                    let mut lo = b.min;
+                    let mut hi = b.max;
+                    (lo[up], hi[up]) = (level as f32, level as f32);
+                    for [p, q] in box_edges(lo, hi, f.dim) {
+                        painter.line_segment([at(p), at(q)], egui::Stroke::new(3.0, LEVEL));
+                    }
+                    (format!("{} {level:.2} m", b.name), level as f32)
+                }
+                None => (format!("{} (drain)", b.name), b.max[up]),
+            };
+            // the label above the box's middle at the level (or the drain's top), kept in the view
+            let mut mid: [f32; 3] = std::array::from_fn(|k| 0.5 * (b.min[k] + b.max[k]));
+            mid[up] = anchor_y;
+            let p = at(mid) - Vec2::new(0.0, 4.0);
+            let p = egui::pos2(p.x.clamp(rect.min.x + 60.0, rect.max.x - 60.0), p.y);
+            let colour = if b.level.is_some() { LEVEL } else { DRAIN };
+            let galley = painter.layout_no_wrap(text, egui::FontId::proportional(16.0), colour);
+            let r = egui::Align2::CENTER_BOTTOM.anchor_size(p, galley.size());
+            painter.rect_filled(r.expand(2.0), 3.0, Color32::from_black_alpha(150));
+            painter.galley(r.min, galley, colour);
         }
         true
     }
@@ -279,7 +331,7 @@ impl Picture {
 
     /// The legend in the view's upper right corner: field, unit, colour bar and range (or
     /// each material's swatch and name), the phreatic line and the deformation factor.
-    fn legend(&self, ui: &mut egui::Ui, view: egui::Rect, status: &Status, phreatic: bool) -> egui::Rect {
+    fn legend(&self, ui: &mut egui::Ui, view: egui::Rect, status: &Status, phreatic: bool, open: bool) -> egui::Rect {
         let w = 260.0f32.min(view.width() - 20.0).max(120.0);
         let area = egui::Rect::from_min_size(egui::pos2(view.max.x - w - 10.0, view.min.y + 10.0), Vec2::new(w, 90.0));
         let r = ui.scope_builder(egui::UiBuilder::new().max_rect(area), |ui| {
@@ -296,6 +348,9 @@ impl Picture {
                         RichText::new("blue line: phreatic line (top of the water); water alone: dim colours")
                             .color(PHREATIC),
                     );
+                }
+                if open {
+                    ui.label(RichText::new("white line: a reservoir's level in its box; dashed: a drain").color(LEVEL));
                 }
                 if self.display.exaggeration != 1.0 {
                     ui.label(
@@ -413,6 +468,31 @@ fn round_length(x: f32) -> Option<f32> {
 const WATER_ALPHA: f32 = 0.4;
 /// The phreatic line's colour.
 const PHREATIC: Color32 = Color32::from_rgb(80, 220, 255);
+/// A reservoir's box.
+const RESERVOIR: Color32 = Color32::from_rgb(170, 190, 230);
+/// A reservoir's level and its label.
+const LEVEL: Color32 = Color32::from_rgb(245, 245, 245);
+/// A drain's box and its label.
+const DRAIN: Color32 = Color32::from_rgb(255, 170, 90);
+
+/// The edges of the box [lo, hi]: its 4 sides in 2D (z = 0), its 12 edges in 3D; a box flat
+/// along the vertical (a level) gives its outline at that height.
+fn box_edges(lo: [f32; 3], hi: [f32; 3], dim: usize) -> Vec<[[f32; 3]; 2]> {
+    let corner =
+        |c: usize| -> [f32; 3] { std::array::from_fn(|k| if k < dim && c >> k & 1 == 1 { hi[k] } else { lo[k] }) };
+    let n = 1 << dim;
+    let mut edges = Vec::new();
+    for a in 0..n {
+        for k in 0..dim {
+            let b = a | 1 << k;
+            let e = [corner(a), corner(b)];
+            if b != a && e[0] != e[1] && !edges.contains(&e) {
+                edges.push(e);
+            }
+        }
+    }
+    edges
+}
 
 /// A round length for labels: "0.2 m", "5 mm".
 fn fmt_length(x: f32) -> String {

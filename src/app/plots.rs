@@ -1,5 +1,6 @@
 //! Live plots (egui_plot) of the solver's history: the plate's curve (when the scene has a
-//! plate) and the kinetic energy against time. An impact plate shows its settlement against
+//! plate), the reservoirs' levels and the discharges (when it has reservoirs or drains) and
+//! the kinetic energy against time. An impact plate shows its settlement against
 //! time, a driven plate its load against its settlement; a case with `[kerr]` draws the Kerr
 //! model's curve for the same plate beside the SPH one.
 
@@ -260,11 +261,17 @@ impl TanahApp {
     pub(super) fn plots(&mut self, ui: &mut egui::Ui) {
         let markers = self.change_markers();
         let has_plate = self.status.plate;
-        let total = ui.available_height() - 40.0;
-        // the energy plot a third of the panel beside a plate's plot, which takes the rest
-        let h = if has_plate { (0.3 * total).max(110.0) } else { total.max(120.0) };
+        let flows = self.solver.with_history(|h| !(h.open_names.0.is_empty() && h.open_names.1.is_empty()));
+        let small = if flows { 3.0 } else { 1.0 };
+        let total = ui.available_height() - 40.0 * small;
+        // the energy plot (and the level and discharge plots) a third of the panel beside a
+        // plate's plot, which takes the rest
+        let h = if has_plate { (0.3 * total / small.sqrt()).max(100.0) } else { (total / small).max(110.0) };
         if has_plate {
-            self.plate_plot(ui, h + 40.0, &markers);
+            self.plate_plot(ui, small * (h + 40.0), &markers);
+        }
+        if flows {
+            self.flow_plots(ui, h, &markers);
         }
         let ke: Vec<[f64; 2]> = self.solver.with_history(|h| h.kinetic_energy.clone());
         ui.label(RichText::new("Kinetic energy").strong());
@@ -286,6 +293,59 @@ impl TanahApp {
                     p.vline(VLine::new("", *t).color(MARKER_COLOUR));
                 }
             });
+    }
+
+    /// The reservoirs' levels (the level set and the water's surface in the box) and the
+    /// discharges (each reservoir's net inflow, each drain's outflow) against time, `h` high.
+    fn flow_plots(&self, ui: &mut egui::Ui, h: f32, markers: &[(f64, Option<f64>, String)]) {
+        let window = 0.5 * self.scene().output.interval;
+        let (names, samples, rho) =
+            self.solver.with_history(|h| (h.open_names.clone(), h.flows.clone(), h.water_density));
+        let marker_lines = |p: &mut egui_plot::PlotUi| {
+            for (t, _, _) in markers {
+                p.vline(VLine::new("", *t).color(MARKER_COLOUR));
+            }
+        };
+        let base = |id: &'static str, y: String| {
+            Plot::new(id)
+                .height(h)
+                .include_x(0.0)
+                .include_x(if samples.len() < 2 { 0.1 } else { 0.0 })
+                .custom_x_axes(x_axis("t (s)"))
+                .y_axis_formatter(tick_label)
+                .y_axis_label(y)
+                .legend(Legend::default().position(egui_plot::Corner::LeftTop))
+        };
+        if !names.0.is_empty() {
+            ui.label(RichText::new("River level").strong());
+            base("river_level", "level (m)".into()).show(ui, |p| {
+                for (k, name) in names.0.iter().enumerate() {
+                    let set: Vec<[f64; 2]> = samples.iter().map(|s| [s.time, s.level[k]]).collect();
+                    let water: Vec<[f64; 2]> = samples.iter().map(|s| [s.time, s.surface[k]]).collect();
+                    p.line(Line::new(format!("{name}: level set"), PlotPoints::from(set)));
+                    p.line(
+                        Line::new(format!("{name}: water in its box"), PlotPoints::from(water))
+                            .style(LineStyle::dashed_dense()),
+                    );
+                }
+                marker_lines(p);
+            });
+        }
+        let unit = if self.scene().dimension == 2 { "L/(s m)" } else { "L/s" };
+        ui.label(RichText::new(format!("Discharge (mean over {window} s)")).strong());
+        base("discharge", format!("discharge ({unit})")).include_y(0.0).show(ui, |p| {
+            let rates = super::flows::rates(&samples, window);
+            let labels = names
+                .0
+                .iter()
+                .map(|n| format!("{n}: net inflow"))
+                .chain(names.1.iter().map(|n| format!("{n}: outflow")));
+            for (k, label) in labels.enumerate() {
+                let pts: Vec<[f64; 2]> = rates.iter().map(|(t, v)| [*t, 1e3 * v[k] / rho]).collect();
+                p.line(Line::new(label, PlotPoints::from(pts)));
+            }
+            marker_lines(p);
+        });
     }
 
     /// The plate's plot with its references (each labelled; those far above the curve named,

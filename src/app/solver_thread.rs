@@ -9,6 +9,7 @@
 
 use super::display::full_path;
 use super::fields::{DisplaySpec, Field, SceneKinds, Visible, fill_points};
+use super::flows::{FlowSample, OpenBox, flow_sample, open_boxes, open_names, phreatic_surface};
 use crate::case::{AnySimulation, Scene, build};
 use crate::kerr::Prediction;
 use crate::output::plate_log;
@@ -75,6 +76,10 @@ pub struct Frame {
     /// What the view fits: all particles across, and up to the top of the free particles and
     /// the plate (not the empty upper part of a container). None without particles.
     pub focus: Option<([f32; 3], [f32; 3])>,
+    /// The reservoirs (with their levels now) and the drains.
+    pub open: Vec<OpenBox>,
+    /// The phreatic surface of a 2D seepage scene, as runs of points; None without seepage.
+    pub phreatic: Option<Vec<Vec<[f32; 2]>>>,
 }
 
 /// The view's fit box of a simulation: the bounding box of every particle across, its top cut
@@ -167,6 +172,10 @@ pub struct Status {
     pub message: Option<String>,
     /// Counts messages so the UI can tell a new one from an old one.
     pub message_id: u64,
+    /// Each reservoir's level now (m).
+    pub reservoir_levels: Vec<f64>,
+    /// The levels a reservoir may be given: the domain's height (m).
+    pub level_range: (f64, f64),
 }
 
 /// Time series for the plots, sampled by the solver.
@@ -180,6 +189,12 @@ pub struct History {
     pub generation: u64,
     /// Live changes applied to the running simulation, in order.
     pub markers: Vec<Marker>,
+    /// The reservoirs' and drains' state, every tenth of the output interval.
+    pub flows: Vec<FlowSample>,
+    /// The reservoirs' names, then the drains'.
+    pub open_names: (Vec<String>, Vec<String>),
+    /// The water's reference density (kg/m³), for discharges as volumes.
+    pub water_density: f64,
 }
 
 /// A live change, marked on the plots where it happened.
@@ -249,6 +264,8 @@ impl SolverHandle {
                 warnings: Vec::new(),
                 message: None,
                 message_id: 0,
+                reservoir_levels: Vec::new(),
+                level_range: (0.0, 0.0),
             }),
             history: Mutex::new(History::default()),
             mailbox: Mutex::new(None),
@@ -340,6 +357,8 @@ struct Worker {
     message: Option<String>,
     message_id: u64,
     plate_done: bool,
+    /// Simulated time of the next open-boundary sample.
+    next_flow: f64,
 }
 
 impl Worker {
@@ -367,6 +386,7 @@ impl Worker {
             message: None,
             message_id: 0,
             plate_done: false,
+            next_flow: 0.0,
         }
     }
 
@@ -551,6 +571,10 @@ impl Worker {
                 if let Some(state) = with_sim!(&sim, s => s.plate_state()) {
                     lock(&self.shared.history).plate.push(state);
                 }
+                let (reservoirs, drains, rho) = with_sim!(&sim, s => open_names(s));
+                let mut h = lock(&self.shared.history);
+                (h.open_names, h.water_density) = ((reservoirs, drains), rho);
+                drop(h);
                 self.sim = Some(sim);
                 lock(&self.shared.status).state = RunState::Paused;
                 self.sample(true);
@@ -562,6 +586,8 @@ impl Worker {
         }
         self.scene = Some(scene);
         self.plate_done = false;
+        self.next_flow = 0.0;
+        self.sample_flows();
         self.published = None;
         self.steps_per_second = 0.0;
         self.update_status();
@@ -589,6 +615,9 @@ impl Worker {
         }
         if let Some(state) = plate {
             push_sample(&mut lock(&self.shared.history).plate, state);
+        }
+        if t >= self.next_flow {
+            self.sample_flows();
         }
         let end = self.scene.as_ref().map_or(f64::INFINITY, |s| s.solver.end_time);
         if self.running && t >= end && t - dt < end {
@@ -625,6 +654,16 @@ impl Worker {
         }
     }
 
+    /// Appends an open-boundary sample (scenes with reservoirs or drains), the next due a tenth
+    /// of the output interval later (reservoir.csv's rows).
+    fn sample_flows(&mut self) {
+        let Some(sim) = &self.sim else { return };
+        let Some(sample) = with_sim!(sim, s => flow_sample(s)) else { return };
+        let every = self.scene.as_ref().map_or(0.01, |s| 0.1 * s.output.interval);
+        self.next_flow = sample.time + every;
+        push_sample(&mut lock(&self.shared.history).flows, sample);
+    }
+
     /// Refreshes the shared status; `full` after commands, light after steps.
     fn update_status(&mut self) {
         self.update_status_with(true);
@@ -642,6 +681,7 @@ impl Worker {
             st.free_particles = 0;
             st.plate = false;
             st.materials.clear();
+            st.reservoir_levels.clear();
         }
         st.steps_per_second = if self.running { self.steps_per_second } else { 0.0 };
         st.generation = self.generation;
@@ -676,6 +716,8 @@ impl Worker {
             if frame.step == 0 || frame.focus.is_none() {
                 frame.focus = focus_box(s);
             }
+            frame.open = open_boxes(s);
+            frame.phreatic = phreatic_surface(s);
         });
         frame.field = Some(self.display.field);
         frame.visible = self.display.visible;
@@ -699,6 +741,10 @@ fn fill_status<V: Vector>(st: &mut Status, s: &Simulation<V>, full: bool) {
     st.time = s.time;
     st.step = s.step;
     st.dt = s.dt;
+    st.reservoir_levels.clear();
+    if let Some(o) = s.open_boundaries_state() {
+        st.reservoir_levels.extend((0..o.reservoirs.len()).map(|k| o.level(k, s.time)));
+    }
     // a rebuilt simulation starts with none; a running one only ever adds to them
     if s.warnings().len() != st.warnings.len() {
         st.warnings = s.warnings().iter().map(|w| w.to_string()).collect();
@@ -709,6 +755,8 @@ fn fill_status<V: Vector>(st: &mut Status, s: &Simulation<V>, full: bool) {
         st.plate = s.plate.is_some();
         st.kinds = SceneKinds::of(s);
         st.materials = s.materials.clone();
+        let up = V::DIM - 1;
+        st.level_range = (s.settings.domain_min[up], s.settings.domain_max[up]);
     }
 }
 
