@@ -363,6 +363,15 @@ fn a_reservoir_level_typed_into_the_panel_moves_the_water() {
     assert!(h.query_by_label_contains("5 refused: must be in [-0.1, 0.7]").is_some(), "the reason shows");
     assert_eq!(h.state().solver().status().reservoir_levels, [0.15]);
     assert_eq!(h.state().scene().reservoirs[0].level, [[0.0, 0.15]]);
+    // Reset rebuilds the scene with the edited level from the start
+    let generation = h.state().solver().status().generation;
+    h.get_all_by_label("Reset").next().expect("a Reset button").click();
+    until(&mut h, "the rebuilt scene", |a| {
+        let s = a.solver().status();
+        s.generation > generation && s.state == RunState::Paused
+    });
+    let s = h.state().solver().status();
+    assert!(s.time == 0.0 && s.reservoir_levels == [0.15], "{:?} {:?}", s.reservoir_levels, h.state().messages());
 }
 
 /// An edit that cannot do anything says so over the view: damping after it ended, plate speed 0.

@@ -123,7 +123,8 @@ pub fn phreatic_surface<V: Vector>(s: &Simulation<V>) -> Option<Vec<Vec<[f32; 2]
 
 /// The top of the saturated region from water particles (position, inside porous soil): per
 /// column 2 dx wide, the highest water particle inside soil, raised through the water standing
-/// on it (particles of the column at most 1.5 dx apart: the river over a submerged foundation),
+/// on it (particles of the column at most 2 dx apart, as a reservoir's new layers are: the river
+/// over a submerged foundation),
 /// + dx/2; a column without water in soil breaks the line.
 pub fn saturated_top(water: &[([f32; 2], bool)], dx: f32) -> Vec<Vec<[f32; 2]>> {
     let width = 2.0 * dx;
@@ -150,7 +151,7 @@ pub fn saturated_top(water: &[([f32; 2], bool)], dx: f32) -> Vec<Vec<[f32; 2]>> 
         };
         let mut top = col[start].0;
         for &(y, _) in &col[start + 1..] {
-            if y - top > 1.5 * dx {
+            if y - top > 2.0 * dx {
                 break;
             }
             top = y;

@@ -266,7 +266,8 @@ impl TanahApp {
         let total = ui.available_height() - 40.0 * small;
         // the energy plot (and the level and discharge plots) a third of the panel beside a
         // plate's plot, which takes the rest
-        let h = if has_plate { (0.3 * total / small.sqrt()).max(100.0) } else { (total / small).max(110.0) };
+        let h =
+            if has_plate { (if flows { 0.21 } else { 0.3 } * total).max(110.0) } else { (total / small).max(110.0) };
         if has_plate {
             self.plate_plot(ui, small * (h + 40.0), &markers);
         }
@@ -298,7 +299,7 @@ impl TanahApp {
     /// The reservoirs' levels (the level set and the water's surface in the box) and the
     /// discharges (each reservoir's net inflow, each drain's outflow) against time, `h` high.
     fn flow_plots(&self, ui: &mut egui::Ui, h: f32, markers: &[(f64, Option<f64>, String)]) {
-        let window = 0.5 * self.scene().output.interval;
+        let window = self.scene().output.interval;
         let (names, samples, rho) =
             self.solver.with_history(|h| (h.open_names.clone(), h.flows.clone(), h.water_density));
         let marker_lines = |p: &mut egui_plot::PlotUi| {
@@ -333,7 +334,7 @@ impl TanahApp {
         }
         let unit = if self.scene().dimension == 2 { "L/(s m)" } else { "L/s" };
         ui.label(RichText::new(format!("Discharge (mean over {window} s)")).strong());
-        base("discharge", format!("discharge ({unit})")).include_y(0.0).show(ui, |p| {
+        base("discharge", format!("q ({unit})")).include_y(0.0).show(ui, |p| {
             let rates = super::flows::rates(&samples, window);
             let labels = names
                 .0

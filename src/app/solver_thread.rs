@@ -736,7 +736,8 @@ fn dim_of<V: Vector>(_: &Simulation<V>) -> usize {
     V::DIM
 }
 
-/// Time, step and dt always; the O(n) counts and the materials only when `full`.
+/// Time, step, dt and levels always; the O(n) counts when `full` or the count changed, the
+/// materials only when `full`.
 fn fill_status<V: Vector>(st: &mut Status, s: &Simulation<V>, full: bool) {
     st.time = s.time;
     st.step = s.step;
@@ -749,9 +750,12 @@ fn fill_status<V: Vector>(st: &mut Status, s: &Simulation<V>, full: bool) {
     if s.warnings().len() != st.warnings.len() {
         st.warnings = s.warnings().iter().map(|w| w.to_string()).collect();
     }
-    if full {
+    // reservoirs and drains change the count from step to step
+    if full || st.particles != s.particles.len() {
         st.particles = s.particles.len();
         st.free_particles = s.free_particles();
+    }
+    if full {
         st.plate = s.plate.is_some();
         st.kinds = SceneKinds::of(s);
         st.materials = s.materials.clone();
