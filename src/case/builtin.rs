@@ -39,6 +39,8 @@ static ALL: &[Builtin] = cases![
     "submerged_column",
     "terzaghi",
     "seepage_embankment",
+    "stage_rise",
+    "flood_steady",
     "embankment",
     "embankment_quick",
 ];

@@ -3,6 +3,7 @@
 
 pub mod collapse;
 pub mod dam_break;
+pub mod flood;
 mod outcome;
 pub mod reference;
 pub mod seepage;
@@ -98,6 +99,8 @@ pub const CASES: &[Case] = &[
     Case { name: "submerged_column", run: seepage::submerged_column, follows: None },
     Case { name: "terzaghi", run: seepage::terzaghi, follows: None },
     Case { name: "seepage_embankment", run: seepage::seepage_embankment, follows: None },
+    Case { name: "stage_rise", run: flood::stage_rise, follows: None },
+    Case { name: "flood_steady", run: flood::flood_steady, follows: None },
 ];
 
 /// Runs one case and times it.

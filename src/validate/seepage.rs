@@ -12,7 +12,7 @@ use crate::solver::physics::plate::load_ramp_factor;
 use anyhow::{Context, Result};
 use glam::DVec2;
 
-fn porous_of(sim: &Simulation<DVec2>) -> Result<Porous> {
+pub(super) fn porous_of(sim: &Simulation<DVec2>) -> Result<Porous> {
     sim.solid_models().iter().find_map(|m| m.porous.clone()).context("no porous soil material")
 }
 
@@ -23,7 +23,7 @@ fn extent(sim: &Simulation<DVec2>, kind: Kind) -> (f64, f64) {
 
 /// Highest and lowest of the particles that `keep` selects, each half a spacing beyond its
 /// centre (hi < lo when it selects none).
-fn extent_where(sim: &Simulation<DVec2>, keep: impl Fn(usize) -> bool) -> (f64, f64) {
+pub(super) fn extent_where(sim: &Simulation<DVec2>, keep: impl Fn(usize) -> bool) -> (f64, f64) {
     let p = &sim.particles;
     let dx = sim.settings.dx;
     let (lo, hi) = (0..p.len())
@@ -299,22 +299,8 @@ pub fn seepage_embankment(overrides: &[String]) -> Result<Outcome> {
     let por = porous_of(&sim)?;
     let g = sim.settings.gravity.length();
     let k_h = por.permeability * water.rho0 * g / water.mu;
-    // the dam: the polygon of the porous region
-    let points = scene
-        .regions
-        .iter()
-        .filter(|r| scene.materials.get(&r.material).is_some_and(|m| m.porosity.is_some()))
-        .find_map(|r| match &r.shape {
-            crate::case::scene::Shape::Polygon { points } => Some(points.clone()),
-            _ => None,
-        })
-        .context("seepage_embankment: the dam must be a polygon region of porous soil")?;
-    let y_base = points.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
-    let y_crest = points.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
-    let at = |y: f64| points.iter().filter(move |p| (p[1] - y).abs() < 1e-9).map(|p| p[0]);
-    let (toe_up, toe_down) = (at(y_base).fold(f64::MAX, f64::min), at(y_base).fold(f64::MIN, f64::max));
-    let (crest_up, crest_down) = (at(y_crest).fold(f64::MAX, f64::min), at(y_crest).fold(f64::MIN, f64::max));
-    let m_up = (crest_up - toe_up) / (y_crest - y_base);
+    let dam = Dam::of(&scene, "seepage_embankment")?;
+    let (toe_up, crest_up, crest_down) = (dam.toe_up, dam.crest_up, dam.crest_down);
     let dx = sim.settings.dx;
     let sections: Vec<f64> = [0.25, 0.5, 0.75].iter().map(|f| crest_up + f * (crest_down - crest_up)).collect();
     let end = scene.solver.end_time;
@@ -342,18 +328,14 @@ pub fn seepage_embankment(overrides: &[String]) -> Result<Outcome> {
                 }
             }
         }
-        h_sum += reservoir_top + 0.5 * dx - y_base;
+        h_sum += reservoir_top + 0.5 * dx - dam.y_base;
         samples += 1;
     }
     let n = samples.max(1) as f64;
     let q: Vec<f64> = q_sum.iter().map(|s| s / n).collect();
     let q_mean = q.iter().sum::<f64>() / q.len() as f64;
     let h = h_sum / n;
-    let x_a = toe_up + m_up * h - 0.3 * m_up * h;
-    let d = toe_down - x_a;
-    let y0 = (d * d + h * h).sqrt() - d;
-    let q_ref = k_h * y0;
-    let q_dupuit = k_h * h * h / (2.0 * d);
+    let Casagrande { q: q_ref, d, dupuit: q_dupuit } = dam.casagrande(h, k_h);
     Ok(vec![(
         format!(
             "discharge {q_mean:.3e} (sections {:.3e} {:.3e} {:.3e}) vs Casagrande K_h y0 = {q_ref:.3e} m2/s (h {h:.3} m, d {d:.3} m, Dupuit {q_dupuit:.3e})",
@@ -362,4 +344,64 @@ pub fn seepage_embankment(overrides: &[String]) -> Result<Outcome> {
         (q_mean - q_ref).abs() / q_ref,
         Some(0.10),
     )].into())
+}
+
+/// An embankment on an impervious base: the polygon of the scene's porous region, its toes
+/// (at the base), crest ends and upstream slope m_u (horizontal per vertical).
+pub(super) struct Dam {
+    /// Base level (m).
+    pub y_base: f64,
+    /// Upstream toe, x (m).
+    pub toe_up: f64,
+    /// Downstream toe, x (m).
+    pub toe_down: f64,
+    /// Upstream end of the crest, x (m).
+    pub crest_up: f64,
+    /// Downstream end of the crest, x (m).
+    pub crest_down: f64,
+    /// Upstream slope, horizontal per vertical.
+    pub m_up: f64,
+}
+
+/// Casagrande's basic parabola for a dam: the discharge per metre K_h y0 (m²/s), the distance
+/// d (m) and Dupuit's K_h h²/(2d).
+pub(super) struct Casagrande {
+    /// K_h y0.
+    pub q: f64,
+    /// From the point 0.3 m_u h upstream of the water's edge on the upstream face to the toe.
+    pub d: f64,
+    /// K_h h²/(2d).
+    pub dupuit: f64,
+}
+
+impl Dam {
+    /// The dam of a scene as loaded (`case` names it in the error).
+    pub fn of(scene: &crate::case::scene::Scene, case: &str) -> Result<Dam> {
+        let points = scene
+            .regions
+            .iter()
+            .filter(|r| scene.materials.get(&r.material).is_some_and(|m| m.porosity.is_some()))
+            .find_map(|r| match &r.shape {
+                crate::case::scene::Shape::Polygon { points } => Some(points.clone()),
+                _ => None,
+            })
+            .with_context(|| format!("{case}: the dam must be a polygon region of porous soil"))?;
+        let y_base = points.iter().map(|p| p[1]).fold(f64::MAX, f64::min);
+        let y_crest = points.iter().map(|p| p[1]).fold(f64::MIN, f64::max);
+        let at = |y: f64| points.iter().filter(move |p| (p[1] - y).abs() < 1e-9).map(|p| p[0]);
+        let (toe_up, toe_down) = (at(y_base).fold(f64::MAX, f64::min), at(y_base).fold(f64::MIN, f64::max));
+        let (crest_up, crest_down) = (at(y_crest).fold(f64::MAX, f64::min), at(y_crest).fold(f64::MIN, f64::max));
+        let m_up = (crest_up - toe_up) / (y_crest - y_base);
+        Ok(Dam { y_base, toe_up, toe_down, crest_up, crest_down, m_up })
+    }
+
+    /// Casagrande's basic parabola q = K_h y0, y0 = √(d² + h²) - d, for the upstream water
+    /// depth h: d from the point 0.3 m_u h upstream of where the water meets the upstream face
+    /// to the downstream toe.
+    pub fn casagrande(&self, h: f64, k_h: f64) -> Casagrande {
+        let x_a = self.toe_up + self.m_up * h - 0.3 * self.m_up * h;
+        let d = self.toe_down - x_a;
+        let y0 = (d * d + h * h).sqrt() - d;
+        Casagrande { q: k_h * y0, d, dupuit: k_h * h * h / (2.0 * d) }
+    }
 }
