@@ -16,7 +16,8 @@ fn balance_row(sim: &Simulation<DVec2>) -> Result<(String, f64, Option<f64>)> {
     let ob = sim.open_boundaries_state().context("the scene has no reservoir or drain")?;
     let (now, expected) = (water_mass(&sim.particles), ob.expected_mass());
     let f = &ob.flows;
-    let (inflow, outflow) = (f.inflow.iter().sum::<f64>(), f.outflow.iter().sum::<f64>() + f.drained.iter().sum::<f64>());
+    let (inflow, outflow) =
+        (f.inflow.iter().sum::<f64>(), f.outflow.iter().sum::<f64>() + f.drained.iter().sum::<f64>());
     Ok((
         format!("water mass balance (initial {:.4}, in {inflow:.4}, out {outflow:.4} kg/m)", f.initial_mass),
         (now - expected).abs() / f.initial_mass,

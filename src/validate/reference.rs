@@ -207,6 +207,51 @@ pub fn punching_lower_bound(top: (f64, f64, f64), lower: (f64, f64, f64), h: f64
     strip_bearing_capacity_with_surcharge(lower.0, lower.1, lower.2, b, q) - q
 }
 
+/// The complementary error function erfc(x) (Chebyshev fit, Press et al., Numerical Recipes
+/// 6.2 `erfcc`; fractional error below 1.2e-7 everywhere).
+pub fn erfc(x: f64) -> f64 {
+    let z = x.abs();
+    let t = 1.0 / (1.0 + 0.5 * z);
+    let poly = -z * z - 1.26551223
+        + t * (1.00002368
+            + t * (0.37409196
+                + t * (0.09678418
+                    + t * (-0.18628806
+                        + t * (0.27886807
+                            + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277))))))));
+    let r = t * poly.exp();
+    if x >= 0.0 { r } else { 2.0 - r }
+}
+
+/// Edelman's solution of the linearised Boussinesq equation for a sudden rise `dh` of the
+/// water at the face x = 0 of an unconfined layer (diffusivity D = K h/S_y): the water
+/// table's rise dh erfc(x/(2√(D t))), with the image of a no-flow end at x = `length`
+/// (dh erfc((2 length - x)/(2√(D t)))); zero for t ≤ 0.
+pub fn edelman_rise(x: f64, t: f64, dh: f64, diffusivity: f64, length: f64) -> f64 {
+    if t <= 0.0 {
+        return 0.0;
+    }
+    let s = 2.0 * (diffusivity * t).sqrt();
+    dh * (erfc(x / s) + erfc((2.0 * length - x) / s))
+}
+
+/// The rise of the water table for a face level that follows `schedule` ((time, level)
+/// pairs, linear between): Duhamel's superposition of [`edelman_rise`] over the level's
+/// increments (midpoint rule, 400 per segment; exact for the linear equation).
+pub fn edelman_schedule(x: f64, t: f64, schedule: &[(f64, f64)], diffusivity: f64, length: f64) -> f64 {
+    let n = 400;
+    schedule
+        .windows(2)
+        .map(|w| {
+            let ((t0, y0), (t1, y1)) = (w[0], w[1]);
+            let d = (t1 - t0) / n as f64;
+            (0..n)
+                .map(|k| edelman_rise(x, t - (t0 + (k as f64 + 0.5) * d), (y1 - y0) / n as f64, diffusivity, length))
+                .sum::<f64>()
+        })
+        .sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -292,48 +337,4 @@ mod tests {
         // continuous at φ → 0
         assert!((bearing_capacity_nc(1e-6) - 5.1416).abs() < 1e-3);
     }
-}
-
-/// The complementary error function erfc(x) (Chebyshev fit, Press et al., Numerical Recipes
-/// 6.2 `erfcc`; fractional error below 1.2e-7 everywhere).
-pub fn erfc(x: f64) -> f64 {
-    let z = x.abs();
-    let t = 1.0 / (1.0 + 0.5 * z);
-    let poly = -z * z - 1.26551223
-        + t * (1.00002368
-            + t * (0.37409196
-                + t * (0.09678418
-                    + t * (-0.18628806
-                        + t * (0.27886807 + t * (-1.13520398 + t * (1.48851587 + t * (-0.82215223 + t * 0.17087277))))))));
-    let r = t * poly.exp();
-    if x >= 0.0 { r } else { 2.0 - r }
-}
-
-/// Edelman's solution of the linearised Boussinesq equation for a sudden rise `dh` of the
-/// water at the face x = 0 of an unconfined layer (diffusivity D = K h/S_y): the water
-/// table's rise dh erfc(x/(2√(D t))), with the image of a no-flow end at x = `length`
-/// (dh erfc((2 length - x)/(2√(D t)))); zero for t ≤ 0.
-pub fn edelman_rise(x: f64, t: f64, dh: f64, diffusivity: f64, length: f64) -> f64 {
-    if t <= 0.0 {
-        return 0.0;
-    }
-    let s = 2.0 * (diffusivity * t).sqrt();
-    dh * (erfc(x / s) + erfc((2.0 * length - x) / s))
-}
-
-/// The rise of the water table for a face level that follows `schedule` ((time, level)
-/// pairs, linear between): Duhamel's superposition of [`edelman_rise`] over the level's
-/// increments (midpoint rule, 400 per segment; exact for the linear equation).
-pub fn edelman_schedule(x: f64, t: f64, schedule: &[(f64, f64)], diffusivity: f64, length: f64) -> f64 {
-    let n = 400;
-    schedule
-        .windows(2)
-        .map(|w| {
-            let ((t0, y0), (t1, y1)) = (w[0], w[1]);
-            let d = (t1 - t0) / n as f64;
-            (0..n)
-                .map(|k| edelman_rise(x, t - (t0 + (k as f64 + 0.5) * d), (y1 - y0) / n as f64, diffusivity, length))
-                .sum::<f64>()
-        })
-        .sum()
 }
