@@ -325,7 +325,7 @@ fn the_embankment_shows_its_soil_in_front_of_the_water() {
 #[test]
 fn a_reservoir_level_typed_into_the_panel_moves_the_water() {
     let tmp = tempfile::tempdir().unwrap();
-    let case = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/tank_fill.toml");
+    let case = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/tank_river.toml");
     let mut h = harness(case, tmp.path(), &[]);
     let dx = 0.02;
     until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);

@@ -44,6 +44,8 @@ static ALL: &[Builtin] = cases![
     "flood_steady",
     "embankment",
     "embankment_quick",
+    "embankment_flood",
+    "embankment_flood_quick",
 ];
 
 /// Every built-in case.
