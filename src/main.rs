@@ -194,9 +194,9 @@ struct AppArgs {
     /// Start with stresses and pressures shown kernel-averaged (display only).
     #[arg(long)]
     smooth: bool,
-    /// Window size in points, WIDTHxHEIGHT.
-    #[arg(long, default_value = "1400x850", value_parser = parse_size)]
-    size: [f32; 2],
+    /// Window size in points, WIDTHxHEIGHT (default: the window fills the screen).
+    #[arg(long, value_parser = parse_size)]
+    size: Option<[f32; 2]>,
 }
 
 fn parse_size(s: &str) -> Result<[f32; 2], String> {

@@ -41,8 +41,8 @@ pub struct AppOptions {
     pub measure: Option<f64>,
     /// Use native file dialogs where available (tests turn them off).
     pub dialogs: bool,
-    /// Window size in points.
-    pub size: [f32; 2],
+    /// Window size in points (None: the window fills the screen).
+    pub size: Option<[f32; 2]>,
     /// Field to colour by at the start.
     pub field: fields::Field,
     /// Start at the presentation scale (text and panels 1.5x).
@@ -70,7 +70,7 @@ impl Default for AppOptions {
             exit_after: None,
             measure: None,
             dialogs: true,
-            size: [1400.0, 850.0],
+            size: None,
             field: fields::Field::Pressure,
             projector: false,
             smooth: false,
@@ -128,12 +128,12 @@ pub fn run(mut opts: AppOptions) -> Result<()> {
         println!("headless: {n} particles, {rate:.1} steps/s ({:.3e} particle-steps/s)", rate * n as f64);
         opts.run = true;
     }
-    // no --size: the window fills the screen (the default size is what it returns to)
-    let maximized = opts.size == AppOptions::default().size;
+    // no --size: the window fills the screen (1400x850 is what it returns to)
+    let maximized = opts.size.is_none();
     let native = eframe::NativeOptions {
         viewport: eframe::egui::ViewportBuilder::default()
             .with_title(format!("tanah — {}", scene.name))
-            .with_inner_size(opts.size)
+            .with_inner_size(opts.size.unwrap_or([1400.0, 850.0]))
             .with_maximized(maximized),
         renderer: eframe::Renderer::Wgpu,
         ..Default::default()
