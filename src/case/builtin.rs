@@ -44,7 +44,6 @@ static ALL: &[Builtin] = cases![
     "flood_steady",
     "embankment",
     "embankment_quick",
-    "embankment_flood",
     "embankment_flood_quick",
 ];
 
