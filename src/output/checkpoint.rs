@@ -9,7 +9,9 @@
 //! file is refused. The scene is rebuilt from the stored text, so a checkpoint does not
 //! depend on the case file still being there or unchanged.
 
+use super::csv_log::LogState;
 use super::files::{OutputError, write_atomic};
+use super::reservoir_log::ReservoirLogState;
 use crate::solver::{DynamicState, Vector};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -62,22 +64,6 @@ pub struct SeriesState {
     pub entries: Vec<(f64, String)>,
 }
 
-/// A CSV log's position (plate.csv, reservoir.csv): its length after the last whole row, and
-/// the log's clocks.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LogState {
-    /// Bytes in the file (header and whole rows).
-    pub bytes: u64,
-    /// Rows written.
-    pub rows: usize,
-    /// Time of the next row.
-    pub next: f64,
-    /// Time of the next flush.
-    pub next_flush: f64,
-    /// Time of the last row (NaN before the first).
-    pub last_time: f64,
-}
-
 /// The output writers' state and the run's running peaks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunState {
@@ -86,7 +72,7 @@ pub struct RunState {
     /// plate.csv, if the scene has a plate.
     pub plate_log: Option<LogState>,
     /// reservoir.csv, if the scene has reservoirs or drains.
-    pub reservoir_log: Option<super::reservoir_log::ReservoirLogState>,
+    pub reservoir_log: Option<ReservoirLogState>,
     /// Largest plate pressure logged so far.
     pub peak_pressure: f64,
     /// Largest plate force logged so far.

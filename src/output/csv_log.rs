@@ -4,11 +4,27 @@
 //! flush intact; a checkpoint records the file's length and the clocks, and a resumed run cuts
 //! the file back to it.
 
-use super::checkpoint::LogState;
 use super::files::{OutputError, next_multiple};
+use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
+
+/// A CSV log's position (plate.csv, reservoir.csv): its length after the last whole row, and
+/// the log's clocks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LogState {
+    /// Bytes in the file (header and whole rows).
+    pub bytes: u64,
+    /// Rows written.
+    pub rows: usize,
+    /// Time of the next row.
+    pub next: f64,
+    /// Time of the next flush.
+    pub next_flush: f64,
+    /// Time of the last row (NaN before the first).
+    pub last_time: f64,
+}
 
 /// Appends rows to a CSV file at a fixed interval of simulated time.
 pub struct CsvLog {

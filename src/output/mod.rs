@@ -2,7 +2,7 @@
 //! file writing both rely on so that an interrupted run never leaves a truncated file behind.
 
 pub mod checkpoint;
-mod csv_log;
+pub mod csv_log;
 mod files;
 pub mod lock;
 pub mod plate_log;

@@ -6,8 +6,7 @@
 //! same settlement) for a driven one.
 //! Written through [`CsvLog`]: whole rows, flushed at every output interval.
 
-use super::checkpoint::LogState;
-use super::csv_log::CsvLog;
+use super::csv_log::{CsvLog, LogState};
 use super::files::OutputError;
 use crate::kerr::Prediction;
 use crate::solver::PlateState;

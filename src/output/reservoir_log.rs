@@ -3,8 +3,7 @@
 //! `NAME_level` (m), `NAME_inflow` and `NAME_outflow` (the mass rates since the previous row,
 //! kg/s; kg/(m s) in 2D), and for each drain `NAME_outflow`. Written through [`CsvLog`].
 
-use super::checkpoint::LogState;
-use super::csv_log::CsvLog;
+use super::csv_log::{CsvLog, LogState};
 use super::files::OutputError;
 use crate::solver::Vector;
 use crate::solver::core::particles::Particles;
