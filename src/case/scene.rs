@@ -126,23 +126,23 @@ pub enum Contact {
     Smooth,
 }
 
-/// A plate schedule: entries of exactly two numbers, `[time, speed]` (an array of `[f64; 2]`
-/// alone would take a third number and drop it).
+/// Schedule rows of exactly two numbers, `[time, value]` (an array of `[f64; 2]` alone would
+/// take a third number and drop it); `entry` names them for the message, e.g.
+/// "[time, speed]: two numbers (s, m/s)".
+fn pairs<E: serde::de::Error>(rows: &[Vec<f64>], entry: &str) -> Result<Vec<[f64; 2]>, E> {
+    rows.iter()
+        .enumerate()
+        .map(|(k, r)| match r[..] {
+            [t, v] => Ok([t, v]),
+            _ => Err(E::custom(format!("entry {k} has {} numbers; each entry is {entry}", r.len()))),
+        })
+        .collect()
+}
+
+/// A plate schedule: `[time, speed]` pairs.
 fn time_speed_pairs<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Option<Vec<[f64; 2]>>, D::Error> {
     let rows: Option<Vec<Vec<f64>>> = Deserialize::deserialize(d)?;
-    rows.map(|rows| {
-        rows.iter()
-            .enumerate()
-            .map(|(k, r)| match r[..] {
-                [t, v] => Ok([t, v]),
-                _ => Err(serde::de::Error::custom(format!(
-                    "entry {k} has {} numbers; each entry is [time, speed]: two numbers (s, m/s)",
-                    r.len()
-                ))),
-            })
-            .collect()
-    })
-    .transpose()
+    rows.map(|rows| pairs(&rows, "[time, speed]: two numbers (s, m/s)")).transpose()
 }
 
 /// `[plate]`: a rigid box of particles moving as one body, downwards (-y in 2D, -z in 3D).
@@ -524,17 +524,7 @@ fn level_schedule<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<[f64; 2]
     let wanted = "wanted a level in m or a schedule [[time, level], ...] of two numbers each (s, m)";
     match Raw::deserialize(d).map_err(|_| serde::de::Error::custom(wanted))? {
         Raw::Constant(y) => Ok(vec![[0.0, y]]),
-        Raw::Schedule(rows) => rows
-            .iter()
-            .enumerate()
-            .map(|(k, r)| match r[..] {
-                [t, y] => Ok([t, y]),
-                _ => Err(serde::de::Error::custom(format!(
-                    "entry {k} has {} numbers; each entry is [time, level]: two numbers (s, m)",
-                    r.len()
-                ))),
-            })
-            .collect(),
+        Raw::Schedule(rows) => pairs(&rows, "[time, level]: two numbers (s, m)"),
     }
 }
 
