@@ -25,24 +25,56 @@ fn balance_row(sim: &Simulation<DVec2>) -> Result<(String, f64, Option<f64>)> {
     ))
 }
 
-/// Saturated thickness of the water in each column of width `w` from `x0` (n columns): the
-/// water particles' volume m/ρ (ρ the apparent density of pore water, so that a particle
-/// stands for the mixture's volume it saturates) per unit width, above `y_base`; and the
-/// highest particle of each column + dx/2 (the top-particle estimate).
-fn columns(sim: &Simulation<DVec2>, x0: f64, w: f64, n: usize, y_base: f64) -> (Vec<f64>, Vec<f64>) {
+/// The water table in each column of width `w` from `x0` (n columns), three ways, above
+/// `y_base`: by volume (the water particles' m/ρ per unit width, ρ the apparent density of
+/// pore water, so that a particle stands for the mixture's volume it saturates; steps of
+/// dx²/w as particles cross a column's edge), by the highest particle + dx/2, and as the
+/// piezometric head at the base, the mean of y + p/(ρ_w g) over the water within 2 dx of it
+/// (Dupuit's h, what a piezometer reads).
+struct Table {
+    vol: Vec<f64>,
+    top: Vec<f64>,
+    head: Vec<f64>,
+}
+
+fn columns(sim: &Simulation<DVec2>, x0: f64, w: f64, n: usize, y_base: f64, gamma_w: f64) -> Table {
     let (p, dx) = (&sim.particles, sim.settings.dx);
-    let (mut vol, mut top) = (vec![0.0; n], vec![y_base; n]);
+    let (mut vol, mut top, mut head, mut count) = (vec![0.0; n], vec![y_base; n], vec![0.0; n], vec![0.0f64; n]);
     for i in 0..p.len() {
         if p.kind[i] != Kind::Fluid {
             continue;
         }
         let c = ((p.pos[i].x - x0) / w).floor();
         if c >= 0.0 && (c as usize) < n {
-            vol[c as usize] += p.mass[i] / p.rho[i] / w;
-            top[c as usize] = top[c as usize].max(p.pos[i].y + 0.5 * dx);
+            let (c, y) = (c as usize, p.pos[i].y);
+            vol[c] += p.mass[i] / p.rho[i] / w;
+            top[c] = top[c].max(y + 0.5 * dx);
+            if y < y_base + 2.0 * dx {
+                head[c] += y - y_base + p.pressure[i] / gamma_w;
+                count[c] += 1.0;
+            }
         }
     }
-    (vol, top.iter().map(|t| t - y_base).collect())
+    let head = head.iter().zip(&count).map(|(h, c)| h / c.max(1.0)).collect();
+    Table { vol, top: top.iter().map(|t| t - y_base).collect(), head }
+}
+
+/// RMS / dh of each measure's rise (its value less `base`) against Edelman with diffusivity
+/// `d`; and the diffusivity that fits the head
+/// best (golden section over 0.2-2 D_ref). `xs`: the columns' centres from the face.
+fn table_errors(now: &Table, base: &Table, rise: impl Fn(f64, f64) -> f64, xs: &[f64], dh: f64, d: f64) -> ([f64; 3], f64) {
+    let rms = |a: &[f64], b: &[f64], d: f64| {
+        let e2: f64 = xs.iter().enumerate().map(|(c, &x)| (a[c] - b[c] - rise(x, d)).powi(2)).sum();
+        (e2 / xs.len().max(1) as f64).sqrt() / dh
+    };
+    let errors = [rms(&now.head, &base.head, d), rms(&now.vol, &base.vol, d), rms(&now.top, &base.top, d)];
+    let (mut a, mut b) = (0.2 * d, 2.0 * d);
+    let r = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..30 {
+        let (c1, c2) = (b - r * (b - a), a + r * (b - a));
+        if rms(&now.head, &base.head, c1) < rms(&now.head, &base.head, c2) { b = c2 } else { a = c1 }
+    }
+    (errors, 0.5 * (a + b))
 }
 
 /// Stage rise: a porous layer on an impervious base saturated to h0, the river at its face
@@ -50,10 +82,11 @@ fn columns(sim: &Simulation<DVec2>, x0: f64, w: f64, n: usize, y_base: f64) -> (
 /// Edelman's solution of the linearised Boussinesq equation,
 /// h - h0 = dh erfc(x/(2√(D t))), D = K h̄/S_y (K = k ρ_w g/μ, h̄ = h0 + dh/2, S_y the
 /// porosity), superposed over the schedule (Duhamel) and with the image of the far end's
-/// no-flow wall. Measured: each column's (2 dx) saturated thickness by volume less its own at
-/// the start of the rise; RMS of the error / dh over the columns within 4√(D t) of the face (the
-/// reference below 0.5 % of dh beyond), at a third, two thirds and the end of the time after
-/// the rise began; the worst counts. The top-particle estimate is reported in the label.
+/// no-flow wall. Measured: each column's (2 dx) piezometric head at the base ([`columns`])
+/// less its own at the start of the rise; RMS of the error / dh over the columns within
+/// 4√(D t) of the face (the reference below 0.5 % of dh beyond), at a third, two thirds and
+/// the end of the time after the rise began; the worst counts. The label gives the volume and
+/// top-particle measures' RMS and the diffusivity that fits the head best at each time.
 pub fn stage_rise(overrides: &[String]) -> Result<Outcome> {
     let scene = load("stage_rise", overrides)?;
     let mut sim = sim2("stage_rise", overrides)?;
@@ -77,41 +110,31 @@ pub fn stage_rise(overrides: &[String]) -> Result<Outcome> {
     let (face, length) = (face - 0.5 * dx, far - face + dx);
     let (h0, dh) = (level0 - y_base, level1 - level0);
     let diffusivity = k * (h0 + 0.5 * dh) / por.porosity;
-    let w = 2.0 * dx;
+    let (w, gamma_w) = (2.0 * dx, water.rho0 * g);
     let n = (length / w).floor() as usize;
     sim.run_until(start)?;
-    let (base_vol, base_top) = columns(&sim, face, w, n, y_base);
+    let base = columns(&sim, face, w, n, y_base, gamma_w);
     let mut rows = Rows::new();
-    let (mut worst, mut worst_top, mut drift) = (0.0f64, 0.0f64, 0.0f64);
-    let mut labels = Vec::new();
+    let (mut worst, mut labels) = ([0.0f64; 3], Vec::new());
     for f in [1.0 / 3.0, 2.0 / 3.0, 1.0] {
         sim.run_until(start + f * (end - start))?;
         let t = sim.time;
-        let (vol, top) = columns(&sim, face, w, n, y_base);
+        let now = columns(&sim, face, w, n, y_base, gamma_w);
         let reach = 4.0 * (diffusivity * (t - start)).sqrt();
-        let (mut e2, mut e2_top, mut m) = (0.0, 0.0, 0usize);
-        for c in 0..n {
-            let x = (c as f64 + 0.5) * w;
-            if x > reach {
-                break;
-            }
-            let rise = edelman_schedule(x, t, &schedule, diffusivity, length);
-            e2 += (vol[c] - base_vol[c] - rise).powi(2);
-            e2_top += (top[c] - base_top[c] - rise).powi(2);
-            m += 1;
-        }
-        let (rms, rms_top) = ((e2 / m.max(1) as f64).sqrt() / dh, (e2_top / m.max(1) as f64).sqrt() / dh);
-        labels.push(format!("{:.2} s {rms:.4}", t - start));
-        (worst, worst_top) = (worst.max(rms), worst_top.max(rms_top));
-        // the far end's rise (the reference's image term accounts for it)
-        drift = drift.max((vol[n - 1] - base_vol[n - 1]) / dh);
+        let xs: Vec<f64> = (0..n).map(|c| (c as f64 + 0.5) * w).take_while(|&x| x <= reach).collect();
+        let rise = |x: f64, d: f64| edelman_schedule(x, t, &schedule, d, length);
+        let (e, fit) = table_errors(&now, &base, rise, &xs, dh, diffusivity);
+        labels.push(format!("{:.2} s {:.4} (volume {:.4}, top {:.4}, fit D {fit:.4})", t - start, e[0], e[1], e[2]));
+        worst = [worst[0].max(e[0]), worst[1].max(e[1]), worst[2].max(e[2])];
     }
     rows.push((
         format!(
-            "water table vs Edelman, max RMS / dh ({}; top particle {worst_top:.4}; dh {dh:.3} m, h0 {h0:.3} m, D {diffusivity:.4} m2/s, far end {drift:.3} dh)",
-            labels.join(", ")
+            "water table (head at the base) vs Edelman, max RMS / dh ({}; volume {:.4}, top particle {:.4}; dh {dh:.3} m, h0 {h0:.3} m, D {diffusivity:.4} m2/s)",
+            labels.join(", "),
+            worst[1],
+            worst[2]
         ),
-        worst,
+        worst[0],
         Some(0.05),
     ));
     rows.push(balance_row(&sim)?);
@@ -152,7 +175,7 @@ pub fn flood_steady(overrides: &[String]) -> Result<Outcome> {
         for _ in 0..20 {
             sim.step()?;
         }
-        let (_, mut tops) = columns(&sim, box_end, dx, n_col, dam.y_base);
+        let mut tops = columns(&sim, box_end, dx, n_col, dam.y_base, 1.0).top;
         tops.sort_by(f64::total_cmp);
         h_sum += tops[tops.len() / 2];
         samples += 1;
