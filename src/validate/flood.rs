@@ -62,7 +62,14 @@ fn columns(sim: &Simulation<DVec2>, x0: f64, w: f64, n: usize, y_base: f64, gamm
 /// RMS / dh of each measure's rise (its value less `base`) against Edelman with diffusivity
 /// `d`; and the diffusivity that fits the head
 /// best (golden section over 0.2-2 D_ref). `xs`: the columns' centres from the face.
-fn table_errors(now: &Table, base: &Table, rise: impl Fn(f64, f64) -> f64, xs: &[f64], dh: f64, d: f64) -> ([f64; 3], f64) {
+fn table_errors(
+    now: &Table,
+    base: &Table,
+    rise: impl Fn(f64, f64) -> f64,
+    xs: &[f64],
+    dh: f64,
+    d: f64,
+) -> ([f64; 3], f64) {
     let rms = |a: &[f64], b: &[f64], d: f64| {
         let e2: f64 = xs.iter().enumerate().map(|(c, &x)| (a[c] - b[c] - rise(x, d)).powi(2)).sum();
         (e2 / xs.len().max(1) as f64).sqrt() / dh
