@@ -46,6 +46,7 @@ static ALL: &[Builtin] = cases![
     "embankment_quick",
     "embankment_flood",
     "embankment_flood_quick",
+    "rapid_drawdown",
 ];
 
 /// Every built-in case.
