@@ -12,7 +12,7 @@ use anyhow::{Context, Result};
 use glam::DVec2;
 
 /// The water's mass balance: |final - (initial + inflow - outflow)| / initial.
-fn balance_row(sim: &Simulation<DVec2>) -> Result<(String, f64, Option<f64>)> {
+pub(super) fn balance_row(sim: &Simulation<DVec2>) -> Result<(String, f64, Option<f64>)> {
     let ob = sim.open_boundaries_state().context("the scene has no reservoir or drain")?;
     let (now, expected) = (water_mass(&sim.particles), ob.expected_mass());
     let f = &ob.flows;

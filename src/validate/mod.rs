@@ -3,6 +3,7 @@
 
 pub mod collapse;
 pub mod dam_break;
+pub mod drawdown;
 pub mod flood;
 mod outcome;
 pub mod reference;
@@ -101,6 +102,7 @@ pub const CASES: &[Case] = &[
     Case { name: "seepage_embankment", run: seepage::seepage_embankment, follows: None },
     Case { name: "stage_rise", run: flood::stage_rise, follows: None },
     Case { name: "flood_steady", run: flood::flood_steady, follows: None },
+    Case { name: "rapid_drawdown", run: drawdown::rapid_drawdown, follows: None },
 ];
 
 /// Runs one case and times it.

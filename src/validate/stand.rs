@@ -18,28 +18,30 @@
 use super::outcome::Outcome;
 use crate::case::load;
 use crate::case::{AnySimulation, Scene, build};
+use crate::solver::Simulation;
 use crate::solver::core::particles::Kind;
 use anyhow::{Context, Result, bail};
+use glam::DVec2;
 
 /// A displacement growth beyond this fraction of the height after the damping ends is failure.
 const FAILURE_GROWTH: f64 = 0.005;
 
 /// What one run of a case shows.
-struct Run {
-    /// Height of the soil body (m).
-    height: f64,
-    /// Largest particle displacement at the end of the damping, one second before the end,
-    /// and at the end (m).
-    u_damped: f64,
-    u_before: f64,
-    u_end: f64,
+pub(super) struct Run {
+    /// Height of the measured soil (m).
+    pub height: f64,
+    /// Largest displacement of the measured particles at the end of the damping, one second
+    /// before the end, and at the end (m).
+    pub u_damped: f64,
+    pub u_before: f64,
+    pub u_end: f64,
     /// Kinetic energy at the end of the damping and at the end.
-    ke_damped: f64,
-    ke_end: f64,
+    pub ke_damped: f64,
+    pub ke_end: f64,
 }
 
 impl Run {
-    fn fails(&self) -> bool {
+    pub(super) fn fails(&self) -> bool {
         self.u_end - self.u_damped > FAILURE_GROWTH * self.height
     }
     /// Growth of the largest displacement over the last second, per unit height.
@@ -59,27 +61,59 @@ fn soil_of(scene: &Scene) -> Result<(String, f64, f64, f64)> {
     Ok((name.clone(), m.cohesion.unwrap_or(0.0), m.friction_angle.unwrap_or(0.0), m.density * g))
 }
 
-/// Runs `scene` with its soil's strength divided by `f` (c/f, tan φ/f).
-fn run_reduced(scene: &Scene, f: f64) -> Result<Run> {
+/// Which soil particles a run watches: (material name, initial position) -> watched.
+pub(super) type Watched<'a> = &'a dyn Fn(&str, DVec2) -> bool;
+
+/// Every soil particle.
+fn every(_: &str, _: DVec2) -> bool {
+    true
+}
+
+/// `scene` with the strength of every c-φ soil divided by `f` (c/f, tan φ/f).
+fn reduced(scene: &Scene, f: f64) -> Result<Scene> {
     let mut s = scene.clone();
-    let (name, c, phi, _) = soil_of(scene)?;
-    let m = s.materials.get_mut(&name).context("soil")?;
-    m.cohesion = Some(c / f);
-    m.friction_angle = Some((phi.to_radians().tan() / f).atan().to_degrees());
+    soil_of(scene)?;
+    for m in s.materials.values_mut() {
+        if let (Some(c), Some(phi)) = (m.cohesion, m.friction_angle) {
+            m.cohesion = Some(c / f);
+            m.friction_angle = Some((phi.to_radians().tan() / f).atan().to_degrees());
+        }
+    }
+    Ok(s)
+}
+
+/// Runs `scene` with its soils' strength divided by `f`, watching every soil particle.
+fn run_reduced(scene: &Scene, f: f64) -> Result<Run> {
+    Ok(run_reduced_where(scene, f, &every)?.0)
+}
+
+/// Runs `scene` with its soils' strength divided by `f` (every c-φ soil), measuring the
+/// displacement and height of the `watched` soil particles; returns the run and the
+/// simulation at its end.
+pub(super) fn run_reduced_where(scene: &Scene, f: f64, watched: Watched) -> Result<(Run, Simulation<DVec2>)> {
+    let s = reduced(scene, f)?;
     let mut sim = match build(&s).map_err(anyhow::Error::msg)? {
         AnySimulation::D2(sim) => sim,
         AnySimulation::D3(_) => bail!("stand-or-fail cases are 2D"),
     };
     let dx = sim.settings.dx;
-    let solid: Vec<usize> = (0..sim.particles.len()).filter(|&i| sim.particles.kind[i] == Kind::Solid).collect();
-    let (lo, hi) = solid.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &i| {
-        let y = sim.particles.pos0[i].y;
-        (lo.min(y), hi.max(y))
-    });
+    let p = &sim.particles;
+    let watch: Vec<usize> = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Solid && watched(&sim.materials[p.group[i] as usize].name, p.pos0[i]))
+        .collect();
+    if watch.is_empty() {
+        bail!("no soil particle to watch");
+    }
+    let (lo, hi) = watch.iter().fold((f64::MAX, f64::MIN), |(lo, hi), &i| (lo.min(p.pos0[i].y), hi.max(p.pos0[i].y)));
     let height = hi - lo + dx;
-    let u_max = |sim: &crate::solver::Simulation<glam::DVec2>| {
+    let mut ids: Vec<u32> = watch.iter().map(|&i| p.id[i]).collect();
+    ids.sort_unstable();
+    let u_max = |sim: &Simulation<DVec2>| {
         let p = &sim.particles;
-        (0..p.len()).filter(|&i| p.kind[i] == Kind::Solid).map(|i| (p.pos[i] - p.pos0[i]).length()).fold(0.0, f64::max)
+        (0..p.len())
+            .filter(|&i| p.kind[i] == Kind::Solid && ids.binary_search(&p.id[i]).is_ok())
+            .map(|i| (p.pos[i] - p.pos0[i]).length())
+            .fold(0.0, f64::max)
     };
     let damp_end = scene.damping.soil.map_or(0.0, |d| d.until);
     let end = scene.solver.end_time;
@@ -93,15 +127,27 @@ fn run_reduced(scene: &Scene, f: f64) -> Result<Run> {
     sim.run_until(end - 1.0)?;
     let u_before = u_max(&sim);
     sim.run_until(end)?;
-    Ok(Run { height, u_damped, u_before, u_end: u_max(&sim), ke_damped, ke_end: sim.kinetic_energy() })
+    let (u_end, ke_end) = (u_max(&sim), sim.kinetic_energy());
+    Ok((Run { height, u_damped, u_before, u_end, ke_damped, ke_end }, sim))
 }
 
 /// The factor of safety by strength reduction: bisection on F between a standing and a
 /// failing run, to 1 % of `f_ref`, starting from [0.7, 1.3] f_ref (widened if needed).
 fn factor_of_safety(scene: &Scene, f_ref: f64) -> Result<(f64, usize)> {
+    let (f, runs, _) = bisect_factor(f_ref, 0.01 * f_ref, &mut |f| Ok(run_reduced(scene, f)?.fails()))?;
+    Ok((f, runs))
+}
+
+/// Bisection on F for `fails(F)` (standing below, failing above) to a bracket of width
+/// `tol`, starting from [0.7, 1.3] f_ref (widened if needed): (F, runs, bracket).
+pub(super) fn bisect_factor(
+    f_ref: f64,
+    tol: f64,
+    fails: &mut dyn FnMut(f64) -> Result<bool>,
+) -> Result<(f64, usize, (f64, f64))> {
     let (mut lo, mut hi) = (0.7 * f_ref, 1.3 * f_ref);
     let mut runs = 0;
-    while run_reduced(scene, lo)?.fails() {
+    while fails(lo)? {
         runs += 1;
         hi = lo;
         lo *= 0.7;
@@ -109,7 +155,7 @@ fn factor_of_safety(scene: &Scene, f_ref: f64) -> Result<(f64, usize)> {
             bail!("the case fails even with its strength multiplied by {:.2}", 1.0 / lo);
         }
     }
-    while !run_reduced(scene, hi)?.fails() {
+    while !fails(hi)? {
         runs += 1;
         lo = hi;
         hi *= 1.3;
@@ -118,16 +164,16 @@ fn factor_of_safety(scene: &Scene, f_ref: f64) -> Result<(f64, usize)> {
         }
     }
     runs += 2;
-    while hi - lo > 0.01 * f_ref {
+    while hi - lo > tol {
         let mid = 0.5 * (lo + hi);
-        if run_reduced(scene, mid)?.fails() {
+        if fails(mid)? {
             hi = mid;
         } else {
             lo = mid;
         }
         runs += 1;
     }
-    Ok((0.5 * (lo + hi), runs))
+    Ok((0.5 * (lo + hi), runs, (lo, hi)))
 }
 
 /// The F that makes a vertical cut of height `h` critical with H_c = n c/γ tan(45° + φ/2):
