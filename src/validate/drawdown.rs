@@ -14,7 +14,7 @@
 
 use super::flood::balance_row;
 use super::outcome::{Outcome, Rows, refused};
-use super::stand::{bisect_factor, run_reduced_where};
+use super::stand::{Watched, bisect_factor, run_reduced_where};
 use crate::case::scene::Shape;
 use crate::case::{Scene, load};
 use crate::solver::Simulation;
@@ -27,7 +27,7 @@ const TOLERANCE: f64 = 0.06;
 
 /// What the F = 1 run shows at its end: (mean pore pressure in the watched soil (Pa), largest
 /// displacement of the watched soil (m)).
-fn slope_state(sim: &Simulation<DVec2>, watched: &dyn Fn(&str, DVec2) -> bool) -> (f64, f64) {
+fn slope_state(sim: &Simulation<DVec2>, watched: Watched) -> (f64, f64) {
     let p = &sim.particles;
     let pore = sim.seepage().map(|s| &s.pore_pressure);
     let (mut sum, mut n, mut u) = (0.0, 0usize, 0.0f64);
@@ -41,8 +41,18 @@ fn slope_state(sim: &Simulation<DVec2>, watched: &dyn Fn(&str, DVec2) -> bool) -
     (sum / n.max(1) as f64, u)
 }
 
-/// One scene's factor of safety (first run at F = 1: its end state is returned too).
-fn factor(scene: &Scene, watched: &dyn Fn(&str, DVec2) -> bool) -> Result<(f64, usize, (f64, f64), Simulation<DVec2>)> {
+/// One scene's factor of safety.
+struct Factor {
+    /// F, the number of runs, the final bracket.
+    f: f64,
+    runs: usize,
+    bracket: (f64, f64),
+    /// The run at F = 1 at its end.
+    at_one: Simulation<DVec2>,
+}
+
+/// One scene's factor of safety (the bisection's first run is at F = 1).
+fn factor(scene: &Scene, watched: Watched) -> Result<Factor> {
     let mut at_one = None;
     let (f, runs, bracket) = bisect_factor(1.0 / 0.7, TOLERANCE, &mut |f| {
         let (run, sim) = run_reduced_where(scene, f, watched)?;
@@ -51,7 +61,7 @@ fn factor(scene: &Scene, watched: &dyn Fn(&str, DVec2) -> bool) -> Result<(f64, 
         }
         Ok(run.fails())
     })?;
-    Ok((f, runs, bracket, at_one.context("the bisection starts at F = 1")?))
+    Ok(Factor { f, runs, bracket, at_one: at_one.context("the bisection starts at F = 1")? })
 }
 
 /// The river-side slope's factor of safety before and after the drawdown.
@@ -81,9 +91,11 @@ pub fn rapid_drawdown(overrides: &[String]) -> Result<Outcome> {
     };
     let side = (river_x - middle).signum();
     let watched = move |_: &str, x: DVec2| x.y > base && (x.x - middle) * side > 0.0;
-    let (f_b, runs_b, (lo_b, hi_b), sim_b) = factor(&before, &watched)?;
-    let (f_a, runs_a, (lo_a, hi_a), sim_a) = factor(&after, &watched)?;
-    let ((p_b, u_b), (p_a, u_a)) = (slope_state(&sim_b, &watched), slope_state(&sim_a, &watched));
+    let b = factor(&before, &watched)?;
+    let a = factor(&after, &watched)?;
+    let ((f_b, runs_b, (lo_b, hi_b)), (f_a, runs_a, (lo_a, hi_a))) =
+        ((b.f, b.runs, b.bracket), (a.f, a.runs, a.bracket));
+    let ((p_b, u_b), (p_a, u_a)) = (slope_state(&b.at_one, &watched), slope_state(&a.at_one, &watched));
     let mut rows = Rows::new();
     rows.push((
         format!(
@@ -106,6 +118,6 @@ pub fn rapid_drawdown(overrides: &[String]) -> Result<Outcome> {
         None,
     ));
     rows.push(("factor of safety after / before".into(), f_a / f_b, None));
-    rows.push(balance_row(&sim_a)?);
+    rows.push(balance_row(&a.at_one)?);
     Ok(rows.into())
 }
