@@ -45,6 +45,7 @@ static ALL: &[Builtin] = cases![
     "embankment",
     "embankment_quick",
     "embankment_flood_quick",
+    "rapid_drawdown",
 ];
 
 /// Every built-in case.
