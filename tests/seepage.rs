@@ -341,6 +341,20 @@ fn terzaghi_error_falls_with_refinement() {
     assert!(fine < 0.8 * coarse, "the error must fall with refinement: H/dx = 10: {coarse}, 20: {fine}");
 }
 
+/// terzaghi at H/dx = 40 stays one-dimensional: periodic in x on a free-slip base under a
+/// guided plate, nothing holds the column's sideways translation but the plate's contact, and
+/// the horizontal momentum must stay at round-off (measured 4e-14 of Σ m|v| after 0.25 s). A
+/// smooth plate's soil side sees the plate's velocity in its strain rate but gets no shear
+/// traction back: the column slid sideways, growing 50-fold per 0.08 s from round-off (1e-9
+/// after 0.25 s) until the run diverged at 0.84 s.
+#[test]
+fn terzaghi_refined_does_not_slide_sideways() {
+    let mut s = sim2("terzaghi", &["solver.dx=0.025"]);
+    s.run_until(0.25).unwrap();
+    let (m, scale) = momentum(&s);
+    assert!(m.x.abs() < 1e-11 * scale, "horizontal momentum {} against sum m|v| {scale}", m.x);
+}
+
 /// The consolidating layer drains at Darcy's rate and settles as its effective stress says
 /// (docs/seepage.md, terzaghi; the case as it stands, H/dx = 20). Late in the consolidation
 /// the first mode alone is left, so the mean excess pore pressure decays as
