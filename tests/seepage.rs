@@ -343,10 +343,10 @@ fn terzaghi_error_falls_with_refinement() {
 
 /// terzaghi at H/dx = 40 stays one-dimensional: periodic in x on a free-slip base under a
 /// guided plate, nothing holds the column's sideways translation but the plate's contact, and
-/// the horizontal momentum must stay at round-off (measured 4e-14 of Σ m|v| after 0.25 s). A
-/// smooth plate's soil side sees the plate's velocity in its strain rate but gets no shear
-/// traction back: the column slid sideways, growing 50-fold per 0.08 s from round-off (1e-9
-/// after 0.25 s) until the run diverged at 0.84 s.
+/// the horizontal momentum must stay at round-off (below 1e-13 kg m/s per metre after 0.25 s).
+/// A smooth plate's soil side sees the plate's velocity in its strain rate but gets no shear
+/// traction back: the column slid sideways, e-folding every 0.02 s from round-off (1e-9
+/// kg m/s per metre after 0.25 s), until the run diverged at 0.84 s.
 #[test]
 fn terzaghi_refined_does_not_slide_sideways() {
     let mut s = sim2("terzaghi", &["solver.dx=0.025"]);
