@@ -345,7 +345,7 @@ fn terzaghi_error_falls_with_refinement() {
 /// guided plate, nothing holds the column's sideways translation but the plate's contact, and
 /// the horizontal momentum must stay at round-off (below 1e-13 kg m/s per metre after 0.25 s).
 /// A smooth plate's soil side sees the plate's velocity in its strain rate but gets no shear
-/// traction back: the column slid sideways, e-folding every 0.02 s from round-off (1e-9
+/// traction back: the column slid sideways, e-folding every 0.02 s from round-off (2e-9
 /// kg m/s per metre after 0.25 s), until the run diverged at 0.84 s.
 #[test]
 fn terzaghi_refined_does_not_slide_sideways() {
