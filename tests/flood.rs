@@ -16,7 +16,7 @@ fn passes(case: &str, set: &[&str]) {
 
 /// stage_rise at twice the case's spacing (h0/dx = 10).
 #[test]
-#[ignore = "misses its bound: RMS 0.11 dh at dx = 0.04 and 0.115 at the case's, against 0.05 (docs/seepage.md)"]
+#[ignore = "misses its bound: RMS 0.090 dh at the case's spacing, against 0.05 (docs/seepage.md)"]
 fn stage_rise_follows_edelman_at_a_coarse_spacing() {
     passes("stage_rise", &["solver.dx=0.04"]);
 }
