@@ -546,6 +546,20 @@ pub struct ReservoirSpec {
     pub level: Vec<[f64; 2]>,
 }
 
+impl ReservoirSpec {
+    /// Its name, or `reservoir<k>` for reservoir `k` without one.
+    pub fn label(&self, k: usize) -> String {
+        if self.name.is_empty() { format!("reservoir{k}") } else { self.name.clone() }
+    }
+}
+
+impl DrainSpec {
+    /// Its name, or `drain<k>` for drain `k` without one.
+    pub fn label(&self, k: usize) -> String {
+        if self.name.is_empty() { format!("drain{k}") } else { self.name.clone() }
+    }
+}
+
 /// `[[drains]]`: a box where water leaves the scene (removed and counted).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

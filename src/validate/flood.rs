@@ -1,9 +1,9 @@
 //! The open-boundary seepage cases: water that enters from a reservoir and leaves through a
 //! drain; every reference computed from the scene as loaded (overrides included).
 
-use super::outcome::{Outcome, Rows, fluid_of, refused, sim2};
+use super::outcome::{Outcome, Rows, refused, sim2};
 use super::reference::edelman_schedule;
-use super::seepage::{Casagrande, Dam, extent_where, porous_of};
+use super::seepage::{Casagrande, Dam, conductivity, extent_where};
 use crate::case::load;
 use crate::solver::Simulation;
 use crate::solver::core::particles::Kind;
@@ -97,10 +97,8 @@ fn table_errors(
 pub fn stage_rise(overrides: &[String]) -> Result<Outcome> {
     let scene = load("stage_rise", overrides)?;
     let mut sim = sim2("stage_rise", overrides)?;
-    let water = fluid_of(&sim)?;
-    let por = porous_of(&sim)?;
+    let (water, por, k) = conductivity(&sim)?;
     let g = sim.settings.gravity.length();
-    let k = por.permeability * water.rho0 * g / water.mu;
     let dx = sim.settings.dx;
     let schedule = sim.open_boundaries_state().context("stage_rise needs its reservoir")?.flows.schedules[0].clone();
     let (level0, level1) = (schedule[0].1, schedule[schedule.len() - 1].1);
@@ -158,10 +156,7 @@ pub fn stage_rise(overrides: &[String]) -> Result<Outcome> {
 pub fn flood_steady(overrides: &[String]) -> Result<Outcome> {
     let scene = load("flood_steady", overrides)?;
     let mut sim = sim2("flood_steady", overrides)?;
-    let water = fluid_of(&sim)?;
-    let por = porous_of(&sim)?;
-    let g = sim.settings.gravity.length();
-    let k_h = por.permeability * water.rho0 * g / water.mu;
+    let (water, _, k_h) = conductivity(&sim)?;
     let dam = Dam::of(&scene, "flood_steady")?;
     let dx = sim.settings.dx;
     let (box_end, level) = {

@@ -5,8 +5,8 @@ use super::outcome::{Outcome, fluid_of, sim2};
 use super::reference;
 use crate::case::load;
 use crate::solver::Simulation;
-use crate::solver::core::material::Porous;
 use crate::solver::core::material::SolidModel;
+use crate::solver::core::material::{FluidModel, Porous};
 use crate::solver::core::particles::Kind;
 use crate::solver::physics::plate::load_ramp_factor;
 use anyhow::{Context, Result};
@@ -14,6 +14,13 @@ use glam::DVec2;
 
 pub(super) fn porous_of(sim: &Simulation<DVec2>) -> Result<Porous> {
     sim.solid_models().iter().find_map(|m| m.porous.clone()).context("no porous soil material")
+}
+
+/// The scene's water, its porous soil and that soil's hydraulic conductivity K_h = k ρ_w |g|/μ.
+pub fn conductivity(sim: &Simulation<DVec2>) -> Result<(FluidModel, Porous, f64)> {
+    let (water, por) = (fluid_of(sim)?, porous_of(sim)?);
+    let k_h = por.permeability * water.rho0 * sim.settings.gravity.length() / water.mu;
+    Ok((water, por, k_h))
 }
 
 /// Highest and lowest free particle of a kind, each half a spacing beyond its centre.
@@ -295,10 +302,7 @@ pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
 pub fn seepage_embankment(overrides: &[String]) -> Result<Outcome> {
     let scene = load("seepage_embankment", overrides)?;
     let mut sim = sim2("seepage_embankment", overrides)?;
-    let water = fluid_of(&sim)?;
-    let por = porous_of(&sim)?;
-    let g = sim.settings.gravity.length();
-    let k_h = por.permeability * water.rho0 * g / water.mu;
+    let (_, _, k_h) = conductivity(&sim)?;
     let dam = Dam::of(&scene, "seepage_embankment")?;
     let (toe_up, crest_up, crest_down) = (dam.toe_up, dam.crest_up, dam.crest_down);
     let dx = sim.settings.dx;

@@ -36,13 +36,12 @@ pub fn open_boundaries<V: Vector>(
         .enumerate()
         .map(|(k, r)| {
             let (min, max) = corners::<V>(&r.shape);
-            let sites = shape_points(dim, &r.shape, dx, 0)
+            let sites: Vec<V> = shape_points(dim, &r.shape, dx, 0)
                 .into_iter()
                 .filter(|p| !walls.iter().any(|(s, l, _)| contains(dim, s, p, dx, *l)))
                 .map(|p| V::from_slice(&p[..dim]))
                 .collect();
-            let name = if r.name.is_empty() { format!("reservoir{k}") } else { r.name.clone() };
-            Reservoir { name, min, max, sites }
+            Reservoir::new(r.label(k), min, max, &sites, dx)
         })
         .collect();
     let schedules = scene.reservoirs.iter().map(|r| r.level.iter().map(|&[t, y]| (t, y)).collect()).collect();
@@ -52,7 +51,7 @@ pub fn open_boundaries<V: Vector>(
         .enumerate()
         .map(|(k, d)| {
             let (min, max) = corners::<V>(&d.shape);
-            Drain { name: if d.name.is_empty() { format!("drain{k}") } else { d.name.clone() }, min, max }
+            Drain { name: d.label(k), min, max }
         })
         .collect();
     Some(OpenBoundaries::new(reservoirs, schedules, drains, group as u16, water, dx, &fill.particles))

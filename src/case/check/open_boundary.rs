@@ -127,7 +127,7 @@ pub fn check_open_boundaries(s: &Scene) -> Check {
             _ => {}
         }
         check_level(&format!("{path}.level"), &r.level, lo[dim - 1], hi[dim - 1])?;
-        names.push(if r.name.is_empty() { format!("reservoir{k}") } else { r.name.clone() });
+        names.push(r.label(k));
     }
     let water = !s.reservoirs.is_empty()
         || s.regions.iter().any(|r| s.materials.get(&r.material).is_some_and(|m| m.kind == MaterialType::Fluid));
@@ -138,7 +138,7 @@ pub fn check_open_boundaries(s: &Scene) -> Check {
         if !water {
             return Err((path, "the scene has no water to drain (no fluid region and no reservoir)".into()));
         }
-        names.push(if d.name.is_empty() { format!("drain{k}") } else { d.name.clone() });
+        names.push(d.label(k));
     }
     for (k, n) in names.iter().enumerate() {
         let ok = n.chars().all(|c| c.is_alphanumeric() || c == '_');

@@ -38,8 +38,42 @@ pub struct Reservoir<V: Vector> {
     pub min: V,
     /// The box's upper corner.
     pub max: V,
-    /// The lattice sites of the box (where water is created).
-    pub sites: Vec<V>,
+    /// Each column of the box's lattice (its horizontal cell, in order) and its lowest site:
+    /// where water is stacked.
+    pub columns: Vec<([i64; 2], V)>,
+    /// Particle spacing.
+    dx: f64,
+}
+
+impl<V: Vector> Reservoir<V> {
+    /// A reservoir over the box [min, max] whose free lattice sites are `sites`.
+    pub fn new(name: String, min: V, max: V, sites: &[V], dx: f64) -> Self {
+        let mut r = Reservoir { name, min, max, columns: Vec::new(), dx };
+        let mut lowest: std::collections::BTreeMap<[i64; 2], V> = std::collections::BTreeMap::new();
+        for &site in sites {
+            if let Some(c) = r.column(site) {
+                let e = lowest.entry(c).or_insert(site);
+                if site.get(V::DIM - 1) < e.get(V::DIM - 1) {
+                    *e = site;
+                }
+            }
+        }
+        r.columns = lowest.into_iter().collect();
+        r
+    }
+
+    /// The lattice column of the box that holds `x` (None outside the box's footprint).
+    fn column(&self, x: V) -> Option<[i64; 2]> {
+        let mut c = [0i64; 2];
+        for (a, ca) in c.iter_mut().enumerate().take(V::DIM - 1) {
+            let u = ((x.get(a) - self.min.get(a)) / self.dx).floor();
+            if u < 0.0 || x.get(a) > self.max.get(a) {
+                return None;
+            }
+            *ca = u as i64;
+        }
+        Some(c)
+    }
 }
 
 /// A drain: a box where water leaves the scene.
@@ -184,35 +218,16 @@ impl<V: Vector> OpenBoundaries<V> {
         let (up, dx) = (V::DIM - 1, self.dx);
         let key =
             |x: V| -> [i64; 3] { std::array::from_fn(|a| if a < V::DIM { (x.get(a) / dx).floor() as i64 } else { 0 }) };
-        let column = |x: V| -> Option<[i64; 2]> {
-            let mut c = [0i64; 2];
-            for (a, ca) in c.iter_mut().enumerate().take(up) {
-                let u = ((x.get(a) - r.min.get(a)) / dx).floor();
-                if u < 0.0 || x.get(a) > r.max.get(a) {
-                    return None;
-                }
-                *ca = u as i64;
-            }
-            Some(c)
-        };
-        // each column's lowest site, and its highest water particle
-        let mut columns: std::collections::BTreeMap<[i64; 2], (V, f64)> = std::collections::BTreeMap::new();
-        for &site in &r.sites {
-            if let Some(c) = column(site) {
-                let e = columns.entry(c).or_insert((site, f64::MIN));
-                if site.get(up) < e.0.get(up) {
-                    e.0 = site;
-                }
-            }
-        }
+        // each column's highest water particle
+        let mut tops = vec![f64::MIN; r.columns.len()];
         let mut cells: std::collections::HashMap<[i64; 3], Vec<V>> = std::collections::HashMap::new();
         for i in 0..p.len() {
             if p.kind[i] != Kind::Fluid {
                 continue;
             }
             let x = p.pos[i];
-            if let Some(e) = column(x).and_then(|c| columns.get_mut(&c)) {
-                e.1 = e.1.max(x.get(up));
+            if let Some(c) = r.column(x).and_then(|c| r.columns.binary_search_by_key(&c, |e| e.0).ok()) {
+                tops[c] = tops[c].max(x.get(up));
             }
             if (0..V::DIM).all(|a| x.get(a) >= r.min.get(a) - dx && x.get(a) <= r.max.get(a) + dx) {
                 cells.entry(key(x)).or_default().push(x);
@@ -229,7 +244,7 @@ impl<V: Vector> OpenBoundaries<V> {
             })
         };
         let mut new: Vec<V> = Vec::new();
-        for (lowest, top) in columns.values() {
+        for ((_, lowest), top) in r.columns.iter().zip(&tops) {
             let mut s = *lowest;
             s.set(up, lowest.get(up).max(top + dx));
             while s.get(up) < level && s.get(up) < r.max.get(up) && clear(s) {
