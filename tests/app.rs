@@ -879,18 +879,19 @@ fn cracks(img: &image::RgbaImage, rect: egui::Rect, k: u32) -> (usize, usize) {
     (holes, drawn)
 }
 
-/// Sprites cover the particle spacing: after the collapse has sheared the column, the default
-/// sprites leave no black cracks inside the soil, where sprites one spacing wide do.
+/// Sprites cover the particle spacing: after the collapse has sheared and turned the column
+/// into its run-out, the default sprites leave no black cracks inside the soil, where sprites
+/// one spacing wide do (at 0.4 s: 20 crack pixels at 1.6 dx, 49 at 1.45 dx, 274 at 1 dx).
 #[test]
 fn sprites_cover_the_sheared_soil_without_cracks() {
     let tmp = tempfile::tempdir().unwrap();
     // the run pauses itself at the end time: the same step on every machine, however fast
-    let mut h = harness("column_collapse", tmp.path(), &["solver.dx=0.005", "solver.end_time=0.12"]);
+    let mut h = harness("column_collapse", tmp.path(), &["solver.dx=0.005", "solver.end_time=0.4"]);
     until(&mut h, "the scene is built", |a| a.solver().status().state == RunState::Paused);
     h.get_by_label("Run").click();
     until(&mut h, "the column has collapsed", |a| {
         let s = a.solver().status();
-        s.time >= 0.12 && s.state == RunState::Paused
+        s.time >= 0.4 && s.state == RunState::Paused
     });
     // this step drawn, its colour range fitted to it alone (held, it would depend on the
     // frames seen while running)

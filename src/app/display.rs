@@ -42,11 +42,12 @@ pub struct Display {
     pub smooth: bool,
 }
 
-/// The sprite size a view starts with, in particle spacings. 2D: squares of 1.45 dx, which
-/// cover a lattice sheared or opened by up to 45 % without black cracks between particles (a
-/// lattice needs 1, a disc would need sqrt 2); 3D: shaded spheres slightly larger than dx.
+/// The sprite size a view starts with, in particle spacings. 2D: axis-aligned squares of
+/// 1.6 dx, which cover a lattice without black cracks between particles when it is opened by
+/// up to 60 %, or rotated by 45 deg (as in a collapse's run-out, which needs sqrt 2) and
+/// opened by 13 %; 3D: shaded spheres slightly larger than dx.
 pub fn default_point_size(dim: usize) -> f32 {
-    if dim == 2 { 1.45 } else { 1.15 }
+    if dim == 2 { 1.6 } else { 1.15 }
 }
 
 /// The range mode a field starts with: percentiles for stresses and plastic strain (a few

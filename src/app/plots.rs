@@ -158,6 +158,18 @@ fn x_axis<'a>(label: &'a str) -> Vec<AxisHints<'a>> {
     vec![AxisHints::new_x().label(label).formatter(tick_label).label_spacing(36.0..=60.0)]
 }
 
+/// The first of `labels` (longest first) whose text fits along the y axis of a plot `h` points
+/// high, its x axis's ticks and label included (the axis label is centred on the plot's frame
+/// and would run over the text above a short one).
+fn fitting_label(ui: &egui::Ui, h: f32, labels: &[String]) -> String {
+    let font = egui::TextStyle::Body.resolve(ui.style());
+    let width =
+        |t: &str| ui.ctx().fonts_mut(|f| f.layout_no_wrap(t.to_string(), font.clone(), egui::Color32::WHITE).size().x);
+    let frame = h - 3.0 * font.size - 8.0;
+    let fits = |t: &&String| width(t) <= frame;
+    labels.iter().find(fits).or(labels.last()).cloned().unwrap_or_default()
+}
+
 /// The plate plot's data: title, axis labels, the SPH curve and the Kerr curve (empty
 /// without `[kerr]`).
 #[derive(Clone, Debug, PartialEq)]
@@ -172,6 +184,16 @@ pub struct PlateCurves {
     pub sph: Vec<[f64; 2]>,
     /// The Kerr model's curve for the same plate.
     pub kerr: Vec<[f64; 2]>,
+}
+
+impl PlateCurves {
+    /// The y label and shorter forms of it for a short plot: "mean contact pressure (kPa)",
+    /// "pressure (kPa)", "kPa".
+    pub fn y_labels(&self) -> Vec<String> {
+        let (words, unit) = self.y_label.rsplit_once(' ').unwrap_or((self.y_label, ""));
+        let last = words.rsplit(' ').next().unwrap_or(words);
+        vec![self.y_label.to_string(), format!("{last} {unit}"), unit.trim_matches(['(', ')']).to_string()]
+    }
 }
 
 impl TanahApp {
@@ -286,7 +308,7 @@ impl TanahApp {
             // before the first samples: 0 ... 0.1 s and 0 ... 1, not -0.5 ... 0.5
             .include_x(if ke.len() < 2 { 0.1 } else { 0.0 })
             .include_y(if ke.len() < 2 { 1.0 } else { 0.0 })
-            .y_axis_label(format!("kinetic energy ({unit})"))
+            .y_axis_label(fitting_label(ui, h, &[format!("kinetic energy ({unit})"), format!("energy ({unit})")]))
             .show(ui, |p| {
                 p.line(Line::new("kinetic energy", PlotPoints::from(ke)));
                 // the edits' lines have no legend entry: their numbers are listed under the load plot
@@ -382,7 +404,7 @@ impl TanahApp {
         let mut plot = Plot::new("plate_load")
             .height(h)
             .custom_x_axes(x_axis(c.x_label))
-            .y_axis_label(c.y_label)
+            .y_axis_label(fitting_label(ui, h, &c.y_labels()))
             .include_x(0.0)
             .include_y(0.0)
             .include_x(x_right)
@@ -415,15 +437,16 @@ impl TanahApp {
                     if k % 2 == 0 { (0.0, egui::Align2::LEFT_BOTTOM) } else { (x_right, egui::Align2::RIGHT_BOTTOM) };
                 p.text(Text::new("", PlotPoint::new(x, l.q), RichText::new(&l.short).color(colour)).anchor(anchor));
             }
-            // each live change where it happened (at its time or settlement), numbered at the top
+            // each live change where it happened (at its time or settlement), numbered at the
+            // bottom (the references' labels sit at the top)
             for (k, (t, w, _)) in markers.iter().enumerate() {
                 let x = if impact { Some(*t) } else { w.map(|w| 1e3 * w) };
                 if let Some(x) = x {
                     p.vline(VLine::new("", x).color(MARKER_COLOUR));
-                    let at = PlotPoint::new(x, if impact { 0.0 } else { y_top });
+                    let anchor = if impact { egui::Align2::LEFT_TOP } else { egui::Align2::LEFT_BOTTOM };
                     p.text(
-                        Text::new("", at, RichText::new(format!("{}", k + 1)).color(MARKER_COLOUR))
-                            .anchor(egui::Align2::LEFT_TOP),
+                        Text::new("", PlotPoint::new(x, 0.0), RichText::new(format!("{}", k + 1)).color(MARKER_COLOUR))
+                            .anchor(anchor),
                     );
                 }
             }
@@ -456,6 +479,25 @@ mod tests {
         assert!((300.0..350.0).contains(&y) && shown == [false], "{y} {shown:?}");
         let (y, _) = load_plot_range(0.0, &[]);
         assert!(y > 10.0);
+    }
+
+    #[test]
+    fn a_short_plot_gets_a_short_y_label() {
+        let c = PlateCurves {
+            title: String::new(),
+            x_label: "settlement (mm)",
+            y_label: "mean contact pressure (kPa)",
+            sph: Vec::new(),
+            kerr: Vec::new(),
+        };
+        let labels = c.y_labels();
+        assert_eq!(labels, ["mean contact pressure (kPa)", "pressure (kPa)", "kPa"]);
+        let ctx = egui::Context::default();
+        let mut picked = Vec::new();
+        let _ = ctx.run_ui(Default::default(), |ui| {
+            picked = [400.0, 150.0, 40.0].map(|h| fitting_label(ui, h, &labels)).to_vec();
+        });
+        assert_eq!(picked, ["mean contact pressure (kPa)", "pressure (kPa)", "kPa"]);
     }
 
     #[test]

@@ -145,7 +145,7 @@ impl TanahApp {
         &self.picture.display
     }
 
-    /// What the run is doing before its plate starts ("settling under gravity until 0.20 s,
+    /// What the run is doing before its plate starts ("settling under gravity until 0.10 s,
     /// then the plate moves"), None once it moves or without a plate.
     pub fn phase(&self) -> Option<String> {
         let plate = self.edits.scene.plate.as_ref()?;
