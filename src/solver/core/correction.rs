@@ -1,6 +1,11 @@
 //! Kernel gradient correction (Randles & Libersky 1996; Bonet & Lok 1999): L_i =
 //! (Σ_j V_j ∇W_ij ⊗ x_ji)⁻¹, so that ∇̃W_ij = L_i ∇W_ij gives exact gradients of linear
-//! fields, also where the support is truncated (free surfaces).
+//! fields, also where the support is truncated (free surfaces). Where the support is so thin
+//! that the moment matrix's smallest eigenvalue falls below [`THIN`] (a full support gives 1,
+//! a flat free surface 1/2 across it, a corner 1/4 each way; a splash particle with three
+//! neighbours 0.09), the matrix is regularised as M + (THIN - λ_min) I: the correction then
+//! amplifies a gradient at most 1/THIN times, instead of blowing a few neighbours' noise up
+//! into a stress that throws the particle out.
 
 use super::kernel::Kernel;
 use super::lanes::{Isa, LaneFn, Lanes, run, splat_vec};
@@ -37,8 +42,43 @@ pub fn gradient_correction<V: Vector>(
         if V::DIM == 2 {
             n[8] = 1.0;
         }
+        regularise(&mut n, V::DIM);
         *l = invert(&n, V::DIM);
     });
+}
+
+/// The smallest eigenvalue the moment matrix keeps (see the module documentation).
+pub const THIN: f64 = 0.2;
+
+/// Lifts the moment matrix's (symmetric: ∇W_ij ∥ x_ij) smallest eigenvalue to [`THIN`].
+fn regularise(n: &mut Flat3, dim: usize) {
+    let low = smallest_eigenvalue(&[n[0], n[4], n[8], n[1], n[5], n[2]], dim);
+    if low < THIN {
+        for d in 0..dim {
+            n[d * 3 + d] += THIN - low;
+        }
+    }
+}
+
+/// The smallest eigenvalue of a symmetric matrix [xx, yy, zz, xy, yz, xz]: of its xy block in
+/// 2D, in closed form (Smith 1961) in 3D.
+fn smallest_eigenvalue(a: &[f64; 6], dim: usize) -> f64 {
+    if dim == 2 {
+        let (m, d) = (0.5 * (a[0] + a[1]), 0.5 * (a[0] - a[1]));
+        return m - (d * d + a[3] * a[3]).sqrt();
+    }
+    let q = (a[0] + a[1] + a[2]) / 3.0;
+    let p1 = a[3] * a[3] + a[4] * a[4] + a[5] * a[5];
+    let p2 = (a[0] - q).powi(2) + (a[1] - q).powi(2) + (a[2] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    if p < 1e-300 {
+        return q;
+    }
+    let b = [(a[0] - q) / p, (a[1] - q) / p, (a[2] - q) / p, a[3] / p, a[4] / p, a[5] / p];
+    let det_b =
+        b[0] * (b[1] * b[2] - b[4] * b[4]) - b[3] * (b[3] * b[2] - b[4] * b[5]) + b[5] * (b[3] * b[4] - b[1] * b[5]);
+    let phi = (0.5 * det_b).clamp(-1.0, 1.0).acos() / 3.0;
+    q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
 }
 
 /// What a gradient moment -Σ_j V_j ∇W_ij ⊗ x_ij of one particle reads (V_j = 0 for the
@@ -79,5 +119,32 @@ impl<V: Vector> LaneFn for CorrectionMoment<'_, V> {
             *o = l.sum();
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_smallest_eigenvalue_in_closed_form() {
+        // diag(3, 1, 2) rotated about z by 30 deg: eigenvalues 3, 1, 2
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let a = [3.0 * c * c + s * s, 3.0 * s * s + c * c, 2.0, (3.0 - 1.0) * c * s, 0.0, 0.0];
+        assert!((smallest_eigenvalue(&a, 3) - 1.0).abs() < 1e-12);
+        assert!((smallest_eigenvalue(&a, 2) - 1.0).abs() < 1e-12);
+        assert!((smallest_eigenvalue(&[2.0, 2.0, 2.0, 0.0, 0.0, 0.0], 3) - 2.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_thin_support_amplifies_at_most_one_over_thin() {
+        // a full support (M = I) is untouched; a nearly singular one is lifted
+        let mut full = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+        regularise(&mut full, 2);
+        assert_eq!(full, [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]);
+        let mut thin = [0.9, 0.0, 0.0, 0.0, 0.05, 0.0, 0.0, 0.0, 1.0];
+        regularise(&mut thin, 2);
+        let l = invert(&thin, 2);
+        assert!((l[4] - 1.0 / THIN).abs() < 1e-12 && l[0] < 1.0 / 0.9, "{l:?}");
     }
 }
