@@ -52,9 +52,10 @@ pub struct AppOptions {
 }
 
 /// What `tanah` with no case opens: the default case made quick enough for a lecture hall on
-/// a small laptop (the plate moves within about 6 s of launch with software rendering on two
+/// a small laptop (the plate moves about 5 s after launch with software rendering on two
 /// cores: coarser, dx = 0.1 instead of 0.08, and 0.1 s of gravity settling from the K0 start
-/// instead of 0.3 s, which changes the load-settlement curve by less than 0.1 %). `tanah app plate_load` opens the case as written; `--set` values come after these.
+/// instead of 0.3 s, which changes the load-settlement curve by less than 0.1 %).
+/// `tanah app plate_load` opens the case as written; `--set` values come after these.
 pub const DEMO_OVERRIDES: [&str; 3] = ["solver.dx=0.1", "plate.start=0.1", "damping.soil.until=0.1"];
 
 impl Default for AppOptions {

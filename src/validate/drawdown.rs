@@ -93,31 +93,32 @@ pub fn rapid_drawdown(overrides: &[String]) -> Result<Outcome> {
     let watched = move |_: &str, x: DVec2| x.y > base && (x.x - middle) * side > 0.0;
     let b = factor(&before, &watched)?;
     let a = factor(&after, &watched)?;
-    let ((f_b, runs_b, (lo_b, hi_b)), (f_a, runs_a, (lo_a, hi_a))) =
-        ((b.f, b.runs, b.bracket), (a.f, a.runs, a.bracket));
+    let span = |f: &Factor| format!("[{:.3}, {:.3}], {} runs", f.bracket.0, f.bracket.1, f.runs);
     let ((p_b, u_b), (p_a, u_a)) = (slope_state(&b.at_one, &watched), slope_state(&a.at_one, &watched));
     let mut rows = Rows::new();
     rows.push((
         format!(
-            "factor of safety before: the river held at {high} m ([{lo_b:.3}, {hi_b:.3}], {runs_b} runs; at F = 1: \
-             slope's mean pore pressure {:.1} kPa, largest displacement {u_b:.4} m)",
+            "factor of safety before: the river held at {high} m ({}; at F = 1: slope's mean pore pressure \
+             {:.1} kPa, largest displacement {u_b:.4} m)",
+            span(&b),
             p_b / 1e3
         ),
-        f_b,
+        b.f,
         None,
     ));
     rows.push((
         format!(
-            "factor of safety after: lowered {high} -> {low} m over {:.1} s ([{lo_a:.3}, {hi_a:.3}], {runs_a} runs; at \
-             F = 1, {:.1} s after: slope's mean pore pressure {:.1} kPa, largest displacement {u_a:.4} m)",
+            "factor of safety after: lowered {high} -> {low} m over {:.1} s ({}; at F = 1, {:.1} s after: \
+             slope's mean pore pressure {:.1} kPa, largest displacement {u_a:.4} m)",
             end_fall - fall,
+            span(&a),
             after.solver.end_time - end_fall,
             p_a / 1e3
         ),
-        f_a,
+        a.f,
         None,
     ));
-    rows.push(("factor of safety after / before".into(), f_a / f_b, None));
+    rows.push(("factor of safety after / before".into(), a.f / b.f, None));
     rows.push(balance_row(&a.at_one)?);
     Ok(rows.into())
 }

@@ -158,7 +158,7 @@ pub fn flood_steady(overrides: &[String]) -> Result<Outcome> {
     let mut sim = sim2("flood_steady", overrides)?;
     let (water, _, k_h) = conductivity(&sim)?;
     let dam = Dam::of(&scene, "flood_steady")?;
-    let dx = sim.settings.dx;
+    let (dx, gamma_w) = (sim.settings.dx, water.rho0 * sim.settings.gravity.length());
     let (box_end, level) = {
         let ob = sim.open_boundaries_state().context("flood_steady needs its reservoir and drain")?;
         (ob.reservoirs[0].max.x, ob.level(0, scene.solver.end_time))
@@ -170,14 +170,14 @@ pub fn flood_steady(overrides: &[String]) -> Result<Outcome> {
         let f = &sim.open_boundaries_state().expect("open boundaries").flows;
         (f.drained.iter().sum::<f64>(), f.inflow.iter().sum::<f64>() - f.outflow.iter().sum::<f64>())
     };
-    let (drained0, net0, time0) = (passed(&sim).0, passed(&sim).1, sim.time);
+    let ((drained0, net0), time0) = (passed(&sim), sim.time);
     let (mut h_sum, mut samples) = (0.0, 0usize);
     let n_col = ((dam.toe_up - 2.0 * dx - box_end) / dx).floor().max(1.0) as usize;
     while sim.time < end {
         for _ in 0..20 {
             sim.step()?;
         }
-        let mut tops = columns(&sim, box_end, dx, n_col, dam.y_base, 1.0).top;
+        let mut tops = columns(&sim, box_end, dx, n_col, dam.y_base, gamma_w).top;
         tops.sort_by(f64::total_cmp);
         h_sum += tops[tops.len() / 2];
         samples += 1;
