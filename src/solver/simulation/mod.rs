@@ -495,10 +495,13 @@ impl<V: Vector> Simulation<V> {
             self.soil.advance_stress(&mut self.particles, scheme, dt, euler, first);
         }
         let p = &self.particles;
-        self.a_max = (0..p.len())
-            .into_par_iter()
-            .filter(|&i| p.kind[i].is_free())
-            .map(|i| p.acc[i].length_squared())
+        self.a_max = p
+            .kind
+            .par_chunks(time_step::REDUCE_BLOCK)
+            .zip(p.acc.par_chunks(time_step::REDUCE_BLOCK))
+            .map(|(kinds, acc)| {
+                kinds.iter().zip(acc).filter(|(k, _)| k.is_free()).fold(0.0f64, |m, (_, a)| m.max(a.length_squared()))
+            })
             .reduce(|| 0.0, f64::max)
             .sqrt();
         if self.grid.any_periodic() {

@@ -9,6 +9,9 @@ use crate::solver::physics::hourglass;
 use crate::solver::pipeline::Pass;
 use rayon::prelude::*;
 
+/// Particles per task of the time step's reductions.
+pub(super) const REDUCE_BLOCK: usize = 4096;
+
 impl<V: Vector> Simulation<V> {
     /// The TimeStep pass: dt from the CFL, viscous and force limits (and the hourglass
     /// stiffness's), or the fixed step; a step collapsed below `dt_collapse` of the first
@@ -19,18 +22,31 @@ impl<V: Vector> Simulation<V> {
         } else {
             let p = &self.particles;
             let porosity = porosity(&self.seepage);
-            let (v2, c) = (0..p.len())
-                .into_par_iter()
-                .filter(|&i| p.kind[i].is_free())
-                .map(|i| {
-                    let c = match p.kind[i] {
-                        Kind::Fluid => {
-                            let rho = if porosity.is_empty() { p.rho[i] } else { p.rho[i] / porosity[i] };
-                            self.fluid.models[p.group[i] as usize].sound_speed(rho)
-                        }
-                        _ => self.soil.models[p.group[i] as usize].p_wave_speed(),
-                    };
-                    (p.vel[i].length_squared(), c)
+            let solid_c: Vec<f64> = self.soil.models.iter().map(|m| m.p_wave_speed()).collect();
+            let fluids = &self.fluid.models;
+            // the largest |v|² and signal speed of the free particles, block by block (max is
+            // exact in any order: the same result for any thread count)
+            let (v2, c) = p
+                .kind
+                .par_chunks(REDUCE_BLOCK)
+                .enumerate()
+                .map(|(b, kinds)| {
+                    let first = b * REDUCE_BLOCK;
+                    let (mut v2, mut c) = (0.0f64, 0.0f64);
+                    for (k, &kind) in kinds.iter().enumerate() {
+                        let i = first + k;
+                        let ci = match kind {
+                            Kind::Wall => continue,
+                            Kind::Fluid => {
+                                let rho = if porosity.is_empty() { p.rho[i] } else { p.rho[i] / porosity[i] };
+                                fluids[p.group[i] as usize].sound_speed(rho)
+                            }
+                            _ => solid_c[p.group[i] as usize],
+                        };
+                        v2 = v2.max(p.vel[i].length_squared());
+                        c = c.max(ci);
+                    }
+                    (v2, c)
                 })
                 .reduce(|| (0.0, 0.0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
             // water a reservoir brings in moves at its sound speed however little is in yet
