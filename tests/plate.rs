@@ -166,10 +166,10 @@ fn plate_load_plateau_does_not_depend_on_the_plate_speed_below_the_case_speed() 
 }
 
 /// The same at the case's own resolution (11 minutes on 2 cores: run with
-/// `cargo test --release -- --ignored`): within 2 %. Measured -1.89 % with XSPH in the soil
-/// (325.0 against 318.9 kPa), -2.2 % without it.
+/// `cargo test --release -- --ignored`): within 2 %. Measured -2.83 % (335.4 against
+/// 325.9 kPa over 0.4-0.8 m, 2026-12-24; docs/plate.md).
 #[test]
-#[ignore = "long (11 minutes on 2 cores)"]
+#[ignore = "long (11 minutes on 2 cores); misses its bound: -2.83 % (docs/plate.md)"]
 fn the_full_plate_load_curve_does_not_depend_on_the_plate_speed() {
     let (v, fast, slow) = plateaus_at_full_and_half_speed("plate_load", &[]);
     assert!((slow / fast - 1.0).abs() < 0.02, "plateau {fast} Pa at {v} m/s, {slow} Pa at {} m/s", 0.5 * v);
