@@ -10,8 +10,9 @@ fn tanah(args: &[&str]) -> std::process::Output {
 fn the_stability_map_brackets_each_edge_and_writes_json_table_and_png() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("map");
-    let o =
-        tanah(&["stability", "dam_break", "--set", "solver.dx=0.1", "--until", "0.05", "--out", out.to_str().unwrap()]);
+    // from the default factor 0.25 (the case's own is 0.5)
+    let args = ["stability", "dam_break", "--set", "solver.dx=0.1", "--set", "solver.cfl=0.25", "--until", "0.05"];
+    let o = tanah(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("stability.json")).unwrap()).unwrap();
