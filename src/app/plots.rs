@@ -152,10 +152,11 @@ pub fn tick_label(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> Str
     format!("{v:.decimals$}")
 }
 
-/// The x axis of the side plots: labelled ticks every 18 points or more (egui_plot's 60 leaves
-/// a 250-point plot with "0" alone; a label that does not fit its spacing is still skipped).
+/// The x axis of the side plots: labelled ticks 24 points apart or more (the grid steps by
+/// tens: at 36, a 270-point plot of 0.8 s labelled "0" alone; a label that does not fit its
+/// spacing is still skipped).
 fn x_axis<'a>(label: &'a str) -> Vec<AxisHints<'a>> {
-    vec![AxisHints::new_x().label(label).formatter(tick_label).label_spacing(36.0..=60.0)]
+    vec![AxisHints::new_x().label(label).formatter(tick_label).label_spacing(24.0..=60.0)]
 }
 
 /// The first of `labels` (longest first) whose text fits along the y axis of a plot `h` points
