@@ -12,7 +12,7 @@ use super::lanes::{Isa, LaneFn, Lanes, run, splat_vec};
 use super::material::SolidModel;
 use super::neighbour_list::NeighbourList;
 use super::particles::{Kind, Particles};
-use super::tensor::{Flat3, invert};
+use super::tensor::{Flat3, invert, smallest_eigenvalue};
 use super::vector::Vector;
 use rayon::prelude::*;
 
@@ -60,27 +60,6 @@ fn regularise(n: &mut Flat3, dim: usize) {
     }
 }
 
-/// The smallest eigenvalue of a symmetric matrix [xx, yy, zz, xy, yz, xz]: of its xy block in
-/// 2D, in closed form (Smith 1961) in 3D.
-fn smallest_eigenvalue(a: &[f64; 6], dim: usize) -> f64 {
-    if dim == 2 {
-        let (m, d) = (0.5 * (a[0] + a[1]), 0.5 * (a[0] - a[1]));
-        return m - (d * d + a[3] * a[3]).sqrt();
-    }
-    let q = (a[0] + a[1] + a[2]) / 3.0;
-    let p1 = a[3] * a[3] + a[4] * a[4] + a[5] * a[5];
-    let p2 = (a[0] - q).powi(2) + (a[1] - q).powi(2) + (a[2] - q).powi(2) + 2.0 * p1;
-    let p = (p2 / 6.0).sqrt();
-    if p < 1e-300 {
-        return q;
-    }
-    let b = [(a[0] - q) / p, (a[1] - q) / p, (a[2] - q) / p, a[3] / p, a[4] / p, a[5] / p];
-    let det_b =
-        b[0] * (b[1] * b[2] - b[4] * b[4]) - b[3] * (b[3] * b[2] - b[4] * b[5]) + b[5] * (b[3] * b[4] - b[1] * b[5]);
-    let phi = (0.5 * det_b).clamp(-1.0, 1.0).acos() / 3.0;
-    q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
-}
-
 /// What a gradient moment -Σ_j V_j ∇W_ij ⊗ x_ij of one particle reads (V_j = 0 for the
 /// neighbours it skips); also the water's density gradient (`solver/density_gradient.rs`).
 pub(crate) struct CorrectionRow<'a, V: Vector> {
@@ -125,16 +104,6 @@ impl<V: Vector> LaneFn for CorrectionMoment<'_, V> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_smallest_eigenvalue_in_closed_form() {
-        // diag(3, 1, 2) rotated about z by 30 deg: eigenvalues 3, 1, 2
-        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
-        let a = [3.0 * c * c + s * s, 3.0 * s * s + c * c, 2.0, (3.0 - 1.0) * c * s, 0.0, 0.0];
-        assert!((smallest_eigenvalue(&a, 3) - 1.0).abs() < 1e-12);
-        assert!((smallest_eigenvalue(&a, 2) - 1.0).abs() < 1e-12);
-        assert!((smallest_eigenvalue(&[2.0, 2.0, 2.0, 0.0, 0.0, 0.0], 3) - 2.0).abs() < 1e-12);
-    }
 
     #[test]
     fn a_thin_support_amplifies_at_most_one_over_thin() {
