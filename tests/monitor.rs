@@ -75,3 +75,15 @@ fn the_cohesive_block_at_cfl_half_stands() {
     let plastic = s.particles.plastic.iter().fold(0.0f64, |a, &b| a.max(b));
     assert!(plastic < 1e-3, "plastic strain {plastic}");
 }
+
+/// A still tank at coarse spacing after one step: every water particle is exactly at ρ0, and
+/// no density warning names a particle (a wall, or none at all) with a density of 0.
+#[test]
+fn water_exactly_at_rest_density_gives_no_density_warning() {
+    let mut s = sim2("hydrostatic", &["solver.dx=0.1"]);
+    s.set_end_time(0.001);
+    s.run_until(0.001).unwrap();
+    s.final_check().unwrap();
+    assert!(s.step > 0 && s.step < 40, "the end-of-run check is the only one: {} steps", s.step);
+    assert!(!kinds(&s).contains(&WarningKind::Density), "{:?}", s.warnings());
+}

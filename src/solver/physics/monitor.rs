@@ -125,8 +125,9 @@ struct Sums {
     momentum: [f64; 3],
     water: usize,
     fast: usize,
-    /// (|ρ/ρ0 - 1|, ρ/ρ0, particle index) of the worst water particle.
-    worst_density: (f64, f64, usize),
+    /// (|ρ/ρ0 - 1|, ρ/ρ0, particle index) of the worst water particle (none without water:
+    /// a chunk with no water must not name a particle).
+    worst_density: Option<(f64, f64, usize)>,
     /// (speed, c0) of the fastest water particle.
     fastest: (f64, f64),
     /// (speed, particle index) of the fastest free particle.
@@ -142,9 +143,12 @@ impl Sums {
         }
         self.water += o.water;
         self.fast += o.fast;
-        if o.worst_density.0 > self.worst_density.0 {
-            self.worst_density = o.worst_density;
-        }
+        // the larger deviation wins; a NaN one (the divergence guard's case) loses to any other
+        self.worst_density = match (self.worst_density, o.worst_density) {
+            (Some(a), Some(b)) if !(b.0 > a.0 || a.0.is_nan()) => Some(a),
+            (a, None) => a,
+            (_, b) => b,
+        };
         if o.fastest.0 > self.fastest.0 {
             self.fastest = o.fastest;
         }
@@ -196,7 +200,7 @@ fn sums<V: Vector>(pr: &Probe<V>) -> Sums {
                     s.stored = m / rho * pressure * pressure / (2.0 * model.rho0 * model.c0 * model.c0);
                     let ratio = rho / model.rho0;
                     s.water = 1;
-                    s.worst_density = ((ratio - 1.0).abs(), ratio, i);
+                    s.worst_density = Some(((ratio - 1.0).abs(), ratio, i));
                     let speed = v.length();
                     s.fastest = (speed, model.c0);
                     s.fast = usize::from(speed * MACH_FACTOR > model.c0);
@@ -277,8 +281,10 @@ impl Monitor {
                 ),
             );
         }
-        let (dev, ratio, i) = s.worst_density;
-        if s.water > 0 && !(DENSITY_BOUNDS[0]..=DENSITY_BOUNDS[1]).contains(&ratio) && dev.is_finite() {
+        if let Some((dev, ratio, i)) = s.worst_density
+            && !(DENSITY_BOUNDS[0]..=DENSITY_BOUNDS[1]).contains(&ratio)
+            && dev.is_finite()
+        {
             warn(
                 WarningKind::Density,
                 i,
