@@ -480,3 +480,31 @@ fn override_errors_name_the_override_not_a_file_line() {
     let m = err(&GOOD.replace("sound_speed = 20.0", "sound_speed = \"fast\""), &["solver.xsph=0.1"]);
     assert!(m.starts_with("bad.toml:13: `materials.water.sound_speed`"), "{m}");
 }
+
+/// A whole-number key given a fraction, a huge or a negative number: the number short, the
+/// range given (not serde's 300 digits and "expected u32").
+#[test]
+fn whole_number_keys_say_their_range_with_the_number_short() {
+    for (v, shown) in [("1e300", "is 1e300;"), ("1e-300", "is 1e-300;"), ("2.5", "is 2.5;"), ("-3", "is -3;")] {
+        for m in [
+            err(&GOOD.replace("dx = 0.1", &format!("dx = 0.1\nshepard_every = {v}")), &[]),
+            err(GOOD, &[&format!("solver.shepard_every={v}")]),
+        ] {
+            assert!(m.contains("solver.shepard_every") && m.contains(shown), "{m}");
+            assert!(m.contains("must be a whole number in [0, 4294967295]") && m.len() < 200, "{m}");
+        }
+    }
+    let m = err(GOOD, &["solver.euler_every=1e300"]);
+    assert!(m.contains("solver.euler_every") && m.contains("is 1e300;"), "{m}");
+}
+
+/// `plate.max_settlement` has a range like the plate's other inputs (case file and --set).
+#[test]
+fn the_plate_max_settlement_has_a_range() {
+    for v in ["1e300", "2e6", "inf"] {
+        let m = plate_err(&[&format!("plate.max_settlement={v}")]);
+        assert!(m.contains("plate.max_settlement") && m.contains("(0, 1000000] m"), "{m}");
+    }
+    let src = find_case("footing_prandtl").unwrap();
+    assert!(load_scene(&src, &["plate.max_settlement=1e6".to_string()]).is_ok());
+}

@@ -1,6 +1,6 @@
 //! The `[plate]` section: its shape, the keys of its mode and their ranges.
 
-use super::values::{Check, check_shape, magnitude, non_negative, positive, speed, time};
+use super::values::{COORDINATE_MAX, Check, check_shape, magnitude, non_negative, positive, speed, time};
 use crate::case::message::num;
 use crate::case::scene::{MaterialType, PlateModeSpec, PlateSpec, Scene, Shape};
 
@@ -79,8 +79,17 @@ pub fn check_plate(pl: &PlateSpec, s: &Scene) -> Check {
                     ));
                 }
             }
-            if let Some(m) = pl.max_settlement {
-                positive("plate.max_settlement", m)?;
+            if let Some(m) = pl.max_settlement
+                && !(m > 0.0 && m <= COORDINATE_MAX)
+            {
+                return Err((
+                    "plate.max_settlement".into(),
+                    format!(
+                        "is {}; must be in (0, {max}] m (every coordinate of a case is within ±{max} m)",
+                        num(m),
+                        max = num(COORDINATE_MAX)
+                    ),
+                ));
             }
         }
         PlateModeSpec::Impact => check_impact(pl)?,

@@ -4,7 +4,7 @@
 mod lines;
 mod overrides;
 
-use super::message::CaseError;
+use super::message::{CaseError, num};
 use super::presets;
 use super::scene::{MaterialType, Scene};
 use super::source::CaseSource;
@@ -96,6 +96,9 @@ pub fn parse<'a>(src: &'a CaseSource, overrides: &[String]) -> Result<(Scene, Lo
         let line = inner.span().map(|s| original(line_of(&text, s.start)));
         let path = if path == "." { String::new() } else { path };
         let mut message = inner.message().to_string();
+        if let Some(m) = whole_number_message(&message) {
+            message = m;
+        }
         if message == "wanted string or table"
             && let Some(allowed) = allowed_variants(&doc, &path)
         {
@@ -104,6 +107,26 @@ pub fn parse<'a>(src: &'a CaseSource, overrides: &[String]) -> Result<(Scene, Lo
         if path.is_empty() { at.plain(&path, line, message) } else { at.locate(&path, line, message) }
     })?;
     Ok((scene, at))
+}
+
+/// serde's message for a number that a whole-number key cannot take (``invalid type: floating
+/// point `1000…000.0`, expected u32``, ``invalid value: integer `-3`, expected u32``), said
+/// with the number short and the key's range.
+fn whole_number_message(message: &str) -> Option<String> {
+    let (float, rest) = match message.strip_prefix("invalid type: floating point `") {
+        Some(rest) => (true, rest),
+        None => (false, message.strip_prefix("invalid value: integer `")?),
+    };
+    let (number, kind) = rest.split_once("`, expected ")?;
+    let max = match kind {
+        "u8" => u64::from(u8::MAX),
+        "u16" => u64::from(u16::MAX),
+        "u32" => u64::from(u32::MAX),
+        "u64" | "usize" => u64::MAX,
+        _ => return None,
+    };
+    let shown = if float { num(number.parse().ok()?) } else { number.to_string() };
+    Some(format!("is {shown}; must be a whole number in [0, {max}]"))
 }
 
 /// The variants of the enum at `path` (serde's "wanted string or table" names none): the
