@@ -4,6 +4,7 @@ use crate::case::message::num;
 use crate::case::{AnySimulation, CaseSource, Scene, build, load_scene};
 use crate::kerr::{KerrSummary, Prediction};
 use crate::output::checkpoint::{self, Header, RunState, SeriesState};
+use crate::output::csv_log::CsvLog;
 use crate::output::lock::FolderLock;
 use crate::output::reservoir_log::ReservoirLog;
 use crate::output::{PlateLog, PvdWriter, next_multiple, snapshot, write_atomic, write_vtu};
@@ -56,7 +57,8 @@ pub struct Summary {
     pub simulated_time: f64,
     /// Wall-clock time of the stepping loop, output included (s).
     pub wall_seconds: f64,
-    /// particles x steps / wall_seconds.
+    /// particles x the steps this process computed (a resumed run's since its checkpoint) /
+    /// wall_seconds.
     pub particle_steps_per_second: f64,
     /// Threads used.
     pub threads: usize,
@@ -202,6 +204,45 @@ fn remove_stale_snapshots(dir: &Path, name: &str, keep: usize) -> Result<()> {
     Ok(())
 }
 
+/// Removes the temporaries `.FILE.PID.tmp` of a run's own files (checkpoint.bin, summary.json,
+/// NAME.pvd) that a killed process left in `dir`: those of a pid no process has. The caller
+/// holds the folder's lock, so no live run is writing them; other files are left alone.
+fn remove_dead_temporaries(dir: &Path, name: &str) -> Result<()> {
+    let pvd = format!("{name}.pvd");
+    let ours = [checkpoint::FILE, "summary.json", pvd.as_str()];
+    let entries = std::fs::read_dir(dir).with_context(|| format!("cannot list the output folder {}", dir.display()))?;
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some((_, pid)) = file
+            .to_str()
+            .and_then(|f| f.strip_prefix('.')?.strip_suffix(".tmp")?.rsplit_once('.'))
+            .filter(|(base, _)| ours.contains(base))
+        else {
+            continue;
+        };
+        if pid.parse::<i32>().is_ok_and(|p| p > 0 && !process_exists(p)) {
+            std::fs::remove_file(entry.path())
+                .with_context(|| format!("cannot remove the killed run's temporary {}", entry.path().display()))?;
+        }
+    }
+    Ok(())
+}
+
+/// Whether a process of this pid exists (where that cannot be asked: yes).
+fn process_exists(pid: i32) -> bool {
+    #[cfg(unix)]
+    {
+        // SAFETY: signal 0 checks for the process and sends nothing.
+        let r = unsafe { libc::kill(pid, 0) };
+        r == 0 || std::io::Error::last_os_error().raw_os_error() == Some(libc::EPERM)
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = pid;
+        true
+    }
+}
+
 pub use crate::signals::{catch_interrupts, interrupted};
 
 /// The most steps a run may need to reach its end time: beyond it the run is refused.
@@ -289,6 +330,9 @@ fn run_dim<V: Vector>(
     run_id: &str,
 ) -> Result<Summary> {
     let end = opts.until.unwrap_or(scene.solver.end_time);
+    if opts.out.is_dir() {
+        remove_dead_temporaries(&opts.out, &scene.name)?;
+    }
     let mut series = match &resume {
         Some(r) => SeriesWriter::resume(&opts.out, &scene.name, scene.output.interval, &r.series)?,
         None => SeriesWriter::new(&opts.out, &scene.name, scene.output.interval)?,
@@ -311,6 +355,7 @@ fn run_dim<V: Vector>(
         (None, None) => f64::INFINITY,
     };
     let start = Instant::now();
+    let first_step = sim.step;
     let mut failure: Option<Divergence> = None;
     let mut warned = sim.warnings().len();
     sim.set_end_time(end);
@@ -373,8 +418,8 @@ fn run_dim<V: Vector>(
     if let (Some(log), Some(o)) = (reservoir_log.as_mut(), sim.open_boundaries_state()) {
         log.finish(sim.time, o, &sim.particles)?;
     }
-    let wall = start.elapsed().as_secs_f64();
-    Ok(summary(scene, sim, wall, series.count(), failure, stopped_by_signal, plate))
+    let clock = (start.elapsed().as_secs_f64(), sim.step - first_step);
+    Ok(summary(scene, sim, clock, series.count(), failure, stopped_by_signal, plate))
 }
 
 /// plate.csv of a scene with a plate: created (with its first row), or continued from a
@@ -490,11 +535,11 @@ fn plate_summary<V: Vector>(
     }))
 }
 
-/// summary.json of a finished run that took `wall` seconds.
+/// summary.json of a finished run that computed `steps` steps in `wall` seconds (`clock`).
 fn summary<V: Vector>(
     scene: &Scene,
     sim: &Simulation<V>,
-    wall: f64,
+    (wall, steps): (f64, u64),
     snapshots: usize,
     failure: Option<Divergence>,
     stopped_by_signal: bool,
@@ -509,7 +554,7 @@ fn summary<V: Vector>(
         steps: sim.step,
         simulated_time: sim.time,
         wall_seconds: wall,
-        particle_steps_per_second: n as f64 * sim.step as f64 / wall.max(1e-9),
+        particle_steps_per_second: n as f64 * steps as f64 / wall.max(1e-9),
         threads: rayon::current_num_threads(),
         simd: sim.simd.name().to_string(),
         snapshots,
@@ -537,9 +582,13 @@ fn summary<V: Vector>(
 pub fn run_scene(scene: &Scene, opts: &RunOptions) -> Result<Summary> {
     let mut sim = build(scene).map_err(|e| anyhow::anyhow!(scene.refusal(&e)))?;
     if let Some(c) = &opts.checkpoint
-        && !(c.every.is_finite() && c.every > 0.0)
+        && !(c.every > 0.0 && c.every <= crate::case::check::TIME_MAX)
     {
-        anyhow::bail!("--checkpoint-every {}: must be a time in seconds > 0", c.every);
+        anyhow::bail!(
+            "--checkpoint-every {}: must be in (0, {}] (a time in seconds)",
+            num(c.every),
+            num(crate::case::check::TIME_MAX)
+        );
     }
     let mut lock = FolderLock::acquire(&opts.out)?;
     let run_id = lock.new_run()?;
@@ -562,14 +611,16 @@ fn write_summary(out: &Path, summary: &Summary) -> Result<()> {
 /// end), writing into the same folder and checkpointing at the same interval: the snapshots
 /// and plate.csv come out bitwise as the uninterrupted run's.
 pub fn resume_run(dir: &Path, until: Option<f64>, progress: bool) -> Result<Summary> {
-    if !dir.join(checkpoint::FILE).is_file() {
-        // a missing folder or checkpoint is named by the read below, and no lock file is left
-        checkpoint::read_header(dir)?;
-    }
-    let mut lock = FolderLock::acquire(dir)?;
+    // creating nothing: a folder without a lock file holds no run's files (and a missing
+    // folder or checkpoint is named by the read below)
+    let mut lock = FolderLock::acquire_existing(dir)?;
     let (header, body) = checkpoint::read_header(dir)?;
     let file = dir.join(checkpoint::FILE);
-    if lock.run_id()? != header.run_id {
+    let id = match lock.as_mut() {
+        Some(l) => l.run_id()?,
+        None => String::new(),
+    };
+    if id != header.run_id {
         anyhow::bail!(
             "{}: written by another run than the one whose files are in {} (a checkpoint resumes only in the \
              folder of the run that wrote it; a later run into this folder replaced that run's files)",
@@ -589,11 +640,11 @@ pub fn resume_run(dir: &Path, until: Option<f64>, progress: bool) -> Result<Summ
     let end = opts.until.unwrap_or(scene.solver.end_time);
     let summary = match &mut sim {
         AnySimulation::D2(s) => {
-            let run = restore(s, dir, &body, end)?;
+            let run = restore(s, &scene, dir, &body, end)?;
             run_dim(&scene, s, &opts, Some(run), &header.run_id)?
         }
         AnySimulation::D3(s) => {
-            let run = restore(s, dir, &body, end)?;
+            let run = restore(s, &scene, dir, &body, end)?;
             run_dim(&scene, s, &opts, Some(run), &header.run_id)?
         }
     };
@@ -604,8 +655,8 @@ pub fn resume_run(dir: &Path, until: Option<f64>, progress: bool) -> Result<Summ
 
 /// Restores the checkpoint's state into `sim` and checks, before anything in `dir` changes,
 /// that there is something to resume (the end time after the checkpoint) and that the files
-/// it continues are there.
-fn restore<V: Vector>(sim: &mut Simulation<V>, dir: &Path, body: &[u8], end: f64) -> Result<RunState> {
+/// it continues are there and whole.
+fn restore<V: Vector>(sim: &mut Simulation<V>, scene: &Scene, dir: &Path, body: &[u8], end: f64) -> Result<RunState> {
     let file = dir.join(checkpoint::FILE);
     let (run, state) = checkpoint::read_body(dir, body)?;
     sim.restore(state).map_err(|e| anyhow::anyhow!("{}: {e}", file.display()))?;
@@ -629,7 +680,31 @@ fn restore<V: Vector>(sim: &mut Simulation<V>, dir: &Path, body: &[u8], end: f64
             );
         }
     }
+    check_logs(sim, scene, dir, &run)?;
     Ok(run)
+}
+
+/// The logs a resumed run continues, checked before any file changes: plate.csv and
+/// reservoir.csv regular files at least as long as the checkpoint wrote them, the .pvd (which
+/// the run rewrites) no pipe, device or directory.
+fn check_logs<V: Vector>(sim: &Simulation<V>, scene: &Scene, dir: &Path, run: &RunState) -> Result<()> {
+    if scene.plate.is_some() && sim.plate_state().is_some() {
+        let Some(st) = &run.plate_log else {
+            anyhow::bail!("the checkpoint has no plate log, but the scene has a plate")
+        };
+        CsvLog::open_resumable(&dir.join("plate.csv"), st)?;
+    }
+    if sim.open_boundaries_state().is_some() {
+        let Some(st) = &run.reservoir_log else {
+            anyhow::bail!("the checkpoint has no reservoir log, but the scene has reservoirs or drains")
+        };
+        CsvLog::open_resumable(&dir.join("reservoir.csv"), &st.log)?;
+    }
+    let pvd = dir.join(format!("{}.pvd", scene.name));
+    if std::fs::metadata(&pvd).is_ok_and(|m| !m.is_file()) {
+        return Err(crate::output::OutputError::NotRegular { path: pvd }.into());
+    }
+    Ok(())
 }
 
 /// Runs `f` on a rayon pool of `threads` threads (None: all cores).

@@ -272,3 +272,168 @@ fn a_position_just_below_a_periodic_edge_wraps_inside_the_period() {
     g.wrap(&mut x);
     assert!(x.x >= 0.0 && x.x < 0.4, "{}", x.x);
 }
+
+/// Copies the files of `from` (a run's output folder) into a new folder `to`.
+fn copy_folder(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap().flatten() {
+        std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+    }
+}
+
+/// A footing run to 0.3 s with checkpoints every 0.1 s: its last checkpoint is at 0.2 s, and
+/// the snapshot of 0.3 s and plate.csv's last rows come after it.
+fn footing_with_checkpoints(out: &Path) {
+    ok(&[
+        "run",
+        "footing_prandtl",
+        "--set",
+        "solver.dx=0.1",
+        "--until",
+        "0.3",
+        "--threads",
+        "1",
+        "--checkpoint-every",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+}
+
+#[test]
+fn a_damaged_plate_log_is_refused_before_any_file_changes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let good = tmp.path().join("good");
+    footing_with_checkpoints(&good);
+    assert!(good.join("footing_prandtl_0003.vtu").is_file(), "a snapshot after the checkpoint");
+    let csv = std::fs::read(good.join("plate.csv")).unwrap();
+    for (how, damage) in [("deleted", None), ("emptied", Some(&csv[..0])), ("shortened", Some(&csv[..csv.len() / 4]))] {
+        let dir = tmp.path().join(how);
+        copy_folder(&good, &dir);
+        match damage {
+            None => std::fs::remove_file(dir.join("plate.csv")).unwrap(),
+            Some(bytes) => std::fs::write(dir.join("plate.csv"), bytes).unwrap(),
+        }
+        let before = files(&dir);
+        refused(&["resume", dir.to_str().unwrap(), "--until", "0.5", "--threads", "1"], "plate.csv");
+        assert!(files(&dir) == before, "{how}: the refused resume changed the folder");
+    }
+    // reservoir.csv likewise, and a .pvd that is a directory
+    let tank = tmp.path().join("tank");
+    let o = tank.to_str().unwrap();
+    ok(&[
+        "run",
+        "tank_fill",
+        "--until",
+        "0.6",
+        "--checkpoint-every",
+        "0.5",
+        "--set",
+        "output.interval=0.2",
+        "--out",
+        o,
+    ]);
+    assert!(tank.join("tank_fill_0003.vtu").is_file(), "a snapshot after the checkpoint");
+    let csv = std::fs::read(tank.join("reservoir.csv")).unwrap();
+    std::fs::write(tank.join("reservoir.csv"), &csv[..csv.len() / 4]).unwrap();
+    let before = files(&tank);
+    refused(&["resume", o, "--until", "1", "--threads", "1"], "reservoir.csv");
+    assert!(files(&tank) == before, "reservoir.csv: the refused resume changed the folder");
+    std::fs::write(tank.join("reservoir.csv"), &csv).unwrap();
+    std::fs::remove_file(tank.join("tank_fill.pvd")).unwrap();
+    std::fs::create_dir(tank.join("tank_fill.pvd")).unwrap();
+    let before = files_but(&tank, "tank_fill.pvd");
+    refused(&["resume", o, "--until", "1", "--threads", "1"], "tank_fill.pvd: is not a regular file");
+    assert!(files_but(&tank, "tank_fill.pvd") == before, ".pvd: the refused resume changed the folder");
+}
+
+/// Waits at most `limit` for a child; kills it and fails if it is still running.
+fn wait_at_most(mut child: std::process::Child, limit: Duration) -> Output {
+    let started = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed() > limit {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            panic!("still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.wait_with_output().unwrap()
+}
+
+#[cfg(unix)]
+#[test]
+fn a_checkpoint_that_is_a_pipe_is_refused_without_waiting_on_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    dam_break_with_checkpoints(&out, "0.035");
+    let checkpoint = out.join("checkpoint.bin");
+    std::fs::remove_file(&checkpoint).unwrap();
+    assert!(Command::new("mkfifo").arg(&checkpoint).status().unwrap().success());
+    let before = files_but(&out, "checkpoint.bin");
+    let child = Command::new(env!("CARGO_BIN_EXE_tanah"))
+        .args(["resume", out.to_str().unwrap(), "--until", "0.05"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = wait_at_most(child, Duration::from_secs(30));
+    let m = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{m}");
+    assert!(m.contains("checkpoint.bin") && m.contains("not a regular file"), "{m}");
+    assert!(files_but(&out, "checkpoint.bin") == before, "the refused resume changed the folder");
+}
+
+/// Every file of a folder with its bytes, but the one named.
+fn files_but(dir: &Path, name: &str) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .filter(|e| e.file_name() != name)
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// A resumed run's particle-steps per second count the steps it computed, not those before
+/// its checkpoint: particles x (steps - the checkpoint's) / its own wall time.
+#[test]
+fn a_resumed_run_reports_the_rate_of_its_own_steps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    dam_break_with_checkpoints(&out, "0.035");
+    let (_, body) = tanah::output::checkpoint::read_header(&out).unwrap();
+    let (_, state) = tanah::output::checkpoint::read_body::<glam::DVec2>(&out, &body).unwrap();
+    ok(&["resume", out.to_str().unwrap(), "--until", "0.06", "--threads", "1"]);
+    let s = summary(&out);
+    let (n, steps) = (s["particles"].as_f64().unwrap(), s["steps"].as_f64().unwrap());
+    let (wall, rate) = (s["wall_seconds"].as_f64().unwrap(), s["particle_steps_per_second"].as_f64().unwrap());
+    let own = steps - state.step as f64;
+    assert!(state.step > 0 && own > 0.0, "{s}");
+    assert!((rate * wall / n - own).abs() < 1e-6 * own, "{} steps from the rate, {own} computed: {s}", rate * wall / n);
+}
+
+/// A run or resume holding the folder's lock removes the checkpoint temporaries that killed
+/// processes left (the pid in their name is no process), and no other file.
+#[cfg(unix)]
+#[test]
+fn a_killed_writers_checkpoint_temporary_is_removed_by_the_next_resume() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    dam_break_with_checkpoints(&out, "0.035");
+    // 4194304 is the largest pid Linux gives (pid_max), so no process has a pid above it
+    let dead = out.join(".checkpoint.bin.999999999.tmp");
+    let alive = out.join(format!(".checkpoint.bin.{}.tmp", std::process::id()));
+    let other = out.join(".notes.999999999.tmp");
+    for f in [&dead, &alive, &other] {
+        std::fs::write(f, b"partial").unwrap();
+    }
+    ok(&["resume", out.to_str().unwrap(), "--until", "0.05", "--threads", "1"]);
+    assert!(!dead.exists(), "the dead process's temporary stays");
+    assert!(alive.exists() && other.exists(), "a live process's temporary and other files stay");
+}

@@ -10,7 +10,7 @@
 //! depend on the case file still being there or unchanged.
 
 use super::csv_log::LogState;
-use super::files::{OutputError, write_atomic};
+use super::files::{OutputError, open_regular, write_atomic};
 use super::reservoir_log::ReservoirLogState;
 use crate::solver::{DynamicState, Vector};
 use serde::{Deserialize, Serialize};
@@ -106,7 +106,9 @@ fn fnv1a(bytes: &[u8]) -> u64 {
 /// checksum checked and cut off).
 pub fn read_header(dir: &Path) -> Result<(Header, Vec<u8>), OutputError> {
     let path = dir.join(FILE);
-    let bytes = std::fs::read(&path).map_err(|e| OutputError::io("read", &path, e))?;
+    let mut bytes = Vec::new();
+    std::io::Read::read_to_end(&mut open_regular(&path, false)?, &mut bytes)
+        .map_err(|e| OutputError::io("read", &path, e))?;
     if bytes.len() < MAGIC.len() || bytes[..MAGIC.len()] != MAGIC {
         return Err(OutputError::invalid(&path, "not a tanah checkpoint (it does not start with TANAHCKP)"));
     }

@@ -4,7 +4,7 @@
 //! flush intact; a checkpoint records the file's length and the clocks, and a resumed run cuts
 //! the file back to it.
 
-use super::files::{OutputError, next_multiple};
+use super::files::{OutputError, next_multiple, open_regular};
 use serde::{Deserialize, Serialize};
 use std::fs::File;
 use std::io::{BufWriter, Seek, SeekFrom, Write};
@@ -61,14 +61,7 @@ impl CsvLog {
     /// Reopens `path` where a checkpoint left it: the file cut back to `state.bytes` (rows
     /// written after the checkpoint go), its clocks as they were.
     pub fn resume(path: &Path, state: &LogState, interval: f64, flush_interval: f64) -> Result<Self, OutputError> {
-        let file = std::fs::OpenOptions::new().write(true).open(path).map_err(|e| OutputError::io("open", path, e))?;
-        let len = file.metadata().map_err(|e| OutputError::io("read", path, e))?.len();
-        if len < state.bytes {
-            return Err(OutputError::invalid(
-                path,
-                format!("{len} bytes, shorter than the {} the checkpoint wrote", state.bytes),
-            ));
-        }
+        let file = Self::open_resumable(path, state)?;
         file.set_len(state.bytes).map_err(|e| OutputError::io("truncate", path, e))?;
         let mut out = BufWriter::new(file);
         out.seek(SeekFrom::End(0)).map_err(|e| OutputError::io("seek", path, e))?;
@@ -82,6 +75,20 @@ impl CsvLog {
             rows: state.rows,
             last_time: state.last_time,
         })
+    }
+
+    /// Opens `path` to continue it where `state` left it, changing nothing: a regular file at
+    /// least as long as the checkpoint wrote it ([`resume`](CsvLog::resume) then cuts it back).
+    pub fn open_resumable(path: &Path, state: &LogState) -> Result<File, OutputError> {
+        let file = open_regular(path, true)?;
+        let len = file.metadata().map_err(|e| OutputError::io("read", path, e))?.len();
+        if len < state.bytes {
+            return Err(OutputError::invalid(
+                path,
+                format!("{len} bytes, shorter than the {} the checkpoint wrote", state.bytes),
+            ));
+        }
+        Ok(file)
     }
 
     /// Flushes and returns the log's position for a checkpoint.

@@ -28,6 +28,12 @@ pub enum OutputError {
         /// vtkio's description of the problem.
         message: String,
     },
+    /// A file the program reads or continues is a pipe, a device or a directory.
+    #[error("{}: is not a regular file (a device, a pipe or a directory)", path.display())]
+    NotRegular {
+        /// The file.
+        path: PathBuf,
+    },
     /// The data handed in, or found in a file, does not fit the expected shape.
     #[error("invalid data for {}: {message}", path.display())]
     Invalid {
@@ -48,6 +54,26 @@ impl OutputError {
     pub(super) fn invalid(path: &Path, message: impl Into<String>) -> Self {
         OutputError::Invalid { path: path.to_path_buf(), message: message.into() }
     }
+}
+
+/// Opens `path` for reading, or for writing without truncating it (`write`), if it is a
+/// regular file: a pipe or a device is refused by name, before and after the open, which does
+/// not block (a pipe without a writer, or a reader, would wait forever).
+pub fn open_regular(path: &Path, write: bool) -> Result<File, OutputError> {
+    let op = if write { "open" } else { "read" };
+    let not_regular = || OutputError::NotRegular { path: path.to_path_buf() };
+    if fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return Err(not_regular());
+    }
+    let mut options = fs::OpenOptions::new();
+    options.read(!write).write(write);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(&mut options, libc::O_NONBLOCK);
+    let file = options.open(path).map_err(|e| OutputError::io(op, path, e))?;
+    if !file.metadata().map_err(|e| OutputError::io(op, path, e))?.is_file() {
+        return Err(not_regular());
+    }
+    Ok(file)
 }
 
 /// The first multiple of `interval` after `t` (with a relative slack of 1e-12, so that a time
@@ -177,6 +203,18 @@ mod tests {
         let err = write_atomic(&path, b"data").unwrap_err();
         assert!(err.to_string().contains("taken"), "{err}");
         assert_eq!(entries(dir.path()), vec!["taken".to_string()]);
+    }
+
+    #[test]
+    fn open_regular_refuses_a_directory_and_opens_a_file_unchanged() {
+        let dir = tempfile::tempdir().unwrap();
+        let err = open_regular(dir.path(), false).unwrap_err();
+        assert!(matches!(err, OutputError::NotRegular { .. }) && err.to_string().contains("not a regular"), "{err}");
+        let path = dir.path().join("log.csv");
+        fs::write(&path, b"t\n1\n").unwrap();
+        drop(open_regular(&path, true).unwrap());
+        assert_eq!(fs::read(&path).unwrap(), b"t\n1\n");
+        assert!(matches!(open_regular(&dir.path().join("none"), true), Err(OutputError::Io { .. })));
     }
 
     #[test]

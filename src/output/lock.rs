@@ -21,14 +21,22 @@ impl FolderLock {
     /// Creates `dir` if needed and locks it; refused when another run holds the lock.
     pub fn acquire(dir: &Path) -> Result<Self, OutputError> {
         std::fs::create_dir_all(dir).map_err(|e| OutputError::io("create the output folder", dir, e))?;
+        Self::lock(dir, true)?.ok_or_else(|| OutputError::invalid(dir, "the lock file vanished"))
+    }
+
+    /// Locks a folder that an earlier run locked, creating nothing: `None` when it has no
+    /// lock file (no run wrote into it).
+    pub fn acquire_existing(dir: &Path) -> Result<Option<Self>, OutputError> {
+        Self::lock(dir, false)
+    }
+
+    fn lock(dir: &Path, create: bool) -> Result<Option<Self>, OutputError> {
         let path = dir.join(FILE);
-        let file = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(|e| OutputError::io("open", &path, e))?;
+        let file = match OpenOptions::new().read(true).write(true).create(create).truncate(false).open(&path) {
+            Ok(f) => f,
+            Err(e) if !create && e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(OutputError::io("open", &path, e)),
+        };
         #[cfg(unix)]
         {
             use std::os::unix::io::AsRawFd;
@@ -48,7 +56,7 @@ impl FolderLock {
                 return Err(OutputError::io("lock", &path, e));
             }
         }
-        Ok(FolderLock { file, path })
+        Ok(Some(FolderLock { file, path }))
     }
 
     /// Starts a new run in the folder: a fresh id written into the lock file (a checkpoint of
@@ -88,5 +96,8 @@ mod tests {
         drop(a);
         let mut b = FolderLock::acquire(dir.path()).unwrap();
         assert_eq!(b.run_id().unwrap(), id, "the id stays with the folder");
+        let empty = tempfile::tempdir().unwrap();
+        assert!(FolderLock::acquire_existing(empty.path()).unwrap().is_none());
+        assert!(std::fs::read_dir(empty.path()).unwrap().next().is_none(), "no lock file created");
     }
 }
