@@ -1,36 +1,63 @@
 //! Printing that never panics: [`outln!`](crate::outln) and [`errln!`](crate::errln) write a
 //! line to stdout or stderr like `println!` and `eprintln!`, and a stream that cannot be
 //! written (a full device, a closed file) ends the program with exit code 2 and, where stderr
-//! still takes it, a message; a closed pipe ends it quietly.
+//! still takes it, a message. A closed pipe (`tanah presets | head`) is no error: what would
+//! go to it is dropped quietly and the program ends with its own exit code, whenever the
+//! reader closed it.
 
 use std::fmt::Arguments;
 use std::io::{self, Write};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Set once stdout's or stderr's reader has closed the pipe.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+static STDERR_CLOSED: AtomicBool = AtomicBool::new(false);
 
 /// Writes one line to stdout (see the module).
 pub fn out(args: Arguments) {
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
     let mut s = io::stdout().lock();
     if let Err(e) = s.write_fmt(args).and_then(|()| s.write_all(b"\n")).and_then(|()| s.flush()) {
         unwritable("stdout", &e);
     }
 }
 
+/// Writes text as it is (no newline added) to stdout (see the module).
+pub fn out_text(text: &str) {
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
+    let mut s = io::stdout().lock();
+    if let Err(e) = s.write_all(text.as_bytes()).and_then(|()| s.flush()) {
+        unwritable("stdout", &e);
+    }
+}
+
 /// Writes one line to stderr (see the module).
 pub fn err(args: Arguments) {
+    if STDERR_CLOSED.load(Ordering::Relaxed) {
+        return;
+    }
     let mut s = io::stderr().lock();
     if let Err(e) = s.write_fmt(args).and_then(|()| s.write_all(b"\n")).and_then(|()| s.flush()) {
         unwritable("stderr", &e);
     }
 }
 
-/// Ends the program for a stream that cannot be written: quietly for a closed pipe (as
-/// SIGPIPE would), else exit 2 with a line on stderr if it takes one; after SIGHUP (the
-/// terminal is gone) the line is dropped and the run goes on to write its files.
-fn unwritable(stream: &str, e: &io::Error) {
-    if crate::signals::hung_up() {
+/// What a failed write to `stream` (`"stdout"` or `"stderr"`) does: a closed pipe marks the
+/// stream closed and returns (later writes to it are dropped); after SIGHUP (the terminal is
+/// gone) the line is dropped and the run goes on to write its files; anything else ends the
+/// program with exit code 2, with a line on stderr if it takes one.
+pub fn unwritable(stream: &str, e: &io::Error) {
+    if e.kind() == io::ErrorKind::BrokenPipe {
+        let closed = if stream == "stderr" { &STDERR_CLOSED } else { &STDOUT_CLOSED };
+        closed.store(true, Ordering::Relaxed);
         return;
     }
-    if e.kind() == io::ErrorKind::BrokenPipe {
-        std::process::exit(141);
+    if crate::signals::hung_up() {
+        return;
     }
     if stream != "stderr" {
         let _ = writeln!(io::stderr(), "error: cannot write to {stream}: {e}");

@@ -2,6 +2,7 @@
 
 use anyhow::Result;
 use clap::{Parser, Subcommand};
+use std::ffi::{OsStr, OsString};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use tanah::case::message::num;
@@ -107,7 +108,7 @@ enum Command {
 #[derive(clap::Args)]
 struct CaseArgs {
     /// A case file, or the name of a built-in case (see `tanah cases`).
-    case: String,
+    case: OsString,
     /// Output folder [default: out/NAME].
     #[arg(long)]
     out: Option<PathBuf>,
@@ -145,7 +146,7 @@ struct KerrArgs {
     json: bool,
     /// Fit c, k, G to SPH elastic plate loadings of this case's soil (a case file or built-in name).
     #[arg(long, value_name = "CASE", conflicts_with_all = ["preset", "width", "mass", "speed", "load"])]
-    fit: Option<String>,
+    fit: Option<OsString>,
     /// With --fit: number of threads [default: all cores].
     #[arg(long, requires = "fit", allow_negative_numbers = true, value_parser = thread_count)]
     threads: Option<usize>,
@@ -157,6 +158,7 @@ struct KerrArgs {
 #[derive(clap::Args)]
 struct AppArgs {
     /// A case file, or the name of a built-in case [default: plate_load if built in, else column_collapse].
+    #[arg(value_parser = clap::builder::TypedValueParser::try_map(clap::builder::OsStringValueParser::new(), utf8_case))]
     case: Option<String>,
     /// Override a case value, e.g. --set solver.dx=0.01 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -197,6 +199,13 @@ struct AppArgs {
     /// Window size in points, WIDTHxHEIGHT (default: the window fills the screen).
     #[arg(long, value_parser = parse_size)]
     size: Option<[f32; 2]>,
+}
+
+/// The app's CASE, which it shows by name: UTF-8 (`tanah run` takes any path).
+fn utf8_case(s: OsString) -> Result<String, String> {
+    s.into_string().map_err(|s| {
+        format!("the app takes a case path of UTF-8 text only; `tanah run {}` runs it", s.to_string_lossy())
+    })
 }
 
 fn parse_size(s: &str) -> Result<[f32; 2], String> {
@@ -252,7 +261,7 @@ fn app(_: AppArgs) -> Result<bool> {
 }
 
 fn run(
-    case: &str,
+    case: &OsStr,
     out: Option<PathBuf>,
     until: Option<f64>,
     threads: Option<usize>,
@@ -260,7 +269,7 @@ fn run(
     checkpoint_every: Option<f64>,
 ) -> Result<bool> {
     check_range("--until", until, UNTIL, "a time in seconds")?;
-    check_number("--checkpoint-every", checkpoint_every, 0.0, true, "a time in seconds")?;
+    check_range("--checkpoint-every", checkpoint_every, UNTIL, "a time in seconds")?;
     let source = find_case(case)?;
     let scene = load_scene(&source, set)?;
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scene.name));
@@ -361,7 +370,8 @@ fn thread_count(s: &str) -> Result<usize, String> {
     }
 }
 
-/// `--until`: a time in seconds, at most the longest end time of a case file.
+/// `--until` and `--checkpoint-every`: a time in seconds, at most the longest end time of a
+/// case file.
 const UNTIL: (f64, f64, bool) = (0.0, tanah::case::check::TIME_MAX, true);
 
 /// `tanah kerr`'s inputs: a strip up to a kilometre wide, up to 1e9 kg per metre at up to
@@ -378,15 +388,6 @@ fn check_range(flag: &str, v: Option<f64>, (lo, hi, strict): (f64, f64, bool), u
     {
         let open = if strict { "(" } else { "[" };
         anyhow::bail!("{flag} {}: must be in {open}{}, {}] ({unit})", num(v), num(lo), num(hi));
-    }
-    Ok(())
-}
-
-fn check_number(flag: &str, v: Option<f64>, min: f64, strict: bool, unit: &str) -> Result<()> {
-    if let Some(v) = v
-        && !(v.is_finite() && (v > min || (!strict && v == min)))
-    {
-        anyhow::bail!("{flag} {}: must be a finite number {} {min} ({unit})", num(v), if strict { ">" } else { ">=" });
     }
     Ok(())
 }
@@ -446,13 +447,13 @@ fn kerr(a: KerrArgs) -> Result<bool> {
         params.g,
         p.raw.g_kn_per_m2
     );
-    tanah::outln!("  width B = {width} m: stiffness P/w0 = {stiffness:.4e} N/m per m of settlement (N/m2)");
+    tanah::outln!("  width B = {} m: stiffness P/w0 = {stiffness:.4e} N/m per m of settlement (N/m2)", num(width));
     if let Some(i) = &impact {
         tanah::outln!(
             "  mass {} kg/m at {} m/s: static settlement {:.4e} m (m g/K), w_max {:.4e} m, F_max {:.4e} N/m \
              (mean pressure {:.4e} Pa), contact time {:.4e} s",
-            i.mass,
-            i.speed,
+            num(i.mass),
+            num(i.speed),
             i.static_settlement(),
             i.w_max(),
             i.f_max(),
@@ -460,13 +461,18 @@ fn kerr(a: KerrArgs) -> Result<bool> {
             i.contact_time()
         );
     } else if let Some(q) = a.load {
-        tanah::outln!("  load {q} N/m: static settlement {:.4e} m (mean pressure {:.4e} Pa)", q / stiffness, q / width);
+        tanah::outln!(
+            "  load {} N/m: static settlement {:.4e} m (mean pressure {:.4e} Pa)",
+            num(q),
+            q / stiffness,
+            q / width
+        );
     }
     Ok(true)
 }
 
 /// `tanah kerr --fit CASE`.
-fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
+fn kerr_fit(case: &OsStr, a: &KerrArgs) -> Result<bool> {
     let scene = load(case, &a.set)?;
     let table = match &scene.kerr {
         Some(_) => KerrParams::of_scene(&scene).map(|(p, _)| p),
@@ -525,22 +531,30 @@ fn kerr_fit(case: &str, a: &KerrArgs) -> Result<bool> {
     Ok(true)
 }
 
-fn main() -> ExitCode {
-    // a closed output pipe (`tanah presets | head`) ends the program quietly, as it does any
-    // command-line tool, instead of a panic in println!
-    #[cfg(unix)]
-    // SAFETY: resetting a signal's disposition at start-up, before any thread exists.
-    unsafe {
-        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+/// clap's help and version (stdout) written as every other output is (`console`: a full
+/// device is exit code 2, a closed pipe is quiet); its usage errors go to stderr, exit code 2.
+fn clap_output(e: &clap::Error) -> ExitCode {
+    if e.use_stderr() {
+        e.exit();
     }
+    if let Err(io) = e.print().and_then(|()| std::io::Write::flush(&mut std::io::stdout())) {
+        tanah::console::unwritable("stdout", &io);
+    }
+    ExitCode::SUCCESS
+}
+
+fn main() -> ExitCode {
+    // SIGPIPE stays ignored (Rust's default): a closed output pipe is a write error that
+    // `console` drops quietly, and the exit code stays the command's own
     if let Err(e) = tanah::solver::core::lanes::Isa::requested() {
         tanah::errln!("error: {e}");
         return ExitCode::from(2);
     }
     // no subcommand: the app with its defaults, as `tanah app` parses them
-    let command = match Cli::parse().command {
-        Some(c) => c,
-        None => Cli::parse_from(["tanah", "app"]).command.expect("`tanah app` parses to the app command"),
+    let command = match Cli::try_parse().map(|c| c.command) {
+        Ok(Some(c)) => c,
+        Ok(None) => Cli::parse_from(["tanah", "app"]).command.expect("`tanah app` parses to the app command"),
+        Err(e) => return clap_output(&e),
     };
     let result = match command {
         Command::App(a) => app(a),
@@ -557,7 +571,7 @@ fn main() -> ExitCode {
         Command::Resume { dir, until, threads } => resume(&dir, until, threads),
         Command::Stability(CaseArgs { case, out, until, threads, set }) => {
             check_range("--until", until, UNTIL, "a time in seconds").and_then(|_| {
-                let name = std::path::Path::new(&case).file_stem().map_or(case.clone(), |s| s.to_string_lossy().into());
+                let name = std::path::Path::new(&case).file_stem().unwrap_or(&case).to_os_string();
                 let out = out.unwrap_or_else(|| PathBuf::from("out/stability").join(name));
                 with_threads(threads, || tanah::stability::run_stability(&case, &set, until, &out))
                     .and_then(|r| r.map(|_| true))

@@ -232,7 +232,12 @@ fn check_until(base: AnySimulation, until: f64) -> Result<()> {
 }
 
 /// Maps the stability of a case; writes stability.json and stability.md into `out`.
-pub fn run_stability(case: &str, overrides: &[String], until: Option<f64>, out: &Path) -> Result<Map> {
+pub fn run_stability(
+    case: impl AsRef<std::ffi::OsStr>,
+    overrides: &[String],
+    until: Option<f64>,
+    out: &Path,
+) -> Result<Map> {
     let source = crate::case::find_case(case)?;
     let scene = load_scene(&source, overrides)?;
     let until = until.unwrap_or(scene.solver.end_time / 5.0);
@@ -283,7 +288,7 @@ pub fn run_stability(case: &str, overrides: &[String], until: Option<f64>, out: 
     crate::output::write_atomic(&out.join("stability.md"), table.as_bytes())?;
     draw_map(&map, &out.join("stability.png"))
         .map_err(|e| anyhow::anyhow!("{}: {e}", out.join("stability.png").display()))?;
-    print!("{table}");
+    crate::console::out_text(&table);
     Ok(map)
 }
 

@@ -331,23 +331,28 @@ fn what_cannot_run_is_refused_up_front() {
     assert!(summary(Path::new(out))["threads"].as_u64().unwrap() <= 1024);
 }
 
-/// `tanah presets | head -1`: the closed pipe ends the program quietly (no panic).
+/// `tanah presets | head -1`: a closed output pipe is ignored quietly (no panic), and the exit
+/// code is the command's own, whenever the reader closed it (here before the first line).
 #[test]
 fn a_closed_output_pipe_ends_quietly() {
-    use std::io::{BufRead, BufReader};
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tanah"))
-        .arg("presets")
-        .stdout(std::process::Stdio::piped())
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut line = String::new();
-    BufReader::new(child.stdout.take().unwrap()).read_line(&mut line).unwrap();
-    // the reader is dropped: the pipe is closed with most of the list unread
-    let o = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert!(!stderr.contains("panicked") && !stderr.contains("Broken pipe"), "{stderr}");
-    assert_ne!(o.status.code(), Some(101), "no panic exit");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let run = ["run", "dam_break", "--set", "solver.dx=0.1", "--until", "0.001", "--out", out.to_str().unwrap()];
+    for args in [&["presets"][..], &["cases"], &["--help"], &run] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_tanah"))
+            .args(args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // the reader is dropped at once: the pipe is closed before the program writes
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!stderr.contains("panicked") && !stderr.contains("Broken pipe"), "{args:?}: {stderr}");
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {stderr}");
+    }
+    assert_eq!(summary(&out)["status"], "completed");
 }
 
 /// Negative numbers reach the program's own checks (not clap's "unexpected argument").

@@ -437,3 +437,69 @@ fn a_killed_writers_checkpoint_temporary_is_removed_by_the_next_resume() {
     assert!(!dead.exists(), "the dead process's temporary stays");
     assert!(alive.exists() && other.exists(), "a live process's temporary and other files stay");
 }
+
+#[cfg(target_os = "linux")]
+#[test]
+fn help_and_version_on_a_full_device_exit_2() {
+    let full = || std::fs::OpenOptions::new().write(true).open("/dev/full").unwrap();
+    for args in [&["--help"][..], &["--version"], &["run", "--help"], &["help", "run"]] {
+        let o = Command::new(env!("CARGO_BIN_EXE_tanah")).args(args).stdout(full()).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains("cannot write to stdout"), "{args:?}: {}", stderr(&o));
+    }
+    let o = tanah(&["--version"]);
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).starts_with("tanah "), "{o:?}");
+    let o = tanah(&["help", "run"]);
+    assert!(o.status.success() && String::from_utf8_lossy(&o.stdout).contains("--checkpoint-every"), "{o:?}");
+}
+
+/// A case path that is no UTF-8 (a Linux file name may be any bytes) is a path like any
+/// other: it runs, and a missing one is named (lossily) as missing.
+#[cfg(unix)]
+#[test]
+fn a_case_path_that_is_not_utf8_is_a_path() {
+    use std::os::unix::ffi::OsStrExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let case = tmp.path().join(std::ffi::OsStr::from_bytes(b"case_\xff.toml"));
+    std::fs::write(&case, tanah::case::builtin::get("dam_break").unwrap().text).unwrap();
+    let out = tmp.path().join("out");
+    let run = |case: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_tanah"))
+            .arg("run")
+            .arg(case)
+            .args(["--set", "solver.dx=0.1", "--until", "0.001", "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap()
+    };
+    let o = run(&case);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert_eq!(summary(&out)["status"], "completed");
+    let o = run(&tmp.path().join(std::ffi::OsStr::from_bytes(b"gone_\xff.toml")));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("gone_\u{fffd}.toml") && stderr(&o).contains("cannot read the file"), "{}", stderr(&o));
+}
+
+#[test]
+fn kerr_prints_its_inputs_short() {
+    let o =
+        tanah(&["kerr", "--preset", "aceh_gravelly_silt", "--width", "1e-300", "--mass", "1e-300", "--speed", "0.1"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(text.contains("width B = 1e-300 m") && text.contains("mass 1e-300 kg/m at 0.1 m/s"), "{text}");
+    assert!(text.lines().all(|l| l.len() < 300), "{text}");
+    let o = tanah(&["kerr", "--preset", "aceh_gravelly_silt", "--width", "1", "--load", "1e-300"]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("load 1e-300 N/m"), "{o:?}");
+}
+
+#[test]
+fn checkpoint_every_has_the_range_of_until() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("o");
+    let o = out.to_str().unwrap();
+    let m = refused(
+        &["run", "dam_break", "--set", "solver.dx=0.1", "--until", "0.01", "--checkpoint-every", "1e300", "--out", o],
+        "1e300",
+    );
+    assert!(m.contains("--checkpoint-every 1e300: must be in (0, 10000000]"), "{m}");
+    assert!(!out.exists(), "nothing written");
+}

@@ -136,7 +136,7 @@ impl eframe::App for Scripted {
 
     fn on_exit(&mut self) {
         if let Some(m) = self.measurement() {
-            println!("{m}");
+            crate::outln!("{m}");
         }
     }
 }

@@ -126,7 +126,7 @@ pub fn run(mut opts: AppOptions) -> Result<()> {
     let source = crate::case::find_case(&opts.case).map(|s| s.file).unwrap_or_else(|_| opts.case.clone());
     if let Some(secs) = opts.measure {
         let (rate, n) = measure_headless(&scene, secs, opts.threads)?;
-        println!("headless: {n} particles, {rate:.1} steps/s ({:.3e} particle-steps/s)", rate * n as f64);
+        crate::outln!("headless: {n} particles, {rate:.1} steps/s ({:.3e} particle-steps/s)", rate * n as f64);
         opts.run = true;
     }
     // no --size: the window fills the screen (1400x850 is what it returns to)

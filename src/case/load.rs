@@ -21,6 +21,6 @@ pub fn load_scene(src: &CaseSource, overrides: &[String]) -> Result<Scene, CaseE
 }
 
 /// Reads a case by path or built-in name and loads it.
-pub fn load(case: &str, overrides: &[String]) -> Result<Scene, CaseError> {
+pub fn load(case: impl AsRef<std::ffi::OsStr>, overrides: &[String]) -> Result<Scene, CaseError> {
     load_scene(&find_case(case)?, overrides)
 }

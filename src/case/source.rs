@@ -2,6 +2,7 @@
 
 use super::builtin;
 use super::message::CaseError;
+use std::ffi::OsStr;
 use std::path::Path;
 
 /// A case's source text and where it came from.
@@ -16,13 +17,17 @@ pub struct CaseSource {
 /// The largest case file the loader reads (64 MB).
 pub const MAX_CASE_BYTES: u64 = 64 << 20;
 
-/// Finds a case: a path to a file, or the name of a built-in case (a directory of that
-/// name, such as an earlier run's output, does not hide the built-in case).
-pub fn find_case(case: &str) -> Result<CaseSource, CaseError> {
-    let path = Path::new(case);
-    // a pipe or a device of that name is a case file given, not a built-in case's name
+/// Finds a case: a path to a file (any bytes a file name may hold; messages show it lossily),
+/// or the name of a built-in case (a directory of that name, such as an earlier run's output,
+/// does not hide the built-in case).
+pub fn find_case(case: impl AsRef<OsStr>) -> Result<CaseSource, CaseError> {
+    let path = Path::new(case.as_ref());
+    let name = case.as_ref().to_string_lossy();
+    let case = name.as_ref();
+    // a pipe or a device of that name is a case file given, not a built-in case's name; a
+    // name that is no UTF-8 is no built-in case's
     let special = std::fs::metadata(path).is_ok_and(|m| !m.is_dir() && !m.is_file());
-    if path.is_file() || case.ends_with(".toml") || special {
+    if path.is_file() || case.ends_with(".toml") || special || path.to_str().is_none() {
         let fail = |message: String| CaseError { file: case.to_string(), path: String::new(), line: None, message };
         let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read the file: {e}")))?;
         if !meta.is_file() {
