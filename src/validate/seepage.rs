@@ -198,7 +198,7 @@ pub const TERZAGHI_TV: [f64; 9] = [0.008, 0.031, 0.071, 0.126, 0.197, 0.287, 0.4
 /// (2 % absolute). Also reported in the label: the same against the incompressible-water
 /// U_T(k E_oed t/(μ H²)), the settlement's degree (s - s_other)/s_∞ (s_∞ = q0 H/E_oed), and
 /// the skeleton's share of the stress the layer's particles carry, σ̄'/(σ̄' + ū), which
-/// does not see the lattice's static reading of the load (1.05 % low for the cubic spline at
+/// does not see the lattice's static reading of the load (1.1 % low for the cubic spline at
 /// h = 1.3 dx: docs/seepage.md).
 pub fn terzaghi(overrides: &[String]) -> Result<Outcome> {
     let scene = load("terzaghi", overrides)?;
