@@ -325,12 +325,18 @@ fn report(summary: &tanah::runner::Summary, out: &std::path::Path) -> Result<boo
         );
         std::process::exit(130);
     }
-    if let Some(m) = &summary.message {
-        tanah::errln!("error: {m}");
-        tanah::errln!("the snapshots written before it are kept in {}", out.display());
-        return Ok(false);
+    match (&summary.message, summary.status == "diverged") {
+        (Some(m), true) => {
+            tanah::errln!("error: {m}");
+            tanah::errln!("the snapshots written before it are kept in {}", out.display());
+            Ok(false)
+        }
+        (Some(m), false) => {
+            tanah::outln!("{m}");
+            Ok(true)
+        }
+        (None, _) => Ok(true),
     }
-    Ok(true)
 }
 
 /// One line per soil preset: name, region / soil type, E, ν, c, φ, ψ, density and the Kerr

@@ -565,9 +565,15 @@ fn summary<V: Vector>(
         },
         message: match failure {
             Some(d) => Some(d.to_string()),
-            None => stopped_by_signal.then(|| {
+            None if stopped_by_signal => {
                 let signal = crate::signals::signal_name().unwrap_or("a signal");
-                format!("interrupted ({signal}) at step {}, t = {:.6e} s", sim.step, sim.time)
+                Some(format!("interrupted ({signal}) at step {}, t = {:.6e} s", sim.step, sim.time))
+            }
+            None => sim.finished().then(|| {
+                format!(
+                    "the plate reached plate.max_settlement at step {}, t = {:.6e} s: the run ends here",
+                    sim.step, sim.time
+                )
             }),
         },
         warnings: sim.warnings().to_vec(),

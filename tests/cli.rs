@@ -440,3 +440,29 @@ fn a_reused_output_folder_holds_only_the_new_series() {
     assert_eq!(vtu.len(), n, "only the new run's snapshots: {vtu:?}");
     assert!(out.join("notes.txt").exists(), "other files stay");
 }
+
+/// A plate that reaches `plate.max_settlement` ends the run before its end time, and the
+/// summary says so (a `completed` run whose `simulated_time` is not the end time).
+#[test]
+fn a_run_ended_by_the_plates_max_settlement_says_so() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("f");
+    let o = tanah(&[
+        "run",
+        "footing_prandtl",
+        "--set",
+        "solver.dx=0.1",
+        "--set",
+        "plate.max_settlement=0.002",
+        "--until",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&out);
+    let t = s["simulated_time"].as_f64().unwrap();
+    assert_eq!(s["status"], "completed", "{s}");
+    assert!(t < 0.5, "{s}");
+    assert!(s["message"].as_str().is_some_and(|m| m.contains("plate.max_settlement")), "{s}");
+}
