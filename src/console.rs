@@ -15,34 +15,27 @@ static STDERR_CLOSED: AtomicBool = AtomicBool::new(false);
 
 /// Writes one line to stdout (see the module).
 pub fn out(args: Arguments) {
-    if STDOUT_CLOSED.load(Ordering::Relaxed) {
-        return;
-    }
-    let mut s = io::stdout().lock();
-    if let Err(e) = s.write_fmt(args).and_then(|()| s.write_all(b"\n")).and_then(|()| s.flush()) {
-        unwritable("stdout", &e);
-    }
+    write("stdout", &STDOUT_CLOSED, &mut io::stdout().lock(), |s| s.write_fmt(args).and_then(|()| s.write_all(b"\n")));
 }
 
 /// Writes text as it is (no newline added) to stdout (see the module).
 pub fn out_text(text: &str) {
-    if STDOUT_CLOSED.load(Ordering::Relaxed) {
-        return;
-    }
-    let mut s = io::stdout().lock();
-    if let Err(e) = s.write_all(text.as_bytes()).and_then(|()| s.flush()) {
-        unwritable("stdout", &e);
-    }
+    write("stdout", &STDOUT_CLOSED, &mut io::stdout().lock(), |s| s.write_all(text.as_bytes()));
 }
 
 /// Writes one line to stderr (see the module).
 pub fn err(args: Arguments) {
-    if STDERR_CLOSED.load(Ordering::Relaxed) {
+    write("stderr", &STDERR_CLOSED, &mut io::stderr().lock(), |s| s.write_fmt(args).and_then(|()| s.write_all(b"\n")));
+}
+
+/// Runs `f` on the locked `stream` and flushes it, unless its reader has closed it; a failed
+/// write goes to [`unwritable`].
+fn write<W: Write>(stream: &str, closed: &AtomicBool, s: &mut W, f: impl FnOnce(&mut W) -> io::Result<()>) {
+    if closed.load(Ordering::Relaxed) {
         return;
     }
-    let mut s = io::stderr().lock();
-    if let Err(e) = s.write_fmt(args).and_then(|()| s.write_all(b"\n")).and_then(|()| s.flush()) {
-        unwritable("stderr", &e);
+    if let Err(e) = f(s).and_then(|()| s.flush()) {
+        unwritable(stream, &e);
     }
 }
 

@@ -706,10 +706,7 @@ fn check_logs<V: Vector>(sim: &Simulation<V>, scene: &Scene, dir: &Path, run: &R
         };
         CsvLog::open_resumable(&dir.join("reservoir.csv"), &st.log)?;
     }
-    let pvd = dir.join(format!("{}.pvd", scene.name));
-    if std::fs::metadata(&pvd).is_ok_and(|m| !m.is_file()) {
-        return Err(crate::output::OutputError::NotRegular { path: pvd }.into());
-    }
+    crate::output::refuse_irregular(&dir.join(format!("{}.pvd", scene.name)))?;
     Ok(())
 }
 

@@ -62,9 +62,7 @@ impl OutputError {
 pub fn open_regular(path: &Path, write: bool) -> Result<File, OutputError> {
     let op = if write { "open" } else { "read" };
     let not_regular = || OutputError::NotRegular { path: path.to_path_buf() };
-    if fs::metadata(path).is_ok_and(|m| !m.is_file()) {
-        return Err(not_regular());
-    }
+    refuse_irregular(path)?;
     let mut options = fs::OpenOptions::new();
     options.read(!write).write(write);
     #[cfg(unix)]
@@ -74,6 +72,14 @@ pub fn open_regular(path: &Path, write: bool) -> Result<File, OutputError> {
         return Err(not_regular());
     }
     Ok(file)
+}
+
+/// Refuses `path` if it exists and is a pipe, a device or a directory (a missing file passes).
+pub fn refuse_irregular(path: &Path) -> Result<(), OutputError> {
+    if fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return Err(OutputError::NotRegular { path: path.to_path_buf() });
+    }
+    Ok(())
 }
 
 /// The first multiple of `interval` after `t` (with a relative slack of 1e-12, so that a time

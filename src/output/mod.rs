@@ -11,7 +11,7 @@ pub mod reservoir_log;
 pub mod snapshot;
 pub mod vtk;
 
-pub use files::{OutputError, next_multiple, open_regular, write_atomic};
+pub use files::{OutputError, next_multiple, open_regular, refuse_irregular, write_atomic};
 pub use plate_log::{PlateLog, read_kerr_column, read_plate_csv};
 pub use pvd::PvdWriter;
 pub use snapshot::snapshot;
