@@ -43,6 +43,9 @@ pub enum Pass {
     Integrate,
     /// Seepage: soil-water drag as a pairwise exact-decay impulse on the new velocities.
     SeepageDrag,
+    /// Seepage with walls: water kept out of the walls it may not pass
+    /// (`solver/physics/wall_contact.rs`).
+    WallContact,
     /// Move the walls that have a prescribed velocity.
     MoveWalls,
     /// Sum the soil's reaction on the rigid plate, advance the plate and move its particles.
@@ -149,6 +152,9 @@ impl Pipeline {
         passes.push(Pass::Integrate);
         if seepage {
             passes.push(Pass::SeepageDrag);
+        }
+        if seepage && f.walls {
+            passes.push(Pass::WallContact);
         }
         if f.moving_walls {
             passes.push(Pass::MoveWalls);
@@ -272,6 +278,7 @@ mod tests {
             ..Default::default()
         });
         assert!(seepage_passes.iter().all(|&s| wet.has(s)));
+        assert!(wet.has(Pass::WallContact) && !tank.has(Pass::WallContact) && !soil.has(Pass::WallContact));
         assert!(!wet.has(Pass::DensityGradient));
         let diffused = Pipeline::assemble(Features {
             fluid: true,

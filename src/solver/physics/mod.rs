@@ -10,4 +10,5 @@ pub mod plate;
 pub mod seepage;
 pub mod soil;
 pub mod total_lagrangian;
+pub mod wall_contact;
 pub mod walls;

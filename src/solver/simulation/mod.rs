@@ -28,6 +28,7 @@ use crate::solver::physics::plate::{Plate, PlateState};
 use crate::solver::physics::seepage::Seepage;
 use crate::solver::physics::soil::{Soil, SolidPass};
 use crate::solver::physics::total_lagrangian::TotalLagrangian;
+use crate::solver::physics::wall_contact::keep_out;
 use crate::solver::physics::walls::{Slip, WallModel, interpolate_walls, move_walls, wall_normals};
 use crate::solver::pipeline::{Features, Pass, Pipeline};
 use crate::solver::settings::Settings;
@@ -334,6 +335,9 @@ impl<V: Vector> Simulation<V> {
             Pass::PorePressure => self.pore_pressure_pass(),
             Pass::SeepageForces => self.seepage_forces(),
             Pass::SeepageDrag => self.seepage_drag(),
+            Pass::WallContact => {
+                keep_out(&mut self.particles, &self.grid, &self.kernel, self.settings.dx, self.fluid.permeable_wall);
+            }
             Pass::EquationOfState => self.fluid.equation_of_state(&mut self.particles, porosity),
             Pass::SolidPrep => {
                 self.soil.prep(&mut self.particles, list, kernel, self.settings.gradient_correction, isa)
