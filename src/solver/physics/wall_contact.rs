@@ -9,9 +9,11 @@
 //! The wall's share of a full support at the particle,
 //! φ_i = Σ_w V_w W(x_i - x_w) / Σ_lattice V W (V_w = dx^d),
 //! is 1/2 on a flat wall's surface (dx/2 beyond its outer row), 0.24 at the water's first row
-//! and 0.42 at a right-angled corner's first particle (cubic spline, h = 1.3 dx). After the
-//! step's drift, a water particle with φ_i > 1/2 is moved one Newton step back to the
-//! surface, by (φ_i - 1/2) ∇φ_i/|∇φ_i|², and loses its velocity into the wall along
+//! and 0.42 at a right-angled corner's first particle (cubic spline, h = 1.3 dx, 2D; 0.55 in
+//! a 3D box's corner). The limit φ_max is 1/2, or the share of the first particle in a corner
+//! of D walls plus [`MARGIN`] where that is higher (a long kernel, 3D), so that water at rest
+//! in a corner is never moved. After the step's drift, a water particle with φ_i > φ_max is
+//! moved one Newton step back, by (φ_i - φ_max) ∇φ_i/|∇φ_i|², and loses its velocity into the wall along
 //! ∇φ_i (relative to the walls' kernel-weighted velocity): an inelastic contact, as a rigid
 //! wall gives it. It depends on the walls' particles alone, so it holds at their edges and
 //! corners and at walls no water stood near at the start.
@@ -22,8 +24,11 @@ use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
 
-/// The largest wall share φ a water particle may have: a flat wall's surface.
+/// The wall share of a flat wall's surface: the least limit.
 pub const SURFACE: f64 = 0.5;
+
+/// How far above the share of a corner's first particle the limit stays.
+pub const MARGIN: f64 = 0.02;
 
 /// Σ V W over a full lattice of spacing `dx` around a particle (the share's denominator).
 fn lattice_sum(kernel: &Kernel, dx: f64, dim: usize) -> f64 {
@@ -44,6 +49,31 @@ fn lattice_sum(kernel: &Kernel, dx: f64, dim: usize) -> f64 {
     sum
 }
 
+/// The limit φ_max: [`SURFACE`], or the wall share of the first lattice particle in a corner
+/// of `dim` walls plus [`MARGIN`] where that is higher.
+pub fn limit(kernel: &Kernel, dx: f64, dim: usize) -> f64 {
+    let reach = (kernel.support / dx).ceil() as i64 + 1;
+    let axis = |a: usize| if a < dim { -reach..=reach } else { 0..=0 };
+    let volume = dx.powi(dim as i32);
+    let mut share = 0.0;
+    for k in axis(2) {
+        for j in axis(1) {
+            for i in axis(0) {
+                // wall particles at (c + ½) dx with some c < 0; the particle at ½ dx on each axis
+                let c = [i, j, k];
+                if (0..dim).any(|a| c[a] < 0) {
+                    let r2: f64 = (0..dim).map(|a| (c[a] as f64 * dx).powi(2)).sum();
+                    let r = r2.sqrt();
+                    if r < kernel.support {
+                        share += volume * kernel.w(r);
+                    }
+                }
+            }
+        }
+    }
+    (share / lattice_sum(kernel, dx, dim) + MARGIN).max(SURFACE)
+}
+
 /// Applies the contact to every water particle: positions moved back to the surface, the
 /// approach velocity removed from both velocity levels (the integrator's v and its
 /// auxiliary one). Returns how many particles it moved.
@@ -56,6 +86,7 @@ pub fn keep_out<V: Vector>(
 ) -> usize {
     let volume = dx.powi(V::DIM as i32);
     let inv_full = 1.0 / lattice_sum(kernel, dx, V::DIM);
+    let max_share = limit(kernel, dx, V::DIM);
     let (kind, group, pos, vel, vel_aux) = (&p.kind, &p.group, &p.pos, &p.vel, &p.vel_aux);
     let touched: Vec<(usize, V, V, V)> = (0..p.len())
         .into_par_iter()
@@ -77,13 +108,13 @@ pub fn keep_out<V: Vector>(
             });
             let (phi, grad) = (phi * volume * inv_full, grad * (volume * inv_full));
             let g2 = grad.length_squared();
-            if phi <= SURFACE || g2 == 0.0 {
+            if phi <= max_share || g2 == 0.0 {
                 return None;
             }
             // ∇φ points into the wall
             let e = grad * (1.0 / g2.sqrt());
             let vw = vw * (1.0 / sw);
-            let x = pos[i] - grad * ((phi - SURFACE) / g2);
+            let x = pos[i] - grad * ((phi - max_share) / g2);
             let v = vel[i] - e * (vel[i] - vw).dot(e).max(0.0);
             let va = vel_aux[i] - e * (vel_aux[i] - vw).dot(e).max(0.0);
             Some((i, x, v, va))
@@ -175,5 +206,15 @@ mod tests {
         };
         assert!((share(0.0) - SURFACE).abs() < 1e-3, "{}", share(0.0));
         assert!(share(0.5 * DX) < 0.3);
+    }
+
+    #[test]
+    fn the_limit_spares_water_at_rest_in_a_corner() {
+        let cubic = |h: f64, dim: usize| limit(&Kernel::new(KernelKind::CubicSpline, h * DX, dim), DX, dim);
+        // 2D at h = 1.3 dx: the corner's first particle holds 0.42, the limit is the surface
+        assert_eq!(cubic(1.3, 2), SURFACE);
+        // a long kernel, or a 3D box's corner (0.55): the corner's share plus the margin
+        assert!((cubic(2.0, 2) - 0.551 - MARGIN).abs() < 0.005, "{}", cubic(2.0, 2));
+        assert!((cubic(1.3, 3) - 0.548 - MARGIN).abs() < 0.005, "{}", cubic(1.3, 3));
     }
 }
