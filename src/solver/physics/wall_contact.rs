@@ -13,9 +13,9 @@
 //! a 3D box's corner). The limit φ_max is 1/2, or the share of the first particle in a corner
 //! of D walls plus [`MARGIN`] where that is higher (a long kernel, 3D), so that water at rest
 //! in a corner is never moved. After the step's drift, a water particle with φ_i > φ_max is
-//! moved one Newton step back, by (φ_i - φ_max) ∇φ_i/|∇φ_i|², and loses its velocity into the wall along
-//! ∇φ_i (relative to the walls' kernel-weighted velocity): an inelastic contact, as a rigid
-//! wall gives it. It depends on the walls' particles alone, so it holds at their edges and
+//! moved one Newton step back, by (φ_i - φ_max) ∇φ_i/|∇φ_i|², and loses its velocity into
+//! the wall along ∇φ_i (relative to the walls' kernel-weighted velocity): an inelastic
+//! contact, as a rigid wall gives it. It depends on the walls' particles alone, so it holds at their edges and
 //! corners and at walls no water stood near at the start.
 
 use crate::solver::core::kernel::Kernel;
