@@ -167,6 +167,11 @@ impl<V: Vector> PairList<V> {
         });
     }
 
+    /// Has water particle i a wall the water sees within its support (step start)?
+    fn touches_wall(&self, i: usize) -> bool {
+        self.of(i).iter().any(|pair| self.class[pair.j as usize] == 4)
+    }
+
     /// The cross-phase pairs of i.
     #[inline(always)]
     fn of(&self, i: usize) -> &[Pair<V>] {
@@ -258,6 +263,12 @@ impl<V: Vector> Seepage<V> {
     /// porosity of the water next to a wall is not raised by the missing soil. It depends on
     /// the soil alone: a fraction that fell as water gathered at a wall would lower the water's
     /// pressure there and draw more water in.
+    /// Had particle i, at the step's start, a wall within its support that the water sees
+    /// (for water particles; the pair list of [`Seepage::porosity_pass`]).
+    pub fn touches_wall(&self, i: usize) -> bool {
+        self.pairs.touches_wall(i)
+    }
+
     pub fn porosity_pass<N: Neighbours>(&mut self, p: &Particles<V>, grid: &N, kernel: &Kernel, models: &[SolidModel]) {
         self.pairs.build(p, grid, kernel, models, self.permeable_wall);
         let grid = &self.pairs;

@@ -83,6 +83,7 @@ pub fn keep_out<V: Vector>(
     kernel: &Kernel,
     dx: f64,
     permeable: Option<u16>,
+    near_wall: impl Fn(usize) -> bool + Sync,
 ) -> usize {
     let volume = dx.powi(V::DIM as i32);
     let inv_full = 1.0 / lattice_sum(kernel, dx, V::DIM);
@@ -92,7 +93,9 @@ pub fn keep_out<V: Vector>(
         .into_par_iter()
         .with_min_len(1024)
         .filter_map(|i| {
-            if kind[i] != Kind::Fluid {
+            // without a wall in its support at the step's start a particle cannot pass ½
+            // within one step's drift
+            if kind[i] != Kind::Fluid || !near_wall(i) {
                 return None;
             }
             let (mut phi, mut grad, mut vw, mut sw) = (0.0, V::ZERO, V::ZERO, 0.0);
@@ -171,7 +174,7 @@ mod tests {
         let first_row = (DVec2::new(-0.2, 0.5 * DX), DVec2::new(0.0, -1.0));
         let (mut p, grid, kernel) = scene(&[sinking, rising, first_row], 0);
         let walls = 84;
-        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, None), 2);
+        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, None, |_| true), 2);
         let (x, v, va) = water_at(&p, walls);
         assert!(x.y.abs() < 0.02 * DX && (x.x - 0.05).abs() < 1e-12, "{x}");
         assert!((v - DVec2::new(0.3, 0.0)).length() < 1e-9 && (va - v).length() < 1e-12, "{v} {va}");
@@ -185,8 +188,8 @@ mod tests {
     fn a_permeable_wall_does_not_stop_the_water() {
         let sinking = (DVec2::new(0.0, -0.3 * DX), DVec2::new(0.0, -1.0));
         let (mut p, grid, kernel) = scene(&[sinking], 3);
-        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, Some(3)), 0);
-        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, None), 1);
+        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, Some(3), |_| true), 0);
+        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, None, |_| true), 1);
         assert!(water_at(&p, 84).1.length() < 1e-9);
     }
 

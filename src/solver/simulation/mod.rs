@@ -336,7 +336,17 @@ impl<V: Vector> Simulation<V> {
             Pass::SeepageForces => self.seepage_forces(),
             Pass::SeepageDrag => self.seepage_drag(),
             Pass::WallContact => {
-                keep_out(&mut self.particles, &self.grid, &self.kernel, self.settings.dx, self.fluid.permeable_wall);
+                if let Some(s) = self.seepage.as_ref() {
+                    let near = |i| s.touches_wall(i);
+                    keep_out(
+                        &mut self.particles,
+                        &self.grid,
+                        &self.kernel,
+                        self.settings.dx,
+                        self.fluid.permeable_wall,
+                        near,
+                    );
+                }
             }
             Pass::EquationOfState => self.fluid.equation_of_state(&mut self.particles, porosity),
             Pass::SolidPrep => {
