@@ -12,3 +12,4 @@ pub mod soil;
 pub mod total_lagrangian;
 pub mod wall_contact;
 pub mod walls;
+pub mod wetting;

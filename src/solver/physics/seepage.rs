@@ -35,15 +35,14 @@ use crate::solver::core::neighbours::Grid;
 use crate::solver::core::neighbours::Neighbours;
 use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
+use crate::solver::physics::wetting::Wetting;
 use rayon::prelude::*;
 
 /// The smallest porosity a water particle may see (a denser skeleton is clamped to it).
 pub const MIN_POROSITY: f64 = 0.02;
-/// The largest compression a wetting front's water particle takes from the soil's pores
-/// ([`Seepage::limit_wetting`]).
-pub const WETTING: f64 = 0.05;
 
-/// Per-particle seepage quantities, recomputed every step (indexed like the particles).
+/// Per-particle seepage quantities, recomputed every step (indexed like the particles), and
+/// the wetting front's offsets, the one part that persists.
 #[derive(Clone, Debug, Default)]
 pub struct Seepage<V: Vector> {
     /// The pore water's model (viscosity, density).
@@ -60,6 +59,8 @@ pub struct Seepage<V: Vector> {
     pub permeable_wall: Option<u16>,
     /// The volume a wall particle stands for (dx^D): walls keep it whatever their interpolated density.
     pub wall_volume: f64,
+    /// The heavy water particles' intrinsic-density offsets (the wetting front).
+    pub wetting: Wetting,
     /// Σ V W over a full square lattice of spacing dx (within 1e-3 of 1): the porosity's
     /// normalisation, so that uniform soil gives its own n.
     shepard_sum: f64,
@@ -341,23 +342,6 @@ impl<V: Vector> Seepage<V> {
                 p.rho[i] *= n;
                 p.rho_aux[i] *= n;
                 p.mass[i] *= n;
-            }
-        }
-    }
-
-    /// The wetting front (water entering dry soil): a particle of free water's mass m = ρ0 dx^d
-    /// in pores of porosity n must spread to m/(n ρ0) before its intrinsic density ρ̄/n is
-    /// water's, and at the front it cannot spread fast enough: read at once, the porosity
-    /// would make it a compression by up to 1/n (a pressure B (n^-7 - 1) with Tait) that
-    /// blows water and soil apart. Where a water particle's mass exceeds the pores' share
-    /// n ρ0 dx^d (1 + ε), the porosity it sees is raised to ρ̄/(ρ0 (1 + ε)), ε = [`WETTING`]:
-    /// its compression is capped at ε until it has spread. Pore water with its own share (the
-    /// scene's start, the reservoirs' water near soil) is not affected.
-    pub fn limit_wetting(&mut self, p: &Particles<V>) {
-        let (rho0, share) = (self.water.rho0, self.water.rho0 * self.wall_volume * (1.0 + WETTING));
-        for (i, n) in self.porosity.iter_mut().enumerate() {
-            if p.kind[i] == Kind::Fluid && *n < 1.0 && p.mass[i] > *n * share {
-                *n = n.max(p.rho[i] / (rho0 * (1.0 + WETTING))).min(1.0);
             }
         }
     }

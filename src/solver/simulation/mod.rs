@@ -447,7 +447,15 @@ impl<V: Vector> Simulation<V> {
             if let Some(o) = self.open.as_mut() {
                 o.settle_created(&mut self.particles, &s.porosity);
             }
-            s.limit_wetting(&self.particles);
+            s.wetting.limit(
+                &mut s.porosity,
+                &self.particles,
+                &self.grid,
+                &self.kernel,
+                &s.water,
+                s.wall_volume,
+                self.dt,
+            );
         }
     }
 

@@ -33,6 +33,8 @@ pub struct DynamicState<V: Vector> {
     pub monitor: Monitor,
     /// The reservoirs' and drains' running state.
     pub flows: Option<Flows>,
+    /// The wetting front's offsets, by particle id (seepage).
+    pub wetting: Vec<(u32, f64)>,
 }
 
 impl<V: Vector> Simulation<V> {
@@ -48,6 +50,10 @@ impl<V: Vector> Simulation<V> {
             plate: self.plate.clone(),
             monitor: self.monitor.clone(),
             flows: self.open.as_ref().map(|o| o.flows.clone()),
+            wetting: self
+                .seepage
+                .as_ref()
+                .map_or_else(Vec::new, |s| s.wetting.offsets.iter().map(|(&k, &v)| (k, v)).collect()),
         }
     }
 
@@ -81,6 +87,12 @@ impl<V: Vector> Simulation<V> {
         if state.plate.is_some() != self.plate.is_some() {
             return Err("the plate does not match the scene's".into());
         }
+        if !state.wetting.is_empty() && self.seepage.is_none() {
+            return Err("wetting-front offsets, but the scene has no seepage".into());
+        }
+        if state.wetting.iter().any(|(id, _)| ids.binary_search(id).is_err()) {
+            return Err("a wetting-front offset names no particle of the state".into());
+        }
         self.particles = state.particles;
         self.time = state.time;
         self.step = state.step;
@@ -91,6 +103,9 @@ impl<V: Vector> Simulation<V> {
         self.monitor = state.monitor;
         if let (Some(o), Some(f)) = (self.open.as_mut(), state.flows) {
             o.flows = f;
+        }
+        if let Some(s) = self.seepage.as_mut() {
+            s.wetting.offsets = state.wetting.into_iter().collect();
         }
         Ok(())
     }
