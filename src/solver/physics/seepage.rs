@@ -35,14 +35,12 @@ use crate::solver::core::neighbours::Grid;
 use crate::solver::core::neighbours::Neighbours;
 use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
-use crate::solver::physics::wetting::Wetting;
 use rayon::prelude::*;
 
 /// The smallest porosity a water particle may see (a denser skeleton is clamped to it).
 pub const MIN_POROSITY: f64 = 0.02;
 
-/// Per-particle seepage quantities, recomputed every step (indexed like the particles), and
-/// the wetting front's offsets, the one part that persists.
+/// Per-particle seepage quantities, recomputed every step (indexed like the particles).
 #[derive(Clone, Debug, Default)]
 pub struct Seepage<V: Vector> {
     /// The pore water's model (viscosity, density).
@@ -59,8 +57,6 @@ pub struct Seepage<V: Vector> {
     pub permeable_wall: Option<u16>,
     /// The volume a wall particle stands for (dx^D): walls keep it whatever their interpolated density.
     pub wall_volume: f64,
-    /// The heavy water particles' intrinsic-density offsets (the wetting front).
-    pub wetting: Wetting,
     /// Σ V W over a full square lattice of spacing dx (within 1e-3 of 1): the porosity's
     /// normalisation, so that uniform soil gives its own n.
     shepard_sum: f64,

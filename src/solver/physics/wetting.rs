@@ -148,8 +148,8 @@ mod tests {
         for _ in 0..steps {
             seen.fill(N);
             wetting.limit(&mut seen, p, grid, kernel, &w, DX * DX, kernel.h / w.c0);
-            for i in 0..p.len() {
-                p.pressure[i] = w.pressure(p.rho[i] / seen[i]);
+            for ((pr, rho), n) in p.pressure.iter_mut().zip(&p.rho).zip(&seen) {
+                *pr = w.pressure(rho / n);
             }
         }
         (wetting, seen)

@@ -30,6 +30,7 @@ use crate::solver::physics::soil::{Soil, SolidPass};
 use crate::solver::physics::total_lagrangian::TotalLagrangian;
 use crate::solver::physics::wall_contact::keep_out;
 use crate::solver::physics::walls::{Slip, WallModel, interpolate_walls, move_walls, wall_normals};
+use crate::solver::physics::wetting::Wetting;
 use crate::solver::pipeline::{Features, Pass, Pipeline};
 use crate::solver::settings::Settings;
 use crate::solver::work::WORK;
@@ -78,6 +79,8 @@ pub struct Simulation<V: Vector> {
     tl: Option<TotalLagrangian>,
     /// Seepage state (None unless water and porous soil share the scene).
     seepage: Option<Seepage<V>>,
+    /// The wetting front's offsets (seepage; empty while no river water is in the pores).
+    wetting: Wetting,
     /// Reservoirs and drains (None without them).
     open: Option<OpenBoundaries<V>>,
     /// The unphysical-state monitor and its warnings.
@@ -128,6 +131,7 @@ impl<V: Vector> Simulation<V> {
             soil: Soil::new(solid_models, features.solid, n),
             tl: None,
             seepage: None,
+            wetting: Wetting::default(),
             open,
             monitor: Monitor::default(),
             pass_seconds: Vec::new(),
@@ -447,7 +451,7 @@ impl<V: Vector> Simulation<V> {
             if let Some(o) = self.open.as_mut() {
                 o.settle_created(&mut self.particles, &s.porosity);
             }
-            s.wetting.limit(
+            self.wetting.limit(
                 &mut s.porosity,
                 &self.particles,
                 &self.grid,

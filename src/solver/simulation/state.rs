@@ -50,10 +50,7 @@ impl<V: Vector> Simulation<V> {
             plate: self.plate.clone(),
             monitor: self.monitor.clone(),
             flows: self.open.as_ref().map(|o| o.flows.clone()),
-            wetting: self
-                .seepage
-                .as_ref()
-                .map_or_else(Vec::new, |s| s.wetting.offsets.iter().map(|(&k, &v)| (k, v)).collect()),
+            wetting: self.wetting.offsets.iter().map(|(&k, &v)| (k, v)).collect(),
         }
     }
 
@@ -104,9 +101,7 @@ impl<V: Vector> Simulation<V> {
         if let (Some(o), Some(f)) = (self.open.as_mut(), state.flows) {
             o.flows = f;
         }
-        if let Some(s) = self.seepage.as_mut() {
-            s.wetting.offsets = state.wetting.into_iter().collect();
-        }
+        self.wetting.offsets = state.wetting.into_iter().collect();
         Ok(())
     }
 }
