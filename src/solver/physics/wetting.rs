@@ -11,16 +11,19 @@
 //! A heavy particle's equation of state takes its intrinsic density less an offset Δ_i,
 //! ρ_w = ρ̄_i/n_i - Δ_i, capped at ρ0 (1 + ε) and floored at ρ̄_i (the porosity it sees,
 //! ρ̄_i/ρ_w, at most 1). Δ_i relaxes towards the value that gives the particle the pressure
-//! of the pore water around it,
+//! of the water around it,
 //!   Δ*_i = ρ̄_i/n_i - ρ_eos(max(0, p̄_i)),  p̄_i = Σ_j V_j p_j W_ij / Σ_j V_j W_ij
-//! over the water neighbours that are not heavy (last step's pressures; 0 where there are
-//! none, in dry pores), as Δ_i += (Δ*_i - Δ_i)(1 - e^{-dt/τ}), τ = [`RELAXATION`] h/c0:
-//! against a compression as fast as sound the particle keeps water's stiffness, and its
-//! excess compression, the particle's size and not a pressure of the pores, fades over
-//! twenty acoustic crossings of the kernel. A particle that turns heavy starts with the
-//! offset that keeps its pressure. Without the offset (the cap alone) a particle that ran
-//! up into dry pores above a river stood at the cap, 20-36 kPa among pore water at a few
-//! hundred pascals, and was blown out of the soil at metres per second.
+//! over its water neighbours j ≠ i (last step's pressures; 0 where there are none, in dry
+//! pores), as Δ_i += (Δ*_i - Δ_i)(1 - e^{-dt/τ}), τ = [`RELAXATION`] h/c0. Against a
+//! compression as fast as sound the particle keeps water's stiffness; its excess over its
+//! neighbours, the particle's size and not a pressure of the pores, fades over twenty
+//! acoustic crossings of the kernel, while a region the river filled keeps the pressure its
+//! particles share. A particle that turns heavy starts with the offset that keeps its
+//! pressure. With the cap alone a particle that ran up into dry pores above a river stood at
+//! the cap, 20-36 kPa among water at a few hundred pascals, and was blown out of the soil at
+//! metres per second; in `embankment_flood_quick` (c0 = 50 m/s, a cap of 145 kPa) the river
+//! water in the embankment stood near the cap (95th percentile 100-140 kPa against the
+//! river's 34 kPa) and the plate's load swung between 20 and 58 kPa.
 
 use crate::solver::core::kernel::Kernel;
 use crate::solver::core::material::FluidModel;
@@ -77,7 +80,7 @@ impl Wetting {
             .map(|i| {
                 let (mut wsum, mut psum) = (0.0, 0.0);
                 grid.for_each_neighbour(&p.pos, i, |j, _, r2| {
-                    if p.kind[j] == Kind::Fluid && !heavy[j] {
+                    if p.kind[j] == Kind::Fluid && j != i {
                         let vw = p.mass[j] / p.rho[j] * kernel.w(r2.sqrt());
                         wsum += vw;
                         psum += vw * p.pressure[j];
