@@ -119,6 +119,12 @@ mod tests {
     /// Pore water (its share n ρ0 dx², apparent density n ρ0, pressure `p_pore`) on a 9 x 9
     /// lattice, or none, and one river particle (ρ0 dx², ρ0, no pressure) at its centre.
     fn scene(pore_water: bool, p_pore: f64) -> (Particles<DVec2>, Grid, Kernel, usize) {
+        lattice(pore_water, N, p_pore)
+    }
+
+    /// As [`scene`], the lattice's particles `share` ρ0 dx² each (N: pore water; 1: river water
+    /// that filled the pores).
+    fn lattice(pore_water: bool, share: f64, p_pore: f64) -> (Particles<DVec2>, Grid, Kernel, usize) {
         let w = water();
         let mut p = Particles::default();
         if pore_water {
@@ -126,7 +132,7 @@ mod tests {
                 for i in -4..=4 {
                     if (i, j) != (0, 0) {
                         let x = DVec2::new(i as f64, j as f64) * DX;
-                        p.push(Kind::Fluid, 0, x, DVec2::ZERO, N * w.density(p_pore), N * w.rho0 * DX * DX);
+                        p.push(Kind::Fluid, 0, x, DVec2::ZERO, N * w.density(p_pore), share * w.rho0 * DX * DX);
                         let k = p.len() - 1;
                         p.pressure[k] = p_pore;
                     }
@@ -193,6 +199,17 @@ mod tests {
         let (mut p, grid, kernel, i) = scene(true, 1.0e6);
         let (_, seen) = run(&mut p, &grid, &kernel, (20.0 * RELAXATION) as usize);
         assert!((p.rho[i] / seen[i] - water().rho0 * (1.0 + WETTING)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_region_the_river_filled_keeps_its_pressure() {
+        // every particle heavy: each relaxes to its neighbours', which share its pressure
+        let (mut p, grid, kernel, i) = lattice(true, 1.0, 2000.0);
+        p.pressure.fill(2000.0);
+        let (wetting, seen) = run(&mut p, &grid, &kernel, (20.0 * RELAXATION) as usize);
+        assert_eq!(wetting.offsets.len(), p.len());
+        let centre = water().pressure(p.rho[i] / seen[i]);
+        assert!((centre - 2000.0).abs() < 20.0, "{centre}");
     }
 
     #[test]
