@@ -22,7 +22,8 @@ pub const FILE: &str = "checkpoint.bin";
 pub const MAGIC: [u8; 8] = *b"TANAHCKP";
 /// Format version: a checkpoint of another version is refused with both numbers named
 /// (2: the particles carry the hourglass displacement; 3: a checksum, the run id, plate.csv's
-/// last row time; 4: reservoir.csv and the open boundaries' state).
+/// last row time; 4: reservoir.csv and the open boundaries' state; 5: the wetting front's
+/// offsets).
 pub const VERSION: u32 = 5;
 /// Bytes of the checksum at the end of the file.
 const CHECKSUM: usize = 8;
