@@ -16,14 +16,14 @@ fn passes(case: &str, set: &[&str]) {
 
 /// stage_rise at twice the case's spacing (h0/dx = 10).
 #[test]
-#[ignore = "misses its bound: RMS 0.090 dh at the case's spacing, against 0.05 (docs/seepage.md)"]
+#[ignore = "misses its bound: RMS 0.147 dh here, 0.099 at the case's spacing, against 0.05 (docs/seepage.md)"]
 fn stage_rise_follows_edelman_at_a_coarse_spacing() {
     passes("stage_rise", &["solver.dx=0.04"]);
 }
 
 /// flood_steady at twice the case's spacing (h/dx = 7.5).
 #[test]
-#[ignore = "diverges at dx = 0.04 (a water particle upstream of the dam leaves through the base at t = 0.57 s); passes at the case's spacing, 0.084 against 0.10"]
+#[ignore = "misses its bound here (0.24 against 0.10); passes at the case's spacing (0.060)"]
 fn flood_steady_discharge_is_casagrandes_at_a_coarse_spacing() {
     passes("flood_steady", &["solver.dx=0.04"]);
 }
