@@ -340,7 +340,9 @@ fn a_reservoir_level_typed_into_the_panel_moves_the_water() {
 
     h.get_by_label("river level (m, live)").set_value_accesskit(0.15);
     until(&mut h, "the new level", |a| a.solver().status().reservoir_levels == [0.15]);
-    let t_edit = h.state().solver().status().time;
+    // the edit's time from the flows it shaped (the status shown may lag the solver)
+    until(&mut h, "a sample at the new level", |a| last(a).is_some_and(|s| s.level == [0.15]));
+    let t_edit = last(h.state()).unwrap().time;
     until(&mut h, "the water lowered to it", |a| last(a).is_some_and(|s| s.time > t_edit + 0.6));
     let s = last(h.state()).unwrap();
     assert_eq!(s.level, [0.15], "the level is held from the edit on (the case's schedule is replaced)");
