@@ -1,8 +1,10 @@
 //! The wetting front: river water entering a layer's pores carries offsets that a resumed
-//! run must continue with (bitwise), and that change the run where they are dropped.
+//! run must continue with (bitwise), and that change the run where they are dropped; one
+//! and two threads give the same bits.
 
 use glam::DVec2;
 use tanah::case::{AnySimulation, build, load};
+use tanah::runner::with_threads;
 use tanah::solver::{Simulation, Vector};
 
 fn stage_rise() -> Simulation<DVec2> {
@@ -42,4 +44,18 @@ fn a_restored_state_continues_the_wetting_front_bitwise() {
     }
     assert!(bits(&b) == bits(&s), "the restored run differs");
     assert!(bits(&c) != bits(&s), "the offsets must matter");
+}
+
+#[test]
+fn the_wetting_front_is_bitwise_the_same_on_one_and_two_threads() {
+    let run = |threads| {
+        with_threads(Some(threads), || {
+            let mut s = stage_rise();
+            s.run_until(0.8).unwrap();
+            assert!(!s.dynamic_state().wetting.is_empty(), "river water in the pores");
+            bits(&s)
+        })
+        .unwrap()
+    };
+    assert!(run(1) == run(2), "1 and 2 threads differ");
 }
