@@ -102,6 +102,27 @@ impl Kernel {
         }
     }
 
+    /// Σ dx^D W over a full square (cubic) lattice of spacing `dx` around one of its
+    /// particles, itself included: the discrete integral of W that a particle in a uniform
+    /// region sees (cubic spline at h = 1.3 dx: 0.99995 in 2D, 0.9973 in 3D); the denominator of the shares that
+    /// compare a partial support with a full one (porosity, wall contact).
+    pub fn lattice_sum(&self, dx: f64, dim: usize) -> f64 {
+        let reach = (self.support / dx).ceil() as i64;
+        let volume = dx.powi(dim as i32);
+        let mut sum = 0.0;
+        for k in if dim == 3 { -reach..=reach } else { 0..=0 } {
+            for j in -reach..=reach {
+                for i in -reach..=reach {
+                    let r2 = ((i * i + j * j + k * k) as f64) * dx * dx;
+                    if r2 < self.support * self.support {
+                        sum += volume * self.w(r2.sqrt());
+                    }
+                }
+            }
+        }
+        sum
+    }
+
     /// W(r, h).
     #[inline(always)]
     pub fn w(&self, r: f64) -> f64 {
@@ -314,6 +335,20 @@ mod tests {
             }
         }
         sum * dx.powi(dim as i32)
+    }
+
+    #[test]
+    fn the_lattice_sum_is_the_integral_of_w_on_a_fine_lattice_and_counts_the_particle_itself() {
+        for kind in KernelKind::ALL {
+            for dim in [2, 3] {
+                let k = Kernel::new(kind, 0.1, dim);
+                let fine = k.lattice_sum(0.1 / 4.0, dim);
+                assert!((fine - 1.0).abs() < 2e-3, "{kind:?} in {dim}D: {fine}");
+                // a lattice as coarse as the support holds only the particle itself
+                let alone = k.lattice_sum(k.support, dim);
+                assert_eq!(alone, k.support.powi(dim as i32) * k.w(0.0), "{kind:?} in {dim}D");
+            }
+        }
     }
 
     #[test]

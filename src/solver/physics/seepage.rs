@@ -219,20 +219,8 @@ fn decay_weights_with(x: f64, one_minus_e: f64) -> (f64, f64) {
 impl<V: Vector> Seepage<V> {
     /// Seepage state for `n` particles with the given pore water, spacing and kernel.
     pub fn new(water: FluidModel, n: usize, dx: f64, kernel: &Kernel) -> Self {
-        let dim = V::DIM as i32;
-        let wall_volume = dx.powi(dim);
-        let reach = (kernel.support / dx).ceil() as i64;
-        let mut shepard_sum = 0.0;
-        for k in if dim == 3 { -reach..=reach } else { 0..=0 } {
-            for j in -reach..=reach {
-                for i in -reach..=reach {
-                    let r2 = ((i * i + j * j + k * k) as f64) * dx * dx;
-                    if r2 < kernel.support * kernel.support {
-                        shepard_sum += wall_volume * kernel.w(r2.sqrt());
-                    }
-                }
-            }
-        }
+        let wall_volume = dx.powi(V::DIM as i32);
+        let shepard_sum = kernel.lattice_sum(dx, V::DIM);
         let mut s = Seepage { water, wall_volume, shepard_sum, ..Default::default() };
         s.resize(n);
         s

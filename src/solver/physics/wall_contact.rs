@@ -30,25 +30,6 @@ pub const SURFACE: f64 = 0.5;
 /// How far above the share of a corner's first particle the limit stays.
 pub const MARGIN: f64 = 0.02;
 
-/// Σ V W over a full lattice of spacing `dx` around a particle (the share's denominator).
-fn lattice_sum(kernel: &Kernel, dx: f64, dim: usize) -> f64 {
-    let reach = (kernel.support / dx).ceil() as i64;
-    let ks = if dim == 3 { -reach..=reach } else { 0..=0 };
-    let volume = dx.powi(dim as i32);
-    let mut sum = 0.0;
-    for k in ks {
-        for j in -reach..=reach {
-            for i in -reach..=reach {
-                let r = (((i * i + j * j + k * k) as f64).sqrt()) * dx;
-                if r < kernel.support {
-                    sum += volume * kernel.w(r);
-                }
-            }
-        }
-    }
-    sum
-}
-
 /// The limit φ_max: [`SURFACE`], or the wall share of the first lattice particle in a corner
 /// of `dim` walls plus [`MARGIN`] where that is higher.
 pub fn limit(kernel: &Kernel, dx: f64, dim: usize) -> f64 {
@@ -71,7 +52,7 @@ pub fn limit(kernel: &Kernel, dx: f64, dim: usize) -> f64 {
             }
         }
     }
-    (share / lattice_sum(kernel, dx, dim) + MARGIN).max(SURFACE)
+    (share / kernel.lattice_sum(dx, dim) + MARGIN).max(SURFACE)
 }
 
 /// Applies the contact to every water particle: positions moved back to the surface, the
@@ -86,7 +67,7 @@ pub fn keep_out<V: Vector>(
     near_wall: impl Fn(usize) -> bool + Sync,
 ) -> usize {
     let volume = dx.powi(V::DIM as i32);
-    let inv_full = 1.0 / lattice_sum(kernel, dx, V::DIM);
+    let inv_full = 1.0 / kernel.lattice_sum(dx, V::DIM);
     let max_share = limit(kernel, dx, V::DIM);
     let (kind, group, pos, vel, vel_aux) = (&p.kind, &p.group, &p.pos, &p.vel, &p.vel_aux);
     let touched: Vec<(usize, V, V, V)> = (0..p.len())
@@ -196,7 +177,7 @@ mod tests {
     #[test]
     fn the_share_is_one_half_on_the_surface() {
         let kernel = Kernel::new(KernelKind::CubicSpline, 1.3 * DX, 2);
-        let full = lattice_sum(&kernel, DX, 2);
+        let full = kernel.lattice_sum(DX, 2);
         let share = |y: f64| {
             let mut s = 0.0;
             for row in 0..4 {

@@ -27,7 +27,7 @@
 
 use crate::solver::core::kernel::Kernel;
 use crate::solver::core::material::FluidModel;
-use crate::solver::core::neighbours::Grid;
+use crate::solver::core::neighbours::Neighbours;
 use crate::solver::core::particles::{Kind, Particles};
 use crate::solver::core::vector::Vector;
 use rayon::prelude::*;
@@ -53,11 +53,11 @@ impl Wetting {
     /// takes ρ̄/n - Δ (module documentation), and updates the offsets; `porosity` holds the
     /// skeleton's porosity at every particle, `wall_volume` is dx^d.
     #[allow(clippy::too_many_arguments)]
-    pub fn limit<V: Vector>(
+    pub fn limit<V: Vector, N: Neighbours>(
         &mut self,
         porosity: &mut [f64],
         p: &Particles<V>,
-        grid: &Grid,
+        neighbours: &N,
         kernel: &Kernel,
         water: &FluidModel,
         wall_volume: f64,
@@ -79,7 +79,7 @@ impl Wetting {
             .filter(|&i| heavy[i])
             .map(|i| {
                 let (mut wsum, mut psum) = (0.0, 0.0);
-                grid.for_each_neighbour(&p.pos, i, |j, _, r2| {
+                neighbours.for_each_neighbour(&p.pos, i, |j, _, r2| {
                     if p.kind[j] == Kind::Fluid && j != i {
                         let vw = p.mass[j] / p.rho[j] * kernel.w(r2.sqrt());
                         wsum += vw;
@@ -107,6 +107,7 @@ impl Wetting {
 mod tests {
     use super::*;
     use crate::solver::core::kernel::KernelKind;
+    use crate::solver::core::neighbours::Grid;
     use glam::DVec2;
 
     const DX: f64 = 0.02;

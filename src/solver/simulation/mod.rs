@@ -454,7 +454,7 @@ impl<V: Vector> Simulation<V> {
             self.wetting.limit(
                 &mut s.porosity,
                 &self.particles,
-                &self.grid,
+                &self.neighbour_list,
                 &self.kernel,
                 &s.water,
                 s.wall_volume,
