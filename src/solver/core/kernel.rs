@@ -104,8 +104,8 @@ impl Kernel {
 
     /// Σ dx^D W over a full square (cubic) lattice of spacing `dx` around one of its
     /// particles, itself included: the discrete integral of W that a particle in a uniform
-    /// region sees (cubic spline at h = 1.3 dx: 0.99995 in 2D, 0.9973 in 3D); the denominator of the shares that
-    /// compare a partial support with a full one (porosity, wall contact).
+    /// region sees (cubic spline at h = 1.3 dx: 0.99995 in 2D, 0.9973 in 3D); the denominator
+    /// of the shares that compare a partial support with a full one (porosity, wall contact).
     pub fn lattice_sum(&self, dx: f64, dim: usize) -> f64 {
         let reach = (self.support / dx).ceil() as i64;
         let volume = dx.powi(dim as i32);
