@@ -55,6 +55,26 @@ pub fn limit(kernel: &Kernel, dx: f64, dim: usize) -> f64 {
     (share / kernel.lattice_sum(dx, dim) + MARGIN).max(SURFACE)
 }
 
+/// The contact's constants for a scene's kernel and spacing, computed once: dx^d, the
+/// inverse of the full lattice's Σ V W and the limit φ_max.
+#[derive(Clone, Copy, Debug)]
+pub struct Contact {
+    volume: f64,
+    inv_full: f64,
+    max_share: f64,
+}
+
+impl Contact {
+    /// The constants of a `dim`-dimensional scene of spacing `dx`.
+    pub fn new(kernel: &Kernel, dx: f64, dim: usize) -> Self {
+        Contact {
+            volume: dx.powi(dim as i32),
+            inv_full: 1.0 / kernel.lattice_sum(dx, dim),
+            max_share: limit(kernel, dx, dim),
+        }
+    }
+}
+
 /// Applies the contact to every water particle: positions moved back to the surface, the
 /// approach velocity removed from both velocity levels (the integrator's v and its
 /// auxiliary one). Returns how many particles it moved.
@@ -62,13 +82,11 @@ pub fn keep_out<V: Vector>(
     p: &mut Particles<V>,
     grid: &Grid,
     kernel: &Kernel,
-    dx: f64,
+    contact: &Contact,
     permeable: Option<u16>,
     near_wall: impl Fn(usize) -> bool + Sync,
 ) -> usize {
-    let volume = dx.powi(V::DIM as i32);
-    let inv_full = 1.0 / kernel.lattice_sum(dx, V::DIM);
-    let max_share = limit(kernel, dx, V::DIM);
+    let Contact { volume, inv_full, max_share } = *contact;
     let (kind, group, pos, vel, vel_aux) = (&p.kind, &p.group, &p.pos, &p.vel, &p.vel_aux);
     let touched: Vec<(usize, V, V, V)> = (0..p.len())
         .into_par_iter()
@@ -155,7 +173,7 @@ mod tests {
         let first_row = (DVec2::new(-0.2, 0.5 * DX), DVec2::new(0.0, -1.0));
         let (mut p, grid, kernel) = scene(&[sinking, rising, first_row], 0);
         let walls = 84;
-        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, None, |_| true), 2);
+        assert_eq!(keep_out(&mut p, &grid, &kernel, &Contact::new(&kernel, DX, 2), None, |_| true), 2);
         let (x, v, va) = water_at(&p, walls);
         assert!(x.y.abs() < 0.02 * DX && (x.x - 0.05).abs() < 1e-12, "{x}");
         assert!((v - DVec2::new(0.3, 0.0)).length() < 1e-9 && (va - v).length() < 1e-12, "{v} {va}");
@@ -169,8 +187,8 @@ mod tests {
     fn a_permeable_wall_does_not_stop_the_water() {
         let sinking = (DVec2::new(0.0, -0.3 * DX), DVec2::new(0.0, -1.0));
         let (mut p, grid, kernel) = scene(&[sinking], 3);
-        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, Some(3), |_| true), 0);
-        assert_eq!(keep_out(&mut p, &grid, &kernel, DX, None, |_| true), 1);
+        assert_eq!(keep_out(&mut p, &grid, &kernel, &Contact::new(&kernel, DX, 2), Some(3), |_| true), 0);
+        assert_eq!(keep_out(&mut p, &grid, &kernel, &Contact::new(&kernel, DX, 2), None, |_| true), 1);
         assert!(water_at(&p, 84).1.length() < 1e-9);
     }
 

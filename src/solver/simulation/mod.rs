@@ -28,7 +28,7 @@ use crate::solver::physics::plate::{Plate, PlateState};
 use crate::solver::physics::seepage::Seepage;
 use crate::solver::physics::soil::{Soil, SolidPass};
 use crate::solver::physics::total_lagrangian::TotalLagrangian;
-use crate::solver::physics::wall_contact::keep_out;
+use crate::solver::physics::wall_contact::{Contact, keep_out};
 use crate::solver::physics::walls::{Slip, WallModel, interpolate_walls, move_walls, wall_normals};
 use crate::solver::physics::wetting::Wetting;
 use crate::solver::pipeline::{Features, Pass, Pipeline};
@@ -81,6 +81,8 @@ pub struct Simulation<V: Vector> {
     seepage: Option<Seepage<V>>,
     /// The wetting front's offsets (seepage; empty while no river water is in the pores).
     wetting: Wetting,
+    /// The pore water's wall contact constants (with seepage).
+    contact: Option<Contact>,
     /// Reservoirs and drains (None without them).
     open: Option<OpenBoundaries<V>>,
     /// The unphysical-state monitor and its warnings.
@@ -132,6 +134,7 @@ impl<V: Vector> Simulation<V> {
             tl: None,
             seepage: None,
             wetting: Wetting::default(),
+            contact: None,
             open,
             monitor: Monitor::default(),
             pass_seconds: Vec::new(),
@@ -167,6 +170,7 @@ impl<V: Vector> Simulation<V> {
             state.porosity_pass(&self.particles, &self.grid, &self.kernel, &self.soil.models);
             state.initialise(&mut self.particles);
             self.seepage = Some(state);
+            self.contact = Some(Contact::new(&self.kernel, self.settings.dx, V::DIM));
         }
     }
 
@@ -340,16 +344,9 @@ impl<V: Vector> Simulation<V> {
             Pass::SeepageForces => self.seepage_forces(),
             Pass::SeepageDrag => self.seepage_drag(),
             Pass::WallContact => {
-                if let Some(s) = self.seepage.as_ref() {
+                if let (Some(s), Some(contact)) = (self.seepage.as_ref(), self.contact.as_ref()) {
                     let near = |i| s.touches_wall(i);
-                    keep_out(
-                        &mut self.particles,
-                        &self.grid,
-                        &self.kernel,
-                        self.settings.dx,
-                        self.fluid.permeable_wall,
-                        near,
-                    );
+                    keep_out(&mut self.particles, &self.grid, &self.kernel, contact, self.fluid.permeable_wall, near);
                 }
             }
             Pass::EquationOfState => self.fluid.equation_of_state(&mut self.particles, porosity),
